@@ -1,0 +1,98 @@
+//! CLI errors and how they are shown: miette reports with the offending line of the file.
+
+use std::path::PathBuf;
+
+use miette::{Diagnostic, NamedSource, SourceSpan};
+
+use crate::model::ModelError;
+use crate::spec::{Location, SpecError};
+
+/// Everything a command can fail with, by exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input: exit code 2.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// Bad arguments that clap could not catch: exit code 2.
+    #[error("{0}")]
+    Usage(String),
+    /// A check or requirement failed: exit code 1 (already reported).
+    #[error("{0}")]
+    Failed(String),
+    /// Writing output failed: exit code 2.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl From<ModelError> for CliError {
+    fn from(e: ModelError) -> Self {
+        match e {
+            ModelError::Spec(s) => CliError::Spec(s),
+        }
+    }
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Failed(_) => 1,
+            _ => 2,
+        }
+    }
+
+    /// Print to stderr: a located error with its source line, or a plain message.
+    pub fn report(&self) {
+        match self {
+            CliError::Spec(SpecError::Invalid { location, message }) => {
+                eprintln!("{:?}", located_report(location, message));
+            }
+            CliError::Failed(m) => eprintln!("{m}"),
+            other => eprintln!("error: {other}"),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error, Diagnostic)]
+#[error("{location}: {message}")]
+#[diagnostic(code(redarm::input))]
+struct Located {
+    location: String,
+    message: String,
+    #[source_code]
+    src: Option<NamedSource<String>>,
+    #[label("here")]
+    span: Option<SourceSpan>,
+}
+
+fn located_report(location: &Location, message: &str) -> miette::Report {
+    let text = std::fs::read_to_string(&location.file).ok();
+    let span = text.as_ref().and_then(|t| offset_of(t, location.line, location.column)).map(|o| {
+        SourceSpan::from((o, 1))
+    });
+    let src = text.map(|t| NamedSource::new(location.file.display().to_string(), t));
+    miette::Report::new(Located {
+        location: location.to_string(),
+        message: message.to_string(),
+        src: if span.is_some() { src } else { None },
+        span,
+    })
+}
+
+fn offset_of(text: &str, line: u64, column: u64) -> Option<usize> {
+    let start = if line <= 1 {
+        0
+    } else {
+        text.match_indices('\n').nth((line - 2) as usize)?.0 + 1
+    };
+    let rest = &text[start..];
+    let col = rest
+        .char_indices()
+        .nth(column.saturating_sub(1) as usize)
+        .map_or(rest.len(), |(i, _)| i);
+    let o = start + col;
+    (o < text.len()).then_some(o)
+}

@@ -1,0 +1,81 @@
+//! Forward kinematics: the aligned joint frames G_i and the tool pose, in the base frame.
+//!
+//! G_i = G_{i-1} * P_i * M_z(q_i) with M_z a rotation about local z (revolute) or a
+//! translation along it (prismatic); the joint axis in the base frame is G_i's z column
+//! and the joint origin is G_i's translation. The described joint frame is
+//! F_i = G_i A_i^T ([`joint_frame`]).
+
+use crate::model::{AlignedJoint, Chain, Frame, JointKind};
+
+/// One joint step: `parent * placement * M_z(q)`.
+#[inline(always)]
+fn step(parent: &Frame, joint: &AlignedJoint, q: f64) -> Frame {
+    let p = &joint.placement;
+    match joint.kind {
+        JointKind::Revolute => {
+            let (s, c) = q.sin_cos();
+            // placement.rot * Rz(q): mix the first two columns.
+            let r = parent.rot * p.rot;
+            let c0 = r.column(0) * c + r.column(1) * s;
+            let c1 = r.column(1) * c - r.column(0) * s;
+            let mut rot = r;
+            rot.set_column(0, &c0);
+            rot.set_column(1, &c1);
+            Frame {
+                rot,
+                pos: parent.pos + parent.rot * p.pos,
+            }
+        }
+        JointKind::Prismatic => {
+            let rot = parent.rot * p.rot;
+            Frame {
+                pos: parent.pos + parent.rot * p.pos + rot.column(2) * q,
+                rot,
+            }
+        }
+    }
+}
+
+/// The tool pose in the base frame. Allocation-free; needs no scratch.
+///
+/// Panics if `q.len()` differs from the chain's joint count.
+pub fn tool_pose(chain: &Chain, q: &[f64]) -> Frame {
+    let joints = chain.aligned();
+    assert_eq!(q.len(), joints.len(), "q has the wrong length");
+    let mut g = Frame::IDENTITY;
+    for (joint, &qi) in joints.iter().zip(q) {
+        g = step(&g, joint, qi);
+    }
+    g.compose(chain.aligned_tool())
+}
+
+/// Every aligned joint frame G_i into `frames` (length n) and the tool pose.
+pub fn forward(chain: &Chain, q: &[f64], frames: &mut [Frame]) -> Frame {
+    let joints = chain.aligned();
+    assert_eq!(q.len(), joints.len(), "q has the wrong length");
+    assert_eq!(frames.len(), joints.len(), "frames has the wrong length");
+    let mut g = Frame::IDENTITY;
+    for ((joint, &qi), out) in joints.iter().zip(q).zip(frames.iter_mut()) {
+        g = step(&g, joint, qi);
+        *out = g;
+    }
+    g.compose(chain.aligned_tool())
+}
+
+/// The described frame F_i of joint `i` (its child link frame) from its aligned frame.
+pub fn joint_frame(chain: &Chain, i: usize, aligned: &Frame) -> Frame {
+    Frame {
+        rot: aligned.rot * chain.aligned()[i].align.transpose(),
+        pos: aligned.pos,
+    }
+}
+
+/// Every joint origin (length n) and the tool point: the capsule end points.
+pub fn link_points(chain: &Chain, q: &[f64], frames: &mut [Frame], points: &mut [nalgebra::Vector3<f64>]) {
+    let tool = forward(chain, q, frames);
+    assert_eq!(points.len(), frames.len() + 1, "points needs n + 1 entries");
+    for (p, f) in points.iter_mut().zip(frames.iter()) {
+        *p = f.pos;
+    }
+    points[frames.len()] = tool.pos;
+}

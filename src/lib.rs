@@ -1,0 +1,10 @@
+//! redarm: design and motion programming of kinematically redundant manipulators.
+//!
+//! The modules follow the data flow, each using only those before it:
+//! [`spec`] (files) -> [`model`] (validated robot) -> [`kinematics`] -> [`dynamics`]
+//! -> [`cli`] (commands, output formats).
+
+pub mod spec;
+pub mod model;
+pub mod kinematics;
+pub mod cli;

@@ -1,0 +1,288 @@
+//! Building a [`Robot`] from a design file or a URDF: every value is checked here once.
+
+use std::path::Path;
+
+use nalgebra::{SymmetricEigen, Unit, Vector3};
+
+use super::{Chain, Joint, JointKind, Limits, RigidBody, Robot, Space, Task};
+use crate::spec::chain::{ChainDesc, JointKindDesc};
+use crate::spec::design::{LoadedDesign, TaskSpec};
+use crate::spec::{Location, SpecError, is_urdf, urdf};
+
+/// A file that does not describe a usable robot.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+}
+
+impl ModelError {
+    fn at(location: Location, message: impl Into<String>) -> Self {
+        ModelError::Spec(SpecError::invalid(location, message))
+    }
+}
+
+/// Load a robot from a design YAML or a URDF. `tip` selects the URDF tool link (for a
+/// design file that names a URDF, its `urdf.tip` is used unless `tip` is given).
+pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
+    if is_urdf(path) {
+        let (desc, notes) = urdf::read_chain_with_notes(path, tip)?;
+        let chain = validate_chain(&desc)?;
+        let home = default_home(&chain);
+        let characteristic_length = default_length(&chain, &desc.location)?;
+        let name = path.file_stem().map_or("robot".into(), |s| s.to_string_lossy().into_owned());
+        return Ok(Robot {
+            name,
+            chain,
+            space: Space::Spatial,
+            task: Task::Position,
+            home,
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            characteristic_length,
+            notes,
+        });
+    }
+    let design = LoadedDesign::read(path)?;
+    let (desc, notes) = design.chain(tip)?;
+    let chain = validate_chain(&desc)?;
+    let space = if desc.planar { Space::Planar } else { Space::Spatial };
+    if space == Space::Planar {
+        check_planar(&chain, &desc)?;
+    }
+    let kinds: Vec<JointKindDesc> = desc.joints.iter().map(|j| j.kind).collect();
+    let home = match design.home(&kinds)? {
+        Some(h) => {
+            let loc = design
+                .file
+                .home
+                .as_ref()
+                .or(design.file.home_deg.as_ref())
+                .map_or_else(|| Location::start(path), |s| design.location_of(&s.referenced));
+            for (j, (q, joint)) in h.iter().zip(chain.joints()).enumerate() {
+                if !q.is_finite() || !joint.limits.contains(*q) {
+                    return Err(ModelError::at(
+                        loc,
+                        format!(
+                            "home value {} of joint {} (`{}`) is outside its limits [{}, {}]",
+                            q,
+                            j + 1,
+                            joint.name,
+                            joint.limits.lower,
+                            joint.limits.upper
+                        ),
+                    ));
+                }
+            }
+            h
+        }
+        None => default_home(&chain),
+    };
+    let task = match &design.file.task {
+        None => Task::Position,
+        Some(t) => {
+            let loc = design.location_of(&t.referenced);
+            let task = match &t.value {
+                TaskSpec::Position => Task::Position,
+                TaskSpec::PositionAngle { .. } => Task::PositionAngle {
+                    angle: t.value.planar_angle(&loc)?,
+                },
+                TaskSpec::PositionOrientation { .. } => Task::PositionOrientation {
+                    orientation: t.value.orientation(&loc)?,
+                },
+                TaskSpec::Pose => Task::Pose,
+            };
+            let fits = matches!(
+                (space, &task),
+                (_, Task::Position)
+                    | (Space::Planar, Task::PositionAngle { .. })
+                    | (Space::Spatial, Task::PositionOrientation { .. } | Task::Pose)
+            );
+            if !fits {
+                return Err(ModelError::at(
+                    loc,
+                    format!(
+                        "task `{}` does not apply to a {} arm: expected {}",
+                        task.name(),
+                        if space == Space::Planar { "planar" } else { "spatial" },
+                        if space == Space::Planar {
+                            "position or position_angle"
+                        } else {
+                            "position, position_orientation or pose"
+                        }
+                    ),
+                ));
+            }
+            task
+        }
+    };
+    let characteristic_length = match &design.file.characteristic_length {
+        Some(l) if l.value > 0.0 && l.value.is_finite() => l.value,
+        Some(l) => {
+            return Err(ModelError::at(
+                design.location_of(&l.referenced),
+                format!("characteristic_length must be > 0 m, found {}", l.value),
+            ));
+        }
+        None => default_length(&chain, &desc.location)?,
+    };
+    let gravity = design.file.gravity.map_or_else(
+        || match space {
+            Space::Planar => Vector3::zeros(),
+            Space::Spatial => Vector3::new(0.0, 0.0, -9.81),
+        },
+        Vector3::from,
+    );
+    let name = design.file.name.clone().unwrap_or_else(|| {
+        path.file_stem().map_or("design".into(), |s| s.to_string_lossy().into_owned())
+    });
+    Ok(Robot {
+        name,
+        chain,
+        space,
+        task,
+        home,
+        gravity,
+        characteristic_length,
+        notes,
+    })
+}
+
+/// Check the values of a described chain and build the model chain.
+pub(crate) fn validate_chain(desc: &ChainDesc) -> Result<Chain, ModelError> {
+    let mut joints = Vec::with_capacity(desc.joints.len());
+    let mut names = std::collections::HashSet::new();
+    for j in &desc.joints {
+        let loc = || j.location.clone();
+        if !names.insert(j.name.as_str()) {
+            return Err(ModelError::at(loc(), format!("duplicate joint name `{}`", j.name)));
+        }
+        let n = j.axis.norm();
+        if !(n > 1e-9 && n.is_finite()) {
+            return Err(ModelError::at(
+                loc(),
+                format!("joint `{}`: axis must be a non-zero vector", j.name),
+            ));
+        }
+        let l = j.limits;
+        if l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper {
+            return Err(ModelError::at(
+                loc(),
+                format!(
+                    "joint `{}`: expected lower <= upper limit, found [{}, {}]",
+                    j.name, l.lower, l.upper
+                ),
+            ));
+        }
+        if !(l.velocity > 0.0) || !(l.effort > 0.0) {
+            return Err(ModelError::at(
+                loc(),
+                format!(
+                    "joint `{}`: velocity and effort limits must be > 0, found {} and {}",
+                    j.name, l.velocity, l.effort
+                ),
+            ));
+        }
+        let body = match &j.body {
+            None => RigidBody::MASSLESS,
+            Some(b) => {
+                check_inertia(b.mass, &b.inertia).map_err(|why| {
+                    ModelError::at(loc(), format!("joint `{}`: link inertia {why}", j.name))
+                })?;
+                RigidBody {
+                    mass: b.mass,
+                    com: b.com,
+                    inertia: b.inertia,
+                }
+            }
+        };
+        joints.push(Joint {
+            name: j.name.clone(),
+            kind: match j.kind {
+                JointKindDesc::Revolute => JointKind::Revolute,
+                JointKindDesc::Prismatic => JointKind::Prismatic,
+            },
+            placement: j.placement,
+            axis: Unit::new_normalize(j.axis),
+            limits: Limits {
+                lower: l.lower,
+                upper: l.upper,
+                velocity: l.velocity,
+                effort: l.effort,
+            },
+            radius: j.radius,
+            body,
+        });
+    }
+    Ok(Chain::new(joints, desc.tool))
+}
+
+fn check_inertia(mass: f64, inertia: &nalgebra::Matrix3<f64>) -> Result<(), String> {
+    if !(mass >= 0.0 && mass.is_finite()) {
+        return Err(format!("mass must be >= 0, found {mass}"));
+    }
+    if inertia.iter().any(|v| !v.is_finite()) {
+        return Err("has a non-finite entry".into());
+    }
+    let scale = inertia.abs().max().max(1e-300);
+    let e = SymmetricEigen::new(*inertia).eigenvalues;
+    let tol = 1e-9 * scale;
+    if e.iter().any(|&v| v < -tol) {
+        return Err(format!("is not positive semi-definite (principal moments {e:?})"));
+    }
+    let (a, b, c) = (e[0], e[1], e[2]);
+    if a + b < c - tol || b + c < a - tol || a + c < b - tol {
+        return Err(format!(
+            "violates the triangle inequality of principal moments ({a}, {b}, {c})"
+        ));
+    }
+    Ok(())
+}
+
+/// Zero, clamped into each joint's limits.
+fn default_home(chain: &Chain) -> Vec<f64> {
+    chain
+        .joints()
+        .iter()
+        .map(|j| 0.0_f64.clamp(j.limits.lower, j.limits.upper))
+        .collect()
+}
+
+/// Sum of link segment lengths plus the largest extension of each prismatic joint.
+fn default_length(chain: &Chain, location: &Location) -> Result<f64, ModelError> {
+    let mut l: f64 = chain.segment_lengths().iter().sum();
+    for j in chain.joints() {
+        if j.kind == JointKind::Prismatic && j.limits.is_bounded() {
+            l += j.limits.lower.abs().max(j.limits.upper.abs());
+        }
+    }
+    if l > 1e-12 {
+        Ok(l)
+    } else {
+        Err(ModelError::at(
+            location.clone(),
+            "the links have no length: set characteristic_length (m) to scale singularity measures",
+        ))
+    }
+}
+
+/// A planar arm must keep every axis along base z and every origin in the xy-plane.
+fn check_planar(chain: &Chain, desc: &ChainDesc) -> Result<(), ModelError> {
+    let tol = 1e-12;
+    for (j, d) in chain.joints().iter().zip(&desc.joints) {
+        let r = j.placement.rotation * Vector3::z();
+        let ok_axis = match j.kind {
+            JointKind::Revolute => j.axis.z.abs() > 1.0 - tol,
+            JointKind::Prismatic => j.axis.z.abs() < tol,
+        };
+        if (r.z.abs() < 1.0 - tol) || j.placement.translation.z.abs() > tol || !ok_axis {
+            return Err(ModelError::at(
+                d.location.clone(),
+                format!("joint `{}` leaves the plane: a planar arm needs z axes and origins in the xy-plane", j.name),
+            ));
+        }
+    }
+    if chain.tool().translation.z.abs() > tol {
+        return Err(ModelError::at(desc.location.clone(), "the tool point leaves the xy-plane"));
+    }
+    Ok(())
+}

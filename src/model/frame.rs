@@ -1,0 +1,73 @@
+//! A rigid transform as a rotation matrix and a translation: the form the kernels use
+//! (cheaper to compose than quaternions, exact for axis permutations).
+
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+/// Pose of a frame B in a frame A: a point p_B maps to `rot * p_B + pos` in A.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    pub rot: Matrix3<f64>,
+    pub pos: Vector3<f64>,
+}
+
+impl Default for Frame {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Frame {
+    pub const IDENTITY: Frame = Frame {
+        rot: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        pos: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
+        Self {
+            rot: iso.rotation.to_rotation_matrix().into_inner(),
+            pos: iso.translation.vector,
+        }
+    }
+
+    pub fn to_isometry(&self) -> Isometry3<f64> {
+        let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.rot));
+        Isometry3::from_parts(Translation3::from(self.pos), rot)
+    }
+
+    /// `self * other`: other's pose (given in self's frame) in self's parent frame.
+    #[inline(always)]
+    pub fn compose(&self, other: &Frame) -> Frame {
+        Frame {
+            rot: self.rot * other.rot,
+            pos: self.pos + self.rot * other.pos,
+        }
+    }
+
+    /// A point given in this frame, expressed in the parent frame.
+    #[inline(always)]
+    pub fn point(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.pos + self.rot * p
+    }
+
+    pub fn inverse(&self) -> Frame {
+        let rt = self.rot.transpose();
+        Frame {
+            rot: rt,
+            pos: -(rt * self.pos),
+        }
+    }
+
+    /// 4x4 homogeneous matrix.
+    pub fn to_matrix(&self) -> Matrix4<f64> {
+        let mut m = Matrix4::identity();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rot);
+        m.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.pos);
+        m
+    }
+
+    /// Row-major nested arrays, as in the reference JSON.
+    pub fn to_rows(&self) -> [[f64; 4]; 4] {
+        let m = self.to_matrix();
+        std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+    }
+}

@@ -1,0 +1,267 @@
+//! Stage 2: the validated model. A [`Robot`] is a serial [`Chain`] of revolute and
+//! prismatic joints with limits, link capsules and mass properties, plus the task it is
+//! asked to do. Once built, every value has been checked: axes are unit vectors, limits
+//! are ordered, inertias are physical, the home configuration is within limits.
+//!
+//! Frames: the base frame is the world frame. Joint i's frame is placed in joint i-1's
+//! frame by a constant pose and moves about or along its axis; the kernels use an
+//! equivalent "aligned" form in which every joint axis is the local z axis (see
+//! [`Chain::aligned`]). Units: SI, radians.
+
+mod build;
+pub mod frame;
+
+pub use build::{ModelError, load_robot};
+pub use frame::Frame;
+
+use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};
+
+/// Revolute (angle about the axis) or prismatic (displacement along it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+/// Position (rad or m), speed (rad/s or m/s) and effort (N m or N) limits; infinite
+/// where unlimited. Invariant: lower <= upper, velocity > 0, effort > 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    pub lower: f64,
+    pub upper: f64,
+    pub velocity: f64,
+    pub effort: f64,
+}
+
+impl Limits {
+    pub fn contains(&self, q: f64) -> bool {
+        q >= self.lower && q <= self.upper
+    }
+    pub fn is_bounded(&self) -> bool {
+        self.lower.is_finite() && self.upper.is_finite()
+    }
+}
+
+/// Mass properties of a link in a given frame: mass (kg), centre of mass (m) and inertia
+/// about the centre of mass (kg m^2). Invariant: mass >= 0, inertia symmetric positive
+/// semi-definite with principal moments satisfying the triangle inequality.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidBody {
+    pub mass: f64,
+    pub com: Vector3<f64>,
+    pub inertia: Matrix3<f64>,
+}
+
+impl RigidBody {
+    pub const MASSLESS: RigidBody = RigidBody {
+        mass: 0.0,
+        com: Vector3::new(0.0, 0.0, 0.0),
+        inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// The body expressed in a frame rotated by `r^T` (new coordinates = r^T old).
+    pub fn rotated_into(&self, r: &Matrix3<f64>) -> RigidBody {
+        let rt = r.transpose();
+        RigidBody {
+            mass: self.mass,
+            com: rt * self.com,
+            inertia: rt * self.inertia * r,
+        }
+    }
+}
+
+/// One joint and the link it carries, as described (joint frame conventions).
+#[derive(Debug, Clone)]
+pub struct Joint {
+    pub name: String,
+    pub kind: JointKind,
+    /// Joint frame in the previous joint frame (base frame for the first) at q = 0.
+    pub placement: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    pub limits: Limits,
+    /// Capsule radius of the link from this joint to the next joint (or the tool), m.
+    pub radius: f64,
+    /// The link's mass properties in the joint frame.
+    pub body: RigidBody,
+}
+
+/// The kernel form of one joint: axis along local z.
+///
+/// With A_i a rotation taking z to joint i's axis, the aligned frame is G_i = F_i A_i and
+/// G_i = G_{i-1} * placement * M_z(q_i), where M_z is a rotation about or a translation
+/// along z. `align` is A_i, so F_i = G_i A_i^T.
+#[derive(Debug, Clone, Copy)]
+pub struct AlignedJoint {
+    pub kind: JointKind,
+    pub placement: Frame,
+    pub align: Matrix3<f64>,
+    /// The link's mass properties in the aligned frame G_i.
+    pub body: RigidBody,
+}
+
+/// A validated serial chain.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    joints: Vec<Joint>,
+    tool: Isometry3<f64>,
+    aligned: Vec<AlignedJoint>,
+    aligned_tool: Frame,
+}
+
+impl Chain {
+    pub(crate) fn new(joints: Vec<Joint>, tool: Isometry3<f64>) -> Self {
+        let mut aligned = Vec::with_capacity(joints.len());
+        let mut prev_align = Matrix3::identity();
+        for j in &joints {
+            let a = aligning_rotation(&j.axis);
+            let p = Frame::from_isometry(&j.placement);
+            aligned.push(AlignedJoint {
+                kind: j.kind,
+                placement: Frame {
+                    rot: prev_align.transpose() * p.rot * a,
+                    pos: prev_align.transpose() * p.pos,
+                },
+                align: a,
+                body: j.body.rotated_into(&a),
+            });
+            prev_align = a;
+        }
+        let t = Frame::from_isometry(&tool);
+        let aligned_tool = Frame {
+            rot: prev_align.transpose() * t.rot,
+            pos: prev_align.transpose() * t.pos,
+        };
+        Self {
+            joints,
+            tool,
+            aligned,
+            aligned_tool,
+        }
+    }
+
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    /// Tool frame in the last joint frame.
+    pub fn tool(&self) -> &Isometry3<f64> {
+        &self.tool
+    }
+    /// The kernel form of the joints (axis along local z).
+    pub fn aligned(&self) -> &[AlignedJoint] {
+        &self.aligned
+    }
+    /// Tool frame in the last aligned joint frame.
+    pub fn aligned_tool(&self) -> &Frame {
+        &self.aligned_tool
+    }
+    /// Total mass of the moving links, kg.
+    pub fn mass(&self) -> f64 {
+        self.joints.iter().map(|j| j.body.mass).sum()
+    }
+    /// Length of each link segment: joint i's origin to joint i+1's (or the tool), m.
+    pub fn segment_lengths(&self) -> Vec<f64> {
+        let n = self.joints.len();
+        (0..n)
+            .map(|i| {
+                if i + 1 < n {
+                    self.joints[i + 1].placement.translation.vector.norm()
+                } else {
+                    self.tool.translation.vector.norm()
+                }
+            })
+            .collect()
+    }
+}
+
+/// A rotation taking z to `axis`, exact (entries 0 and +-1) for coordinate axes.
+fn aligning_rotation(axis: &Unit<Vector3<f64>>) -> Matrix3<f64> {
+    let a = axis.into_inner();
+    if a == Vector3::z() {
+        return Matrix3::identity();
+    }
+    // Helper: the coordinate axis least aligned with a.
+    let k = a.iamin();
+    let mut e = Vector3::zeros();
+    e[k] = 1.0;
+    let u = e.cross(&a).normalize();
+    let v = a.cross(&u);
+    Matrix3::from_columns(&[u, v, a])
+}
+
+/// Whether the arm moves in the base xy-plane or in space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Space {
+    Planar,
+    Spatial,
+}
+
+/// The tool coordinates a task prescribes (SPEC "Conventions").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Task {
+    /// Planar: x, y. Spatial: x, y, z.
+    Position,
+    /// Planar: x, y and the tool angle about z; `angle` is the fixed angle used by
+    /// workspace maps (rad).
+    PositionAngle { angle: f64 },
+    /// Spatial: position with the tool orientation fixed at `orientation` (base frame).
+    PositionOrientation { orientation: UnitQuaternion<f64> },
+    /// Spatial: full pose.
+    Pose,
+}
+
+impl Task {
+    /// Rows of the 6 x n geometric Jacobian (linear x y z, angular x y z) this task
+    /// prescribes.
+    pub fn rows(&self, space: Space) -> &'static [usize] {
+        match (space, self) {
+            (Space::Planar, Task::Position) => &[0, 1],
+            (Space::Planar, _) => &[0, 1, 5],
+            (Space::Spatial, Task::Position) => &[0, 1, 2],
+            (Space::Spatial, _) => &[0, 1, 2, 3, 4, 5],
+        }
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Task::Position => "position",
+            Task::PositionAngle { .. } => "position_angle",
+            Task::PositionOrientation { .. } => "position_orientation",
+            Task::Pose => "pose",
+        }
+    }
+}
+
+/// An arm, validated, with its task.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    pub name: String,
+    pub chain: Chain,
+    pub space: Space,
+    pub task: Task,
+    /// Home configuration (within limits).
+    pub home: Vec<f64>,
+    /// Gravity in the base frame, m/s^2.
+    pub gravity: Vector3<f64>,
+    /// L: linear Jacobian rows are divided by it in singularity measures (m, > 0).
+    pub characteristic_length: f64,
+    /// Things noticed while loading (locked joints), for stderr.
+    pub notes: Vec<String>,
+}
+
+impl Robot {
+    pub fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+    /// Task dimension m.
+    pub fn task_dim(&self) -> usize {
+        self.task.rows(self.space).len()
+    }
+    /// Degree of redundancy r = n - m (negative when the arm cannot do the task).
+    pub fn redundancy(&self) -> isize {
+        self.dof() as isize - self.task_dim() as isize
+    }
+}

@@ -1,0 +1,728 @@
+//! The design file (YAML): what a designer writes to describe an arm.
+//!
+//! Exactly one of `planar`, `spatial` or `urdf` describes the chain. Lengths are metres,
+//! angles radians unless the field name ends in `_deg`; masses kilograms. Unknown fields
+//! are rejected. The types here mirror the file; [`DesignFile::chain`] turns them into the
+//! neutral [`ChainDesc`], and the model layer validates the values.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use schemars::JsonSchema;
+use serde::Deserialize;
+use serde_saphyr::Spanned;
+
+use super::chain::{
+    BodyDesc, ChainDesc, JointDesc, JointKindDesc, LimitsDesc, pose_xyz_rpy, rotation_rpy,
+};
+use super::error::{Location, SpecError, read_text};
+use super::urdf;
+
+/// A design file: one arm, its task and (later) its requirements.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DesignFile {
+    /// Short name used in reports (default: the file stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    #[serde(default)]
+    pub description: Option<String>,
+    /// A planar arm: revolute joints about the base z axis, links in the xy-plane.
+    #[serde(default)]
+    #[schemars(with = "Option<PlanarArm>")]
+    pub planar: Option<Spanned<PlanarArm>>,
+    /// A spatial arm: joints placed by origin and axis, or by Denavit-Hartenberg rows.
+    #[serde(default)]
+    #[schemars(with = "Option<SpatialArm>")]
+    pub spatial: Option<Spanned<SpatialArm>>,
+    /// A chain taken from a URDF file, with optional overrides.
+    #[serde(default)]
+    #[schemars(with = "Option<UrdfArm>")]
+    pub urdf: Option<Spanned<UrdfArm>>,
+    /// Home configuration in radians (revolute) and metres (prismatic).
+    #[serde(default)]
+    #[schemars(with = "Option<Vec<f64>>")]
+    pub home: Option<Spanned<Vec<f64>>>,
+    /// Home configuration in degrees (revolute) and metres (prismatic).
+    #[serde(default)]
+    #[schemars(with = "Option<Vec<f64>>")]
+    pub home_deg: Option<Spanned<Vec<f64>>>,
+    /// Gravity in the base frame, m/s^2 (default: (0, 0, -9.81) for spatial arms and
+    /// URDFs; (0, 0, 0) for planar arms, which lie in a horizontal plane unless told).
+    #[serde(default)]
+    pub gravity: Option<[f64; 3]>,
+    /// Which tool coordinates the task prescribes (default: position).
+    #[serde(default)]
+    #[schemars(with = "Option<TaskSpec>")]
+    pub task: Option<Spanned<TaskSpec>>,
+    /// Characteristic length L (m) that makes singularity measures unit-free (default:
+    /// the sum of the link lengths).
+    #[serde(default)]
+    #[schemars(with = "Option<f64>")]
+    pub characteristic_length: Option<Spanned<f64>>,
+}
+
+/// Revolute or prismatic.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum JointType {
+    #[default]
+    Revolute,
+    Prismatic,
+}
+
+/// Position, velocity and effort limits of one joint. Absent means unlimited.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// Lower position limit, rad or m.
+    pub lower: Option<f64>,
+    /// Upper position limit, rad or m.
+    pub upper: Option<f64>,
+    /// Lower position limit of a revolute joint, degrees.
+    pub lower_deg: Option<f64>,
+    /// Upper position limit of a revolute joint, degrees.
+    pub upper_deg: Option<f64>,
+    /// Speed limit, rad/s or m/s.
+    pub velocity: Option<f64>,
+    /// Torque or force limit, N m or N.
+    pub effort: Option<f64>,
+}
+
+/// Mass properties of the link a joint carries, in that joint's frame.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct InertialSpec {
+    /// kg
+    #[schemars(with = "f64")]
+    pub mass: Spanned<f64>,
+    /// Centre of mass in the joint frame, m (planar: x along the link).
+    #[serde(default)]
+    pub com: [f64; 3],
+    /// Inertia tensor about the centre of mass, joint-frame axes, kg m^2.
+    #[serde(default)]
+    pub inertia: InertiaSpec,
+}
+
+/// The six independent entries of a symmetric inertia tensor.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct InertiaSpec {
+    #[serde(default)]
+    pub ixx: f64,
+    #[serde(default)]
+    pub ixy: f64,
+    #[serde(default)]
+    pub ixz: f64,
+    #[serde(default)]
+    pub iyy: f64,
+    #[serde(default)]
+    pub iyz: f64,
+    #[serde(default)]
+    pub izz: f64,
+}
+
+impl InertiaSpec {
+    pub fn matrix(&self) -> Matrix3<f64> {
+        Matrix3::new(
+            self.ixx, self.ixy, self.ixz, self.ixy, self.iyy, self.iyz, self.ixz, self.iyz,
+            self.izz,
+        )
+    }
+}
+
+/// A planar arm: joint i turns about z by (offset + q_i), then its link of `length` runs
+/// along the new x axis to the next joint (the last link ends at the tool point).
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlanarArm {
+    #[schemars(with = "Vec<PlanarJoint>")]
+    pub joints: Vec<Spanned<PlanarJoint>>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlanarJoint {
+    #[serde(default)]
+    pub name: Option<String>,
+    /// revolute (about z) or prismatic (along the link direction).
+    #[serde(default, rename = "type")]
+    pub kind: JointType,
+    /// Length of the link after this joint, m (> 0).
+    #[schemars(with = "f64")]
+    pub length: Spanned<f64>,
+    /// Fixed angle added to the joint angle, rad.
+    #[serde(default)]
+    pub offset: Option<f64>,
+    /// Fixed angle added to the joint angle, degrees.
+    #[serde(default)]
+    pub offset_deg: Option<f64>,
+    #[serde(default)]
+    pub limits: LimitsSpec,
+    /// Capsule radius of the link, m (default 0: a line segment).
+    #[serde(default)]
+    #[schemars(with = "Option<f64>")]
+    pub radius: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub inertial: Option<InertialSpec>,
+}
+
+/// Denavit-Hartenberg convention of a spatial arm's rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum DhConvention {
+    /// Row i: T = Rz(theta + q) Tz(d) Tx(a) Rx(alpha).
+    Standard,
+    /// Row i (Craig): T = Rx(alpha) Tx(a) Rz(theta + q) Tz(d), with a and alpha those of
+    /// the previous link.
+    Modified,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SpatialArm {
+    /// Set when joints are given as `dh` rows; then every joint must have one.
+    #[serde(default)]
+    pub dh: Option<DhConvention>,
+    #[schemars(with = "Vec<SpatialJoint>")]
+    pub joints: Vec<Spanned<SpatialJoint>>,
+    /// Tool frame in the last joint frame (default: identity).
+    #[serde(default)]
+    pub tool: Option<PoseSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SpatialJoint {
+    #[serde(default)]
+    pub name: Option<String>,
+    #[serde(default, rename = "type")]
+    pub kind: JointType,
+    /// Joint frame in the previous joint frame at q = 0.
+    #[serde(default)]
+    pub origin: Option<PoseSpec>,
+    /// Joint axis in its own frame (default z); normalised on load.
+    #[serde(default)]
+    #[schemars(with = "Option<[f64; 3]>")]
+    pub axis: Option<Spanned<[f64; 3]>>,
+    /// Denavit-Hartenberg row (instead of origin and axis).
+    #[serde(default)]
+    pub dh: Option<DhRow>,
+    #[serde(default)]
+    pub limits: LimitsSpec,
+    /// Capsule radius of the link after this joint, m.
+    #[serde(default)]
+    #[schemars(with = "Option<f64>")]
+    pub radius: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub inertial: Option<InertialSpec>,
+}
+
+/// A pose: translation (m) and roll-pitch-yaw (URDF order: R = Rz(y) Ry(p) Rx(r)).
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    #[serde(default)]
+    pub rpy: Option<[f64; 3]>,
+    #[serde(default)]
+    pub rpy_deg: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DhRow {
+    #[serde(default)]
+    pub a: f64,
+    #[serde(default)]
+    pub d: f64,
+    #[serde(default)]
+    pub alpha: Option<f64>,
+    #[serde(default)]
+    pub alpha_deg: Option<f64>,
+    #[serde(default)]
+    pub theta: Option<f64>,
+    #[serde(default)]
+    pub theta_deg: Option<f64>,
+}
+
+/// A chain read from a URDF file, from its root link to `tip`.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct UrdfArm {
+    /// Path of the URDF, relative to the design file.
+    pub file: String,
+    /// Tool link (default: the only leaf link).
+    #[serde(default)]
+    pub tip: Option<String>,
+    /// Treat the chain as planar (all axes along base z, origins in the xy-plane).
+    #[serde(default)]
+    pub planar: bool,
+    /// Per-joint overrides, by joint name.
+    #[serde(default)]
+    #[schemars(with = "BTreeMap<String, JointOverride>")]
+    pub joints: BTreeMap<String, Spanned<JointOverride>>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct JointOverride {
+    #[serde(default)]
+    pub limits: Option<LimitsSpec>,
+    #[serde(default)]
+    pub radius: Option<f64>,
+}
+
+/// The tool coordinates a task prescribes.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TaskSpec {
+    /// Tool position only (planar: x, y; spatial: x, y, z).
+    Position,
+    /// Planar: x, y and the tool angle about z. `angle`/`angle_deg` fixes the angle
+    /// for workspace maps (default 0).
+    PositionAngle {
+        #[serde(default)]
+        angle: Option<f64>,
+        #[serde(default)]
+        angle_deg: Option<f64>,
+    },
+    /// Spatial: position with the tool orientation held at a fixed value.
+    PositionOrientation {
+        #[serde(default)]
+        rpy: Option<[f64; 3]>,
+        #[serde(default)]
+        rpy_deg: Option<[f64; 3]>,
+    },
+    /// Spatial: full pose (position and orientation both prescribed along a path).
+    Pose,
+}
+
+/// Parse a YAML document into `T`, with file:line:column on failure.
+pub fn parse_yaml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, SpecError> {
+    let options = serde_saphyr::options! { with_snippet: false };
+    serde_saphyr::from_str_with_options::<T>(text, options).map_err(|e| {
+        let location = e
+            .location()
+            .map_or_else(|| Location::start(path), |l| Location::from_yaml(path, &l));
+        let message = first_line_without_location(&e.to_string());
+        SpecError::invalid(location, message)
+    })
+}
+
+/// serde-saphyr's messages may repeat the position; keep the message itself.
+fn first_line_without_location(message: &str) -> String {
+    let line = message.lines().next().unwrap_or(message).trim();
+    match line.rfind(" at line ") {
+        Some(i) => line[..i].to_string(),
+        None => line.to_string(),
+    }
+}
+
+fn at(path: &Path, loc: &serde_saphyr::Location) -> Location {
+    Location::from_yaml(path, loc)
+}
+
+/// `Some(value in radians)` from a radian field and a degree field, at most one set.
+fn angle(
+    rad: Option<f64>,
+    deg: Option<f64>,
+    what: &str,
+    location: &Location,
+) -> Result<Option<f64>, SpecError> {
+    match (rad, deg) {
+        (Some(_), Some(_)) => Err(SpecError::invalid(
+            location.clone(),
+            format!("give {what} or {what}_deg, not both"),
+        )),
+        (Some(r), None) => Ok(Some(r)),
+        (None, Some(d)) => Ok(Some(d.to_radians())),
+        (None, None) => Ok(None),
+    }
+}
+
+fn rpy_of(
+    rpy: Option<[f64; 3]>,
+    rpy_deg: Option<[f64; 3]>,
+    location: &Location,
+) -> Result<[f64; 3], SpecError> {
+    match (rpy, rpy_deg) {
+        (Some(_), Some(_)) => Err(SpecError::invalid(
+            location.clone(),
+            "give rpy or rpy_deg, not both",
+        )),
+        (Some(r), None) => Ok(r),
+        (None, Some(d)) => Ok(d.map(f64::to_radians)),
+        (None, None) => Ok([0.0; 3]),
+    }
+}
+
+impl PoseSpec {
+    pub fn isometry(&self, location: &Location) -> Result<Isometry3<f64>, SpecError> {
+        Ok(pose_xyz_rpy(
+            self.xyz,
+            rpy_of(self.rpy, self.rpy_deg, location)?,
+        ))
+    }
+}
+
+impl LimitsSpec {
+    /// Limits in SI units; degree fields only for revolute joints.
+    pub fn resolve(&self, kind: JointType, location: &Location) -> Result<LimitsDesc, SpecError> {
+        if kind == JointType::Prismatic && (self.lower_deg.is_some() || self.upper_deg.is_some()) {
+            return Err(SpecError::invalid(
+                location.clone(),
+                "a prismatic joint's limits are lengths: use lower/upper in metres, not *_deg",
+            ));
+        }
+        let mut limits = LimitsDesc::default();
+        if let Some(v) = angle(self.lower, self.lower_deg, "lower", location)? {
+            limits.lower = v;
+        }
+        if let Some(v) = angle(self.upper, self.upper_deg, "upper", location)? {
+            limits.upper = v;
+        }
+        if let Some(v) = self.velocity {
+            limits.velocity = v;
+        }
+        if let Some(v) = self.effort {
+            limits.effort = v;
+        }
+        Ok(limits)
+    }
+
+    /// This override applied on top of `base`: fields given here replace those in base.
+    pub fn apply_to(
+        &self,
+        base: LimitsDesc,
+        kind: JointType,
+        location: &Location,
+    ) -> Result<LimitsDesc, SpecError> {
+        let given = self.resolve(kind, location)?;
+        let pick = |set: bool, v: f64, b: f64| if set { v } else { b };
+        Ok(LimitsDesc {
+            lower: pick(self.lower.is_some() || self.lower_deg.is_some(), given.lower, base.lower),
+            upper: pick(self.upper.is_some() || self.upper_deg.is_some(), given.upper, base.upper),
+            velocity: pick(self.velocity.is_some(), given.velocity, base.velocity),
+            effort: pick(self.effort.is_some(), given.effort, base.effort),
+        })
+    }
+}
+
+impl InertialSpec {
+    pub fn body(&self) -> BodyDesc {
+        BodyDesc {
+            mass: self.mass.value,
+            com: Vector3::from(self.com),
+            inertia: self.inertia.matrix(),
+        }
+    }
+}
+
+fn radius_of(radius: &Option<Spanned<f64>>, path: &Path) -> Result<f64, SpecError> {
+    match radius {
+        None => Ok(0.0),
+        Some(r) if r.value >= 0.0 && r.value.is_finite() => Ok(r.value),
+        Some(r) => Err(SpecError::invalid(
+            at(path, &r.referenced),
+            format!("radius must be a finite length >= 0, found {}", r.value),
+        )),
+    }
+}
+
+fn mass_checked(inertial: &Option<InertialSpec>, path: &Path) -> Result<Option<BodyDesc>, SpecError> {
+    match inertial {
+        None => Ok(None),
+        Some(i) if i.mass.value >= 0.0 && i.mass.value.is_finite() => Ok(Some(i.body())),
+        Some(i) => Err(SpecError::invalid(
+            at(path, &i.mass.referenced),
+            format!("mass must be >= 0, found {}", i.mass.value),
+        )),
+    }
+}
+
+fn kind_desc(kind: JointType) -> JointKindDesc {
+    match kind {
+        JointType::Revolute => JointKindDesc::Revolute,
+        JointType::Prismatic => JointKindDesc::Prismatic,
+    }
+}
+
+fn rot_z(angle: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle)
+}
+
+fn rot_x(angle: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angle)
+}
+
+fn translation(x: f64, y: f64, z: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::identity())
+}
+
+impl PlanarArm {
+    fn chain(&self, path: &Path, whole: &Location) -> Result<ChainDesc, SpecError> {
+        if self.joints.is_empty() {
+            return Err(SpecError::invalid(whole.clone(), "a planar arm needs at least one joint"));
+        }
+        let mut joints = Vec::with_capacity(self.joints.len());
+        let mut previous_length = 0.0;
+        for (i, spanned) in self.joints.iter().enumerate() {
+            let j = &spanned.value;
+            let location = at(path, &spanned.referenced);
+            let length = j.length.value;
+            if !(length > 0.0 && length.is_finite()) {
+                return Err(SpecError::invalid(
+                    at(path, &j.length.referenced),
+                    format!("link length must be a finite length > 0 m, found {length}"),
+                ));
+            }
+            let offset = angle(j.offset, j.offset_deg, "offset", &location)?.unwrap_or(0.0);
+            let placement = translation(previous_length, 0.0, 0.0)
+                * Isometry3::from_parts(Translation3::identity(), rot_z(offset));
+            let axis = match j.kind {
+                JointType::Revolute => Vector3::z(),
+                JointType::Prismatic => Vector3::x(),
+            };
+            joints.push(JointDesc {
+                name: j.name.clone().unwrap_or_else(|| format!("j{}", i + 1)),
+                kind: kind_desc(j.kind),
+                placement,
+                axis,
+                limits: j.limits.resolve(j.kind, &location)?,
+                radius: radius_of(&j.radius, path)?,
+                body: mass_checked(&j.inertial, path)?,
+                location,
+            });
+            previous_length = length;
+        }
+        Ok(ChainDesc {
+            joints,
+            tool: translation(previous_length, 0.0, 0.0),
+            planar: true,
+            location: whole.clone(),
+        })
+    }
+}
+
+impl SpatialArm {
+    fn chain(&self, path: &Path, whole: &Location) -> Result<ChainDesc, SpecError> {
+        if self.joints.is_empty() {
+            return Err(SpecError::invalid(whole.clone(), "a spatial arm needs at least one joint"));
+        }
+        let mut joints = Vec::with_capacity(self.joints.len());
+        // Standard DH: the constant Tx(a) Rx(alpha) of row i is carried into row i + 1.
+        let mut carried = Isometry3::identity();
+        for (i, spanned) in self.joints.iter().enumerate() {
+            let j = &spanned.value;
+            let location = at(path, &spanned.referenced);
+            let (placement, axis) = match (self.dh, &j.dh) {
+                (Some(convention), Some(row)) => {
+                    if j.origin.is_some() || j.axis.is_some() {
+                        return Err(SpecError::invalid(
+                            location,
+                            "a joint with a dh row takes no origin or axis",
+                        ));
+                    }
+                    let alpha = angle(row.alpha, row.alpha_deg, "alpha", &location)?.unwrap_or(0.0);
+                    let theta = angle(row.theta, row.theta_deg, "theta", &location)?.unwrap_or(0.0);
+                    let joint_rot = Isometry3::from_parts(Translation3::identity(), rot_z(theta))
+                        * translation(0.0, 0.0, row.d);
+                    let tail = translation(row.a, 0.0, 0.0)
+                        * Isometry3::from_parts(Translation3::identity(), rot_x(alpha));
+                    match convention {
+                        DhConvention::Standard => {
+                            let p = carried * joint_rot;
+                            carried = tail;
+                            (p, Vector3::z())
+                        }
+                        DhConvention::Modified => {
+                            let front = Isometry3::from_parts(Translation3::identity(), rot_x(alpha))
+                                * translation(row.a, 0.0, 0.0);
+                            (front * joint_rot, Vector3::z())
+                        }
+                    }
+                }
+                (Some(_), None) => {
+                    return Err(SpecError::invalid(
+                        location,
+                        "this arm uses dh rows (spatial.dh is set): expected a `dh` entry for every joint",
+                    ));
+                }
+                (None, Some(_)) => {
+                    return Err(SpecError::invalid(
+                        location,
+                        "a `dh` row needs the arm's convention: set spatial.dh to standard or modified",
+                    ));
+                }
+                (None, None) => {
+                    let placement = match &j.origin {
+                        Some(o) => o.isometry(&location)?,
+                        None => Isometry3::identity(),
+                    };
+                    let axis = j.axis.as_ref().map_or(Vector3::z(), |a| Vector3::from(a.value));
+                    if let Some(a) = &j.axis {
+                        let n = Vector3::from(a.value).norm();
+                        if !(n > 1e-9 && n.is_finite()) {
+                            return Err(SpecError::invalid(
+                                at(path, &a.referenced),
+                                format!("joint axis must be a non-zero vector, found {:?}", a.value),
+                            ));
+                        }
+                    }
+                    (placement, axis)
+                }
+            };
+            joints.push(JointDesc {
+                name: j.name.clone().unwrap_or_else(|| format!("j{}", i + 1)),
+                kind: kind_desc(j.kind),
+                placement,
+                axis,
+                limits: j.limits.resolve(j.kind, &location)?,
+                radius: radius_of(&j.radius, path)?,
+                body: mass_checked(&j.inertial, path)?,
+                location,
+            });
+        }
+        let tool_spec = match &self.tool {
+            Some(t) => t.isometry(whole)?,
+            None => Isometry3::identity(),
+        };
+        Ok(ChainDesc {
+            joints,
+            tool: carried * tool_spec,
+            planar: false,
+            location: whole.clone(),
+        })
+    }
+}
+
+/// A design file read from disk, with the path it came from.
+#[derive(Debug, Clone)]
+pub struct LoadedDesign {
+    pub path: PathBuf,
+    pub file: DesignFile,
+}
+
+impl LoadedDesign {
+    pub fn read(path: &Path) -> Result<Self, SpecError> {
+        let text = read_text(path)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file: parse_yaml(path, &text)?,
+        })
+    }
+
+    /// The chain this design describes (for `urdf:`, read and reduced from the URDF, to
+    /// `tip` when given, else to the design's `urdf.tip`), with notes for stderr.
+    pub fn chain(&self, tip: Option<&str>) -> Result<(ChainDesc, urdf::Notes), SpecError> {
+        let path = &self.path;
+        let f = &self.file;
+        let given = [f.planar.is_some(), f.spatial.is_some(), f.urdf.is_some()]
+            .iter()
+            .filter(|&&b| b)
+            .count();
+        if given != 1 {
+            return Err(SpecError::invalid(
+                Location::start(path),
+                format!(
+                    "expected exactly one of `planar`, `spatial` or `urdf` to describe the arm, found {given}"
+                ),
+            ));
+        }
+        if let Some(p) = &f.planar {
+            return Ok((p.value.chain(path, &at(path, &p.referenced))?, Vec::new()));
+        }
+        if let Some(s) = &f.spatial {
+            return Ok((s.value.chain(path, &at(path, &s.referenced))?, Vec::new()));
+        }
+        let u = f.urdf.as_ref().expect("one of three is set");
+        let arm = &u.value;
+        let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&arm.file);
+        let (mut chain, notes) = urdf::read_chain_with_notes(&urdf_path, tip.or(arm.tip.as_deref()))?;
+        for (name, over) in &arm.joints {
+            let location = at(path, &over.referenced);
+            let joint = chain.joints.iter_mut().find(|j| &j.name == name).ok_or_else(|| {
+                SpecError::invalid(
+                    location.clone(),
+                    format!("no movable joint named `{name}` on the chain to the tip"),
+                )
+            })?;
+            let kind = match joint.kind {
+                JointKindDesc::Revolute => JointType::Revolute,
+                JointKindDesc::Prismatic => JointType::Prismatic,
+            };
+            if let Some(limits) = &over.value.limits {
+                joint.limits = limits.apply_to(joint.limits, kind, &location)?;
+            }
+            if let Some(r) = over.value.radius {
+                if !(r >= 0.0 && r.is_finite()) {
+                    return Err(SpecError::invalid(location, format!("radius must be >= 0, found {r}")));
+                }
+                joint.radius = r;
+            }
+        }
+        chain.planar = arm.planar;
+        Ok((chain, notes))
+    }
+
+    /// Home configuration from `home` or `home_deg`, if given.
+    pub fn home(&self, kinds: &[JointKindDesc]) -> Result<Option<Vec<f64>>, SpecError> {
+        let f = &self.file;
+        let (values, degrees, loc) = match (&f.home, &f.home_deg) {
+            (Some(a), Some(_)) => {
+                return Err(SpecError::invalid(
+                    at(&self.path, &a.referenced),
+                    "give home or home_deg, not both",
+                ));
+            }
+            (Some(h), None) => (&h.value, false, at(&self.path, &h.referenced)),
+            (None, Some(h)) => (&h.value, true, at(&self.path, &h.referenced)),
+            (None, None) => return Ok(None),
+        };
+        if values.len() != kinds.len() {
+            return Err(SpecError::invalid(
+                loc,
+                format!("expected {} home values (one per joint), found {}", kinds.len(), values.len()),
+            ));
+        }
+        Ok(Some(
+            values
+                .iter()
+                .zip(kinds)
+                .map(|(&v, k)| match (degrees, k) {
+                    (true, JointKindDesc::Revolute) => v.to_radians(),
+                    _ => v,
+                })
+                .collect(),
+        ))
+    }
+
+    pub fn location_of(&self, loc: &serde_saphyr::Location) -> Location {
+        at(&self.path, loc)
+    }
+}
+
+impl TaskSpec {
+    /// The fixed planar tool angle (rad), if any.
+    pub fn planar_angle(&self, location: &Location) -> Result<f64, SpecError> {
+        match self {
+            TaskSpec::PositionAngle { angle: a, angle_deg } => {
+                Ok(angle(*a, *angle_deg, "angle", location)?.unwrap_or(0.0))
+            }
+            _ => Ok(0.0),
+        }
+    }
+
+    /// The fixed spatial tool orientation, if any.
+    pub fn orientation(&self, location: &Location) -> Result<UnitQuaternion<f64>, SpecError> {
+        match self {
+            TaskSpec::PositionOrientation { rpy, rpy_deg } => {
+                Ok(rotation_rpy(rpy_of(*rpy, *rpy_deg, location)?))
+            }
+            _ => Ok(UnitQuaternion::identity()),
+        }
+    }
+}

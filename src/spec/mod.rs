@@ -1,0 +1,28 @@
+//! Stage 1 of the pipeline: file formats. Design YAML, URDF and sample JSON are read here
+//! and turned into neutral descriptions ([`chain::ChainDesc`]); nothing here judges
+//! whether the values make a usable arm (that is [`crate::model`]). Every error carries
+//! the file, line and column.
+
+pub mod chain;
+pub mod design;
+pub mod error;
+pub mod samples;
+pub mod urdf;
+
+pub use error::{Location, SpecError};
+
+use std::path::Path;
+
+/// Whether a robot argument names a URDF (by extension, or by content starting with `<`).
+pub fn is_urdf(path: &Path) -> bool {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("urdf") || e.eq_ignore_ascii_case("xml") => true,
+        Some(e) if e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml") => false,
+        _ => std::fs::read_to_string(path).is_ok_and(|t| t.trim_start().starts_with('<')),
+    }
+}
+
+/// JSON Schema of the design file, for editors.
+pub fn design_schema() -> serde_json::Value {
+    serde_json::to_value(schemars::schema_for!(design::DesignFile)).expect("schema serialises")
+}

@@ -1,0 +1,395 @@
+//! URDF input: the serial chain from the root link to a tip link.
+//!
+//! urdf-rs reads the values; roxmltree reads the same text once more for what urdf-rs
+//! does not keep: the line and column of each element (for error messages) and whether an
+//! element was written at all. Rules:
+//! - fixed joints are merged into the placement of the next movable joint (or the tool);
+//! - movable joints off the base-to-tip chain are locked at zero and their bodies ride on
+//!   the chain link they hang from (reported in [`ChainDesc`] notes);
+//! - bodies before the first movable joint belong to the fixed base and are dropped;
+//! - continuous joints are revolute without position limits;
+//! - floating and planar joints are refused; meshes and other geometry are ignored.
+
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+
+use nalgebra::{Isometry3, Matrix3, Vector3};
+
+use super::chain::{BodyDesc, ChainDesc, JointDesc, JointKindDesc, LimitsDesc, pose_xyz_rpy};
+use super::error::{Location, SpecError, read_text};
+
+/// What reading a URDF chain noticed that a user should hear about (printed on stderr).
+pub type Notes = Vec<String>;
+
+
+/// Read `path` and reduce it to the chain from its root to `tip`, with notes about
+/// locked joints.
+pub fn read_chain_with_notes(path: &Path, tip: Option<&str>) -> Result<(ChainDesc, Notes), SpecError> {
+    let text = read_text(path)?;
+    parse_chain(path, &text, tip)
+}
+
+struct Positions<'a> {
+    path: &'a Path,
+    text: &'a str,
+    joints: HashMap<String, roxmltree::Node<'a, 'a>>,
+    links: HashMap<String, roxmltree::Node<'a, 'a>>,
+}
+
+impl Positions<'_> {
+    fn at(&self, node: roxmltree::Node) -> Location {
+        Location::from_offset(self.path, self.text, node.range().start)
+    }
+    fn joint(&self, name: &str) -> Location {
+        self.joints
+            .get(name)
+            .map_or_else(|| Location::start(self.path), |n| self.at(*n))
+    }
+    fn child<'b>(&self, node: roxmltree::Node<'b, 'b>, tag: &str) -> Option<roxmltree::Node<'b, 'b>> {
+        node.children().find(|c| c.has_tag_name(tag))
+    }
+}
+
+const NUMERIC: &[(&str, &[(&str, usize)])] = &[
+    ("origin", &[("xyz", 3), ("rpy", 3)]),
+    ("axis", &[("xyz", 3)]),
+    (
+        "limit",
+        &[("lower", 1), ("upper", 1), ("effort", 1), ("velocity", 1)],
+    ),
+    ("mass", &[("value", 1)]),
+    (
+        "inertia",
+        &[("ixx", 1), ("ixy", 1), ("ixz", 1), ("iyy", 1), ("iyz", 1), ("izz", 1)],
+    ),
+];
+
+/// Check every numeric attribute urdf-rs will read, so that a bad one is reported where
+/// it stands.
+fn check_numbers(pos: &Positions, doc: &roxmltree::Document) -> Result<(), SpecError> {
+    for node in doc.descendants().filter(|n| n.is_element()) {
+        let tag = node.tag_name().name();
+        let Some((_, attrs)) = NUMERIC.iter().find(|(t, _)| *t == tag) else {
+            continue;
+        };
+        for (attr, count) in *attrs {
+            let Some(value) = node.attribute(*attr) else {
+                continue;
+            };
+            let parts: Vec<_> = value.split_whitespace().collect();
+            let ok = parts.len() == *count
+                && parts.iter().all(|p| p.parse::<f64>().is_ok_and(f64::is_finite));
+            if !ok {
+                let range = node.attribute_node(*attr).map_or(node.range(), |a| a.range());
+                return Err(SpecError::invalid(
+                    Location::from_offset(pos.path, pos.text, range.start),
+                    format!(
+                        "<{tag} {attr}=\"{value}\">: expected {count} finite number{}",
+                        if *count == 1 { "" } else { "s separated by spaces" }
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The URDF text reduced to the chain from the root to `tip`.
+pub fn parse_chain(path: &Path, text: &str, tip: Option<&str>) -> Result<(ChainDesc, Notes), SpecError> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| {
+        let p = e.pos();
+        SpecError::invalid(
+            Location::new(path, u64::from(p.row), u64::from(p.col)),
+            format!("not well-formed XML: {e}"),
+        )
+    })?;
+    let root = doc.root_element();
+    if !root.has_tag_name("robot") {
+        return Err(SpecError::invalid(
+            Location::from_offset(path, text, root.range().start),
+            format!("expected a <robot> root element, found <{}>", root.tag_name().name()),
+        ));
+    }
+    let mut pos = Positions {
+        path,
+        text,
+        joints: HashMap::new(),
+        links: HashMap::new(),
+    };
+    for node in root.children().filter(|n| n.is_element()) {
+        let map = match node.tag_name().name() {
+            "joint" => &mut pos.joints,
+            "link" => &mut pos.links,
+            _ => continue,
+        };
+        let Some(name) = node.attribute("name") else {
+            return Err(SpecError::invalid(
+                pos_at(path, text, node),
+                format!("<{}> needs a name attribute", node.tag_name().name()),
+            ));
+        };
+        if map.insert(name.to_string(), node).is_some() {
+            return Err(SpecError::invalid(
+                pos_at(path, text, node),
+                format!("duplicate <{}> name `{name}`", node.tag_name().name()),
+            ));
+        }
+    }
+    for (name, node) in &pos.joints {
+        let Some(kind) = node.attribute("type") else {
+            return Err(SpecError::invalid(pos.at(*node), format!("joint `{name}` needs a type")));
+        };
+        const KNOWN: &[&str] = &["revolute", "continuous", "prismatic", "fixed", "floating", "planar"];
+        if !KNOWN.contains(&kind) {
+            return Err(SpecError::invalid(
+                pos.at(*node),
+                format!("joint `{name}`: unknown type `{kind}`, expected one of {}", KNOWN.join(", ")),
+            ));
+        }
+        for tag in ["parent", "child"] {
+            let Some(el) = pos.child(*node, tag) else {
+                return Err(SpecError::invalid(pos.at(*node), format!("joint `{name}` has no <{tag}>")));
+            };
+            let link = el.attribute("link").unwrap_or("");
+            if !pos.links.contains_key(link) {
+                return Err(SpecError::invalid(
+                    pos.at(el),
+                    format!("joint `{name}`: <{tag} link=\"{link}\"> names no <link> in this file"),
+                ));
+            }
+        }
+    }
+    check_numbers(&pos, &doc)?;
+
+    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+        SpecError::invalid(Location::start(path), format!("cannot read URDF: {e}"))
+    })?;
+    build_chain(&pos, &robot, tip)
+}
+
+fn pos_at(path: &Path, text: &str, node: roxmltree::Node) -> Location {
+    Location::from_offset(path, text, node.range().start)
+}
+
+fn body_of(link: &urdf_rs::Link) -> BodyDesc {
+    let i = &link.inertial;
+    let it = &i.inertia;
+    let local = BodyDesc {
+        mass: i.mass.value,
+        com: Vector3::zeros(),
+        inertia: Matrix3::new(
+            it.ixx, it.ixy, it.ixz, it.ixy, it.iyy, it.iyz, it.ixz, it.iyz, it.izz,
+        ),
+    };
+    local.transformed(&pose_xyz_rpy(i.origin.xyz.0, i.origin.rpy.0))
+}
+
+fn build_chain(
+    pos: &Positions,
+    robot: &urdf_rs::Robot,
+    tip: Option<&str>,
+) -> Result<(ChainDesc, Notes), SpecError> {
+    let links: HashMap<&str, &urdf_rs::Link> =
+        robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+    for j in &robot.joints {
+        if let Some(other) = parent_joint.insert(j.child.link.as_str(), j) {
+            return Err(SpecError::invalid(
+                pos.joint(&j.name),
+                format!(
+                    "link `{}` is the child of two joints (`{}` and `{}`): a URDF must be a tree",
+                    j.child.link, other.name, j.name
+                ),
+            ));
+        }
+        children.entry(j.parent.link.as_str()).or_default().push(j);
+    }
+    // Every link must reach a root by walking up; a cycle means a loop.
+    for j in &robot.joints {
+        let mut seen = HashSet::new();
+        let mut link = j.child.link.as_str();
+        while let Some(pj) = parent_joint.get(link) {
+            if !seen.insert(pj.name.as_str()) {
+                return Err(SpecError::invalid(
+                    pos.joint(&j.name),
+                    format!("joint `{}` is part of a kinematic loop: a URDF must be a tree", j.name),
+                ));
+            }
+            link = pj.parent.link.as_str();
+        }
+    }
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|n| !parent_joint.contains_key(n))
+        .collect();
+    if roots.len() != 1 {
+        return Err(SpecError::invalid(
+            Location::start(pos.path),
+            format!("expected one root link, found {}: {}", roots.len(), roots.join(", ")),
+        ));
+    }
+    let tip_name = match tip {
+        Some(t) => {
+            if !links.contains_key(t) {
+                let mut names: Vec<_> = links.keys().copied().collect();
+                names.sort_unstable();
+                return Err(SpecError::invalid(
+                    Location::start(pos.path),
+                    format!("tip link `{t}` not found; links are: {}", names.join(", ")),
+                ));
+            }
+            t
+        }
+        None => {
+            let mut leaves: Vec<&str> = robot
+                .links
+                .iter()
+                .map(|l| l.name.as_str())
+                .filter(|n| !children.contains_key(n))
+                .collect();
+            if leaves.len() != 1 {
+                leaves.sort_unstable();
+                return Err(SpecError::invalid(
+                    Location::start(pos.path),
+                    format!(
+                        "the URDF has {} leaf links; choose the tool with --tip (or `tip:`), one of: {}",
+                        leaves.len(),
+                        leaves.join(", ")
+                    ),
+                ));
+            }
+            leaves[0]
+        }
+    };
+    // Joints from root to tip.
+    let mut path_joints = Vec::new();
+    let mut link = tip_name;
+    while let Some(j) = parent_joint.get(link) {
+        path_joints.push(*j);
+        link = j.parent.link.as_str();
+    }
+    path_joints.reverse();
+    let on_path: HashSet<&str> = path_joints.iter().map(|j| j.name.as_str()).collect();
+
+    let mut notes = Notes::new();
+    let mut joints: Vec<JointDesc> = Vec::new();
+    // Pose of the current link in the current segment frame (last movable joint frame).
+    let mut t = Isometry3::identity();
+    let mut segment_body = BodyDesc::ZERO;
+    let mut have_body = false;
+    let visit_link = |name: &str,
+                          t: &Isometry3<f64>,
+                          joints: &[JointDesc],
+                          have: &mut bool,
+                          acc: &mut BodyDesc,
+                          notes: &mut Notes| {
+        // The link itself and every off-chain descendant, rigidly, at q = 0.
+        let mut stack = vec![(name.to_string(), *t)];
+        while let Some((lname, lt)) = stack.pop() {
+            if let Some(l) = links.get(lname.as_str()) {
+                // Bodies before the first movable joint belong to the fixed base.
+                if !joints.is_empty() {
+                    *acc = acc.merged(&body_of(l).transformed(&lt));
+                    *have = true;
+                }
+            }
+            for cj in children.get(lname.as_str()).into_iter().flatten() {
+                if on_path.contains(cj.name.as_str()) {
+                    continue;
+                }
+                if cj.joint_type != urdf_rs::JointType::Fixed {
+                    notes.push(format!(
+                        "joint `{}` is off the chain to `{tip_name}`: locked at zero, its bodies ride on the chain",
+                        cj.name
+                    ));
+                }
+                let ct = lt * pose_xyz_rpy(cj.origin.xyz.0, cj.origin.rpy.0);
+                stack.push((cj.child.link.clone(), ct));
+            }
+        }
+    };
+    visit_link(roots[0], &t, &joints, &mut have_body, &mut segment_body, &mut notes);
+    for j in &path_joints {
+        let origin = pose_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
+        let node = pos.joints.get(&j.name).copied();
+        let location = pos.joint(&j.name);
+        use urdf_rs::JointType as U;
+        let kind = match j.joint_type {
+            U::Fixed => None,
+            U::Revolute | U::Continuous => Some(JointKindDesc::Revolute),
+            U::Prismatic => Some(JointKindDesc::Prismatic),
+            U::Floating | U::Planar | U::Spherical => {
+                return Err(SpecError::invalid(
+                    location,
+                    format!(
+                        "joint `{}` is {:?}: only revolute, continuous, prismatic and fixed joints can form a serial arm",
+                        j.name, j.joint_type
+                    ),
+                ));
+            }
+        };
+        match kind {
+            None => t *= origin,
+            Some(kind) => {
+                if let Some(last) = joints.last_mut() {
+                    last.body = have_body.then_some(segment_body);
+                }
+                let axis = Vector3::from(j.axis.xyz.0);
+                if !(axis.norm() > 1e-9) {
+                    let at = node
+                        .and_then(|n| pos.child(n, "axis"))
+                        .map_or_else(|| location.clone(), |a| pos.at(a));
+                    return Err(SpecError::invalid(
+                        at,
+                        format!("joint `{}`: axis must be a non-zero vector", j.name),
+                    ));
+                }
+                let has_limit = node.and_then(|n| pos.child(n, "limit")).is_some();
+                let mut limits = LimitsDesc::default();
+                if has_limit {
+                    limits.effort = j.limit.effort;
+                    limits.velocity = j.limit.velocity;
+                    if j.joint_type != U::Continuous {
+                        limits.lower = j.limit.lower;
+                        limits.upper = j.limit.upper;
+                    }
+                }
+                joints.push(JointDesc {
+                    name: j.name.clone(),
+                    kind,
+                    placement: t * origin,
+                    axis,
+                    limits,
+                    radius: 0.0,
+                    body: None,
+                    location,
+                });
+                t = Isometry3::identity();
+                segment_body = BodyDesc::ZERO;
+                have_body = false;
+            }
+        }
+        visit_link(&j.child.link, &t, &joints, &mut have_body, &mut segment_body, &mut notes);
+    }
+    if joints.is_empty() {
+        return Err(SpecError::invalid(
+            Location::start(pos.path),
+            format!("no movable joint between the root `{}` and the tip `{tip_name}`", roots[0]),
+        ));
+    }
+    if let Some(last) = joints.last_mut() {
+        last.body = have_body.then_some(segment_body);
+    }
+    Ok((
+        ChainDesc {
+            joints,
+            tool: t,
+            planar: false,
+            location: Location::start(pos.path),
+        },
+        notes,
+    ))
+}
