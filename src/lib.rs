@@ -7,4 +7,5 @@
 pub mod spec;
 pub mod model;
 pub mod kinematics;
+pub mod dynamics;
 pub mod cli;

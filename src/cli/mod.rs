@@ -5,6 +5,7 @@
 mod bench;
 mod check;
 mod diagnostics;
+mod dynamics;
 mod kin;
 pub mod output;
 
@@ -33,6 +34,17 @@ pub enum Command {
         #[arg(long)]
         tip: Option<String>,
         /// JSON samples: an array of {q, v?} or an object with a `samples` array.
+        #[arg(long)]
+        at: PathBuf,
+    },
+    /// Inverse dynamics per sample: tau, inertia matrix, gravity torques.
+    Dyn {
+        /// Design YAML or URDF.
+        robot: PathBuf,
+        /// URDF tool link (default: the only leaf).
+        #[arg(long)]
+        tip: Option<String>,
+        /// JSON samples with q, v and a.
         #[arg(long)]
         at: PathBuf,
     },
@@ -83,6 +95,7 @@ pub fn main() -> ExitCode {
 pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
         Command::Kin { robot, tip, at } => kin::run(&robot, tip.as_deref(), &at),
+        Command::Dyn { robot, tip, at } => dynamics::run(&robot, tip.as_deref(), &at),
         Command::Bench {
             robot,
             tip,

@@ -60,7 +60,7 @@ impl BodyDesc {
         let r = pose.rotation.to_rotation_matrix().into_inner();
         BodyDesc {
             mass: self.mass,
-            com: pose * nalgebra::Point3::from(self.com).coords,
+            com: (pose * nalgebra::Point3::from(self.com)).coords,
             inertia: r * self.inertia * r.transpose(),
         }
     }

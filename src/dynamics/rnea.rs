@@ -1,0 +1,114 @@
+//! Recursive Newton-Euler inverse dynamics: tau(q, v, a) = H a + c(q, v) + g(q).
+//!
+//! Luh-Walker-Paul form in each link's aligned frame (joint axis = local z): a forward
+//! pass of angular velocity, angular acceleration and origin acceleration (gravity enters
+//! as a base acceleration of -g), then a backward pass of forces and moments. Units: N m
+//! for revolute joints, N for prismatic ones.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::model::{Chain, JointKind, Robot};
+
+/// Per-link scratch for [`rnea`]: allocate once per chain.
+#[derive(Debug, Clone)]
+pub struct RneaScratch {
+    rot: Vec<Matrix3<f64>>, // R_i: link i's axes in link i-1's
+    pos: Vec<Vector3<f64>>, // p_i: link i's origin in link i-1's frame
+    force: Vec<Vector3<f64>>,
+    moment: Vec<Vector3<f64>>,
+}
+
+impl RneaScratch {
+    pub fn new(chain: &Chain) -> Self {
+        let n = chain.dof();
+        Self {
+            rot: vec![Matrix3::identity(); n],
+            pos: vec![Vector3::zeros(); n],
+            force: vec![Vector3::zeros(); n],
+            moment: vec![Vector3::zeros(); n],
+        }
+    }
+}
+
+/// Inverse dynamics into `tau` for joint positions q, velocities v, accelerations a and
+/// gravity `gravity` (base frame, m/s^2). Allocation-free.
+pub fn rnea(
+    chain: &Chain,
+    gravity: &Vector3<f64>,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    s: &mut RneaScratch,
+    tau: &mut [f64],
+) {
+    let n = chain.dof();
+    assert!(q.len() == n && v.len() == n && a.len() == n && tau.len() == n, "wrong vector length");
+    let z = Vector3::z();
+    let mut w = Vector3::zeros();
+    let mut dw = Vector3::zeros();
+    let mut acc = -gravity;
+    for (i, joint) in chain.aligned().iter().enumerate() {
+        let p = &joint.placement;
+        let (rot, pos) = match joint.kind {
+            JointKind::Revolute => {
+                let (sn, c) = q[i].sin_cos();
+                let mut r = p.rot;
+                let c0 = p.rot.column(0) * c + p.rot.column(1) * sn;
+                let c1 = p.rot.column(1) * c - p.rot.column(0) * sn;
+                r.set_column(0, &c0);
+                r.set_column(1, &c1);
+                (r, p.pos)
+            }
+            JointKind::Prismatic => (p.rot, p.pos + p.rot.column(2) * q[i]),
+        };
+        // Origin acceleration of link i, still in link i-1's axes.
+        let acc_parent = acc + dw.cross(&pos) + w.cross(&w.cross(&pos));
+        let rt = rot.transpose();
+        let w_in = rt * w;
+        match joint.kind {
+            JointKind::Revolute => {
+                w = w_in + z * v[i];
+                dw = rt * dw + w_in.cross(&z) * v[i] + z * a[i];
+                acc = rt * acc_parent;
+            }
+            JointKind::Prismatic => {
+                w = w_in;
+                dw = rt * dw;
+                acc = rt * acc_parent + w.cross(&z) * (2.0 * v[i]) + z * a[i];
+            }
+        }
+        let b = &joint.body;
+        let acc_com = acc + dw.cross(&b.com) + w.cross(&w.cross(&b.com));
+        s.force[i] = acc_com * b.mass;
+        s.moment[i] = b.inertia * dw + w.cross(&(b.inertia * w));
+        s.rot[i] = rot;
+        s.pos[i] = pos;
+    }
+    let mut f = Vector3::zeros();
+    let mut m = Vector3::zeros();
+    for i in (0..n).rev() {
+        let body = &chain.aligned()[i].body;
+        let (f_child, m_child, p_child) = if i + 1 < n {
+            (s.rot[i + 1] * f, s.rot[i + 1] * m, s.pos[i + 1])
+        } else {
+            (Vector3::zeros(), Vector3::zeros(), Vector3::zeros())
+        };
+        let fi = s.force[i];
+        f = f_child + fi;
+        m = s.moment[i] + m_child + body.com.cross(&fi) + p_child.cross(&f_child);
+        tau[i] = match chain.aligned()[i].kind {
+            JointKind::Revolute => m.z,
+            JointKind::Prismatic => f.z,
+        };
+    }
+}
+
+/// Gravity torques g(q): what holds the arm still.
+pub fn gravity_torque(robot: &Robot, q: &[f64], s: &mut RneaScratch, tau: &mut [f64], zeros: &[f64]) {
+    rnea(&robot.chain, &robot.gravity, q, zeros, zeros, s, tau);
+}
+
+/// Coriolis and centrifugal torques c(q, v) = RNEA(q, v, 0) without gravity.
+pub fn coriolis_torque(chain: &Chain, q: &[f64], v: &[f64], s: &mut RneaScratch, tau: &mut [f64], zeros: &[f64]) {
+    rnea(chain, &Vector3::zeros(), q, v, zeros, s, tau);
+}
