@@ -1,1 +1,146 @@
-pub fn run(_: &std::path::Path, _: Option<&str>, _: bool, _: f64) -> Result<std::process::ExitCode, super::CliError> { Ok(std::process::ExitCode::SUCCESS) }
+//! `redarm bench`: nanoseconds per call of the kernels, each also as a ratio to a naive
+//! forward kinematics (nalgebra isometries and axis-angle quaternions per joint) timed in
+//! the same run, so that figures from different machines can be compared.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use nalgebra::{DMatrix, Isometry3, Matrix6xX, Translation3, UnitQuaternion};
+use serde_json::json;
+
+use super::output::print_json;
+use super::{CliError, load};
+use crate::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
+use crate::kinematics::{jacobian, tool_pose};
+use crate::model::{Chain, Frame, JointKind, Robot};
+
+/// Naive forward kinematics: what a first implementation would write.
+pub fn naive_tool_pose(chain: &Chain, q: &[f64]) -> Isometry3<f64> {
+    let mut t = Isometry3::identity();
+    for (j, &qi) in chain.joints().iter().zip(q) {
+        let motion = match j.kind {
+            JointKind::Revolute => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&j.axis, qi),
+            ),
+            JointKind::Prismatic => Isometry3::from_parts(
+                Translation3::from(j.axis.into_inner() * qi),
+                UnitQuaternion::identity(),
+            ),
+        };
+        t = t * j.placement * motion;
+    }
+    t * chain.tool()
+}
+
+/// Median ns per call of `f` over batches of about 5 ms for `seconds` in total.
+fn time_ns(seconds: f64, mut f: impl FnMut(usize)) -> f64 {
+    // Calibrate the batch size.
+    let mut batch = 1usize;
+    loop {
+        let t0 = Instant::now();
+        for i in 0..batch {
+            f(i);
+        }
+        if t0.elapsed() > Duration::from_millis(5) || batch > 1 << 30 {
+            break;
+        }
+        batch *= 2;
+    }
+    let deadline = Instant::now() + Duration::from_secs_f64(seconds.max(0.01));
+    let mut samples = Vec::new();
+    while samples.len() < 5 || Instant::now() < deadline {
+        let t0 = Instant::now();
+        for i in 0..batch {
+            f(i);
+        }
+        samples.push(t0.elapsed().as_secs_f64() * 1e9 / batch as f64);
+        if samples.len() > 10_000 {
+            break;
+        }
+    }
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+/// A few deterministic configurations within limits (so no branch is constant-folded).
+fn configurations(robot: &Robot) -> Vec<Vec<f64>> {
+    let n = robot.dof();
+    (0..16)
+        .map(|k| {
+            (0..n)
+                .map(|i| {
+                    let l = &robot.chain.joints()[i].limits;
+                    let x = ((k * 7 + i * 3) % 11) as f64 / 10.0; // in [0, 1]
+                    let (lo, hi) = if l.is_bounded() { (l.lower, l.upper) } else { (-3.0, 3.0) };
+                    lo + (hi - lo) * x
+                })
+                .collect()
+        })
+        .collect()
+}
+
+pub fn run(path: &Path, tip: Option<&str>, as_json: bool, seconds: f64) -> Result<ExitCode, CliError> {
+    if !(seconds > 0.0 && seconds.is_finite()) {
+        return Err(CliError::Usage(format!("--seconds must be > 0, found {seconds}")));
+    }
+    let robot = load(path, tip)?;
+    let chain = &robot.chain;
+    let n = robot.dof();
+    let qs = configurations(&robot);
+    let vs: Vec<Vec<f64>> = qs.iter().map(|q| q.iter().map(|x| 0.3 * x - 0.1).collect()).collect();
+    let pick = |i: usize| i % qs.len();
+
+    let baseline = time_ns(seconds, |i| {
+        black_box(naive_tool_pose(chain, black_box(&qs[pick(i)])));
+    });
+    let fk = time_ns(seconds, |i| {
+        black_box(tool_pose(chain, black_box(&qs[pick(i)])));
+    });
+    let mut frames = vec![Frame::IDENTITY; n];
+    let mut jac = Matrix6xX::zeros(n);
+    let jacobian_ns = time_ns(seconds, |i| {
+        black_box(jacobian(chain, black_box(&qs[pick(i)]), &mut frames, &mut jac));
+    });
+    let mut rs = RneaScratch::new(chain);
+    let mut tau = vec![0.0; n];
+    let rnea_ns = time_ns(seconds, |i| {
+        let k = pick(i);
+        rnea(chain, &robot.gravity, black_box(&qs[k]), &vs[k], &vs[(k + 1) % vs.len()], &mut rs, &mut tau);
+        black_box(&tau);
+    });
+    let mut cs = CrbaScratch::new(chain);
+    let mut h = DMatrix::zeros(n, n);
+    let crba_ns = time_ns(seconds, |i| {
+        inertia_matrix(chain, black_box(&qs[pick(i)]), &mut cs, &mut h);
+        black_box(&h);
+    });
+
+    let rows = [
+        ("baseline_naive_fk", baseline),
+        ("fk", fk),
+        ("jacobian", jacobian_ns),
+        ("rnea", rnea_ns),
+        ("crba", crba_ns),
+    ];
+    if as_json {
+        let kernels: serde_json::Map<_, _> = rows
+            .iter()
+            .map(|(k, ns)| (k.to_string(), json!({ "ns": ns, "ratio_to_baseline": ns / baseline })))
+            .collect();
+        print_json(&json!({
+            "robot": robot.name,
+            "dof": n,
+            "kernels": kernels,
+        }))?;
+    } else {
+        println!("{} ({} joints)", robot.name, n);
+        println!("{:<20} {:>10} {:>10}", "kernel", "ns/call", "x naive fk");
+        for (k, ns) in rows {
+            println!("{k:<20} {ns:>10.1} {:>10.3}", ns / baseline);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

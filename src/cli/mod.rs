@@ -64,9 +64,6 @@ pub enum Command {
     Check {
         #[arg(required = true)]
         files: Vec<PathBuf>,
-        /// Write a JUnit XML report here.
-        #[arg(long)]
-        junit: Option<PathBuf>,
     },
     /// Print the JSON Schema of the design file.
     Schema,
@@ -102,7 +99,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             json,
             seconds,
         } => bench::run(&robot, tip.as_deref(), json, seconds),
-        Command::Check { files, junit } => check::run(&files, junit.as_deref()),
+        Command::Check { files } => check::run(&files),
         Command::Schema => {
             output::print_json(&crate::spec::design_schema())?;
             Ok(ExitCode::SUCCESS)
