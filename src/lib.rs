@@ -4,8 +4,15 @@
 //! [`spec`] (files) -> [`model`] (validated robot) -> [`kinematics`] -> [`dynamics`]
 //! -> [`cli`] (commands, output formats).
 
+// `!(x > 0.0)` is deliberate throughout: it rejects NaN along with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod spec;
+
 pub mod model;
+
 pub mod kinematics;
+
 pub mod dynamics;
+
 pub mod cli;

@@ -108,10 +108,16 @@ fn free_planar_3r_conserves_energy_and_momentum() {
     };
     let momentum = |q: &[f64], v: &[f64]| (h_of(&robot, q) * DVector::from_column_slice(v))[0];
     for integrator in [
-        Integrator::DormandPrince { rtol: 1e-13, atol: 1e-13 },
+        Integrator::DormandPrince {
+            rtol: 1e-13,
+            atol: 1e-13,
+        },
         Integrator::Rk4 { step: 1e-3 },
     ] {
-        let traj = simulate(&robot, &q0, &v0, 10.0, integrator, |_, _, _, tau| tau.fill(0.0)).unwrap();
+        let traj = simulate(&robot, &q0, &v0, 10.0, integrator, |_, _, _, tau| {
+            tau.fill(0.0)
+        })
+        .unwrap();
         assert!((traj.t.last().unwrap() - 10.0).abs() < 1e-12);
         let (e0, p0) = (energy(&q0, &v0), momentum(&q0, &v0));
         let mut worst_e: f64 = 0.0;
@@ -151,14 +157,25 @@ fn panda_falling_under_gravity_conserves_total_energy() {
             .sum();
         ke + pe
     };
-    let traj = simulate(&robot, &q0, &v0, 1.0, Integrator::DormandPrince { rtol: 1e-12, atol: 1e-12 }, |_, _, _, tau| {
-        tau.fill(0.0)
-    })
+    let traj = simulate(
+        &robot,
+        &q0,
+        &v0,
+        1.0,
+        Integrator::DormandPrince {
+            rtol: 1e-12,
+            atol: 1e-12,
+        },
+        |_, _, _, tau| tau.fill(0.0),
+    )
     .unwrap();
     let e0 = total(&q0, &v0);
     let scale = e0.abs().max(1.0);
     for (q, v) in traj.q.iter().zip(&traj.v) {
         assert!(((total(q, v) - e0) / scale).abs() < 1e-8);
     }
-    assert!(max_abs_diff(traj.q.last().unwrap(), &q0) > 0.1, "the arm should have fallen");
+    assert!(
+        max_abs_diff(traj.q.last().unwrap(), &q0) > 0.1,
+        "the arm should have fallen"
+    );
 }

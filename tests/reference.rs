@@ -20,8 +20,16 @@ fn kinematics_and_dynamics_match_pinocchio() {
         let tip = reference["tool_frame"].as_str().unwrap();
         let robot = load_robot(&urdf, Some(tip)).unwrap();
         let n = robot.dof();
-        assert_eq!(n as u64, reference["dof"].as_u64().unwrap(), "{}", json.display());
-        assert_eq!(robot.gravity.as_slice(), vec_of(&reference["gravity"]).as_slice());
+        assert_eq!(
+            n as u64,
+            reference["dof"].as_u64().unwrap(),
+            "{}",
+            json.display()
+        );
+        assert_eq!(
+            robot.gravity.as_slice(),
+            vec_of(&reference["gravity"]).as_slice()
+        );
         let mut frames = vec![Frame::IDENTITY; n];
         let mut jac = nalgebra::Matrix6xX::zeros(n);
         let mut rs = RneaScratch::new(&robot.chain);
@@ -34,15 +42,35 @@ fn kinematics_and_dynamics_match_pinocchio() {
             let what = |key: &str| format!("{} sample {k}: {key}", json.display());
             let tool = jacobian(&robot.chain, &q, &mut frames, &mut jac);
             let pose: Vec<f64> = tool.to_rows().iter().flatten().copied().collect();
-            assert!(max_abs_diff(&pose, &flat(&s["tool_pose"])) < TOL, "{}", what("tool_pose"));
+            assert!(
+                max_abs_diff(&pose, &flat(&s["tool_pose"])) < TOL,
+                "{}",
+                what("tool_pose")
+            );
             let jf: Vec<f64> = frames
                 .iter()
                 .enumerate()
-                .flat_map(|(i, g)| joint_frame(&robot.chain, i, g).to_rows().into_iter().flatten())
+                .flat_map(|(i, g)| {
+                    joint_frame(&robot.chain, i, g)
+                        .to_rows()
+                        .into_iter()
+                        .flatten()
+                })
                 .collect();
-            assert!(max_abs_diff(&jf, &flat(&s["joint_frames"])) < TOL, "{}", what("joint_frames"));
-            let j_rows: Vec<f64> = (0..6).flat_map(|r| (0..n).map(move |c| (r, c))).map(|(r, c)| jac[(r, c)]).collect();
-            assert!(max_abs_diff(&j_rows, &flat(&s["jacobian_world"])) < TOL, "{}", what("jacobian"));
+            assert!(
+                max_abs_diff(&jf, &flat(&s["joint_frames"])) < TOL,
+                "{}",
+                what("joint_frames")
+            );
+            let j_rows: Vec<f64> = (0..6)
+                .flat_map(|r| (0..n).map(move |c| (r, c)))
+                .map(|(r, c)| jac[(r, c)])
+                .collect();
+            assert!(
+                max_abs_diff(&j_rows, &flat(&s["jacobian_world"])) < TOL,
+                "{}",
+                what("jacobian")
+            );
             let drift = drift_acceleration(&robot.chain, &q, &v, &mut frames);
             assert!(
                 max_abs_diff(drift.as_slice(), &flat(&s["drift_acceleration_world"])) < TOL,
@@ -50,12 +78,35 @@ fn kinematics_and_dynamics_match_pinocchio() {
                 what("drift")
             );
             rnea(&robot.chain, &robot.gravity, &q, &v, &a, &mut rs, &mut tau);
-            assert!(max_abs_diff(&tau, &flat(&s["tau"])) < TOL, "{}", what("tau"));
+            assert!(
+                max_abs_diff(&tau, &flat(&s["tau"])) < TOL,
+                "{}",
+                what("tau")
+            );
             inertia_matrix(&robot.chain, &q, &mut cs, &mut h);
-            let h_rows: Vec<f64> = (0..n).flat_map(|r| (0..n).map(move |c| (r, c))).map(|(r, c)| h[(r, c)]).collect();
-            assert!(max_abs_diff(&h_rows, &flat(&s["inertia"])) < TOL, "{}", what("inertia"));
-            rnea(&robot.chain, &robot.gravity, &q, &zeros, &zeros, &mut rs, &mut tau);
-            assert!(max_abs_diff(&tau, &flat(&s["gravity_torque"])) < TOL, "{}", what("gravity"));
+            let h_rows: Vec<f64> = (0..n)
+                .flat_map(|r| (0..n).map(move |c| (r, c)))
+                .map(|(r, c)| h[(r, c)])
+                .collect();
+            assert!(
+                max_abs_diff(&h_rows, &flat(&s["inertia"])) < TOL,
+                "{}",
+                what("inertia")
+            );
+            rnea(
+                &robot.chain,
+                &robot.gravity,
+                &q,
+                &zeros,
+                &zeros,
+                &mut rs,
+                &mut tau,
+            );
+            assert!(
+                max_abs_diff(&tau, &flat(&s["gravity_torque"])) < TOL,
+                "{}",
+                what("gravity")
+            );
             checked += 1;
         }
     }
@@ -71,15 +122,35 @@ fn kin_and_dyn_commands_match_pinocchio() {
         let tip = reference["tool_frame"].as_str().unwrap();
         let samples = reference["samples"].as_array().unwrap();
         for (command, keys) in [
-            ("kin", &["tool_pose", "joint_frames", "jacobian_world", "drift_acceleration_world"][..]),
+            (
+                "kin",
+                &[
+                    "tool_pose",
+                    "joint_frames",
+                    "jacobian_world",
+                    "drift_acceleration_world",
+                ][..],
+            ),
             ("dyn", &["tau", "inertia", "gravity_torque"][..]),
         ] {
             let out = assert_cmd::Command::cargo_bin("redarm")
                 .unwrap()
-                .args([command, urdf.to_str().unwrap(), "--tip", tip, "--at", json.to_str().unwrap()])
+                .args([
+                    command,
+                    urdf.to_str().unwrap(),
+                    "--tip",
+                    tip,
+                    "--at",
+                    json.to_str().unwrap(),
+                ])
                 .output()
                 .unwrap();
-            assert!(out.status.success(), "{command} {}: {}", urdf.display(), String::from_utf8_lossy(&out.stderr));
+            assert!(
+                out.status.success(),
+                "{command} {}: {}",
+                urdf.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
             let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
                 .unwrap()
                 .lines()

@@ -74,7 +74,11 @@ fn configurations(robot: &Robot) -> Vec<Vec<f64>> {
                 .map(|i| {
                     let l = &robot.chain.joints()[i].limits;
                     let x = ((k * 7 + i * 3) % 11) as f64 / 10.0; // in [0, 1]
-                    let (lo, hi) = if l.is_bounded() { (l.lower, l.upper) } else { (-3.0, 3.0) };
+                    let (lo, hi) = if l.is_bounded() {
+                        (l.lower, l.upper)
+                    } else {
+                        (-3.0, 3.0)
+                    };
                     lo + (hi - lo) * x
                 })
                 .collect()
@@ -82,15 +86,25 @@ fn configurations(robot: &Robot) -> Vec<Vec<f64>> {
         .collect()
 }
 
-pub fn run(path: &Path, tip: Option<&str>, as_json: bool, seconds: f64) -> Result<ExitCode, CliError> {
+pub fn run(
+    path: &Path,
+    tip: Option<&str>,
+    as_json: bool,
+    seconds: f64,
+) -> Result<ExitCode, CliError> {
     if !(seconds > 0.0 && seconds.is_finite()) {
-        return Err(CliError::Usage(format!("--seconds must be > 0, found {seconds}")));
+        return Err(CliError::Usage(format!(
+            "--seconds must be > 0, found {seconds}"
+        )));
     }
     let robot = load(path, tip)?;
     let chain = &robot.chain;
     let n = robot.dof();
     let qs = configurations(&robot);
-    let vs: Vec<Vec<f64>> = qs.iter().map(|q| q.iter().map(|x| 0.3 * x - 0.1).collect()).collect();
+    let vs: Vec<Vec<f64>> = qs
+        .iter()
+        .map(|q| q.iter().map(|x| 0.3 * x - 0.1).collect())
+        .collect();
     let pick = |i: usize| i % qs.len();
 
     let baseline = time_ns(seconds, |i| {
@@ -102,13 +116,26 @@ pub fn run(path: &Path, tip: Option<&str>, as_json: bool, seconds: f64) -> Resul
     let mut frames = vec![Frame::IDENTITY; n];
     let mut jac = Matrix6xX::zeros(n);
     let jacobian_ns = time_ns(seconds, |i| {
-        black_box(jacobian(chain, black_box(&qs[pick(i)]), &mut frames, &mut jac));
+        black_box(jacobian(
+            chain,
+            black_box(&qs[pick(i)]),
+            &mut frames,
+            &mut jac,
+        ));
     });
     let mut rs = RneaScratch::new(chain);
     let mut tau = vec![0.0; n];
     let rnea_ns = time_ns(seconds, |i| {
         let k = pick(i);
-        rnea(chain, &robot.gravity, black_box(&qs[k]), &vs[k], &vs[(k + 1) % vs.len()], &mut rs, &mut tau);
+        rnea(
+            chain,
+            &robot.gravity,
+            black_box(&qs[k]),
+            &vs[k],
+            &vs[(k + 1) % vs.len()],
+            &mut rs,
+            &mut tau,
+        );
         black_box(&tau);
     });
     let mut cs = CrbaScratch::new(chain);
@@ -128,7 +155,12 @@ pub fn run(path: &Path, tip: Option<&str>, as_json: bool, seconds: f64) -> Resul
     if as_json {
         let kernels: serde_json::Map<_, _> = rows
             .iter()
-            .map(|(k, ns)| (k.to_string(), json!({ "ns": ns, "ratio_to_baseline": ns / baseline })))
+            .map(|(k, ns)| {
+                (
+                    k.to_string(),
+                    json!({ "ns": ns, "ratio_to_baseline": ns / baseline }),
+                )
+            })
             .collect();
         print_json(&json!({
             "robot": robot.name,

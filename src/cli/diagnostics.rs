@@ -68,11 +68,23 @@ struct Located {
     span: Option<SourceSpan>,
 }
 
-fn located_report(location: &Location, message: &str) -> miette::Report {
-    let text = std::fs::read_to_string(&location.file).ok();
-    let span = text.as_ref().and_then(|t| offset_of(t, location.line, location.column)).map(|o| {
-        SourceSpan::from((o, 1))
+/// Long messages stay on one line so that CI logs can match and annotate them.
+fn install_hook() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = miette::set_hook(Box::new(|_| {
+            Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())
+        }));
     });
+}
+
+fn located_report(location: &Location, message: &str) -> miette::Report {
+    install_hook();
+    let text = std::fs::read_to_string(&location.file).ok();
+    let span = text
+        .as_ref()
+        .and_then(|t| offset_of(t, location.line, location.column))
+        .map(|o| SourceSpan::from((o, 1)));
     let src = text.map(|t| NamedSource::new(location.file.display().to_string(), t));
     miette::Report::new(Located {
         location: location.to_string(),

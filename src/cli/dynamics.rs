@@ -46,6 +46,9 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
         });
         print_json_line(&mut out, &doc)?;
     }
-    out.flush().map_err(|source| CliError::Write { path: "<stdout>".into(), source })?;
+    out.flush().map_err(|source| CliError::Write {
+        path: "<stdout>".into(),
+        source,
+    })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -9,7 +9,7 @@ use serde_json::json;
 use super::output::{num, print_json_line, rows};
 use super::{CliError, load};
 use crate::kinematics::measures::{RANK_TOL, measures_into, select_task_rows};
-use crate::kinematics::{KinScratch, Measures, drift_acceleration, joint_frame, jacobian};
+use crate::kinematics::{KinScratch, Measures, drift_acceleration, jacobian, joint_frame};
 use crate::spec::samples::read_samples;
 
 pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, CliError> {
@@ -52,6 +52,9 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
         }
         print_json_line(&mut out, &doc)?;
     }
-    out.flush().map_err(|source| CliError::Write { path: "<stdout>".into(), source })?;
+    out.flush().map_err(|source| CliError::Write {
+        path: "<stdout>".into(),
+        source,
+    })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -108,7 +108,10 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
 }
 
 /// Load a robot, printing its load notes on stderr.
-pub(crate) fn load(path: &std::path::Path, tip: Option<&str>) -> Result<crate::model::Robot, CliError> {
+pub(crate) fn load(
+    path: &std::path::Path,
+    tip: Option<&str>,
+) -> Result<crate::model::Robot, CliError> {
     let robot = crate::model::load_robot(path, tip)?;
     for note in &robot.notes {
         eprintln!("note: {}: {note}", path.display());

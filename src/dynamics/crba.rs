@@ -77,7 +77,13 @@ impl CrbaScratch {
         let n = chain.dof();
         Self {
             frames: vec![Frame::IDENTITY; n],
-            subspace: vec![Motion { w: Vector3::zeros(), v: Vector3::zeros() }; n],
+            subspace: vec![
+                Motion {
+                    w: Vector3::zeros(),
+                    v: Vector3::zeros()
+                };
+                n
+            ],
             composite: vec![Inertia::ZERO; n],
         }
     }
@@ -100,8 +106,14 @@ impl CrbaScratch {
             self.composite[i] = acc;
             let z: Vector3<f64> = g.rot.column(2).into_owned();
             self.subspace[i] = match chain.aligned()[i].kind {
-                JointKind::Revolute => Motion { w: z, v: g.pos.cross(&z) },
-                JointKind::Prismatic => Motion { w: Vector3::zeros(), v: z },
+                JointKind::Revolute => Motion {
+                    w: z,
+                    v: g.pos.cross(&z),
+                },
+                JointKind::Prismatic => Motion {
+                    w: Vector3::zeros(),
+                    v: z,
+                },
             };
         }
     }
@@ -124,6 +136,7 @@ pub fn inertia_matrix(chain: &Chain, q: &[f64], s: &mut CrbaScratch, h: &mut DMa
 }
 
 /// The partial derivatives dH/dq_k into `dh[k]` (each n x n).
+#[allow(clippy::needless_range_loop)] // (i, j, k) index three arrays symmetrically
 pub fn inertia_derivatives(chain: &Chain, q: &[f64], s: &mut CrbaScratch, dh: &mut [DMatrix<f64>]) {
     let n = chain.dof();
     assert_eq!(dh.len(), n, "dh needs one matrix per joint");

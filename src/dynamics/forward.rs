@@ -53,7 +53,15 @@ pub fn forward_dynamics(
     a: &mut [f64],
 ) -> Result<(), DynamicsError> {
     let n = robot.dof();
-    rnea(&robot.chain, &robot.gravity, q, v, &s.zeros, &mut s.rnea, &mut s.bias);
+    rnea(
+        &robot.chain,
+        &robot.gravity,
+        q,
+        v,
+        &s.zeros,
+        &mut s.rnea,
+        &mut s.bias,
+    );
     inertia_matrix(&robot.chain, q, &mut s.crba, &mut s.h);
     for i in 0..n {
         a[i] = tau[i] - s.bias[i];
@@ -111,7 +119,10 @@ pub enum Integrator {
 
 impl Default for Integrator {
     fn default() -> Self {
-        Integrator::DormandPrince { rtol: 1e-9, atol: 1e-12 }
+        Integrator::DormandPrince {
+            rtol: 1e-9,
+            atol: 1e-12,
+        }
     }
 }
 
@@ -186,11 +197,40 @@ pub fn simulate(
                 [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
                 [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-                [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-                [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-                [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+                [
+                    19372.0 / 6561.0,
+                    -25360.0 / 2187.0,
+                    64448.0 / 6561.0,
+                    -212.0 / 729.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    9017.0 / 3168.0,
+                    -355.0 / 33.0,
+                    46732.0 / 5247.0,
+                    49.0 / 176.0,
+                    -5103.0 / 18656.0,
+                    0.0,
+                ],
+                [
+                    35.0 / 384.0,
+                    0.0,
+                    500.0 / 1113.0,
+                    125.0 / 192.0,
+                    -2187.0 / 6784.0,
+                    11.0 / 84.0,
+                ],
             ];
-            const B5: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+            const B5: [f64; 7] = [
+                35.0 / 384.0,
+                0.0,
+                500.0 / 1113.0,
+                125.0 / 192.0,
+                -2187.0 / 6784.0,
+                11.0 / 84.0,
+                0.0,
+            ];
             const B4: [f64; 7] = [
                 5179.0 / 57600.0,
                 0.0,
@@ -240,7 +280,11 @@ pub fn simulate(
                     k.swap(0, 6);
                     record(&mut traj, t, &y);
                 }
-                let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+                let factor = if err == 0.0 {
+                    5.0
+                } else {
+                    (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                };
                 h *= factor;
             }
         }

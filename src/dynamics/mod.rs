@@ -10,5 +10,7 @@ pub mod forward;
 pub mod rnea;
 
 pub use crba::{CrbaScratch, coriolis_matrix, inertia_derivatives, inertia_matrix};
-pub use forward::{DynamicsError, ForwardScratch, Integrator, Trajectory, forward_dynamics, simulate};
+pub use forward::{
+    DynamicsError, ForwardScratch, Integrator, Trajectory, forward_dynamics, simulate,
+};
 pub use rnea::{RneaScratch, coriolis_torque, gravity_torque, rnea};

@@ -42,7 +42,10 @@ pub fn rnea(
     tau: &mut [f64],
 ) {
     let n = chain.dof();
-    assert!(q.len() == n && v.len() == n && a.len() == n && tau.len() == n, "wrong vector length");
+    assert!(
+        q.len() == n && v.len() == n && a.len() == n && tau.len() == n,
+        "wrong vector length"
+    );
     let z = Vector3::z();
     let mut w = Vector3::zeros();
     let mut dw = Vector3::zeros();
@@ -104,11 +107,24 @@ pub fn rnea(
 }
 
 /// Gravity torques g(q): what holds the arm still.
-pub fn gravity_torque(robot: &Robot, q: &[f64], s: &mut RneaScratch, tau: &mut [f64], zeros: &[f64]) {
+pub fn gravity_torque(
+    robot: &Robot,
+    q: &[f64],
+    s: &mut RneaScratch,
+    tau: &mut [f64],
+    zeros: &[f64],
+) {
     rnea(&robot.chain, &robot.gravity, q, zeros, zeros, s, tau);
 }
 
 /// Coriolis and centrifugal torques c(q, v) = RNEA(q, v, 0) without gravity.
-pub fn coriolis_torque(chain: &Chain, q: &[f64], v: &[f64], s: &mut RneaScratch, tau: &mut [f64], zeros: &[f64]) {
+pub fn coriolis_torque(
+    chain: &Chain,
+    q: &[f64],
+    v: &[f64],
+    s: &mut RneaScratch,
+    tau: &mut [f64],
+    zeros: &[f64],
+) {
     rnea(chain, &Vector3::zeros(), q, v, zeros, s, tau);
 }

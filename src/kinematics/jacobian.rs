@@ -19,8 +19,17 @@ pub fn jacobian(chain: &Chain, q: &[f64], frames: &mut [Frame], jac: &mut Matrix
 }
 
 /// The Jacobian from frames already computed by [`forward`].
-pub fn jacobian_from_frames(chain: &Chain, frames: &[Frame], tool: &Frame, jac: &mut Matrix6xX<f64>) {
-    assert_eq!(jac.ncols(), frames.len(), "jac has the wrong number of columns");
+pub fn jacobian_from_frames(
+    chain: &Chain,
+    frames: &[Frame],
+    tool: &Frame,
+    jac: &mut Matrix6xX<f64>,
+) {
+    assert_eq!(
+        jac.ncols(),
+        frames.len(),
+        "jac has the wrong number of columns"
+    );
     let p = tool.pos;
     for (i, (joint, g)) in chain.aligned().iter().zip(frames).enumerate() {
         let z: Vector3<f64> = g.rot.column(2).into_owned();
@@ -46,7 +55,12 @@ pub fn jacobian_from_frames(chain: &Chain, frames: &[Frame], tool: &Frame, jac: 
 /// of the point o_i, d/dt z_i = w x z_i, and the revolute column's derivative is
 /// `(w x z_i) x (p - o_i) + z_i x (v_p - u_i)`; the sums over i are accumulated so that
 /// the tool velocity v_p is needed only at the end.
-pub fn drift_acceleration(chain: &Chain, q: &[f64], v: &[f64], frames: &mut [Frame]) -> Vector6<f64> {
+pub fn drift_acceleration(
+    chain: &Chain,
+    q: &[f64],
+    v: &[f64],
+    frames: &mut [Frame],
+) -> Vector6<f64> {
     assert_eq!(v.len(), q.len(), "v has the wrong length");
     let tool = forward(chain, q, frames);
     let p = tool.pos;

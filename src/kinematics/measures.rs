@@ -77,10 +77,22 @@ pub fn measures_into(s: &mut KinScratch, rank_tol: f64, out: &mut Measures) {
     out.singular_values.extend((0..k).map(|i| s.svd.sigma(i)));
     let smax = out.singular_values.first().copied().unwrap_or(0.0);
     // With fewer joints than task coordinates the task Jacobian is rank-deficient.
-    let smin = if n < m { 0.0 } else { out.singular_values.last().copied().unwrap_or(0.0) };
+    let smin = if n < m {
+        0.0
+    } else {
+        out.singular_values.last().copied().unwrap_or(0.0)
+    };
     out.sigma_min = smin;
-    out.condition = if smin > 0.0 { smax / smin } else { f64::INFINITY };
-    out.manipulability = if n < m { 0.0 } else { out.singular_values.iter().product() };
+    out.condition = if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    };
+    out.manipulability = if n < m {
+        0.0
+    } else {
+        out.singular_values.iter().product()
+    };
     out.rank = s.svd.rank(rank_tol);
 }
 

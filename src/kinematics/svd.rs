@@ -38,7 +38,11 @@ impl SvdScratch {
     /// largest singular value and `right(k)` its right singular vector.
     pub fn decompose(&mut self, a: &DMatrix<f64>) {
         let (m, n) = a.shape();
-        assert_eq!((m, n), self.w.shape(), "matrix shape differs from the scratch");
+        assert_eq!(
+            (m, n),
+            self.w.shape(),
+            "matrix shape differs from the scratch"
+        );
         self.w.copy_from(a);
         self.v.fill_with_identity();
         const MAX_SWEEPS: usize = 60;

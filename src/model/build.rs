@@ -26,11 +26,17 @@ impl ModelError {
 /// design file that names a URDF, its `urdf.tip` is used unless `tip` is given).
 pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
     if is_urdf(path) {
-        let (desc, notes) = urdf::read_chain_with_notes(path, tip)?;
+        let (desc, mut notes) = urdf::read_chain_with_notes(path, tip)?;
         let chain = validate_chain(&desc)?;
         let home = default_home(&chain);
-        let characteristic_length = default_length(&chain, &desc.location)?;
-        let name = path.file_stem().map_or("robot".into(), |s| s.to_string_lossy().into_owned());
+        // A bare URDF cannot state L; a chain with no length gets 1 m, said on stderr.
+        let characteristic_length = default_length(&chain, &desc.location).unwrap_or_else(|_| {
+            notes.push("the chain has no link length: singularity measures use L = 1 m".into());
+            1.0
+        });
+        let name = path
+            .file_stem()
+            .map_or("robot".into(), |s| s.to_string_lossy().into_owned());
         return Ok(Robot {
             name,
             chain,
@@ -45,7 +51,11 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
     let design = LoadedDesign::read(path)?;
     let (desc, notes) = design.chain(tip)?;
     let chain = validate_chain(&desc)?;
-    let space = if desc.planar { Space::Planar } else { Space::Spatial };
+    let space = if desc.planar {
+        Space::Planar
+    } else {
+        Space::Spatial
+    };
     if space == Space::Planar {
         check_planar(&chain, &desc)?;
     }
@@ -57,7 +67,10 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
                 .home
                 .as_ref()
                 .or(design.file.home_deg.as_ref())
-                .map_or_else(|| Location::start(path), |s| design.location_of(&s.referenced));
+                .map_or_else(
+                    || Location::start(path),
+                    |s| design.location_of(&s.referenced),
+                );
             for (j, (q, joint)) in h.iter().zip(chain.joints()).enumerate() {
                 if !q.is_finite() || !joint.limits.contains(*q) {
                     return Err(ModelError::at(
@@ -95,7 +108,10 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
                 (space, &task),
                 (_, Task::Position)
                     | (Space::Planar, Task::PositionAngle { .. })
-                    | (Space::Spatial, Task::PositionOrientation { .. } | Task::Pose)
+                    | (
+                        Space::Spatial,
+                        Task::PositionOrientation { .. } | Task::Pose
+                    )
             );
             if !fits {
                 return Err(ModelError::at(
@@ -103,7 +119,11 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
                     format!(
                         "task `{}` does not apply to a {} arm: expected {}",
                         task.name(),
-                        if space == Space::Planar { "planar" } else { "spatial" },
+                        if space == Space::Planar {
+                            "planar"
+                        } else {
+                            "spatial"
+                        },
                         if space == Space::Planar {
                             "position or position_angle"
                         } else {
@@ -133,7 +153,8 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
         Vector3::from,
     );
     let name = design.file.name.clone().unwrap_or_else(|| {
-        path.file_stem().map_or("design".into(), |s| s.to_string_lossy().into_owned())
+        path.file_stem()
+            .map_or("design".into(), |s| s.to_string_lossy().into_owned())
     });
     Ok(Robot {
         name,
@@ -154,7 +175,10 @@ pub(crate) fn validate_chain(desc: &ChainDesc) -> Result<Chain, ModelError> {
     for j in &desc.joints {
         let loc = || j.location.clone();
         if !names.insert(j.name.as_str()) {
-            return Err(ModelError::at(loc(), format!("duplicate joint name `{}`", j.name)));
+            return Err(ModelError::at(
+                loc(),
+                format!("duplicate joint name `{}`", j.name),
+            ));
         }
         let n = j.axis.norm();
         if !(n > 1e-9 && n.is_finite()) {
@@ -227,7 +251,9 @@ fn check_inertia(mass: f64, inertia: &nalgebra::Matrix3<f64>) -> Result<(), Stri
     let e = SymmetricEigen::new(*inertia).eigenvalues;
     let tol = 1e-9 * scale;
     if e.iter().any(|&v| v < -tol) {
-        return Err(format!("is not positive semi-definite (principal moments {e:?})"));
+        return Err(format!(
+            "is not positive semi-definite (principal moments {e:?})"
+        ));
     }
     let (a, b, c) = (e[0], e[1], e[2]);
     if a + b < c - tol || b + c < a - tol || a + c < b - tol {
@@ -277,12 +303,18 @@ fn check_planar(chain: &Chain, desc: &ChainDesc) -> Result<(), ModelError> {
         if (r.z.abs() < 1.0 - tol) || j.placement.translation.z.abs() > tol || !ok_axis {
             return Err(ModelError::at(
                 d.location.clone(),
-                format!("joint `{}` leaves the plane: a planar arm needs z axes and origins in the xy-plane", j.name),
+                format!(
+                    "joint `{}` leaves the plane: a planar arm needs z axes and origins in the xy-plane",
+                    j.name
+                ),
             ));
         }
     }
     if chain.tool().translation.z.abs() > tol {
-        return Err(ModelError::at(desc.location.clone(), "the tool point leaves the xy-plane"));
+        return Err(ModelError::at(
+            desc.location.clone(),
+            "the tool point leaves the xy-plane",
+        ));
     }
     Ok(())
 }

@@ -118,10 +118,7 @@ pub fn rotation_rpy(rpy: [f64; 3]) -> UnitQuaternion<f64> {
 
 /// A pose from a translation and URDF roll-pitch-yaw angles.
 pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(xyz[0], xyz[1], xyz[2]),
-        rotation_rpy(rpy),
-    )
+    Isometry3::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation_rpy(rpy))
 }
 
 #[cfg(test)]

@@ -403,8 +403,16 @@ impl LimitsSpec {
         let given = self.resolve(kind, location)?;
         let pick = |set: bool, v: f64, b: f64| if set { v } else { b };
         Ok(LimitsDesc {
-            lower: pick(self.lower.is_some() || self.lower_deg.is_some(), given.lower, base.lower),
-            upper: pick(self.upper.is_some() || self.upper_deg.is_some(), given.upper, base.upper),
+            lower: pick(
+                self.lower.is_some() || self.lower_deg.is_some(),
+                given.lower,
+                base.lower,
+            ),
+            upper: pick(
+                self.upper.is_some() || self.upper_deg.is_some(),
+                given.upper,
+                base.upper,
+            ),
             velocity: pick(self.velocity.is_some(), given.velocity, base.velocity),
             effort: pick(self.effort.is_some(), given.effort, base.effort),
         })
@@ -432,7 +440,10 @@ fn radius_of(radius: &Option<Spanned<f64>>, path: &Path) -> Result<f64, SpecErro
     }
 }
 
-fn mass_checked(inertial: &Option<InertialSpec>, path: &Path) -> Result<Option<BodyDesc>, SpecError> {
+fn mass_checked(
+    inertial: &Option<InertialSpec>,
+    path: &Path,
+) -> Result<Option<BodyDesc>, SpecError> {
     match inertial {
         None => Ok(None),
         Some(i) if i.mass.value >= 0.0 && i.mass.value.is_finite() => Ok(Some(i.body())),
@@ -465,7 +476,10 @@ fn translation(x: f64, y: f64, z: f64) -> Isometry3<f64> {
 impl PlanarArm {
     fn chain(&self, path: &Path, whole: &Location) -> Result<ChainDesc, SpecError> {
         if self.joints.is_empty() {
-            return Err(SpecError::invalid(whole.clone(), "a planar arm needs at least one joint"));
+            return Err(SpecError::invalid(
+                whole.clone(),
+                "a planar arm needs at least one joint",
+            ));
         }
         let mut joints = Vec::with_capacity(self.joints.len());
         let mut previous_length = 0.0;
@@ -510,7 +524,10 @@ impl PlanarArm {
 impl SpatialArm {
     fn chain(&self, path: &Path, whole: &Location) -> Result<ChainDesc, SpecError> {
         if self.joints.is_empty() {
-            return Err(SpecError::invalid(whole.clone(), "a spatial arm needs at least one joint"));
+            return Err(SpecError::invalid(
+                whole.clone(),
+                "a spatial arm needs at least one joint",
+            ));
         }
         let mut joints = Vec::with_capacity(self.joints.len());
         // Standard DH: the constant Tx(a) Rx(alpha) of row i is carried into row i + 1.
@@ -539,8 +556,9 @@ impl SpatialArm {
                             (p, Vector3::z())
                         }
                         DhConvention::Modified => {
-                            let front = Isometry3::from_parts(Translation3::identity(), rot_x(alpha))
-                                * translation(row.a, 0.0, 0.0);
+                            let front =
+                                Isometry3::from_parts(Translation3::identity(), rot_x(alpha))
+                                    * translation(row.a, 0.0, 0.0);
                             (front * joint_rot, Vector3::z())
                         }
                     }
@@ -562,13 +580,19 @@ impl SpatialArm {
                         Some(o) => o.isometry(&location)?,
                         None => Isometry3::identity(),
                     };
-                    let axis = j.axis.as_ref().map_or(Vector3::z(), |a| Vector3::from(a.value));
+                    let axis = j
+                        .axis
+                        .as_ref()
+                        .map_or(Vector3::z(), |a| Vector3::from(a.value));
                     if let Some(a) = &j.axis {
                         let n = Vector3::from(a.value).norm();
                         if !(n > 1e-9 && n.is_finite()) {
                             return Err(SpecError::invalid(
                                 at(path, &a.referenced),
-                                format!("joint axis must be a non-zero vector, found {:?}", a.value),
+                                format!(
+                                    "joint axis must be a non-zero vector, found {:?}",
+                                    a.value
+                                ),
                             ));
                         }
                     }
@@ -641,15 +665,20 @@ impl LoadedDesign {
         let u = f.urdf.as_ref().expect("one of three is set");
         let arm = &u.value;
         let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&arm.file);
-        let (mut chain, notes) = urdf::read_chain_with_notes(&urdf_path, tip.or(arm.tip.as_deref()))?;
+        let (mut chain, notes) =
+            urdf::read_chain_with_notes(&urdf_path, tip.or(arm.tip.as_deref()))?;
         for (name, over) in &arm.joints {
             let location = at(path, &over.referenced);
-            let joint = chain.joints.iter_mut().find(|j| &j.name == name).ok_or_else(|| {
-                SpecError::invalid(
-                    location.clone(),
-                    format!("no movable joint named `{name}` on the chain to the tip"),
-                )
-            })?;
+            let joint = chain
+                .joints
+                .iter_mut()
+                .find(|j| &j.name == name)
+                .ok_or_else(|| {
+                    SpecError::invalid(
+                        location.clone(),
+                        format!("no movable joint named `{name}` on the chain to the tip"),
+                    )
+                })?;
             let kind = match joint.kind {
                 JointKindDesc::Revolute => JointType::Revolute,
                 JointKindDesc::Prismatic => JointType::Prismatic,
@@ -659,7 +688,10 @@ impl LoadedDesign {
             }
             if let Some(r) = over.value.radius {
                 if !(r >= 0.0 && r.is_finite()) {
-                    return Err(SpecError::invalid(location, format!("radius must be >= 0, found {r}")));
+                    return Err(SpecError::invalid(
+                        location,
+                        format!("radius must be >= 0, found {r}"),
+                    ));
                 }
                 joint.radius = r;
             }
@@ -685,7 +717,11 @@ impl LoadedDesign {
         if values.len() != kinds.len() {
             return Err(SpecError::invalid(
                 loc,
-                format!("expected {} home values (one per joint), found {}", kinds.len(), values.len()),
+                format!(
+                    "expected {} home values (one per joint), found {}",
+                    kinds.len(),
+                    values.len()
+                ),
             ));
         }
         Ok(Some(
@@ -709,9 +745,10 @@ impl TaskSpec {
     /// The fixed planar tool angle (rad), if any.
     pub fn planar_angle(&self, location: &Location) -> Result<f64, SpecError> {
         match self {
-            TaskSpec::PositionAngle { angle: a, angle_deg } => {
-                Ok(angle(*a, *angle_deg, "angle", location)?.unwrap_or(0.0))
-            }
+            TaskSpec::PositionAngle {
+                angle: a,
+                angle_deg,
+            } => Ok(angle(*a, *angle_deg, "angle", location)?.unwrap_or(0.0)),
             _ => Ok(0.0),
         }
     }

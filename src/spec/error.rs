@@ -40,10 +40,9 @@ impl Location {
         let offset = offset.min(text.len());
         let before = &text[..offset];
         let line = before.matches('\n').count() as u64 + 1;
-        let column = before
-            .rfind('\n')
-            .map_or(before.chars().count(), |nl| before[nl + 1..].chars().count())
-            as u64
+        let column = before.rfind('\n').map_or(before.chars().count(), |nl| {
+            before[nl + 1..].chars().count()
+        }) as u64
             + 1;
         Self::new(file, line, column)
     }

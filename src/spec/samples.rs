@@ -41,13 +41,16 @@ pub fn read_samples(path: &Path, dof: usize) -> Result<Vec<Sample>, SpecError> {
     };
     for (i, s) in samples.iter().enumerate() {
         for (key, vec) in [("q", Some(&s.q)), ("v", s.v.as_ref()), ("a", s.a.as_ref())] {
-            if let Some(vec) = vec {
-                if vec.len() != dof {
-                    return Err(SpecError::invalid(
-                        Location::start(path),
-                        format!("sample {i}: `{key}` has {} entries, the robot has {dof} joints", vec.len()),
-                    ));
-                }
+            if let Some(vec) = vec
+                && vec.len() != dof
+            {
+                return Err(SpecError::invalid(
+                    Location::start(path),
+                    format!(
+                        "sample {i}: `{key}` has {} entries, the robot has {dof} joints",
+                        vec.len()
+                    ),
+                ));
             }
         }
     }

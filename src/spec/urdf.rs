@@ -21,10 +21,12 @@ use super::error::{Location, SpecError, read_text};
 /// What reading a URDF chain noticed that a user should hear about (printed on stderr).
 pub type Notes = Vec<String>;
 
-
 /// Read `path` and reduce it to the chain from its root to `tip`, with notes about
 /// locked joints.
-pub fn read_chain_with_notes(path: &Path, tip: Option<&str>) -> Result<(ChainDesc, Notes), SpecError> {
+pub fn read_chain_with_notes(
+    path: &Path,
+    tip: Option<&str>,
+) -> Result<(ChainDesc, Notes), SpecError> {
     let text = read_text(path)?;
     parse_chain(path, &text, tip)
 }
@@ -45,7 +47,11 @@ impl Positions<'_> {
             .get(name)
             .map_or_else(|| Location::start(self.path), |n| self.at(*n))
     }
-    fn child<'b>(&self, node: roxmltree::Node<'b, 'b>, tag: &str) -> Option<roxmltree::Node<'b, 'b>> {
+    fn child<'b>(
+        &self,
+        node: roxmltree::Node<'b, 'b>,
+        tag: &str,
+    ) -> Option<roxmltree::Node<'b, 'b>> {
         node.children().find(|c| c.has_tag_name(tag))
     }
 }
@@ -60,7 +66,14 @@ const NUMERIC: &[(&str, &[(&str, usize)])] = &[
     ("mass", &[("value", 1)]),
     (
         "inertia",
-        &[("ixx", 1), ("ixy", 1), ("ixz", 1), ("iyy", 1), ("iyz", 1), ("izz", 1)],
+        &[
+            ("ixx", 1),
+            ("ixy", 1),
+            ("ixz", 1),
+            ("iyy", 1),
+            ("iyz", 1),
+            ("izz", 1),
+        ],
     ),
 ];
 
@@ -78,14 +91,22 @@ fn check_numbers(pos: &Positions, doc: &roxmltree::Document) -> Result<(), SpecE
             };
             let parts: Vec<_> = value.split_whitespace().collect();
             let ok = parts.len() == *count
-                && parts.iter().all(|p| p.parse::<f64>().is_ok_and(f64::is_finite));
+                && parts
+                    .iter()
+                    .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite));
             if !ok {
-                let range = node.attribute_node(*attr).map_or(node.range(), |a| a.range());
+                let range = node
+                    .attribute_node(*attr)
+                    .map_or(node.range(), |a| a.range());
                 return Err(SpecError::invalid(
                     Location::from_offset(pos.path, pos.text, range.start),
                     format!(
                         "<{tag} {attr}=\"{value}\">: expected {count} finite number{}",
-                        if *count == 1 { "" } else { "s separated by spaces" }
+                        if *count == 1 {
+                            ""
+                        } else {
+                            "s separated by spaces"
+                        }
                     ),
                 ));
             }
@@ -95,7 +116,11 @@ fn check_numbers(pos: &Positions, doc: &roxmltree::Document) -> Result<(), SpecE
 }
 
 /// The URDF text reduced to the chain from the root to `tip`.
-pub fn parse_chain(path: &Path, text: &str, tip: Option<&str>) -> Result<(ChainDesc, Notes), SpecError> {
+pub fn parse_chain(
+    path: &Path,
+    text: &str,
+    tip: Option<&str>,
+) -> Result<(ChainDesc, Notes), SpecError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         let p = e.pos();
         SpecError::invalid(
@@ -107,7 +132,10 @@ pub fn parse_chain(path: &Path, text: &str, tip: Option<&str>) -> Result<(ChainD
     if !root.has_tag_name("robot") {
         return Err(SpecError::invalid(
             Location::from_offset(path, text, root.range().start),
-            format!("expected a <robot> root element, found <{}>", root.tag_name().name()),
+            format!(
+                "expected a <robot> root element, found <{}>",
+                root.tag_name().name()
+            ),
         ));
     }
     let mut pos = Positions {
@@ -137,18 +165,34 @@ pub fn parse_chain(path: &Path, text: &str, tip: Option<&str>) -> Result<(ChainD
     }
     for (name, node) in &pos.joints {
         let Some(kind) = node.attribute("type") else {
-            return Err(SpecError::invalid(pos.at(*node), format!("joint `{name}` needs a type")));
+            return Err(SpecError::invalid(
+                pos.at(*node),
+                format!("joint `{name}` needs a type"),
+            ));
         };
-        const KNOWN: &[&str] = &["revolute", "continuous", "prismatic", "fixed", "floating", "planar"];
+        const KNOWN: &[&str] = &[
+            "revolute",
+            "continuous",
+            "prismatic",
+            "fixed",
+            "floating",
+            "planar",
+        ];
         if !KNOWN.contains(&kind) {
             return Err(SpecError::invalid(
                 pos.at(*node),
-                format!("joint `{name}`: unknown type `{kind}`, expected one of {}", KNOWN.join(", ")),
+                format!(
+                    "joint `{name}`: unknown type `{kind}`, expected one of {}",
+                    KNOWN.join(", ")
+                ),
             ));
         }
         for tag in ["parent", "child"] {
             let Some(el) = pos.child(*node, tag) else {
-                return Err(SpecError::invalid(pos.at(*node), format!("joint `{name}` has no <{tag}>")));
+                return Err(SpecError::invalid(
+                    pos.at(*node),
+                    format!("joint `{name}` has no <{tag}>"),
+                ));
             };
             let link = el.attribute("link").unwrap_or("");
             if !pos.links.contains_key(link) {
@@ -161,9 +205,8 @@ pub fn parse_chain(path: &Path, text: &str, tip: Option<&str>) -> Result<(ChainD
     }
     check_numbers(&pos, &doc)?;
 
-    let robot = urdf_rs::read_from_string(text).map_err(|e| {
-        SpecError::invalid(Location::start(path), format!("cannot read URDF: {e}"))
-    })?;
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| SpecError::invalid(Location::start(path), format!("cannot read URDF: {e}")))?;
     build_chain(&pos, &robot, tip)
 }
 
@@ -213,7 +256,10 @@ fn build_chain(
             if !seen.insert(pj.name.as_str()) {
                 return Err(SpecError::invalid(
                     pos.joint(&j.name),
-                    format!("joint `{}` is part of a kinematic loop: a URDF must be a tree", j.name),
+                    format!(
+                        "joint `{}` is part of a kinematic loop: a URDF must be a tree",
+                        j.name
+                    ),
                 ));
             }
             link = pj.parent.link.as_str();
@@ -228,7 +274,11 @@ fn build_chain(
     if roots.len() != 1 {
         return Err(SpecError::invalid(
             Location::start(pos.path),
-            format!("expected one root link, found {}: {}", roots.len(), roots.join(", ")),
+            format!(
+                "expected one root link, found {}: {}",
+                roots.len(),
+                roots.join(", ")
+            ),
         ));
     }
     let tip_name = match tip {
@@ -281,11 +331,11 @@ fn build_chain(
     let mut segment_body = BodyDesc::ZERO;
     let mut have_body = false;
     let visit_link = |name: &str,
-                          t: &Isometry3<f64>,
-                          joints: &[JointDesc],
-                          have: &mut bool,
-                          acc: &mut BodyDesc,
-                          notes: &mut Notes| {
+                      t: &Isometry3<f64>,
+                      joints: &[JointDesc],
+                      have: &mut bool,
+                      acc: &mut BodyDesc,
+                      notes: &mut Notes| {
         // The link itself and every off-chain descendant, rigidly, at q = 0.
         let mut stack = vec![(name.to_string(), *t)];
         while let Some((lname, lt)) = stack.pop() {
@@ -311,7 +361,14 @@ fn build_chain(
             }
         }
     };
-    visit_link(roots[0], &t, &joints, &mut have_body, &mut segment_body, &mut notes);
+    visit_link(
+        roots[0],
+        &t,
+        &joints,
+        &mut have_body,
+        &mut segment_body,
+        &mut notes,
+    );
     for j in &path_joints {
         let origin = pose_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
         let node = pos.joints.get(&j.name).copied();
@@ -372,12 +429,22 @@ fn build_chain(
                 have_body = false;
             }
         }
-        visit_link(&j.child.link, &t, &joints, &mut have_body, &mut segment_body, &mut notes);
+        visit_link(
+            &j.child.link,
+            &t,
+            &joints,
+            &mut have_body,
+            &mut segment_body,
+            &mut notes,
+        );
     }
     if joints.is_empty() {
         return Err(SpecError::invalid(
             Location::start(pos.path),
-            format!("no movable joint between the root `{}` and the tip `{tip_name}`", roots[0]),
+            format!(
+                "no movable joint between the root `{}` and the tip `{tip_name}`",
+                roots[0]
+            ),
         ));
     }
     if let Some(last) = joints.last_mut() {

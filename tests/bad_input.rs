@@ -1,0 +1,302 @@
+//! One test per malformed-input class: each gives a message with file:line:column and what
+//! was expected, exit code 2, and no panic.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Run `redarm check FILE` (or `kin` for URDFs with a tip) and return stderr, asserting
+/// exit code 2, a `name:line:col` location and no panic.
+fn rejected(args: &[&str], file: &Path, line: u64, col: u64, phrase: &str) {
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let all = format!("{}{}", String::from_utf8_lossy(&out.stdout), stderr);
+    assert_eq!(out.status.code(), Some(2), "exit code for {args:?}: {all}");
+    assert!(!all.contains("panicked"), "panic: {all}");
+    let loc = format!("{}:{line}:{col}", file.display());
+    assert!(all.contains(&loc), "expected location {loc} in: {all}");
+    assert!(all.contains(phrase), "expected `{phrase}` in: {all}");
+}
+
+fn check(file: &Path, line: u64, col: u64, phrase: &str) {
+    rejected(&["check", file.to_str().unwrap()], file, line, col, phrase);
+}
+
+const PLANAR: &str = "name: x\nplanar:\n  joints:\n";
+
+#[test]
+fn bad_yaml_syntax() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        &format!("{PLANAR}    - {{ length: 1.0\n"),
+    );
+    check(&f, 4, 7, "unclosed bracket");
+}
+
+#[test]
+fn wrong_type() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        &format!("{PLANAR}    - length: \"long\"\n"),
+    );
+    check(&f, 4, 15, "invalid floating point");
+}
+
+#[test]
+fn unknown_field() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        &format!("{PLANAR}    - length: 1.0\n      lenght: 2\n"),
+    );
+    check(&f, 5, 7, "unknown field `lenght`, expected one of");
+}
+
+#[test]
+fn negative_and_zero_length() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        &format!("{PLANAR}    - length: 1.0\n    - length: -0.5\n"),
+    );
+    check(&f, 5, 15, "link length must be a finite length > 0 m");
+    let f = write(d.path(), "b.yaml", &format!("{PLANAR}    - length: 0\n"));
+    check(&f, 4, 15, "found 0");
+}
+
+#[test]
+fn zero_axis() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        "name: x\nspatial:\n  joints:\n    - axis: [0, 0, 0]\n",
+    );
+    check(&f, 4, 13, "axis must be a non-zero vector");
+}
+
+#[test]
+fn unknown_joint_type() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        "name: x\nspatial:\n  joints:\n    - type: spherical\n",
+    );
+    check(
+        &f,
+        4,
+        13,
+        "unknown variant `spherical`, expected one of revolute, prismatic",
+    );
+}
+
+#[test]
+fn limits_out_of_order_and_home_outside() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        &format!("{PLANAR}    - length: 1.0\n      limits: {{ lower_deg: 10, upper_deg: -10 }}\n"),
+    );
+    check(&f, 4, 7, "expected lower <= upper");
+    let f = write(
+        d.path(),
+        "b.yaml",
+        &format!(
+            "{PLANAR}    - length: 1.0\n      limits: {{ lower_deg: -10, upper_deg: 10 }}\nhome_deg: [20]\n"
+        ),
+    );
+    check(&f, 6, 11, "outside its limits");
+}
+
+#[test]
+fn task_that_does_not_fit_the_arm() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "a.yaml",
+        &format!("{PLANAR}    - length: 1.0\ntask: {{ type: pose }}\n"),
+    );
+    check(&f, 5, 7, "does not apply to a planar arm");
+}
+
+const URDF_HEAD: &str = "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"base\"/>\n  <link name=\"a\"/>\n  <link name=\"b\"/>\n";
+
+#[test]
+fn urdf_missing_link() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "r.urdf",
+        &format!(
+            "{URDF_HEAD}  <joint name=\"j1\" type=\"revolute\">\n    <parent link=\"base\"/>\n    <child link=\"nowhere\"/>\n  </joint>\n</robot>\n"
+        ),
+    );
+    check(&f, 8, 5, "names no <link>");
+}
+
+#[test]
+fn urdf_with_a_loop() {
+    let d = tempfile::tempdir().unwrap();
+    let joint = |name: &str, p: &str, c: &str| {
+        format!(
+            "  <joint name=\"{name}\" type=\"revolute\">\n    <parent link=\"{p}\"/>\n    <child link=\"{c}\"/>\n    <axis xyz=\"0 0 1\"/>\n  </joint>\n"
+        )
+    };
+    let f = write(
+        d.path(),
+        "r.urdf",
+        &format!(
+            "{URDF_HEAD}{}{}{}</robot>\n",
+            joint("j1", "base", "a"),
+            joint("j2", "a", "b"),
+            joint("j3", "b", "a")
+        ),
+    );
+    check(&f, 16, 3, "a URDF must be a tree");
+}
+
+#[test]
+fn urdf_tip_not_found_and_ambiguous_leaves() {
+    let d = tempfile::tempdir().unwrap();
+    let joint = |name: &str, p: &str, c: &str| {
+        format!(
+            "  <joint name=\"{name}\" type=\"revolute\">\n    <parent link=\"{p}\"/>\n    <child link=\"{c}\"/>\n    <axis xyz=\"0 0 1\"/>\n  </joint>\n"
+        )
+    };
+    let f = write(
+        d.path(),
+        "r.urdf",
+        &format!(
+            "{URDF_HEAD}{}{}</robot>\n",
+            joint("j1", "base", "a"),
+            joint("j2", "base", "b")
+        ),
+    );
+    let samples = write(d.path(), "s.json", "[{\"q\": [0.0]}]");
+    let args = |tip: Option<&str>| {
+        let mut v = vec!["kin".to_string(), f.to_str().unwrap().to_string()];
+        if let Some(t) = tip {
+            v.extend(["--tip".to_string(), t.to_string()]);
+        }
+        v.extend(["--at".to_string(), samples.to_str().unwrap().to_string()]);
+        v
+    };
+    let a = args(Some("hand"));
+    rejected(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &f,
+        1,
+        1,
+        "tip link `hand` not found; links are: a, b, base",
+    );
+    let a = args(None);
+    rejected(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &f,
+        1,
+        1,
+        "choose the tool with --tip (or `tip:`), one of: a, b",
+    );
+    // With a valid tip it works and says nothing about b's joint being on the chain.
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args(args(Some("a")))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("joint `j2` is off the chain"));
+}
+
+#[test]
+fn urdf_not_well_formed_and_bad_numbers() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "r.urdf",
+        &format!("{URDF_HEAD}  <joint name=\"j1\" type=\"revolute\">\n</robot>\n"),
+    );
+    check(&f, 7, 1, "not well-formed XML: expected 'joint' tag");
+    let f = write(
+        d.path(),
+        "s.urdf",
+        &format!(
+            "{URDF_HEAD}  <joint name=\"j1\" type=\"revolute\">\n    <parent link=\"base\"/>\n    <child link=\"a\"/>\n    <origin xyz=\"0 0\"/>\n  </joint>\n</robot>\n"
+        ),
+    );
+    check(&f, 9, 13, "expected 3 finite numbers");
+}
+
+#[test]
+fn urdf_floating_joint_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "r.urdf",
+        &format!(
+            "{}  <joint name=\"j1\" type=\"floating\">\n    <parent link=\"base\"/>\n    <child link=\"a\"/>\n  </joint>\n</robot>\n",
+            URDF_HEAD.replace("  <link name=\"b\"/>\n", "")
+        ),
+    );
+    let g = write(
+        d.path(),
+        "d.yaml",
+        "name: x\nurdf: { file: r.urdf, tip: a }\n",
+    );
+    rejected(
+        &["check", g.to_str().unwrap()],
+        &f,
+        5,
+        3,
+        "only revolute, continuous, prismatic and fixed joints",
+    );
+}
+
+#[test]
+fn missing_file_and_bad_samples() {
+    let d = tempfile::tempdir().unwrap();
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args(["check", "/nonexistent/x.yaml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let design = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/planar-3r.yaml");
+    let s = write(d.path(), "s.json", "[{\"q\": [0.0, 1.0]}]");
+    rejected(
+        &["kin", design.to_str().unwrap(), "--at", s.to_str().unwrap()],
+        &s,
+        1,
+        1,
+        "`q` has 2 entries, the robot has 3 joints",
+    );
+    let s = write(d.path(), "t.json", "[{\"q\": [0.0, 1.0, 2.0]},\n  oops]");
+    rejected(
+        &["kin", design.to_str().unwrap(), "--at", s.to_str().unwrap()],
+        &s,
+        2,
+        3,
+        "not valid JSON",
+    );
+}
