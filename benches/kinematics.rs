@@ -6,28 +6,11 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DMatrix, Isometry3, Matrix6xX, Translation3, UnitQuaternion};
+use nalgebra::{DMatrix, Matrix6xX};
 use redarm::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
+use redarm::kinematics::baseline::tool_pose_naive;
 use redarm::kinematics::{jacobian, tool_pose};
-use redarm::model::{Frame, JointKind, Robot, load_robot};
-
-fn naive_fk(robot: &Robot, q: &[f64]) -> Isometry3<f64> {
-    let mut t = Isometry3::identity();
-    for (j, &qi) in robot.chain.joints().iter().zip(q) {
-        let m = match j.kind {
-            JointKind::Revolute => Isometry3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&j.axis, qi),
-            ),
-            JointKind::Prismatic => Isometry3::from_parts(
-                Translation3::from(j.axis.into_inner() * qi),
-                UnitQuaternion::identity(),
-            ),
-        };
-        t = t * j.placement * m;
-    }
-    t * robot.chain.tool()
-}
+use redarm::model::{Frame, Robot, load_robot};
 
 fn bench_robot(c: &mut Criterion, label: &str, robot: &Robot) {
     let n = robot.dof();
@@ -36,7 +19,7 @@ fn bench_robot(c: &mut Criterion, label: &str, robot: &Robot) {
     let a: Vec<f64> = (0..n).map(|i| -0.2 + 0.05 * i as f64).collect();
     let mut g = c.benchmark_group(label);
     g.bench_function("baseline_naive_fk", |b| {
-        b.iter(|| naive_fk(robot, black_box(&q)))
+        b.iter(|| tool_pose_naive(&robot.chain, black_box(&q)))
     });
     g.bench_function("fk", |b| b.iter(|| tool_pose(&robot.chain, black_box(&q))));
     let mut frames = vec![Frame::IDENTITY; n];

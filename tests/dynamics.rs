@@ -56,11 +56,10 @@ proptest! {
         // tau = H a + C v + g, and C v = c.
         let mut rs = RneaScratch::new(chain);
         let mut cs = CrbaScratch::new(chain);
-        let zeros = vec![0.0; n];
         let (mut tau, mut g, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         rnea(chain, &robot.gravity, q, v, a, &mut rs, &mut tau);
-        gravity_torque(robot, q, &mut rs, &mut g, &zeros);
-        coriolis_torque(chain, q, v, &mut rs, &mut c, &zeros);
+        gravity_torque(robot, q, &mut rs, &mut g);
+        coriolis_torque(chain, q, v, &mut rs, &mut c);
         let mut dh = vec![DMatrix::zeros(n, n); n];
         let mut cm = DMatrix::zeros(n, n);
         coriolis_matrix(chain, q, v, &mut cs, &mut dh, &mut cm);

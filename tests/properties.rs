@@ -64,6 +64,18 @@ proptest! {
         }
     }
 
+    /// The aligned kernel against the naive isometry product over the described frames.
+    #[test]
+    fn aligned_kernel_equals_naive_forward_kinematics(k in 0usize..16, seed in config(9)) {
+        let robot = &reference_robots()[k % reference_robots().len()];
+        let q = &seed[..robot.dof()];
+        let fast = tool_pose(&robot.chain, q);
+        let naive = redarm::kinematics::baseline::tool_pose_naive(&robot.chain, q);
+        let naive = Frame::from_isometry(&naive);
+        prop_assert!((fast.pos - naive.pos).norm() < 1e-12);
+        prop_assert!((fast.rot - naive.rot).norm() < 1e-12);
+    }
+
     #[test]
     fn drift_matches_differentiated_jacobian(k in 0usize..14, seed in config(9), vseed in config(9)) {
         let robot = &reference_robots()[k % reference_robots().len()];

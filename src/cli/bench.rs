@@ -1,39 +1,21 @@
-//! `redarm bench`: nanoseconds per call of the kernels, each also as a ratio to a naive
-//! forward kinematics (nalgebra isometries and axis-angle quaternions per joint) timed in
-//! the same run, so that figures from different machines can be compared.
+//! `redarm bench`: nanoseconds per call of the kernels, each also as a ratio to the naive
+//! forward kinematics of [`crate::kinematics::baseline`] timed in the same run, so that
+//! figures from different machines can be compared.
 
 use std::hint::black_box;
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use nalgebra::{DMatrix, Isometry3, Matrix6xX, Translation3, UnitQuaternion};
+use nalgebra::{DMatrix, Matrix6xX};
 use serde_json::json;
 
 use super::output::print_json;
 use super::{CliError, load};
 use crate::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
+use crate::kinematics::baseline::tool_pose_naive;
 use crate::kinematics::{jacobian, tool_pose};
-use crate::model::{Chain, Frame, JointKind, Robot};
-
-/// Naive forward kinematics: what a first implementation would write.
-pub fn naive_tool_pose(chain: &Chain, q: &[f64]) -> Isometry3<f64> {
-    let mut t = Isometry3::identity();
-    for (j, &qi) in chain.joints().iter().zip(q) {
-        let motion = match j.kind {
-            JointKind::Revolute => Isometry3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&j.axis, qi),
-            ),
-            JointKind::Prismatic => Isometry3::from_parts(
-                Translation3::from(j.axis.into_inner() * qi),
-                UnitQuaternion::identity(),
-            ),
-        };
-        t = t * j.placement * motion;
-    }
-    t * chain.tool()
-}
+use crate::model::{Frame, Robot};
 
 /// Median ns per call of `f` over batches of about 5 ms for `seconds` in total.
 fn time_ns(seconds: f64, mut f: impl FnMut(usize)) -> f64 {
@@ -108,7 +90,7 @@ pub fn run(
     let pick = |i: usize| i % qs.len();
 
     let baseline = time_ns(seconds, |i| {
-        black_box(naive_tool_pose(chain, black_box(&qs[pick(i)])));
+        black_box(tool_pose_naive(chain, black_box(&qs[pick(i)])));
     });
     let fk = time_ns(seconds, |i| {
         black_box(tool_pose(chain, black_box(&qs[pick(i)])));

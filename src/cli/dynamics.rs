@@ -20,7 +20,6 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
     let mut rs = RneaScratch::new(&robot.chain);
     let mut cs = CrbaScratch::new(&robot.chain);
     let mut h = DMatrix::zeros(n, n);
-    let zeros = vec![0.0; n];
     let mut tau = vec![0.0; n];
     let mut g = vec![0.0; n];
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
@@ -34,7 +33,7 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
         };
         rnea(&robot.chain, &robot.gravity, &s.q, v, a, &mut rs, &mut tau);
         inertia_matrix(&robot.chain, &s.q, &mut cs, &mut h);
-        gravity_torque(&robot, &s.q, &mut rs, &mut g, &zeros);
+        gravity_torque(&robot, &s.q, &mut rs, &mut g);
         let doc = json!({
             "index": index,
             "q": s.q,

@@ -16,6 +16,7 @@ pub struct RneaScratch {
     pos: Vec<Vector3<f64>>, // p_i: link i's origin in link i-1's frame
     force: Vec<Vector3<f64>>,
     moment: Vec<Vector3<f64>>,
+    zeros: Vec<f64>,
 }
 
 impl RneaScratch {
@@ -26,6 +27,7 @@ impl RneaScratch {
             pos: vec![Vector3::zeros(); n],
             force: vec![Vector3::zeros(); n],
             moment: vec![Vector3::zeros(); n],
+            zeros: vec![0.0; n],
         }
     }
 }
@@ -106,25 +108,16 @@ pub fn rnea(
     }
 }
 
-/// Gravity torques g(q): what holds the arm still.
-pub fn gravity_torque(
-    robot: &Robot,
-    q: &[f64],
-    s: &mut RneaScratch,
-    tau: &mut [f64],
-    zeros: &[f64],
-) {
-    rnea(&robot.chain, &robot.gravity, q, zeros, zeros, s, tau);
+/// Gravity torques g(q) = RNEA(q, 0, 0): what holds the arm still. Allocation-free.
+pub fn gravity_torque(robot: &Robot, q: &[f64], s: &mut RneaScratch, tau: &mut [f64]) {
+    let zeros = std::mem::take(&mut s.zeros);
+    rnea(&robot.chain, &robot.gravity, q, &zeros, &zeros, s, tau);
+    s.zeros = zeros;
 }
 
 /// Coriolis and centrifugal torques c(q, v) = RNEA(q, v, 0) without gravity.
-pub fn coriolis_torque(
-    chain: &Chain,
-    q: &[f64],
-    v: &[f64],
-    s: &mut RneaScratch,
-    tau: &mut [f64],
-    zeros: &[f64],
-) {
-    rnea(chain, &Vector3::zeros(), q, v, zeros, s, tau);
+pub fn coriolis_torque(chain: &Chain, q: &[f64], v: &[f64], s: &mut RneaScratch, tau: &mut [f64]) {
+    let zeros = std::mem::take(&mut s.zeros);
+    rnea(chain, &Vector3::zeros(), q, v, &zeros, s, tau);
+    s.zeros = zeros;
 }

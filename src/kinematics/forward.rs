@@ -69,18 +69,3 @@ pub fn joint_frame(chain: &Chain, i: usize, aligned: &Frame) -> Frame {
         pos: aligned.pos,
     }
 }
-
-/// Every joint origin (length n) and the tool point: the capsule end points.
-pub fn link_points(
-    chain: &Chain,
-    q: &[f64],
-    frames: &mut [Frame],
-    points: &mut [nalgebra::Vector3<f64>],
-) {
-    let tool = forward(chain, q, frames);
-    assert_eq!(points.len(), frames.len() + 1, "points needs n + 1 entries");
-    for (p, f) in points.iter_mut().zip(frames.iter()) {
-        *p = f.pos;
-    }
-    points[frames.len()] = tool.pos;
-}

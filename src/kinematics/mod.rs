@@ -5,6 +5,7 @@
 //! Frames: everything in the base frame; Jacobian rows are linear velocity of the tool
 //! origin then angular velocity (SPEC). Kernels take scratch space and allocate nothing.
 
+pub mod baseline;
 pub mod forward;
 pub mod jacobian;
 pub mod measures;
