@@ -9,7 +9,7 @@
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-use crate::kinematics::forward;
+use crate::kinematics::forward::aligned_frames;
 use crate::model::{Chain, Frame, JointKind};
 
 #[derive(Debug, Clone, Copy)]
@@ -25,6 +25,7 @@ impl Motion {
             v: self.w.cross(&o.v) + self.v.cross(&o.w),
         }
     }
+    #[inline(always)]
     fn dot(&self, f: &Force) -> f64 {
         self.w.dot(&f.n) + self.v.dot(&f.f)
     }
@@ -49,6 +50,7 @@ impl Inertia {
         h: Vector3::new(0.0, 0.0, 0.0),
         j: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     };
+    #[inline(always)]
     fn apply(&self, s: &Motion) -> Force {
         Force {
             n: self.j * s.w + self.h.cross(&s.v),
@@ -62,6 +64,35 @@ impl Inertia {
             j: self.j + o.j,
         }
     }
+}
+
+/// R I R^T for a symmetric I, computing only the six independent entries.
+#[inline(always)]
+fn rotate_symmetric(r: &Matrix3<f64>, i: &Matrix3<f64>) -> Matrix3<f64> {
+    let a = r * i;
+    let e = |row: usize, col: usize| {
+        a[(row, 0)] * r[(col, 0)] + a[(row, 1)] * r[(col, 1)] + a[(row, 2)] * r[(col, 2)]
+    };
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
+/// m (|c|^2 E - c c^T): the inertia of a point mass m at c about the origin.
+#[inline(always)]
+fn parallel_axis(c: &Vector3<f64>, m: f64) -> Matrix3<f64> {
+    let (x, y, z) = (c.x, c.y, c.z);
+    let (xy, xz, yz) = (-m * x * y, -m * x * z, -m * y * z);
+    Matrix3::new(
+        m * (y * y + z * z),
+        xy,
+        xz,
+        xy,
+        m * (x * x + z * z),
+        yz,
+        xz,
+        yz,
+        m * (x * x + y * y),
+    )
 }
 
 /// Scratch for [`inertia_matrix`] and [`inertia_derivatives`].
@@ -90,17 +121,17 @@ impl CrbaScratch {
 
     /// Joint subspaces and composite inertias (bodies i..n) at q.
     fn prepare(&mut self, chain: &Chain, q: &[f64]) {
-        forward(chain, q, &mut self.frames);
+        aligned_frames(chain, q, &mut self.frames);
         let mut acc = Inertia::ZERO;
         for i in (0..chain.dof()).rev() {
             let g = &self.frames[i];
             let b = &chain.aligned()[i].body;
             let c = g.point(&b.com);
-            let ic = g.rot * b.inertia * g.rot.transpose();
+            let ic = rotate_symmetric(&g.rot, &b.inertia);
             let body = Inertia {
                 m: b.mass,
                 h: c * b.mass,
-                j: ic + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * b.mass,
+                j: ic + parallel_axis(&c, b.mass),
             };
             acc = acc.add(&body);
             self.composite[i] = acc;

@@ -51,6 +51,11 @@ pub fn tool_pose(chain: &Chain, q: &[f64]) -> Frame {
 
 /// Every aligned joint frame G_i into `frames` (length n) and the tool pose.
 pub fn forward(chain: &Chain, q: &[f64], frames: &mut [Frame]) -> Frame {
+    aligned_frames(chain, q, frames).compose(chain.aligned_tool())
+}
+
+/// Every aligned joint frame G_i into `frames` (length n); returns the last one.
+pub fn aligned_frames(chain: &Chain, q: &[f64], frames: &mut [Frame]) -> Frame {
     let joints = chain.aligned();
     assert_eq!(q.len(), joints.len(), "q has the wrong length");
     assert_eq!(frames.len(), joints.len(), "frames has the wrong length");
@@ -59,7 +64,7 @@ pub fn forward(chain: &Chain, q: &[f64], frames: &mut [Frame]) -> Frame {
         g = step(&g, joint, qi);
         *out = g;
     }
-    g.compose(chain.aligned_tool())
+    g
 }
 
 /// The described frame F_i of joint `i` (its child link frame) from its aligned frame.
