@@ -139,6 +139,13 @@ fn task_that_does_not_fit_the_arm() {
 
 const URDF_HEAD: &str = "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"base\"/>\n  <link name=\"a\"/>\n  <link name=\"b\"/>\n";
 
+/// A revolute URDF joint about z from link `p` to link `c`.
+fn urdf_joint(name: &str, p: &str, c: &str) -> String {
+    format!(
+        "  <joint name=\"{name}\" type=\"revolute\">\n    <parent link=\"{p}\"/>\n    <child link=\"{c}\"/>\n    <axis xyz=\"0 0 1\"/>\n  </joint>\n"
+    )
+}
+
 #[test]
 fn urdf_missing_link() {
     let d = tempfile::tempdir().unwrap();
@@ -155,19 +162,14 @@ fn urdf_missing_link() {
 #[test]
 fn urdf_with_a_loop() {
     let d = tempfile::tempdir().unwrap();
-    let joint = |name: &str, p: &str, c: &str| {
-        format!(
-            "  <joint name=\"{name}\" type=\"revolute\">\n    <parent link=\"{p}\"/>\n    <child link=\"{c}\"/>\n    <axis xyz=\"0 0 1\"/>\n  </joint>\n"
-        )
-    };
     let f = write(
         d.path(),
         "r.urdf",
         &format!(
             "{URDF_HEAD}{}{}{}</robot>\n",
-            joint("j1", "base", "a"),
-            joint("j2", "a", "b"),
-            joint("j3", "b", "a")
+            urdf_joint("j1", "base", "a"),
+            urdf_joint("j2", "a", "b"),
+            urdf_joint("j3", "b", "a")
         ),
     );
     check(&f, 16, 3, "a URDF must be a tree");
@@ -176,18 +178,13 @@ fn urdf_with_a_loop() {
 #[test]
 fn urdf_tip_not_found_and_ambiguous_leaves() {
     let d = tempfile::tempdir().unwrap();
-    let joint = |name: &str, p: &str, c: &str| {
-        format!(
-            "  <joint name=\"{name}\" type=\"revolute\">\n    <parent link=\"{p}\"/>\n    <child link=\"{c}\"/>\n    <axis xyz=\"0 0 1\"/>\n  </joint>\n"
-        )
-    };
     let f = write(
         d.path(),
         "r.urdf",
         &format!(
             "{URDF_HEAD}{}{}</robot>\n",
-            joint("j1", "base", "a"),
-            joint("j2", "base", "b")
+            urdf_joint("j1", "base", "a"),
+            urdf_joint("j2", "base", "b")
         ),
     );
     let samples = write(d.path(), "s.json", "[{\"q\": [0.0]}]");

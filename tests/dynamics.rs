@@ -5,26 +5,11 @@
 
 mod common;
 
-use std::sync::OnceLock;
-
 use common::*;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use redarm::dynamics::*;
 use redarm::model::{Robot, load_robot};
-
-fn robots() -> &'static Vec<Robot> {
-    static ROBOTS: OnceLock<Vec<Robot>> = OnceLock::new();
-    ROBOTS.get_or_init(|| {
-        reference_files()
-            .iter()
-            .map(|(urdf, json)| {
-                let tip = read_json(json)["tool_frame"].as_str().unwrap().to_string();
-                load_robot(urdf, Some(&tip)).unwrap()
-            })
-            .collect()
-    })
-}
 
 fn h_of(robot: &Robot, q: &[f64]) -> DMatrix<f64> {
     let n = robot.dof();
@@ -44,7 +29,7 @@ proptest! {
 
     #[test]
     fn equation_of_motion_invariants(k in 0usize..14, (q, v, a) in vecs(9)) {
-        let robot = &robots()[k % robots().len()];
+        let robot = &reference_robots()[k % reference_robots().len()];
         let n = robot.dof();
         let (q, v, a) = (&q[..n], &v[..n], &a[..n]);
         let chain = &robot.chain;

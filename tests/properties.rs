@@ -3,27 +3,12 @@
 
 mod common;
 
-use std::sync::OnceLock;
-
 use common::*;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
 use proptest::prelude::*;
 use redarm::kinematics::measures::{KinScratch, null_space};
 use redarm::kinematics::{drift_acceleration, forward, jacobian, joint_frame, measures, tool_pose};
-use redarm::model::{Frame, Robot, load_robot};
-
-fn reference_robots() -> &'static Vec<Robot> {
-    static ROBOTS: OnceLock<Vec<Robot>> = OnceLock::new();
-    ROBOTS.get_or_init(|| {
-        reference_files()
-            .iter()
-            .map(|(urdf, json)| {
-                let tip = read_json(json)["tool_frame"].as_str().unwrap().to_string();
-                load_robot(urdf, Some(&tip)).unwrap()
-            })
-            .collect()
-    })
-}
+use redarm::model::{Frame, load_robot};
 
 fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(

@@ -1,13 +1,12 @@
 //! `redarm dyn`: per-sample inverse dynamics as JSON lines (tau, inertia, gravity_torque).
 
-use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
 use nalgebra::DMatrix;
 use serde_json::json;
 
-use super::output::{print_json_line, rows};
+use super::output::{flush, print_json_line, rows};
 use super::{CliError, load};
 use crate::dynamics::{CrbaScratch, RneaScratch, gravity_torque, inertia_matrix, rnea};
 use crate::spec::samples::read_samples;
@@ -45,9 +44,6 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
         });
         print_json_line(&mut out, &doc)?;
     }
-    out.flush().map_err(|source| CliError::Write {
-        path: "<stdout>".into(),
-        source,
-    })?;
+    flush(&mut out)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,12 +1,11 @@
 //! `redarm kin`: per-sample kinematics as JSON lines, keys as in the reference data.
 
-use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
 use serde_json::json;
 
-use super::output::{num, print_json_line, rows};
+use super::output::{flush, num, print_json_line, rows};
 use super::{CliError, load};
 use crate::kinematics::measures::{RANK_TOL, measures_into, select_task_rows};
 use crate::kinematics::{KinScratch, Measures, drift_acceleration, jacobian, joint_frame};
@@ -52,9 +51,6 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
         }
         print_json_line(&mut out, &doc)?;
     }
-    out.flush().map_err(|source| CliError::Write {
-        path: "<stdout>".into(),
-        source,
-    })?;
+    flush(&mut out)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -22,6 +22,11 @@ pub fn print_json_line(out: &mut impl Write, value: &serde_json::Value) -> Resul
         .map_err(stdout_error)
 }
 
+/// Flush buffered stdout.
+pub fn flush(out: &mut impl Write) -> Result<(), CliError> {
+    out.flush().map_err(stdout_error)
+}
+
 fn stdout_error(source: std::io::Error) -> CliError {
     CliError::Write {
         path: "<stdout>".into(),

@@ -3,6 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use std::sync::OnceLock;
+
+use redarm::model::{Robot, load_robot};
 use serde_json::Value;
 
 pub fn data(rel: &str) -> PathBuf {
@@ -60,4 +63,18 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .zip(b)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
+}
+
+/// Every reference robot, loaded once per test binary (to its reference tool frame).
+pub fn reference_robots() -> &'static Vec<Robot> {
+    static ROBOTS: OnceLock<Vec<Robot>> = OnceLock::new();
+    ROBOTS.get_or_init(|| {
+        reference_files()
+            .iter()
+            .map(|(urdf, json)| {
+                let tip = read_json(json)["tool_frame"].as_str().unwrap().to_string();
+                load_robot(urdf, Some(&tip)).unwrap()
+            })
+            .collect()
+    })
 }
