@@ -3,7 +3,7 @@
 mod common;
 
 use assert_cmd::Command;
-use common::repo;
+use common::{repo, run_ok};
 
 fn redarm() -> Command {
     Command::cargo_bin("redarm").unwrap()
@@ -81,20 +81,12 @@ fn kin_on_a_planar_design_reports_task_measures() {
     let dir = tempfile::tempdir().unwrap();
     let samples = dir.path().join("s.json");
     std::fs::write(&samples, r#"[{"q": [0, 1.5707963267948966, -1.5707963267948966], "v": [1, 0, 0]}, {"q": [0, 0, 0]}]"#).unwrap();
-    let out = redarm()
-        .args([
-            "kin",
-            repo("designs/planar-3r.yaml").to_str().unwrap(),
-            "--at",
-            samples.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = run_ok(redarm().args([
+        "kin",
+        repo("designs/planar-3r.yaml").to_str().unwrap(),
+        "--at",
+        samples.to_str().unwrap(),
+    ]));
     let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
         .unwrap()
         .lines()

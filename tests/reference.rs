@@ -133,24 +133,14 @@ fn kin_and_dyn_commands_match_pinocchio() {
             ),
             ("dyn", &["tau", "inertia", "gravity_torque"][..]),
         ] {
-            let out = assert_cmd::Command::cargo_bin("redarm")
-                .unwrap()
-                .args([
-                    command,
-                    urdf.to_str().unwrap(),
-                    "--tip",
-                    tip,
-                    "--at",
-                    json.to_str().unwrap(),
-                ])
-                .output()
-                .unwrap();
-            assert!(
-                out.status.success(),
-                "{command} {}: {}",
-                urdf.display(),
-                String::from_utf8_lossy(&out.stderr)
-            );
+            let out = run_ok(assert_cmd::Command::cargo_bin("redarm").unwrap().args([
+                command,
+                urdf.to_str().unwrap(),
+                "--tip",
+                tip,
+                "--at",
+                json.to_str().unwrap(),
+            ]));
             let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
                 .unwrap()
                 .lines()

@@ -222,15 +222,11 @@ pub fn simulate(
                     11.0 / 84.0,
                 ],
             ];
-            const B5: [f64; 7] = [
-                35.0 / 384.0,
-                0.0,
-                500.0 / 1113.0,
-                125.0 / 192.0,
-                -2187.0 / 6784.0,
-                11.0 / 84.0,
-                0.0,
-            ];
+            // First same as last: the 5th-order weights are the last stage row (and 0).
+            const B5: [f64; 7] = {
+                let r = A[6];
+                [r[0], r[1], r[2], r[3], r[4], r[5], 0.0]
+            };
             const B4: [f64; 7] = [
                 5179.0 / 57600.0,
                 0.0,

@@ -78,3 +78,16 @@ pub fn reference_robots() -> &'static Vec<Robot> {
             .collect()
     })
 }
+
+/// Run a prepared command, assert it succeeded (showing its stderr otherwise) and return
+/// its output.
+pub fn run_ok(cmd: &mut assert_cmd::Command) -> std::process::Output {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{:?}: {}",
+        cmd,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
