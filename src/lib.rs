@@ -13,6 +13,7 @@ pub mod model;
 
 pub mod kinematics;
 
+pub mod collision;
 pub mod dynamics;
 
 pub mod cli;

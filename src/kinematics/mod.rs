@@ -7,6 +7,7 @@
 
 pub mod baseline;
 pub mod forward;
+pub mod ik;
 pub mod jacobian;
 pub mod measures;
 pub mod svd;

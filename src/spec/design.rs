@@ -321,12 +321,12 @@ fn first_line_without_location(message: &str) -> String {
     }
 }
 
-fn at(path: &Path, loc: &serde_saphyr::Location) -> Location {
+pub(crate) fn at(path: &Path, loc: &serde_saphyr::Location) -> Location {
     Location::from_yaml(path, loc)
 }
 
 /// `Some(value in radians)` from a radian field and a degree field, at most one set.
-fn angle(
+pub(crate) fn angle(
     rad: Option<f64>,
     deg: Option<f64>,
     what: &str,

@@ -7,6 +7,7 @@ pub mod chain;
 pub mod design;
 pub mod error;
 pub mod samples;
+pub mod scene;
 pub mod urdf;
 
 pub use error::{Location, SpecError};

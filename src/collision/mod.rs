@@ -1,0 +1,408 @@
+//! Stage 4: collision. The only user of parry: it turns validated scene descriptions into
+//! parry shapes and measures the arm's link capsules against them.
+//!
+//! Frames and signs: everything is in the base frame (planar scenes in its xy-plane).
+//! Link i is the capsule around the segment from joint i's origin to joint i+1's (the
+//! last one to the tool point) with the joint's radius. The *distance* of a link to an
+//! obstacle is the signed distance between the two shapes (negative when they overlap).
+//! The *clearance* of a configuration is min over links and obstacles of (distance -
+//! the obstacle's margin): a configuration is collision-free when it is positive.
+//!
+//! Broad phase: every obstacle's axis-aligned box (grown by its margin) is computed once;
+//! a link-obstacle pair is measured exactly only when the gap between their boxes is
+//! smaller than the best clearance found so far (branch and bound), so far obstacles cost
+//! a box test.
+
+mod planar;
+mod spatial;
+
+use nalgebra::Vector3;
+
+use crate::kinematics::forward::aligned_frames;
+use crate::model::{Frame, JointKind, Robot, Space};
+use crate::spec::scene::{SceneDesc, SceneObstacles};
+
+/// Why a scene cannot be used with an arm.
+#[derive(Debug, thiserror::Error)]
+pub enum CollisionError {
+    #[error("{file}: a {scene} scene cannot be used with a {arm} arm")]
+    SpaceMismatch {
+        file: String,
+        scene: &'static str,
+        arm: &'static str,
+    },
+    #[error(transparent)]
+    Spec(#[from] crate::spec::SpecError),
+}
+
+/// Closest approach between a link capsule and an obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Proximity {
+    /// Signed distance, m (negative: penetration depth).
+    pub distance: f64,
+    /// Witness point on the link's surface, base frame.
+    pub on_link: Vector3<f64>,
+    /// Witness point on the obstacle's surface, base frame.
+    pub on_obstacle: Vector3<f64>,
+    /// Unit normal pointing from the obstacle towards the link: moving the link's witness
+    /// point along it increases the distance.
+    pub normal: Vector3<f64>,
+}
+
+/// The smallest clearance of a configuration and where it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearance {
+    /// min over link-obstacle pairs of (distance - margin), m; capped at the horizon the
+    /// query was asked with when nothing is closer.
+    pub value: f64,
+    /// The active pair (None when nothing was within the horizon).
+    pub link: Option<usize>,
+    pub obstacle: Option<usize>,
+    pub proximity: Option<Proximity>,
+}
+
+impl Clearance {
+    pub fn is_free(&self) -> bool {
+        self.value > 0.0
+    }
+}
+
+/// What the collision backends provide, per obstacle `k`, in base-frame coordinates.
+trait Geometry {
+    fn len(&self) -> usize;
+    fn contains(&self, k: usize, p: &Vector3<f64>) -> bool;
+    /// Distance from p to the obstacle (0 inside).
+    fn point_distance(&self, k: usize, p: &Vector3<f64>) -> f64;
+    /// Whether the segment a-b meets the obstacle.
+    fn segment_meets(&self, k: usize, a: &Vector3<f64>, b: &Vector3<f64>) -> bool;
+    /// Closest approach of the capsule (a, b, radius) when closer than `prediction`.
+    fn capsule_proximity(
+        &self,
+        k: usize,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+        radius: f64,
+        prediction: f64,
+    ) -> Option<Proximity>;
+    /// Axis-aligned bounds (min, max).
+    fn bounds(&self, k: usize) -> (Vector3<f64>, Vector3<f64>);
+}
+
+enum Backend {
+    Planar(planar::Obstacles),
+    Spatial(spatial::Obstacles),
+}
+
+impl Backend {
+    fn geometry(&self) -> &dyn Geometry {
+        match self {
+            Backend::Planar(o) => o,
+            Backend::Spatial(o) => o,
+        }
+    }
+}
+
+/// An obstacle's name and margin, with its bounds grown by the margin.
+#[derive(Debug, Clone)]
+pub struct ObstacleInfo {
+    pub name: String,
+    pub margin: f64,
+    pub lower: Vector3<f64>,
+    pub upper: Vector3<f64>,
+}
+
+/// All obstacles an arm is measured against.
+pub struct Scene {
+    backend: Backend,
+    info: Vec<ObstacleInfo>,
+    /// Outlines of planar obstacles (for drawing), base-frame xy.
+    outlines: Vec<Vec<[f64; 2]>>,
+}
+
+impl std::fmt::Debug for Scene {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Scene").field("obstacles", &self.info).finish()
+    }
+}
+
+impl Scene {
+    /// The obstacles of every scene file together, for an arm moving in `space`.
+    /// Names must be unique across the files.
+    pub fn new(scenes: &[SceneDesc], space: Space) -> Result<Self, CollisionError> {
+        crate::spec::scene::unique_names(scenes)?;
+        let mismatch = |s: &SceneDesc, scene, arm| CollisionError::SpaceMismatch {
+            file: s.path.display().to_string(),
+            scene,
+            arm,
+        };
+        let backend = match space {
+            Space::Planar => {
+                let mut all = Vec::new();
+                for s in scenes {
+                    match &s.obstacles {
+                        SceneObstacles::Planar(o) => all.extend(o.iter().cloned()),
+                        SceneObstacles::Spatial(_) => {
+                            return Err(mismatch(s, "spatial", "planar"));
+                        }
+                    }
+                }
+                Backend::Planar(planar::Obstacles::new(&all)?)
+            }
+            Space::Spatial => {
+                let mut all = Vec::new();
+                for s in scenes {
+                    match &s.obstacles {
+                        SceneObstacles::Spatial(o) => all.extend(o.iter().cloned()),
+                        SceneObstacles::Planar(_) => {
+                            return Err(mismatch(s, "planar", "spatial"));
+                        }
+                    }
+                }
+                Backend::Spatial(spatial::Obstacles::new(&all)?)
+            }
+        };
+        let (names, margins): (Vec<String>, Vec<f64>) = scenes
+            .iter()
+            .flat_map(|s| match &s.obstacles {
+                SceneObstacles::Planar(o) => o
+                    .iter()
+                    .map(|o| (o.name.clone(), o.margin))
+                    .collect::<Vec<_>>(),
+                SceneObstacles::Spatial(o) => o.iter().map(|o| (o.name.clone(), o.margin)).collect(),
+            })
+            .unzip();
+        let g = backend.geometry();
+        let info = (0..g.len())
+            .map(|k| {
+                let (lo, hi) = g.bounds(k);
+                let m = Vector3::repeat(margins[k]);
+                ObstacleInfo {
+                    name: names[k].clone(),
+                    margin: margins[k],
+                    lower: lo - m,
+                    upper: hi + m,
+                }
+            })
+            .collect();
+        let outlines = match &backend {
+            Backend::Planar(o) => o.outlines(),
+            Backend::Spatial(_) => Vec::new(),
+        };
+        Ok(Self {
+            backend,
+            info,
+            outlines,
+        })
+    }
+
+    /// A scene with no obstacles.
+    pub fn empty(space: Space) -> Self {
+        Self::new(&[], space).expect("an empty scene is valid")
+    }
+
+    pub fn len(&self) -> usize {
+        self.info.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.info.is_empty()
+    }
+    pub fn obstacles(&self) -> &[ObstacleInfo] {
+        &self.info
+    }
+    /// Outline polygons of planar obstacles (empty for spatial scenes), base-frame xy.
+    pub fn outlines(&self) -> &[Vec<[f64; 2]>] {
+        &self.outlines
+    }
+
+    /// Whether p lies in obstacle k (its geometry, without the margin).
+    pub fn contains(&self, k: usize, p: &Vector3<f64>) -> bool {
+        let i = &self.info[k];
+        let m = Vector3::repeat(i.margin);
+        inside_box(p, &(i.lower + m), &(i.upper - m)) && self.backend.geometry().contains(k, p)
+    }
+
+    /// Whether p lies in any obstacle.
+    pub fn contains_any(&self, p: &Vector3<f64>) -> bool {
+        (0..self.len()).any(|k| self.contains(k, p))
+    }
+
+    /// Distance from p to obstacle k's geometry (0 inside).
+    pub fn point_distance(&self, k: usize, p: &Vector3<f64>) -> f64 {
+        self.backend.geometry().point_distance(k, p)
+    }
+
+    /// Whether the segment a-b meets obstacle k's geometry.
+    pub fn segment_meets(&self, k: usize, a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+        let i = &self.info[k];
+        let m = Vector3::repeat(i.margin);
+        let (lo, hi) = (a.inf(b), a.sup(b));
+        box_gap(&lo, &hi, &(i.lower + m), &(i.upper - m)) <= 0.0
+            && self.backend.geometry().segment_meets(k, a, b)
+    }
+
+    /// Closest approach of link capsule (a, b, radius) to obstacle k, if closer than
+    /// `horizon` (m).
+    pub fn capsule_proximity(
+        &self,
+        k: usize,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+        radius: f64,
+        horizon: f64,
+    ) -> Option<Proximity> {
+        self.backend
+            .geometry()
+            .capsule_proximity(k, a, b, radius, horizon)
+    }
+
+    /// The clearance of the link capsules through `points` (joint origins then the tool
+    /// point) with `radii` (one per link), measured exactly up to `horizon` (m):
+    /// pairs whose bounding boxes are farther apart cost only the box test.
+    pub fn clearance(&self, points: &[Vector3<f64>], radii: &[f64], horizon: f64) -> Clearance {
+        debug_assert_eq!(points.len(), radii.len() + 1);
+        let mut best = Clearance {
+            value: horizon,
+            link: None,
+            obstacle: None,
+            proximity: None,
+        };
+        let g = self.backend.geometry();
+        for (i, &r) in radii.iter().enumerate() {
+            let (a, b) = (&points[i], &points[i + 1]);
+            let rv = Vector3::repeat(r);
+            let (lo, hi) = (a.inf(b) - rv, a.sup(b) + rv);
+            for (k, o) in self.info.iter().enumerate() {
+                // The box gap bounds the distance to the grown obstacle from below.
+                if box_gap(&lo, &hi, &o.lower, &o.upper) >= best.value {
+                    continue;
+                }
+                if let Some(p) = g.capsule_proximity(k, a, b, r, best.value + o.margin) {
+                    let value = p.distance - o.margin;
+                    if value < best.value {
+                        best = Clearance {
+                            value,
+                            link: Some(i),
+                            obstacle: Some(k),
+                            proximity: Some(p),
+                        };
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Whether the links are collision-free (clearance > 0); cheaper than
+    /// [`Scene::clearance`] since it stops at the first contact.
+    pub fn is_free(&self, points: &[Vector3<f64>], radii: &[f64]) -> bool {
+        let g = self.backend.geometry();
+        for (i, &r) in radii.iter().enumerate() {
+            let (a, b) = (&points[i], &points[i + 1]);
+            let rv = Vector3::repeat(r);
+            let (lo, hi) = (a.inf(b) - rv, a.sup(b) + rv);
+            for (k, o) in self.info.iter().enumerate() {
+                if box_gap(&lo, &hi, &o.lower, &o.upper) > 0.0 {
+                    continue;
+                }
+                match g.capsule_proximity(k, a, b, r, o.margin + 1e-9) {
+                    Some(p) if p.distance - o.margin <= 0.0 => return false,
+                    _ => {}
+                }
+            }
+        }
+        true
+    }
+}
+
+fn inside_box(p: &Vector3<f64>, lo: &Vector3<f64>, hi: &Vector3<f64>) -> bool {
+    (0..3).all(|i| p[i] >= lo[i] && p[i] <= hi[i])
+}
+
+/// Euclidean gap between two axis-aligned boxes (0 when they overlap).
+fn box_gap(lo1: &Vector3<f64>, hi1: &Vector3<f64>, lo2: &Vector3<f64>, hi2: &Vector3<f64>) -> f64 {
+    let mut s = 0.0;
+    for i in 0..3 {
+        let d = (lo2[i] - hi1[i]).max(lo1[i] - hi2[i]).max(0.0);
+        s += d * d;
+    }
+    s.sqrt()
+}
+
+/// Link geometry of a configuration: the joint origins and the tool point (n + 1 points,
+/// base frame) and each link's radius.
+#[derive(Debug, Clone)]
+pub struct LinkScratch {
+    pub frames: Vec<Frame>,
+    pub points: Vec<Vector3<f64>>,
+    pub radii: Vec<f64>,
+}
+
+impl LinkScratch {
+    pub fn new(robot: &Robot) -> Self {
+        let n = robot.dof();
+        Self {
+            frames: vec![Frame::IDENTITY; n],
+            points: vec![Vector3::zeros(); n + 1],
+            radii: robot.chain.joints().iter().map(|j| j.radius).collect(),
+        }
+    }
+
+    /// Fill frames and points for configuration q.
+    pub fn update(&mut self, robot: &Robot, q: &[f64]) {
+        let last = aligned_frames(&robot.chain, q, &mut self.frames);
+        for (p, f) in self.points.iter_mut().zip(&self.frames) {
+            *p = f.pos;
+        }
+        let tool = last.compose(robot.chain.aligned_tool());
+        let n = self.frames.len();
+        self.points[n] = tool.pos;
+    }
+
+    /// The link segments (start, end) of the last update.
+    pub fn segments(&self) -> impl Iterator<Item = (&Vector3<f64>, &Vector3<f64>)> {
+        self.points.iter().zip(self.points.iter().skip(1))
+    }
+}
+
+/// Clearance of configuration q (see [`Scene::clearance`]).
+pub fn clearance(
+    robot: &Robot,
+    scene: &Scene,
+    q: &[f64],
+    horizon: f64,
+    s: &mut LinkScratch,
+) -> Clearance {
+    s.update(robot, q);
+    scene.clearance(&s.points, &s.radii, horizon)
+}
+
+/// Whether configuration q is collision-free.
+pub fn is_free(robot: &Robot, scene: &Scene, q: &[f64], s: &mut LinkScratch) -> bool {
+    s.update(robot, q);
+    scene.is_free(&s.points, &s.radii)
+}
+
+/// The gradient of the clearance with respect to q at the active pair of `c` (computed
+/// at the same q, whose frames are in `s`): d clearance / dq_j = normal . (d witness /
+/// dq_j), where the witness point rides on link i and so moves with joints 1..=i.
+/// Zero when no pair was within the horizon.
+pub fn clearance_gradient(robot: &Robot, c: &Clearance, s: &LinkScratch, grad: &mut [f64]) {
+    grad.fill(0.0);
+    let (Some(link), Some(p)) = (c.link, c.proximity) else {
+        return;
+    };
+    for (j, (f, joint)) in s
+        .frames
+        .iter()
+        .zip(robot.chain.aligned())
+        .enumerate()
+        .take(link + 1)
+    {
+        let axis = f.rot.column(2).into_owned();
+        let v = match joint.kind {
+            JointKind::Revolute => axis.cross(&(p.on_link - f.pos)),
+            JointKind::Prismatic => axis,
+        };
+        grad[j] = p.normal.dot(&v);
+    }
+}
