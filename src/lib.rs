@@ -15,5 +15,6 @@ pub mod kinematics;
 
 pub mod collision;
 pub mod dynamics;
+pub mod selfmotion;
 
 pub mod cli;

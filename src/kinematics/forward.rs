@@ -74,3 +74,52 @@ pub fn joint_frame(chain: &Chain, i: usize, aligned: &Frame) -> Frame {
         pos: aligned.pos,
     }
 }
+
+/// The rotation vector (axis times angle, |angle| <= pi) of a rotation matrix, accurate
+/// to rounding for small angles (unlike acos of the trace): the skew part gives
+/// sin(angle) times the axis, the trace cos(angle); near pi the axis comes from the
+/// symmetric part.
+pub fn rotation_log(r: &nalgebra::Matrix3<f64>) -> nalgebra::Vector3<f64> {
+    use nalgebra::Vector3;
+    let v = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
+    let s = v.norm();
+    let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let angle = s.atan2(c);
+    if s < 1e-300 && c > 0.0 {
+        return Vector3::zeros();
+    }
+    if c > -0.9 {
+        return v * (angle / s);
+    }
+    // Near pi: the symmetric part of R is cos I + (1 - cos) a a^T; take the axis from the
+    // column of a a^T with the largest diagonal, signed by the skew part.
+    let b = ((r + r.transpose()) * 0.5 - nalgebra::Matrix3::identity() * c) / (1.0 - c);
+    let k = (0..3).max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)])).unwrap_or(0);
+    let mut axis: Vector3<f64> = b.column(k).into_owned() / b[(k, k)].max(1e-300).sqrt();
+    axis /= axis.norm().max(1e-300);
+    if axis.dot(&v) < 0.0 {
+        axis = -axis;
+    }
+    axis * angle
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rotation_log;
+    use nalgebra::{Rotation3, Vector3};
+
+    #[test]
+    fn rotation_log_inverts_exp() {
+        for (axis, angle) in [
+            (Vector3::new(1.0, 2.0, -0.5), 1e-9),
+            (Vector3::new(0.3, -1.0, 0.2), 0.7),
+            (Vector3::new(-1.0, 0.1, 0.4), 3.0),
+            (Vector3::new(0.0, 0.0, 1.0), std::f64::consts::PI - 1e-7),
+        ] {
+            let w = axis.normalize() * angle;
+            let r = Rotation3::new(w);
+            let back = rotation_log(r.matrix());
+            assert!((back - w).norm() < 1e-12 * angle.max(1.0) + 1e-20, "{w} -> {back}");
+        }
+    }
+}

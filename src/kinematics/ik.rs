@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Matrix6xX, Rotation3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::forward::tool_pose;
+use super::forward::{rotation_log, tool_pose};
 use super::jacobian::jacobian;
 use crate::model::{Frame, JointKind, Robot, Space, Task};
 
@@ -169,7 +169,7 @@ fn residual(goal: &Goal, tool: &Frame, inv_l: f64, e: &mut [f64; 6]) -> (f64, f6
     let dp = goal.position - tool.pos;
     let has_angular = goal.rows.iter().any(|&r| r >= 3);
     let dw = if has_angular {
-        Rotation3::from_matrix_unchecked(goal.rotation * tool.rot.transpose()).scaled_axis()
+        rotation_log(&(goal.rotation * tool.rot.transpose()))
     } else {
         Vector3::zeros()
     };
@@ -197,7 +197,7 @@ pub fn clamp_to_limits(robot: &Robot, q: &mut [f64]) {
 /// Wrap revolute joints without limits into (-pi, pi] (the same configuration).
 pub fn wrap_unlimited(robot: &Robot, q: &mut [f64]) {
     for (qi, j) in q.iter_mut().zip(robot.chain.joints()) {
-        if j.kind == JointKind::Revolute && !j.limits.is_bounded() && j.limits.lower == f64::NEG_INFINITY && j.limits.upper == f64::INFINITY {
+        if j.kind == JointKind::Revolute && j.limits.lower == f64::NEG_INFINITY && j.limits.upper == f64::INFINITY {
             *qi = wrap_angle(*qi);
         }
     }
@@ -210,18 +210,25 @@ pub fn wrap_angle(a: f64) -> f64 {
     if w <= -PI { w + TAU } else { w }
 }
 
+/// A joint-coordinate difference, wrapped into (-pi, pi] for revolute joint `i` without
+/// limits (unchanged otherwise).
+pub fn wrap_angle_if_unlimited(robot: &Robot, i: usize, d: f64) -> f64 {
+    let j = &robot.chain.joints()[i];
+    if j.kind == JointKind::Revolute && j.limits.lower == f64::NEG_INFINITY && j.limits.upper == f64::INFINITY {
+        wrap_angle(d)
+    } else {
+        d
+    }
+}
+
 /// Joint-space distance between two configurations, with revolute joints without limits
 /// compared modulo 2 pi.
 pub fn joint_distance(robot: &Robot, a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
-        .zip(robot.chain.joints())
-        .map(|((x, y), j)| {
-            let d = if j.kind == JointKind::Revolute && j.limits.lower == f64::NEG_INFINITY && j.limits.upper == f64::INFINITY {
-                wrap_angle(x - y)
-            } else {
-                x - y
-            };
+        .enumerate()
+        .map(|(i, (x, y))| {
+            let d = wrap_angle_if_unlimited(robot, i, x - y);
             d * d
         })
         .sum::<f64>()

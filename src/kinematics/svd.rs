@@ -45,6 +45,25 @@ impl SvdScratch {
         );
         self.w.copy_from(a);
         self.v.fill_with_identity();
+        self.sweep(m, n);
+    }
+
+    /// Decompose `a` starting from the right vectors of the previous decomposition:
+    /// for a matrix close to the last one (a step along a path) the columns of A V are
+    /// already nearly orthogonal and one or two sweeps finish the job. Same result as
+    /// [`SvdScratch::decompose`] to rounding.
+    pub fn decompose_warm(&mut self, a: &DMatrix<f64>) {
+        let (m, n) = a.shape();
+        assert_eq!(
+            (m, n),
+            self.w.shape(),
+            "matrix shape differs from the scratch"
+        );
+        self.w.gemm(1.0, a, &self.v, 0.0);
+        self.sweep(m, n);
+    }
+
+    fn sweep(&mut self, m: usize, n: usize) {
         const MAX_SWEEPS: usize = 60;
         let eps = f64::EPSILON;
         self.sweeps = 0;

@@ -1,0 +1,153 @@
+//! Stage 5: self-motion. For a task point x the self-motion set is every configuration
+//! within limits with f(q) = x (SPEC "Self-motion"). With r = 1 it is a union of closed
+//! curves, or arcs cut by joint limits: [`find_components`] finds them by multi-start IK
+//! and traces each by continuation ([`trace`]). With r > 1 it is sampled by random walks
+//! in the null space ([`sample`]). The planar 3R has a closed form ([`planar3r`]) used to
+//! cross-check both.
+//!
+//! Joint-space lengths and steps are Euclidean in q (radians and metres); revolute
+//! joints without limits are compared modulo 2 pi. The singularity measures along the
+//! curves use the goal's Jacobian rows with linear rows divided by L (unit-free).
+
+pub mod planar3r;
+mod sample;
+mod trace;
+
+pub use sample::{SampleOptions, sample};
+pub use trace::{End, Trace, TraceOptions, TracePoint, TraceScratch, trace};
+
+use crate::kinematics::ik::{self, Goal, IkOptions, IkScratch, IkSolution};
+use crate::model::Robot;
+
+/// What [`find_components`] found at one point.
+#[derive(Debug, Clone)]
+pub enum SelfMotion {
+    /// r = 0: the finitely many solutions.
+    Isolated(Vec<IkSolution>),
+    /// r = 1: one traced curve per component.
+    Curves(Vec<Trace>),
+    /// r > 1: sampled configurations, each component represented by its IK solution.
+    Sampled {
+        representatives: Vec<IkSolution>,
+        samples: Vec<TracePoint>,
+    },
+}
+
+impl SelfMotion {
+    /// Number of components found (isolated solutions count one each; for r > 1, the
+    /// IK solutions that no null-space path joined).
+    pub fn components(&self) -> usize {
+        match self {
+            SelfMotion::Isolated(s) => s.len(),
+            SelfMotion::Curves(c) => c.len(),
+            SelfMotion::Sampled {
+                representatives, ..
+            } => representatives.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.components() == 0
+    }
+}
+
+/// Settings of the component search.
+#[derive(Debug, Clone, Default)]
+pub struct SearchOptions {
+    pub ik: IkOptions,
+    pub trace: TraceOptions,
+    pub sample: SampleOptions,
+}
+
+/// Reusable scratch for [`find_components`].
+#[derive(Debug, Clone)]
+pub struct SearchScratch {
+    pub ik: IkScratch,
+    pub trace: TraceScratch,
+}
+
+impl SearchScratch {
+    pub fn new(robot: &Robot, goal: &Goal) -> Self {
+        Self {
+            ik: IkScratch::new(robot),
+            trace: TraceScratch::new(robot, goal),
+        }
+    }
+}
+
+/// Every self-motion component found from `seeds` and `opts.ik.starts` random starts.
+///
+/// r = 0: distinct IK solutions. r = 1: a new solution that lies within
+/// `opts.trace.same_component` of an already traced curve belongs to it, any other is
+/// traced. r > 1: solutions joined by a straight joint-space path projected onto the
+/// self-motion set are one component; samples come from random walks from each.
+pub fn find_components(
+    robot: &Robot,
+    goal: &Goal,
+    seeds: &[&[f64]],
+    opts: &SearchOptions,
+    s: &mut SearchScratch,
+) -> SelfMotion {
+    let r = robot.dof() as isize - goal.dim() as isize;
+    let mut rng = ik::rng(opts.ik.seed);
+    let mut q0 = vec![0.0; robot.dof()];
+    let total = seeds.len() + opts.ik.starts;
+    let mut solutions: Vec<IkSolution> = Vec::new();
+    let mut curves: Vec<Trace> = Vec::new();
+    for k in 0..total {
+        if k < seeds.len() {
+            q0.copy_from_slice(seeds[k]);
+        } else {
+            ik::random_configuration(robot, &mut rng, &mut q0);
+        }
+        let mut sol = ik::solve(robot, goal, &q0, &opts.ik, &mut s.ik);
+        if !sol.converged() {
+            continue;
+        }
+        ik::wrap_unlimited(robot, &mut sol.q);
+        match r {
+            ..=0 => {
+                if solutions
+                    .iter()
+                    .all(|f| ik::joint_distance(robot, &f.q, &sol.q) > opts.trace.tolerance.sqrt())
+                {
+                    solutions.push(sol);
+                }
+            }
+            1 => {
+                if curves
+                    .iter()
+                    .all(|c| c.distance_to(robot, &sol.q) > opts.trace.same_component)
+                {
+                    curves.push(trace(robot, goal, &sol.q, &opts.trace, &mut s.trace));
+                }
+            }
+            _ => {
+                let joined = solutions.iter().any(|f| {
+                    trace::connected(robot, goal, &f.q, &sol.q, &opts.trace, &mut s.trace)
+                });
+                if !joined {
+                    solutions.push(sol);
+                }
+            }
+        }
+    }
+    match r {
+        ..=0 => SelfMotion::Isolated(solutions),
+        1 => SelfMotion::Curves(curves),
+        _ => {
+            let mut samples = Vec::new();
+            for (i, rep) in solutions.iter().enumerate() {
+                let o = SampleOptions {
+                    seed: opts.sample.seed.wrapping_add(i as u64),
+                    ..opts.sample.clone()
+                };
+                samples.extend(sample(robot, goal, &rep.q, &o, &opts.trace, &mut s.trace));
+            }
+            SelfMotion::Sampled {
+                representatives: solutions,
+                samples,
+            }
+        }
+    }
+}

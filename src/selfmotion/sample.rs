@@ -1,0 +1,90 @@
+//! Sampling a self-motion set of dimension r > 1: a random walk in the null space of the
+//! task Jacobian, each step corrected back onto f(q) = x; steps that leave the joint
+//! limits or fail to correct are rejected (the walk stays put).
+
+use rand::Rng;
+
+use super::trace::{TraceOptions, TracePoint, TraceScratch, correct, linearise, measures};
+use crate::kinematics::ik::{self, Goal, joint_distance};
+use crate::model::Robot;
+
+/// Settings of the random walk.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleOptions {
+    /// Samples per walk.
+    pub samples: usize,
+    /// Joint-space step.
+    pub step: f64,
+    pub seed: u64,
+}
+
+impl Default for SampleOptions {
+    fn default() -> Self {
+        Self {
+            samples: 200,
+            step: 0.1,
+            seed: 0,
+        }
+    }
+}
+
+/// `opts.samples` points of the self-motion set through q0, by a seeded random walk.
+pub fn sample(
+    robot: &Robot,
+    goal: &Goal,
+    q0: &[f64],
+    opts: &SampleOptions,
+    trace: &TraceOptions,
+    s: &mut TraceScratch,
+) -> Vec<TracePoint> {
+    let n = robot.dof();
+    let m = goal.dim();
+    let mut rng = ik::rng(opts.seed);
+    let mut q = q0.to_vec();
+    let mut trial = vec![0.0; n];
+    let mut dir = vec![0.0; n];
+    let mut out = Vec::with_capacity(opts.samples);
+    let mut arc = 0.0;
+    linearise(robot, goal, &q, s);
+    let (mut sigma, mut manip) = measures(s, false);
+    out.push(TracePoint {
+        q: q.clone(),
+        arc,
+        sigma_min: sigma,
+        manipulability: manip,
+    });
+    while out.len() < opts.samples {
+        // A random unit direction in the null space at q (last decomposition).
+        dir.fill(0.0);
+        for k in m..n {
+            let c: f64 = rng.random::<f64>() * 2.0 - 1.0;
+            for (i, v) in s.svd.right(k).iter().enumerate() {
+                dir[i] += c * v;
+            }
+        }
+        let norm = dir.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
+        for i in 0..n {
+            trial[i] = q[i] + opts.step * dir[i] / norm;
+        }
+        let ok = correct(robot, goal, &mut trial, trace.tolerance, 8, s).is_some()
+            && robot
+                .chain
+                .joints()
+                .iter()
+                .zip(&trial)
+                .all(|(j, v)| j.limits.contains(*v));
+        if ok {
+            arc += joint_distance(robot, &q, &trial);
+            q.copy_from_slice(&trial);
+        }
+        linearise(robot, goal, &q, s);
+        (sigma, manip) = measures(s, false);
+        out.push(TracePoint {
+            q: q.clone(),
+            arc,
+            sigma_min: sigma,
+            manipulability: manip,
+        });
+    }
+    out
+}

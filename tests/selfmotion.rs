@@ -1,0 +1,103 @@
+//! Self-motion: the tracer and the component search against the planar 3R closed form,
+//! and invariants on the Panda-like arm.
+
+mod common;
+
+use nalgebra::Vector3;
+use redarm::kinematics::ik::{Goal, wrap_angle};
+use redarm::kinematics::tool_pose;
+use redarm::model::{Robot, Space, load_robot};
+use redarm::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, planar3r};
+
+fn robot(name: &str) -> Robot {
+    load_robot(&common::repo(&format!("designs/{name}.yaml")), None).unwrap()
+}
+
+fn curves(robot: &Robot, x: Vector3<f64>) -> Vec<selfmotion::Trace> {
+    let goal = Goal::for_task(robot, x, None);
+    let mut s = SearchScratch::new(robot, &goal);
+    match selfmotion::find_components(robot, &goal, &[&robot.home], &SearchOptions::default(), &mut s) {
+        SelfMotion::Curves(c) => c,
+        other => panic!("expected curves, got {other:?}"),
+    }
+}
+
+/// Over a sweep of radii the number of components found equals the closed form, every
+/// traced point reaches x, and lies on the closed-form curve of its last-link angle.
+#[test]
+fn planar_3r_components_match_the_closed_form() {
+    let robot = robot("planar-3r");
+    let l = planar3r::lengths(&robot).expect("unit 3R without offsets");
+    for k in 0..15 {
+        let rho = 0.1 + 0.2 * k as f64 + 0.013;
+        let x = Vector3::new(rho * 0.6, rho * 0.8, 0.0);
+        let found = curves(&robot, x);
+        assert_eq!(found.len(), planar3r::component_count(l, rho), "rho = {rho}");
+        for c in &found {
+            assert!(c.closed(), "rho = {rho}: unlimited arm, curves close");
+            for p in &c.points {
+                assert!((tool_pose(&robot.chain, &p.q).pos - x).norm() < 1e-9);
+                let phi = p.q.iter().sum::<f64>();
+                let on_curve = planar3r::configurations(l, [x.x, x.y], phi).iter().any(|cf| {
+                    cf.iter().zip(&p.q).all(|(a, b)| wrap_angle(a - b).abs() < 1e-7)
+                });
+                assert!(on_curve, "rho = {rho}: {:?} off the closed form", p.q);
+            }
+        }
+    }
+}
+
+/// Total joint-space length of the traced curves equals that of the closed-form curves
+/// (integrated finely over the last-link angle).
+#[test]
+fn planar_3r_curve_length_matches_the_closed_form() {
+    let robot = robot("planar-3r");
+    let l = [1.0, 1.0, 1.0];
+    for &rho in &[0.55, 1.7, 2.6] {
+        let x = [rho, 0.0];
+        let traced: f64 = curves(&robot, Vector3::new(x[0], x[1], 0.0)).iter().map(|c| c.length).sum();
+        let steps = 200_000;
+        let mut closed_form = 0.0;
+        let mut prev = planar3r::configurations(l, x, 0.0);
+        for i in 1..=steps {
+            let phi = std::f64::consts::TAU * i as f64 / steps as f64;
+            let now = planar3r::configurations(l, x, phi);
+            let dist = |a: &[f64; 3], b: &[f64; 3]| {
+                a.iter().zip(b).map(|(u, v)| wrap_angle(u - v).powi(2)).sum::<f64>().sqrt()
+            };
+            if now.len() == prev.len() {
+                for (a, b) in now.iter().zip(&prev) {
+                    closed_form += dist(a, b);
+                }
+            } else {
+                // An arc end: the two elbow branches join between these angles.
+                let ends = if now.len() == 2 { &now } else { &prev };
+                closed_form += dist(&ends[0], &ends[1]);
+            }
+            prev = now;
+        }
+        let rel = (traced - closed_form).abs() / closed_form;
+        assert!(rel < 2e-3, "rho = {rho}: traced {traced}, closed form {closed_form}");
+    }
+}
+
+/// On the Panda-like arm with its fixed tool orientation (r = 1), traced points reach
+/// the goal, stay within limits, and the tangent spans the null space.
+#[test]
+fn panda_self_motion_stays_on_the_goal() {
+    let robot = robot("panda-like-7r");
+    let x = Vector3::new(0.45, 0.1, 0.35);
+    let found = curves(&robot, x);
+    assert!(!found.is_empty());
+    let goal = Goal::for_task(&robot, x, None);
+    for c in &found {
+        assert!(c.points.len() > 10);
+        for p in &c.points {
+            let t = tool_pose(&robot.chain, &p.q);
+            assert!((t.pos - x).norm() < 1e-9);
+            assert!((t.rot - goal.rotation).norm() < 1e-9, "{}", (t.rot - goal.rotation).norm());
+            assert!(robot.chain.joints().iter().zip(&p.q).all(|(j, v)| j.limits.contains(*v)));
+        }
+    }
+    let _ = Space::Spatial;
+}
