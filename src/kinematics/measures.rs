@@ -16,7 +16,8 @@ pub struct Measures {
     /// The min(m, n) singular values of the scaled task Jacobian, largest first.
     pub singular_values: Vec<f64>,
     pub sigma_min: f64,
-    /// sigma_max / sigma_min (infinite at a singularity).
+    /// sigma_max / sigma_min (infinite at a singularity, and wherever sigma_min is below
+    /// n eps sigma_max).
     pub condition: f64,
     /// Yoshikawa's manipulability sqrt(det(J J^T)) = product of the singular values.
     pub manipulability: f64,
@@ -83,7 +84,8 @@ pub fn measures_into(s: &mut KinScratch, rank_tol: f64, out: &mut Measures) {
         out.singular_values.last().copied().unwrap_or(0.0)
     };
     out.sigma_min = smin;
-    out.condition = if smin > 0.0 {
+    // Beyond 1 / (n eps) the condition number is rounding noise: report it as infinite.
+    out.condition = if smin > smax * f64::EPSILON * n as f64 {
         smax / smin
     } else {
         f64::INFINITY

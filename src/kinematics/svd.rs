@@ -66,6 +66,13 @@ impl SvdScratch {
     fn sweep(&mut self, m: usize, n: usize) {
         const MAX_SWEEPS: usize = 60;
         let eps = f64::EPSILON;
+        // Columns whose squared norm is below this are zero to working precision (the
+        // n - m null columns of a wide matrix end up there): rotating them only stirs
+        // rounding noise and would keep the sweeps from ever finishing.
+        let tiny = {
+            let frob2 = self.w.norm_squared();
+            frob2 * eps * eps
+        };
         self.sweeps = 0;
         for _ in 0..MAX_SWEEPS {
             self.sweeps += 1;
@@ -79,7 +86,11 @@ impl SvdScratch {
                         beta += y * y;
                         gamma += x * y;
                     }
-                    if gamma == 0.0 || gamma.abs() <= eps * (alpha * beta).sqrt() {
+                    if gamma == 0.0
+                        || gamma.abs() <= eps * (alpha * beta).sqrt()
+                        || alpha <= tiny
+                        || beta <= tiny
+                    {
                         continue;
                     }
                     rotated = true;
