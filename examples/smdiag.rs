@@ -9,7 +9,8 @@ fn main() {
     let goal = Goal::for_task(&robot, x, None);
     let mut s = SearchScratch::new(&robot, &goal);
     let t = std::time::Instant::now();
-    let sm = selfmotion::find_components(&robot, &goal, &[&robot.home], &SearchOptions::default(), &mut s);
+    let mut so = redarm::fom::EvalOptions::default().search; if let Ok(v) = std::env::var("MAXSTEP") { so.trace.max_step = v.parse().unwrap(); } let _ = SearchOptions::default();
+    let sm = selfmotion::find_components(&robot, &goal, &[&robot.home], &so, &mut s);
     println!("{:?}", t.elapsed());
     if let SelfMotion::Curves(c) = sm {
         for c in c { check(&robot, &goal, &c); println!("len {} pts {} ends {:?} first {:?} last {:?}", c.length, c.points.len(), c.ends, c.points[0].q, c.points.last().unwrap().q); }

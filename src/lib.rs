@@ -17,4 +17,6 @@ pub mod collision;
 pub mod dynamics;
 pub mod selfmotion;
 
+pub mod fom;
+
 pub mod cli;

@@ -177,6 +177,32 @@ impl Chain {
     }
 }
 
+impl Chain {
+    /// An upper bound on how far the tool point gets from joint 1's origin: the link
+    /// segment lengths plus each prismatic joint's largest extension, m; None when a
+    /// prismatic joint has no limits (the workspace is unbounded).
+    pub fn reach(&self) -> Option<f64> {
+        let mut r: f64 = self.segment_lengths().iter().sum();
+        for j in &self.joints {
+            if j.kind == JointKind::Prismatic {
+                if !j.limits.is_bounded() {
+                    return None;
+                }
+                r += j.limits.lower.abs().max(j.limits.upper.abs());
+            }
+        }
+        Some(r)
+    }
+
+    /// Joint 1's origin in the base frame (it does not move with q).
+    pub fn base_point(&self) -> Vector3<f64> {
+        self.aligned.first().map_or_else(
+            || self.tool.translation.vector,
+            |j| j.placement.pos,
+        )
+    }
+}
+
 /// A rotation taking z to `axis`, exact (entries 0 and +-1) for coordinate axes.
 fn aligning_rotation(axis: &Unit<Vector3<f64>>) -> Matrix3<f64> {
     let a = axis.into_inner();

@@ -23,7 +23,7 @@ use crate::model::Robot;
 #[derive(Debug, Clone)]
 pub enum SelfMotion {
     /// r = 0: the finitely many solutions.
-    Isolated(Vec<IkSolution>),
+    Isolated(Vec<TracePoint>),
     /// r = 1: one traced curve per component.
     Curves(Vec<Trace>),
     /// r > 1: sampled configurations, each component represented by its IK solution.
@@ -38,7 +38,7 @@ impl SelfMotion {
     /// IK solutions that no null-space path joined).
     pub fn components(&self) -> usize {
         match self {
-            SelfMotion::Isolated(s) => s.len(),
+            SelfMotion::Isolated(p) => p.len(),
             SelfMotion::Curves(c) => c.len(),
             SelfMotion::Sampled {
                 representatives, ..
@@ -48,6 +48,27 @@ impl SelfMotion {
 
     pub fn is_empty(&self) -> bool {
         self.components() == 0
+    }
+
+    /// Every configuration found: the isolated solutions, the traced points, or the
+    /// samples.
+    pub fn points(&self) -> Box<dyn Iterator<Item = &TracePoint> + '_> {
+        match self {
+            SelfMotion::Isolated(p) => Box::new(p.iter()),
+            SelfMotion::Curves(c) => Box::new(c.iter().flat_map(|c| c.points.iter())),
+            SelfMotion::Sampled { samples, .. } => Box::new(samples.iter()),
+        }
+    }
+
+    /// One configuration per component (a warm start for a neighbouring point).
+    pub fn representatives(&self) -> Vec<&[f64]> {
+        match self {
+            SelfMotion::Isolated(p) => p.iter().map(|p| p.q.as_slice()).collect(),
+            SelfMotion::Curves(c) => c.iter().map(|c| c.points[0].q.as_slice()).collect(),
+            SelfMotion::Sampled {
+                representatives, ..
+            } => representatives.iter().map(|r| r.q.as_slice()).collect(),
+        }
     }
 }
 
@@ -133,7 +154,21 @@ pub fn find_components(
         }
     }
     match r {
-        ..=0 => SelfMotion::Isolated(solutions),
+        ..=0 => SelfMotion::Isolated(
+            solutions
+                .into_iter()
+                .map(|sol| {
+                    trace::linearise(robot, goal, &sol.q, &mut s.trace);
+                    let (sigma_min, manipulability) = trace::measures(&mut s.trace, false);
+                    TracePoint {
+                        q: sol.q,
+                        arc: 0.0,
+                        sigma_min,
+                        manipulability,
+                    }
+                })
+                .collect(),
+        ),
         1 => SelfMotion::Curves(curves),
         _ => {
             let mut samples = Vec::new();

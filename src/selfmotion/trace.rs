@@ -266,7 +266,11 @@ pub(super) fn measures(s: &mut TraceScratch, warm: bool) -> (f64, f64) {
     } else {
         s.svd.decompose(&s.scaled);
     }
-    let m = s.scaled.nrows();
+    let (m, n) = s.scaled.shape();
+    if m > n {
+        // More task coordinates than joints: rank-deficient everywhere.
+        return (0.0, 0.0);
+    }
     let sigma_min = s.svd.sigma(m - 1);
     let manip = (0..m).map(|k| s.svd.sigma(k)).product();
     (sigma_min, manip)
@@ -387,7 +391,7 @@ fn walk(
                 turn = -turn;
             }
         }
-        if !ok || turn < 0.8 {
+        if !ok || turn < 0.9 {
             h *= 0.5;
             if h < opts.min_step {
                 return (points, End::Stuck, 0.0);
@@ -424,7 +428,7 @@ fn walk(
                 return (points, End::Closed, back);
             }
         }
-        if corrected.is_some_and(|it| it <= 2) && turn > 0.998 {
+        if corrected.is_some_and(|it| it <= 2) && turn > 0.98 {
             h = (h * 1.5).min(opts.max_step);
         }
     }

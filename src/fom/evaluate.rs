@@ -1,0 +1,124 @@
+//! Cell by cell: the self-motion set at each cell centre, tested against the scene.
+//!
+//! Lines of cells along x are independent jobs (run in parallel); within a line each
+//! cell is seeded with the components found in the previous cell (warm start) plus the
+//! home configuration and a few random starts whose seed is derived from the cell index.
+//! A cell's result therefore depends only on its line, never on the thread that ran it
+//! or the order lines finished in: results are identical for any thread count.
+
+use nalgebra::Vector3;
+
+use super::grid::Grid;
+use crate::collision::{LinkScratch, Scene};
+use crate::kinematics::ik::Goal;
+use crate::model::Robot;
+use crate::selfmotion::{self, SearchOptions, SearchScratch};
+
+/// What one cell's centre x is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// In W0: some configuration within limits reaches x (obstacles ignored).
+    pub reachable: bool,
+    /// In W_free: some reaching configuration is collision-free.
+    pub free: bool,
+    /// Inside an obstacle.
+    pub occupied: bool,
+    /// Self-motion components found (isolated solutions for r = 0).
+    pub components: u16,
+    /// Fraction of the configurations found that are collision-free.
+    pub free_fraction: f32,
+    /// max sigma_min over the collision-free configurations found (NaN if none).
+    pub best_sigma_min: f64,
+    /// max manipulability over the collision-free configurations found (NaN if none).
+    pub best_manipulability: f64,
+}
+
+impl Cell {
+    pub const OUTSIDE: Cell = Cell {
+        reachable: false,
+        free: false,
+        occupied: false,
+        components: 0,
+        free_fraction: 0.0,
+        best_sigma_min: f64::NAN,
+        best_manipulability: f64::NAN,
+    };
+}
+
+/// Evaluate one line of cells (index `line` of [`Grid::lines`]).
+pub(super) fn line(
+    robot: &Robot,
+    scene: &Scene,
+    grid: &Grid,
+    line: usize,
+    search: &SearchOptions,
+    seed: u64,
+) -> Vec<Cell> {
+    let n = grid.resolution;
+    let base = robot.chain.base_point();
+    let reach = robot.chain.reach().unwrap_or(f64::INFINITY);
+    let probe = Goal::for_task(robot, Vector3::zeros(), None);
+    let mut scratch = SearchScratch::new(robot, &probe);
+    let mut links = LinkScratch::new(robot);
+    let mut warm: Vec<Vec<f64>> = Vec::new();
+    let mut out = Vec::with_capacity(n);
+    let mut opts = search.clone();
+    for ix in 0..n {
+        let i = line * n + ix;
+        let x = grid.centre(i);
+        let occupied = scene.contains_any(&x);
+        if (x - base).norm() > reach * (1.0 + 1e-12) {
+            warm.clear();
+            out.push(Cell {
+                occupied,
+                ..Cell::OUTSIDE
+            });
+            continue;
+        }
+        let goal = Goal {
+            position: x,
+            ..probe.clone()
+        };
+        opts.ik.seed = mix(seed, i as u64);
+        let mut seeds: Vec<&[f64]> = warm.iter().map(|q| q.as_slice()).collect();
+        seeds.push(&robot.home);
+        let sm = selfmotion::find_components(robot, &goal, &seeds, &opts, &mut scratch);
+        let (mut total, mut free) = (0usize, 0usize);
+        let (mut best_s, mut best_m) = (f64::NAN, f64::NAN);
+        for p in sm.points() {
+            total += 1;
+            let ok = scene.is_empty() || {
+                links.update(robot, &p.q);
+                scene.is_free(&links.points, &links.radii)
+            };
+            if ok {
+                free += 1;
+                best_s = if best_s.is_nan() { p.sigma_min } else { best_s.max(p.sigma_min) };
+                best_m = if best_m.is_nan() {
+                    p.manipulability
+                } else {
+                    best_m.max(p.manipulability)
+                };
+            }
+        }
+        warm = sm.representatives().into_iter().map(|q| q.to_vec()).collect();
+        out.push(Cell {
+            reachable: !sm.is_empty(),
+            free: free > 0,
+            occupied,
+            components: sm.components().min(u16::MAX as usize) as u16,
+            free_fraction: if total > 0 { free as f32 / total as f32 } else { 0.0 },
+            best_sigma_min: best_s,
+            best_manipulability: best_m,
+        });
+    }
+    out
+}
+
+/// A 64-bit mix of the study seed and a cell index (SplitMix64 finaliser).
+pub(super) fn mix(seed: u64, i: u64) -> u64 {
+    let mut z = seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}

@@ -1,0 +1,162 @@
+//! The evaluation grid over task-position space: a square (planar) or cube (spatial) of
+//! `resolution` cells per axis centred on joint 1's origin, with half-width the arm's
+//! reach, so that every reachable point lies inside. A cell belongs to a set when its
+//! centre does (centre sampling); measures are cell counts times the cell's area or
+//! volume.
+
+use nalgebra::Vector3;
+
+use super::FomError;
+use crate::model::{Robot, Space};
+
+/// A regular grid of cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    pub space: Space,
+    /// Cells per axis.
+    pub resolution: usize,
+    /// Lower corner, base frame, m.
+    pub lower: Vector3<f64>,
+    /// Cell edge, m.
+    pub cell: f64,
+}
+
+impl Grid {
+    /// Bytes of result a cell needs (the figure the memory check uses).
+    pub const BYTES_PER_CELL: usize = 64;
+
+    /// The grid for `robot` at `resolution` cells per axis, refusing (before allocating
+    /// anything) a grid whose results would exceed `memory_limit` bytes.
+    pub fn new(
+        robot: &Robot,
+        resolution: usize,
+        obstacles: usize,
+        memory_limit: u64,
+    ) -> Result<Self, FomError> {
+        if resolution < 2 {
+            return Err(FomError::Options(format!(
+                "resolution must be at least 2 cells per axis, got {resolution}"
+            )));
+        }
+        let space = robot.space;
+        let dims = match space {
+            Space::Planar => 2u32,
+            Space::Spatial => 3,
+        };
+        let cells = (resolution as u128).checked_pow(dims).unwrap_or(u128::MAX);
+        let per_cell = (Self::BYTES_PER_CELL + obstacles) as u128;
+        let bytes = cells.saturating_mul(per_cell);
+        if bytes > memory_limit as u128 {
+            return Err(FomError::TooLarge {
+                cells,
+                bytes,
+                limit: memory_limit,
+            });
+        }
+        let reach = robot.chain.reach().ok_or_else(|| {
+            FomError::Options(
+                "a prismatic joint has no limits, so the workspace is unbounded: give it limits"
+                    .to_string(),
+            )
+        })?;
+        if !(reach > 0.0) {
+            return Err(FomError::Options("the arm has no reach".to_string()));
+        }
+        let base = robot.chain.base_point();
+        let half = reach;
+        let lower = match space {
+            Space::Planar => Vector3::new(base.x - half, base.y - half, base.z),
+            Space::Spatial => base - Vector3::repeat(half),
+        };
+        Ok(Self {
+            space,
+            resolution,
+            lower,
+            cell: 2.0 * half / resolution as f64,
+        })
+    }
+
+    pub fn dims(&self) -> usize {
+        match self.space {
+            Space::Planar => 2,
+            Space::Spatial => 3,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.resolution.pow(self.dims() as u32)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Area (planar, m^2) or volume (spatial, m^3) of one cell.
+    pub fn cell_measure(&self) -> f64 {
+        self.cell.powi(self.dims() as i32)
+    }
+
+    /// Lines of cells along x (one per y, or per (y, z)).
+    pub fn lines(&self) -> usize {
+        self.len() / self.resolution
+    }
+
+    /// Cell index from integer coordinates.
+    pub fn index(&self, ix: usize, iy: usize, iz: usize) -> usize {
+        ix + self.resolution * (iy + self.resolution * iz)
+    }
+
+    /// Integer coordinates of a cell.
+    pub fn coords(&self, i: usize) -> [usize; 3] {
+        let n = self.resolution;
+        [i % n, (i / n) % n, i / (n * n)]
+    }
+
+    /// Centre of a cell, base frame.
+    pub fn centre(&self, i: usize) -> Vector3<f64> {
+        let [ix, iy, iz] = self.coords(i);
+        let h = self.cell;
+        let z = match self.space {
+            Space::Planar => self.lower.z,
+            Space::Spatial => self.lower.z + (iz as f64 + 0.5) * h,
+        };
+        Vector3::new(
+            self.lower.x + (ix as f64 + 0.5) * h,
+            self.lower.y + (iy as f64 + 0.5) * h,
+            z,
+        )
+    }
+
+    /// Face neighbours of a cell (4 in the plane, 6 in space); `None` for those outside
+    /// the grid.
+    pub fn neighbours(&self, i: usize) -> impl Iterator<Item = Option<usize>> + '_ {
+        let c = self.coords(i);
+        let n = self.resolution as isize;
+        let dims = self.dims();
+        (0..dims).flat_map(move |axis| {
+            [-1isize, 1].into_iter().map(move |d| {
+                let mut k = [c[0] as isize, c[1] as isize, c[2] as isize];
+                k[axis] += d;
+                if k[axis] < 0 || k[axis] >= n {
+                    None
+                } else {
+                    Some(k[0] as usize + (n as usize) * (k[1] as usize + (n as usize) * k[2] as usize))
+                }
+            })
+        })
+    }
+}
+
+/// Memory this machine has available for results: MemAvailable from /proc/meminfo, or
+/// 4 GiB where that cannot be read.
+pub fn available_memory() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("MemAvailable:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map_or(4 << 30, |kb| kb * 1024)
+}
