@@ -19,4 +19,6 @@ pub mod selfmotion;
 
 pub mod fom;
 
+pub mod report;
+
 pub mod cli;

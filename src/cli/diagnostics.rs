@@ -28,6 +28,27 @@ pub enum CliError {
     },
 }
 
+impl From<crate::collision::CollisionError> for CliError {
+    fn from(e: crate::collision::CollisionError) -> Self {
+        match e {
+            crate::collision::CollisionError::Spec(s) => CliError::Spec(s),
+            other => CliError::Usage(other.to_string()),
+        }
+    }
+}
+
+impl From<crate::fom::FomError> for CliError {
+    fn from(e: crate::fom::FomError) -> Self {
+        CliError::Usage(e.to_string())
+    }
+}
+
+impl From<crate::report::plot::PlotError> for CliError {
+    fn from(e: crate::report::plot::PlotError) -> Self {
+        CliError::Usage(e.to_string())
+    }
+}
+
 impl From<ModelError> for CliError {
     fn from(e: ModelError) -> Self {
         match e {

@@ -2,12 +2,17 @@
 //! options, calls the core and exports results. Errors become exit codes: 0 ok, 1 a check
 //! or requirement failed, 2 bad input (reported with file:line:column via miette).
 
+mod args;
 mod bench;
 mod check;
 mod diagnostics;
 mod dynamics;
+mod eval;
+mod ik;
 mod kin;
 pub mod output;
+mod progress;
+mod selfmotion;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -60,6 +65,75 @@ pub enum Command {
         #[arg(long, default_value_t = 0.5)]
         seconds: f64,
     },
+    /// Inverse kinematics: every distinct solution found (one per self-motion component).
+    Ik {
+        /// Design YAML or URDF.
+        robot: PathBuf,
+        #[arg(long)]
+        tip: Option<String>,
+        /// Tool position X,Y (planar) or X,Y,Z (spatial), metres; the task's fixed
+        /// orientation applies.
+        #[arg(long, allow_hyphen_values = true)]
+        point: Option<String>,
+        /// Tool pose X,Y,ANGLE (planar) or X,Y,Z,ROLL,PITCH,YAW (spatial), metres and
+        /// radians.
+        #[arg(long, allow_hyphen_values = true)]
+        pose: Option<String>,
+        /// Random starts after the home configuration.
+        #[arg(long, default_value_t = 64)]
+        starts: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Figures of merit of a design in obstacle scenes, on a grid over the workspace.
+    Eval {
+        design: PathBuf,
+        #[arg(long)]
+        tip: Option<String>,
+        /// Scene files (YAML); obstacle names must be unique across them.
+        #[arg(long = "obstacles", num_args = 1..)]
+        obstacles: Vec<PathBuf>,
+        /// Cells per axis (default 128 for planar arms, 24 for spatial ones).
+        #[arg(long)]
+        resolution: Option<usize>,
+        /// Threshold on sigma_min of singular_interior (unit-free).
+        #[arg(long, default_value_t = 0.02)]
+        eps: f64,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Worker threads (default: one per core); results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Refuse grids needing more memory than this (e.g. 512M, 4G; default: what is
+        /// available).
+        #[arg(long)]
+        max_memory: Option<String>,
+        #[arg(long)]
+        json: bool,
+        /// Directory for the SVG workspace maps.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+    /// The self-motion set at a task point: components, lengths, singularity, clearance.
+    Selfmotion {
+        design: PathBuf,
+        #[arg(long)]
+        tip: Option<String>,
+        /// Tool position X,Y (planar) or X,Y,Z (spatial), metres.
+        #[arg(long, allow_hyphen_values = true)]
+        point: String,
+        #[arg(long = "obstacles", num_args = 1..)]
+        obstacles: Vec<PathBuf>,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+        /// SVG file for the self-motion plot.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
     /// Validate design files (and, where they state them, check their requirements).
     Check {
         #[arg(required = true)]
@@ -99,6 +173,63 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             json,
             seconds,
         } => bench::run(&robot, tip.as_deref(), json, seconds),
+        Command::Ik {
+            robot,
+            tip,
+            point,
+            pose,
+            starts,
+            seed,
+            json,
+        } => ik::run(&ik::IkArgs {
+            robot: &robot,
+            tip: tip.as_deref(),
+            point: point.as_deref(),
+            pose: pose.as_deref(),
+            json,
+            starts,
+            seed,
+        }),
+        Command::Eval {
+            design,
+            tip,
+            obstacles,
+            resolution,
+            eps,
+            seed,
+            threads,
+            max_memory,
+            json,
+            svg,
+        } => eval::run(&eval::EvalArgs {
+            design: &design,
+            tip: tip.as_deref(),
+            obstacles: &obstacles,
+            resolution,
+            eps,
+            seed,
+            threads,
+            max_memory: max_memory.as_deref(),
+            json,
+            svg: svg.as_deref(),
+        }),
+        Command::Selfmotion {
+            design,
+            tip,
+            point,
+            obstacles,
+            seed,
+            json,
+            svg,
+        } => selfmotion::run(&selfmotion::SelfMotionArgs {
+            design: &design,
+            tip: tip.as_deref(),
+            point: &point,
+            obstacles: &obstacles,
+            seed,
+            json,
+            svg: svg.as_deref(),
+        }),
         Command::Check { files } => check::run(&files),
         Command::Schema => {
             output::print_json(&crate::spec::design_schema())?;

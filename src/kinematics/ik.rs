@@ -221,6 +221,24 @@ pub fn wrap_angle_if_unlimited(robot: &Robot, i: usize, d: f64) -> f64 {
     }
 }
 
+/// Distance between two arm postures: like [`joint_distance`] but with every revolute
+/// joint compared modulo 2 pi (q and q + 2 pi put the arm in the same place even when
+/// the limits allow both).
+pub fn posture_distance(robot: &Robot, a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(robot.chain.joints())
+        .map(|((x, y), j)| {
+            let d = match j.kind {
+                JointKind::Revolute => wrap_angle(x - y),
+                JointKind::Prismatic => x - y,
+            };
+            d * d
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// Joint-space distance between two configurations, with revolute joints without limits
 /// compared modulo 2 pi.
 pub fn joint_distance(robot: &Robot, a: &[f64], b: &[f64]) -> f64 {

@@ -98,7 +98,7 @@ impl SearchScratch {
 
 /// Every self-motion component found from `seeds` and `opts.ik.starts` random starts.
 ///
-/// r = 0: distinct IK solutions. r = 1: a new solution that lies within
+/// r = 0: distinct IK solutions (distinct postures: revolute joints modulo 2 pi). r = 1: a new solution that lies within
 /// `opts.trace.same_component` of an already traced curve belongs to it, any other is
 /// traced. r > 1: solutions joined by a straight joint-space path projected onto the
 /// self-motion set are one component; samples come from random walks from each.
@@ -128,9 +128,10 @@ pub fn find_components(
         ik::wrap_unlimited(robot, &mut sol.q);
         match r {
             ..=0 => {
+                // Isolated solutions are postures: q and q + 2 pi are one.
                 if solutions
                     .iter()
-                    .all(|f| ik::joint_distance(robot, &f.q, &sol.q) > opts.trace.tolerance.sqrt())
+                    .all(|f| ik::posture_distance(robot, &f.q, &sol.q) > opts.trace.tolerance.sqrt())
                 {
                     solutions.push(sol);
                 }

@@ -1,0 +1,81 @@
+//! Parsing of the small argument formats: points, poses, byte sizes.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::CliError;
+use crate::model::{Robot, Space};
+use crate::spec::chain::rotation_rpy;
+
+fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
+    text.split(',')
+        .map(|t| {
+            t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                CliError::Usage(format!("{flag} {text}: `{t}` is not a finite number"))
+            })
+        })
+        .collect()
+}
+
+/// `X,Y` (planar) or `X,Y,Z` (spatial), metres, base frame.
+pub fn point(robot: &Robot, text: &str) -> Result<Vector3<f64>, CliError> {
+    let v = numbers("--point", text)?;
+    match (robot.space, v.as_slice()) {
+        (Space::Planar, [x, y]) => Ok(Vector3::new(*x, *y, 0.0)),
+        (Space::Spatial, [x, y, z]) => Ok(Vector3::new(*x, *y, *z)),
+        (Space::Planar, _) => Err(CliError::Usage(format!(
+            "--point {text}: a planar arm takes X,Y (metres), got {} numbers",
+            v.len()
+        ))),
+        (Space::Spatial, _) => Err(CliError::Usage(format!(
+            "--point {text}: a spatial arm takes X,Y,Z (metres), got {} numbers",
+            v.len()
+        ))),
+    }
+}
+
+/// `X,Y,ANGLE` (planar, angle about z in radians) or `X,Y,Z,ROLL,PITCH,YAW` (spatial,
+/// URDF roll-pitch-yaw in radians).
+pub fn pose(robot: &Robot, text: &str) -> Result<(Vector3<f64>, Matrix3<f64>), CliError> {
+    let v = numbers("--pose", text)?;
+    match (robot.space, v.as_slice()) {
+        (Space::Planar, [x, y, a]) => Ok((
+            Vector3::new(*x, *y, 0.0),
+            *nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), *a).matrix(),
+        )),
+        (Space::Spatial, [x, y, z, r, p, w]) => Ok((
+            Vector3::new(*x, *y, *z),
+            *rotation_rpy([*r, *p, *w]).to_rotation_matrix().matrix(),
+        )),
+        (Space::Planar, _) => Err(CliError::Usage(format!(
+            "--pose {text}: a planar arm takes X,Y,ANGLE (metres, radians), got {} numbers",
+            v.len()
+        ))),
+        (Space::Spatial, _) => Err(CliError::Usage(format!(
+            "--pose {text}: a spatial arm takes X,Y,Z,ROLL,PITCH,YAW (metres, radians), got {} numbers",
+            v.len()
+        ))),
+    }
+}
+
+/// A byte count: a number with an optional K, M, G or T suffix (powers of 1024).
+pub fn bytes(text: &str) -> Result<u64, CliError> {
+    let t = text.trim();
+    let (digits, scale) = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
+        Some('K') => (&t[..t.len() - 1], 1u64 << 10),
+        Some('M') => (&t[..t.len() - 1], 1 << 20),
+        Some('G') => (&t[..t.len() - 1], 1 << 30),
+        Some('T') => (&t[..t.len() - 1], 1 << 40),
+        _ => (t, 1),
+    };
+    digits
+        .trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && *v >= 0.0)
+        .map(|v| (v * scale as f64) as u64)
+        .ok_or_else(|| {
+            CliError::Usage(format!(
+                "--max-memory {text}: expected a byte count such as 512M or 4G"
+            ))
+        })
+}

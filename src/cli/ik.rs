@@ -1,0 +1,142 @@
+//! `redarm ik`: every distinct inverse-kinematics solution found for a point or a pose;
+//! for a redundant goal, one per self-motion component.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use serde_json::json;
+
+use super::{CliError, args, load, output};
+use crate::kinematics::ik::{Goal, IkOptions};
+use crate::kinematics::tool_pose;
+use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion};
+
+/// Below this sigma_min (unit-free) a solution counts as singular.
+const SINGULAR: f64 = 1e-8;
+
+pub struct IkArgs<'a> {
+    pub robot: &'a Path,
+    pub tip: Option<&'a str>,
+    pub point: Option<&'a str>,
+    pub pose: Option<&'a str>,
+    pub json: bool,
+    pub starts: usize,
+    pub seed: u64,
+}
+
+pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
+    let robot = load(a.robot, a.tip)?;
+    let goal = match (a.point, a.pose) {
+        (Some(p), None) => {
+            let x = args::point(&robot, p)?;
+            if robot.task == crate::model::Task::Pose {
+                eprintln!("note: the task is a full pose; --point solves for the position only");
+                Goal::position(robot.space, x)
+            } else {
+                Goal::for_task(&robot, x, None)
+            }
+        }
+        (None, Some(p)) => {
+            let (x, r) = args::pose(&robot, p)?;
+            Goal::pose(robot.space, x, r)
+        }
+        _ => return Err(CliError::Usage("give exactly one of --point or --pose".into())),
+    };
+    if goal.dim() > robot.dof() {
+        return Err(CliError::Usage(format!(
+            "the goal prescribes {} coordinates but the arm has only {} joints",
+            goal.dim(),
+            robot.dof()
+        )));
+    }
+    let opts = SearchOptions {
+        ik: IkOptions {
+            starts: a.starts,
+            seed: a.seed,
+            ..IkOptions::default()
+        },
+        ..SearchOptions::default()
+    };
+    let mut s = SearchScratch::new(&robot, &goal);
+    let sm = selfmotion::find_components(&robot, &goal, &[&robot.home], &opts, &mut s);
+    let reps: Vec<&selfmotion::TracePoint> = match &sm {
+        SelfMotion::Isolated(p) => p.iter().collect(),
+        SelfMotion::Curves(c) => c
+            .iter()
+            .map(|c| {
+                // The best-conditioned point of each component.
+                c.points
+                    .iter()
+                    .max_by(|x, y| x.sigma_min.total_cmp(&y.sigma_min))
+                    .expect("a traced curve has points")
+            })
+            .collect(),
+        SelfMotion::Sampled { samples, .. } => {
+            // One per representative: the samples of walk k follow each other.
+            let per = samples.len() / sm.components().max(1);
+            samples.iter().step_by(per.max(1)).take(sm.components()).collect()
+        }
+    };
+    let target = format!(
+        "({})",
+        goal.position.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", ")
+    );
+    if reps.is_empty() {
+        return Err(CliError::Usage(format!(
+            "target {target} is unreachable: no configuration within the joint limits reaches it ({} starts tried)",
+            a.starts + 1
+        )));
+    }
+    if reps.iter().all(|p| p.sigma_min < SINGULAR) {
+        return Err(CliError::Usage(format!(
+            "target {target} is singular: every solution found has sigma_min below {SINGULAR:e} (the arm is stretched or folded there)"
+        )));
+    }
+    let solutions: Vec<serde_json::Value> = reps
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let t = tool_pose(&robot.chain, &p.q);
+            json!({
+                "component": k,
+                "q": p.q,
+                "position_error": (t.pos - goal.position).norm(),
+                "sigma_min": p.sigma_min,
+                "manipulability": p.manipulability,
+            })
+        })
+        .collect();
+    if a.json {
+        let mut doc = json!({
+            "robot": robot.name,
+            "goal": {
+                "rows": goal.rows,
+                "position": goal.position.as_slice(),
+                "rotation": output::rows(&goal.rotation),
+            },
+            "redundancy": robot.dof() as isize - goal.dim() as isize,
+            "components": sm.components(),
+            "solutions": solutions,
+        });
+        if let SelfMotion::Curves(c) = &sm {
+            doc["curves"] = c
+                .iter()
+                .map(|c| json!({"closed": c.closed(), "length": c.length, "points": c.points.len()}))
+                .collect();
+        }
+        output::print_json(&doc)?;
+    } else {
+        println!(
+            "{}: {} solution{} for {target} (r = {})",
+            robot.name,
+            reps.len(),
+            if reps.len() == 1 { "" } else { "s" },
+            robot.dof() as isize - goal.dim() as isize
+        );
+        for (k, p) in reps.iter().enumerate() {
+            let q: Vec<String> = p.q.iter().map(|v| format!("{v:8.4}")).collect();
+            println!("  {k}: q [{}]  sigma_min {:.4}", q.join(" "), p.sigma_min);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,54 @@
+//! Progress of long work on stderr: an indicatif bar on a terminal, otherwise a plain
+//! line at every tenth of the work.
+
+use std::io::IsTerminal;
+use std::sync::Mutex;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+pub struct Progress {
+    bar: Option<ProgressBar>,
+    what: String,
+    last_tenth: Mutex<usize>,
+}
+
+impl Progress {
+    pub fn new(what: &str, total: usize) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = ProgressBar::new(total as u64);
+            b.set_style(
+                ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})")
+                    .expect("valid template")
+                    .progress_chars("=> "),
+            );
+            b.set_message(what.to_string());
+            b
+        });
+        Self {
+            bar,
+            what: what.to_string(),
+            last_tenth: Mutex::new(0),
+        }
+    }
+
+    /// `done` of `total` finished (callable from any thread).
+    pub fn update(&self, done: usize, total: usize) {
+        match &self.bar {
+            Some(b) => b.set_position(done as u64),
+            None => {
+                let tenth = done * 10 / total.max(1);
+                let mut last = self.last_tenth.lock().unwrap_or_else(|e| e.into_inner());
+                if tenth > *last {
+                    *last = tenth;
+                    eprintln!("{}: {}%", self.what, tenth * 10);
+                }
+            }
+        }
+    }
+
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}

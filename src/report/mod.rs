@@ -1,0 +1,4 @@
+//! Stage 7: reports and plots. SVG figures drawn with plotters (the only plotters user):
+//! workspace maps of an evaluation and self-motion plots.
+
+pub mod plot;

@@ -1,0 +1,365 @@
+//! SVG plots: workspace maps (planar, or horizontal slices of a spatial grid) and
+//! self-motion curves with the arm drawn along them.
+//!
+//! Axes are base-frame coordinates in metres (joint angles in radians on the self-motion
+//! curves). Colours: W_free green, reach-behind (W_free inside a shadow) blue, shadow
+//! out of reach lavender, singular interior red, excluded orange, obstacles grey.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::collision::{LinkScratch, Scene};
+use crate::fom::Evaluation;
+use crate::model::{Robot, Space};
+use crate::selfmotion::SelfMotion;
+
+/// A plot that could not be drawn.
+#[derive(Debug, thiserror::Error)]
+#[error("plot: {0}")]
+pub struct PlotError(String);
+
+fn err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError(format!("{e:?}"))
+}
+
+const FREE: RGBColor = RGBColor(166, 219, 160);
+const BEHIND: RGBColor = RGBColor(67, 147, 195);
+const SHADOW: RGBColor = RGBColor(214, 204, 235);
+const SINGULAR: RGBColor = RGBColor(215, 48, 39);
+const EXCLUDED: RGBColor = RGBColor(253, 174, 97);
+const OBSTACLE: RGBColor = RGBColor(120, 120, 120);
+const ARM: RGBColor = RGBColor(30, 30, 30);
+
+/// Cell categories in drawing order, with their colour and legend label.
+const CATEGORIES: [(RGBColor, &str); 6] = [
+    (FREE, "W_free"),
+    (SHADOW, "shadow (unreached)"),
+    (BEHIND, "reach behind"),
+    (EXCLUDED, "excluded"),
+    (SINGULAR, "singular interior"),
+    (OBSTACLE, "obstacle"),
+];
+
+fn category(e: &Evaluation, i: usize) -> Option<usize> {
+    let c = &e.cells[i];
+    let shadowed = e.shadow.iter().any(|s| s[i]);
+    if c.occupied {
+        return Some(5);
+    }
+    if c.free {
+        if e.interior[i] && !(c.best_sigma_min >= e.figures.eps) {
+            return Some(4);
+        }
+        return Some(if shadowed { 2 } else { 0 });
+    }
+    if c.reachable {
+        return Some(3);
+    }
+    if shadowed {
+        return Some(1);
+    }
+    None
+}
+
+/// The workspace maps of an evaluation as (file name, SVG text): one map for a planar
+/// arm (with the arm drawn in `arms`), three horizontal slices for a spatial one.
+pub fn workspace_maps(
+    robot: &Robot,
+    scene: &Scene,
+    e: &Evaluation,
+    arms: &[Vec<f64>],
+) -> Result<Vec<(String, String)>, PlotError> {
+    let g = &e.grid;
+    let n = g.resolution;
+    match g.space {
+        Space::Planar => {
+            let svg = map(robot, scene, e, 0, arms, &format!("{}: workspace", robot.name))?;
+            Ok(vec![("workspace.svg".to_string(), svg)])
+        }
+        Space::Spatial => {
+            let base_layer = ((robot.chain.base_point().z - g.lower.z) / g.cell).floor() as usize;
+            let mut layers = vec![n / 4, base_layer.min(n - 1), (3 * n) / 4];
+            layers.sort_unstable();
+            layers.dedup();
+            layers
+                .into_iter()
+                .map(|iz| {
+                    let z = g.lower.z + (iz as f64 + 0.5) * g.cell;
+                    let title = format!("{}: workspace slice z = {z:.3} m", robot.name);
+                    Ok((format!("workspace-z{iz:03}.svg"), map(robot, scene, e, iz, &[], &title)?))
+                })
+                .collect()
+        }
+    }
+}
+
+fn map(
+    robot: &Robot,
+    scene: &Scene,
+    e: &Evaluation,
+    layer: usize,
+    arms: &[Vec<f64>],
+    title: &str,
+) -> Result<String, PlotError> {
+    let g = &e.grid;
+    let n = g.resolution;
+    let (x0, y0) = (g.lower.x, g.lower.y);
+    let (x1, y1) = (x0 + n as f64 * g.cell, y0 + n as f64 * g.cell);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (820, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .draw()
+            .map_err(err)?;
+        // Runs of equal cells along x become one rectangle each (keeps the SVG small).
+        let h = g.cell;
+        let mut runs: Vec<Vec<[(f64, f64); 2]>> = vec![Vec::new(); CATEGORIES.len()];
+        for iy in 0..n {
+            let mut ix = 0;
+            while ix < n {
+                let i = g.index(ix, iy, layer);
+                let kind = category(e, i);
+                let mut end = ix + 1;
+                while end < n && category(e, g.index(end, iy, layer)) == kind {
+                    end += 1;
+                }
+                if let Some(k) = kind {
+                    let y = y0 + iy as f64 * h;
+                    runs[k].push([(x0 + ix as f64 * h, y), (x0 + end as f64 * h, y + h)]);
+                }
+                ix = end;
+            }
+        }
+        for (k, (colour, label)) in CATEGORIES.iter().enumerate() {
+            let colour = *colour;
+            chart
+                .draw_series(runs[k].iter().map(|r| Rectangle::new(*r, colour.filled())))
+                .map_err(err)?
+                .label(*label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+        }
+        for outline in scene.outlines() {
+            let pts: Vec<(f64, f64)> = outline.iter().map(|p| (p[0], p[1])).collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), OBSTACLE.filled())))
+                .map_err(err)?;
+            let mut closed = pts.clone();
+            closed.extend(pts.first().copied());
+            chart
+                .draw_series(std::iter::once(PathElement::new(closed, BLACK.stroke_width(1))))
+                .map_err(err)?;
+        }
+        draw_arms(&mut chart, robot, arms, Projection::Xy)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+#[derive(Clone, Copy)]
+enum Projection {
+    Xy,
+    Xz,
+}
+
+fn draw_arms<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    robot: &Robot,
+    arms: &[Vec<f64>],
+    projection: Projection,
+) -> Result<(), PlotError> {
+    let mut links = LinkScratch::new(robot);
+    for (k, q) in arms.iter().enumerate() {
+        links.update(robot, q);
+        let pts: Vec<(f64, f64)> = links
+            .points
+            .iter()
+            .map(|p| match projection {
+                Projection::Xy => (p.x, p.y),
+                Projection::Xz => (p.x, p.z),
+            })
+            .collect();
+        let alpha = if k == 0 { 1.0 } else { 0.55 };
+        chart
+            .draw_series(std::iter::once(PathElement::new(pts.clone(), ARM.mix(alpha).stroke_width(3))))
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, ARM.mix(alpha).filled())))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The self-motion plot: joint coordinates along each component (left) and the arm at
+/// samples along them in the scene (right).
+pub fn self_motion(
+    robot: &Robot,
+    scene: &Scene,
+    sm: &SelfMotion,
+    title: &str,
+) -> Result<String, PlotError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1300, 620)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
+        let (left, right) = root.split_horizontally(640);
+        curves(robot, sm, &left)?;
+        arms_panel(robot, scene, sm, &right)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+fn curves<DB: DrawingBackend>(
+    robot: &Robot,
+    sm: &SelfMotion,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), PlotError> {
+    // One series per joint and component, against arc length (or sample index).
+    let groups: Vec<Vec<(f64, Vec<f64>)>> = match sm {
+        SelfMotion::Curves(c) => c
+            .iter()
+            .map(|c| c.points.iter().map(|p| (p.arc, p.q.clone())).collect())
+            .collect(),
+        SelfMotion::Isolated(p) => p.iter().map(|p| vec![(0.0, p.q.clone())]).collect(),
+        SelfMotion::Sampled { samples, .. } => vec![
+            samples
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i as f64, p.q.clone()))
+                .collect(),
+        ],
+    };
+    let (mut lo, mut hi, mut smax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64);
+    for g in &groups {
+        for (s, q) in g {
+            smax = smax.max(*s);
+            for v in q {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let pad = 0.05 * (hi - lo).max(1e-3);
+    let xlabel = match sm {
+        SelfMotion::Sampled { .. } => "sample",
+        _ => "joint-space arc length",
+    };
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .caption("joint coordinates along the self-motion", ("sans-serif", 16))
+        .build_cartesian_2d(0.0..smax.max(1e-3), (lo - pad)..(hi + pad))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(xlabel)
+        .y_desc("q (rad or m)")
+        .draw()
+        .map_err(err)?;
+    for j in 0..robot.dof() {
+        let colour = Palette99::pick(j).to_rgba();
+        for (c, g) in groups.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = g.iter().map(|(s, q)| (*s, q[j])).collect();
+            let series = chart
+                .draw_series(PointSeries::of_element(pts.clone(), 2, colour.filled(), &|p, s, st| {
+                    EmptyElement::at(p) + Circle::new((0, 0), s, st)
+                }))
+                .map_err(err)?;
+            if c == 0 {
+                series
+                    .label(robot.chain.joints()[j].name.clone())
+                    .legend(move |(x, y)| Circle::new((x + 6, y), 4, colour.filled()));
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+fn arms_panel<DB: DrawingBackend>(
+    robot: &Robot,
+    scene: &Scene,
+    sm: &SelfMotion,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), PlotError> {
+    let reach = robot.chain.reach().unwrap_or(robot.characteristic_length);
+    let b = robot.chain.base_point();
+    let (projection, ylabel, cy) = match robot.space {
+        Space::Planar => (Projection::Xy, "y (m)", b.y),
+        Space::Spatial => (Projection::Xz, "z (m)", b.z),
+    };
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .caption(
+            match projection {
+                Projection::Xy => "the arm along the self-motion",
+                Projection::Xz => "the arm along the self-motion (side view, x-z)",
+            },
+            ("sans-serif", 16),
+        )
+        .build_cartesian_2d((b.x - reach)..(b.x + reach), (cy - reach)..(cy + reach))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc(ylabel)
+        .draw()
+        .map_err(err)?;
+    if let Projection::Xy = projection {
+        for outline in scene.outlines() {
+            let pts: Vec<(f64, f64)> = outline.iter().map(|p| (p[0], p[1])).collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.filled())))
+                .map_err(err)?;
+        }
+    }
+    // About eight arms per component, evenly along it.
+    let mut arms = Vec::new();
+    match sm {
+        SelfMotion::Curves(c) => {
+            for c in c {
+                let k = c.points.len();
+                let stride = (k / 8).max(1);
+                arms.extend(c.points.iter().step_by(stride).map(|p| p.q.clone()));
+            }
+        }
+        SelfMotion::Isolated(p) => arms.extend(p.iter().map(|p| p.q.clone())),
+        SelfMotion::Sampled { samples, .. } => {
+            let stride = (samples.len() / 12).max(1);
+            arms.extend(samples.iter().step_by(stride).map(|p| p.q.clone()));
+        }
+    }
+    draw_arms(&mut chart, robot, &arms, projection)
+}
