@@ -297,3 +297,138 @@ fn missing_file_and_bad_samples() {
         "not valid JSON",
     );
 }
+
+fn scene_rejected(scene: &Path, line: u64, col: u64, phrase: &str) {
+    let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/planar-3r.yaml");
+    rejected(
+        &[
+            "eval",
+            design.to_str().unwrap(),
+            "--resolution",
+            "4",
+            "--obstacles",
+            scene.to_str().unwrap(),
+        ],
+        scene,
+        line,
+        col,
+        phrase,
+    );
+}
+
+#[test]
+fn scene_unknown_shape() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "s.yaml",
+        "planar:\n  - name: a\n    shape: { type: torus, radius: 1 }\n",
+    );
+    scene_rejected(&f, 3, 14, "unknown variant `torus`, expected one of circle, box, polygon, capsule");
+}
+
+#[test]
+fn scene_negative_size() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "s.yaml",
+        "planar:\n  - name: a\n    shape: { type: box, size: [0.2, -1.0] }\n",
+    );
+    scene_rejected(&f, 3, 12, "box size y must be a positive finite length");
+}
+
+#[test]
+fn scene_degenerate_polygon() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "s.yaml",
+        "planar:\n  - name: a\n    shape: { type: polygon, points: [[0, 0], [1, 0], [2, 0]] }\n",
+    );
+    scene_rejected(&f, 3, 12, "degenerate polygon");
+    let g = write(
+        d.path(),
+        "t.yaml",
+        "planar:\n  - name: a\n    shape: { type: polygon, points: [[0, 0], [2, 0], [1, 0.5], [2, 2], [0, 2]] }\n",
+    );
+    scene_rejected(&g, 3, 12, "not convex");
+}
+
+#[test]
+fn scene_duplicate_name() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "s.yaml",
+        "planar:\n  - name: a\n    shape: { type: circle, radius: 0.1 }\n  - name: a\n    shape: { type: circle, radius: 0.2 }\n    pose: { xy: [1, 1] }\n",
+    );
+    scene_rejected(&f, 4, 5, "duplicate obstacle name `a`");
+}
+
+#[test]
+fn scene_of_the_wrong_space_and_unknown_field() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "s.yaml",
+        "planar:\n  - name: a\n    shape: { type: circle, radius: 0.1 }\n    colour: red\n",
+    );
+    scene_rejected(&f, 4, 5, "unknown field `colour`");
+    let g = write(
+        d.path(),
+        "t.yaml",
+        "spatial:\n  - name: a\n    shape: { type: sphere, radius: 0.1 }\n",
+    );
+    let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/planar-3r.yaml");
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args(["eval", design.to_str().unwrap(), "--obstacles", g.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("a spatial scene cannot be used with a planar arm"), "{err}");
+}
+
+/// A grid beyond the memory allowed is refused before anything is allocated (the
+/// 10^5-cells-per-axis cube would need petabytes) with exit code 2.
+#[test]
+fn grid_too_large_for_memory() {
+    let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/panda-like-7r.yaml");
+    for (res, mem) in [("100000", None), ("64", Some("1M"))] {
+        let mut cmd = Command::cargo_bin("redarm").unwrap();
+        cmd.args(["eval", design.to_str().unwrap(), "--resolution", res]);
+        if let Some(m) = mem {
+            cmd.args(["--max-memory", m]);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains("lower --resolution"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+#[test]
+fn unreachable_ik_target_and_bad_point() {
+    let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/planar-2r.yaml");
+    for (point, phrase) in [("3,0", "unreachable"), ("1,x", "`x` is not a finite number"), ("1,0,0", "takes X,Y")] {
+        let out = Command::cargo_bin("redarm")
+            .unwrap()
+            .args(["ik", design.to_str().unwrap(), "--point", point])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(phrase), "{point}: {err}");
+    }
+    // The 2R stretched to its full reach is singular.
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args(["ik", design.to_str().unwrap(), "--point", "1.5,0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("singular"));
+}

@@ -11,8 +11,9 @@ use crate::kinematics::ik::{Goal, IkOptions};
 use crate::kinematics::tool_pose;
 use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion};
 
-/// Below this sigma_min (unit-free) a solution counts as singular.
-const SINGULAR: f64 = 1e-8;
+/// Below this sigma_min (unit-free) a solution counts as singular: the arm is within
+/// about 1e-3 rad of a singular configuration.
+const SINGULAR: f64 = 1e-3;
 
 pub struct IkArgs<'a> {
     pub robot: &'a Path,

@@ -72,6 +72,10 @@ impl SelfMotion {
     }
 }
 
+/// Isolated solutions closer than this (rad or m) are one: near a singular target the
+/// solver stops within about sqrt(tolerance) of the exact solution, from either side.
+pub const DISTINCT: f64 = 1e-4;
+
 /// Settings of the component search.
 #[derive(Debug, Clone, Default)]
 pub struct SearchOptions {
@@ -131,7 +135,7 @@ pub fn find_components(
                 // Isolated solutions are postures: q and q + 2 pi are one.
                 if solutions
                     .iter()
-                    .all(|f| ik::posture_distance(robot, &f.q, &sol.q) > opts.trace.tolerance.sqrt())
+                    .all(|f| ik::posture_distance(robot, &f.q, &sol.q) > DISTINCT)
                 {
                     solutions.push(sol);
                 }
