@@ -272,8 +272,10 @@ impl Scene {
             let rv = Vector3::repeat(r);
             let (lo, hi) = (a.inf(b) - rv, a.sup(b) + rv);
             for (k, o) in self.info.iter().enumerate() {
-                // The box gap bounds the distance to the grown obstacle from below.
-                if box_gap(&lo, &hi, &o.lower, &o.upper) >= best.value {
+                // A positive box gap bounds (distance - margin) from below; overlapping
+                // boxes bound nothing (the pair may penetrate deeper than the best).
+                let gap = box_gap(&lo, &hi, &o.lower, &o.upper);
+                if gap > 0.0 && gap >= best.value {
                     continue;
                 }
                 if let Some(p) = g.capsule_proximity(k, a, b, r, best.value + o.margin) {

@@ -1,0 +1,210 @@
+//! Figures of merit against closed forms, invariants and the seed's design claim.
+
+mod common;
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use redarm::collision::Scene;
+use redarm::fom::{self, EvalOptions, Evaluation};
+use redarm::model::{Robot, Space, load_robot};
+use redarm::spec::scene::SceneDesc;
+
+fn planar_design(dir: &Path, lengths: &[f64]) -> Robot {
+    let joints: String = lengths
+        .iter()
+        .enumerate()
+        .map(|(i, l)| format!("    - {{ name: j{i}, length: {l} }}\n"))
+        .collect();
+    let path = dir.join("arm.yaml");
+    std::fs::write(&path, format!("name: arm\nplanar:\n  joints:\n{joints}")).unwrap();
+    load_robot(&path, None).unwrap()
+}
+
+fn scene(robot: &Robot, files: &[&str]) -> Scene {
+    let descs: Vec<SceneDesc> = files
+        .iter()
+        .map(|f| SceneDesc::read(&common::repo(f)).unwrap())
+        .collect();
+    Scene::new(&descs, robot.space).unwrap()
+}
+
+fn scene_text(robot: &Robot, dir: &Path, text: &str) -> Scene {
+    let p = dir.join("scene.yaml");
+    std::fs::write(&p, text).unwrap();
+    Scene::new(&[SceneDesc::read(&p).unwrap()], robot.space).unwrap()
+}
+
+fn eval(robot: &Robot, scene: &Scene, resolution: usize) -> Evaluation {
+    let opts = EvalOptions {
+        resolution,
+        ..EvalOptions::default()
+    };
+    fom::evaluate(robot, scene, &opts, &|_, _| {}).unwrap()
+}
+
+/// Without limits a planar arm reaches the annulus between max(0, 2 l_max - sum l) and
+/// sum l: the measured W0 lies within its error estimate of the closed form, for link
+/// sets with and without a central hole.
+#[test]
+fn reachable_area_is_the_annulus() {
+    let d = tempfile::tempdir().unwrap();
+    for lengths in [vec![1.0, 1.0, 1.0], vec![2.0, 0.5], vec![1.0, 0.3, 0.2], vec![0.6, 0.5, 0.4, 0.3]] {
+        let robot = planar_design(d.path(), &lengths);
+        let sum: f64 = lengths.iter().sum();
+        let max = lengths.iter().copied().fold(0.0, f64::max);
+        let inner = (2.0 * max - sum).max(0.0);
+        let exact = PI * (sum * sum - inner * inner);
+        let e = eval(&robot, &Scene::empty(Space::Planar), 64);
+        let w0 = e.figures.w0;
+        assert!(
+            (w0.value - exact).abs() <= w0.error,
+            "{lengths:?}: W0 {} +- {} vs {exact}",
+            w0.value,
+            w0.error
+        );
+        // No obstacles: everything reachable is free, nothing excluded or occupied.
+        assert_eq!(e.figures.w_free, w0);
+        assert_eq!(e.figures.excluded.value, 0.0);
+    }
+}
+
+/// Every measure converges as the resolution doubles: successive values agree within
+/// their error estimates, and the estimates shrink.
+#[test]
+fn measures_converge_with_resolution() {
+    let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
+    let s = scene(&robot, &["obstacles/wall.yaml"]);
+    let runs: Vec<Evaluation> = [24, 48, 96].iter().map(|&n| eval(&robot, &s, n)).collect();
+    let pick = |e: &Evaluation| {
+        let f = &e.figures;
+        let o = &f.obstacles[0];
+        vec![
+            ("W0", f.w0),
+            ("W_free", f.w_free),
+            ("excluded", f.excluded),
+            ("occupied", f.occupied),
+            ("reach_behind_area", o.reach_behind_area),
+            ("reach_behind_depth", o.reach_behind_depth),
+        ]
+    };
+    for w in runs.windows(2) {
+        for ((name, a), (_, b)) in pick(&w[0]).into_iter().zip(pick(&w[1])) {
+            assert!(
+                (a.value - b.value).abs() <= a.error + b.error,
+                "{name}: {} +- {} then {} +- {}",
+                a.value,
+                a.error,
+                b.value,
+                b.error
+            );
+            assert!(b.error <= 0.75 * a.error || a.error == 0.0, "{name}: error {} then {}", a.error, b.error);
+        }
+    }
+}
+
+/// More obstacles, or larger margins, never make a cell free: W_free only shrinks, cell
+/// by cell.
+#[test]
+fn obstacles_and_margins_never_grow_w_free() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
+    let wall = eval(&robot, &scene(&robot, &["obstacles/wall.yaml"]), 48);
+    let more = eval(&robot, &scene(&robot, &["obstacles/wall.yaml", "obstacles/pillars.yaml"]), 48);
+    let wide = eval(
+        &robot,
+        &scene_text(
+            &robot,
+            d.path(),
+            "planar:\n  - name: wall\n    shape: { type: box, size: [0.2, 2.0] }\n    pose: { xy: [1.6, 0.0] }\n    margin: 0.1\n",
+        ),
+        48,
+    );
+    for shrunk in [&more, &wide] {
+        assert!(shrunk.figures.w_free.value < wall.figures.w_free.value);
+        for (a, b) in wall.cells.iter().zip(&shrunk.cells) {
+            assert!(a.free || !b.free, "a cell became free");
+        }
+    }
+}
+
+/// Turning the whole scene about the base changes no measure beyond grid error (the 3R
+/// has no joint limits, so its workspace is symmetric about the base).
+#[test]
+fn rotating_the_scene_about_the_base_changes_nothing() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
+    let wall = |angle_deg: f64| {
+        let t = angle_deg.to_radians();
+        let (x, y) = (1.6 * t.cos(), 1.6 * t.sin());
+        scene_text(
+            &robot,
+            d.path(),
+            &format!("planar:\n  - name: wall\n    shape: {{ type: box, size: [0.2, 2.0] }}\n    pose: {{ xy: [{x}, {y}], angle_deg: {angle_deg} }}\n"),
+        )
+    };
+    let a = eval(&robot, &wall(0.0), 64);
+    for angle in [30.0, 135.0] {
+        let b = eval(&robot, &wall(angle), 64);
+        let (fa, fb) = (&a.figures, &b.figures);
+        for (name, x, y) in [
+            ("W_free", fa.w_free, fb.w_free),
+            ("excluded", fa.excluded, fb.excluded),
+            ("occupied", fa.occupied, fb.occupied),
+            ("reach_behind_area", fa.obstacles[0].reach_behind_area, fb.obstacles[0].reach_behind_area),
+            ("reach_behind_depth", fa.obstacles[0].reach_behind_depth, fb.obstacles[0].reach_behind_depth),
+        ] {
+            assert!(
+                (x.value - y.value).abs() <= x.error + y.error,
+                "{name} at {angle} deg: {} +- {} vs {} +- {}",
+                x.value,
+                x.error,
+                y.value,
+                y.error
+            );
+        }
+    }
+}
+
+/// Reach behind a wall: the depth cannot exceed what the links can wrap around it, and
+/// the shadow is the part of the disc behind the wall as seen from the base.
+#[test]
+fn reach_behind_a_wall_is_bounded_by_the_geometry() {
+    let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
+    let e = eval(&robot, &scene(&robot, &["obstacles/wall.yaml"]), 64);
+    let o = &e.figures.obstacles[0];
+    assert!(o.reach_behind_area.value > 0.0);
+    assert!(o.reach_behind_area.value <= o.shadow.value + o.shadow.error);
+    // The far face is 1.7 m from the base and the reach 3 m.
+    assert!(o.reach_behind_depth.value > 0.5 && o.reach_behind_depth.value <= 1.3 + o.reach_behind_depth.error);
+}
+
+/// The seed's claim: a redundant arm escapes the interior singularities that trap a
+/// non-redundant one of the same reach.
+#[test]
+fn redundancy_shrinks_the_singular_interior() {
+    let empty = Scene::empty(Space::Planar);
+    let opts = |eps| EvalOptions { resolution: 96, eps, ..EvalOptions::default() };
+    let two = load_robot(&common::repo("designs/planar-2r-long.yaml"), None).unwrap();
+    let three = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
+    for eps in [0.02, 0.05] {
+        let a = fom::evaluate(&two, &empty, &opts(eps), &|_, _| {}).unwrap().figures.singular_interior;
+        let b = fom::evaluate(&three, &empty, &opts(eps), &|_, _| {}).unwrap().figures.singular_interior;
+        assert!(a.value > 0.0, "the 2R is singular folded at its base");
+        assert!(b.value <= 0.1 * a.value, "eps {eps}: 3R {} vs 2R {}", b.value, a.value);
+    }
+}
+
+/// Results do not depend on the number of threads.
+#[test]
+fn results_are_identical_for_any_thread_count() {
+    let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
+    let s = scene(&robot, &["obstacles/window.yaml"]);
+    let run = |threads| {
+        let opts = EvalOptions { resolution: 40, threads: Some(threads), ..EvalOptions::default() };
+        fom::evaluate(&robot, &s, &opts, &|_, _| {}).unwrap()
+    };
+    let (a, b) = (run(1), run(3));
+    assert_eq!(a.figures, b.figures);
+    assert!(a.cells.iter().zip(&b.cells).all(|(x, y)| format!("{x:?}") == format!("{y:?}")));
+}
