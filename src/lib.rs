@@ -1,8 +1,12 @@
 //! redarm: design and motion programming of kinematically redundant manipulators.
 //!
 //! The modules follow the data flow, each using only those before it:
-//! [`spec`] (files) -> [`model`] (validated robot) -> [`kinematics`] -> [`dynamics`]
-//! -> [`cli`] (commands, output formats).
+//! [`spec`] (files: designs, URDF, scenes, samples) -> [`model`] (validated robot) ->
+//! [`kinematics`] (forward, Jacobians, measures, IK) -> [`collision`] (scene geometry,
+//! link clearance; the only parry user) -> [`dynamics`] -> [`selfmotion`] (tracing,
+//! sampling, the planar 3R closed form) -> [`fom`] (figures of merit on a grid) ->
+//! [`report`] (SVG plots; the only plotters user) -> [`cli`] (commands, output
+//! formats, progress).
 
 // `!(x > 0.0)` is deliberate throughout: it rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -14,7 +18,9 @@ pub mod model;
 pub mod kinematics;
 
 pub mod collision;
+
 pub mod dynamics;
+
 pub mod selfmotion;
 
 pub mod fom;

@@ -324,7 +324,12 @@ fn scene_unknown_shape() {
         "s.yaml",
         "planar:\n  - name: a\n    shape: { type: torus, radius: 1 }\n",
     );
-    scene_rejected(&f, 3, 14, "unknown variant `torus`, expected one of circle, box, polygon, capsule");
+    scene_rejected(
+        &f,
+        3,
+        14,
+        "unknown variant `torus`, expected one of circle, box, polygon, capsule",
+    );
 }
 
 #[test]
@@ -383,12 +388,20 @@ fn scene_of_the_wrong_space_and_unknown_field() {
     let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/planar-3r.yaml");
     let out = Command::cargo_bin("redarm")
         .unwrap()
-        .args(["eval", design.to_str().unwrap(), "--obstacles", g.to_str().unwrap()])
+        .args([
+            "eval",
+            design.to_str().unwrap(),
+            "--obstacles",
+            g.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("a spatial scene cannot be used with a planar arm"), "{err}");
+    assert!(
+        err.contains("a spatial scene cannot be used with a planar arm"),
+        "{err}"
+    );
 }
 
 /// A grid beyond the memory allowed is refused before anything is allocated (the
@@ -413,7 +426,11 @@ fn grid_too_large_for_memory() {
 #[test]
 fn unreachable_ik_target_and_bad_point() {
     let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/planar-2r.yaml");
-    for (point, phrase) in [("3,0", "unreachable"), ("1,x", "`x` is not a finite number"), ("1,0,0", "takes X,Y")] {
+    for (point, phrase) in [
+        ("3,0", "unreachable"),
+        ("1,x", "`x` is not a finite number"),
+        ("1,0,0", "takes X,Y"),
+    ] {
         let out = Command::cargo_bin("redarm")
             .unwrap()
             .args(["ik", design.to_str().unwrap(), "--point", point])

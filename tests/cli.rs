@@ -115,3 +115,97 @@ fn usage_errors_exit_2() {
     let out = redarm().args(["frobnicate"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+fn json_of(out: std::process::Output) -> serde_json::Value {
+    serde_json::from_slice(&out.stdout).expect("stdout is one JSON document")
+}
+
+/// `ik --json`: both elbow solutions of the 2R, each reaching the point.
+#[test]
+fn ik_lists_every_solution() {
+    let v = json_of(run_ok(redarm().args([
+        "ik",
+        repo("designs/planar-2r.yaml").to_str().unwrap(),
+        "--point",
+        "0.9,0.4",
+        "--json",
+    ])));
+    assert_eq!(v["redundancy"], 0);
+    let sols = v["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 2);
+    for s in sols {
+        assert!(s["position_error"].as_f64().unwrap() < 1e-9);
+    }
+    // The redundant 3R: one solution per self-motion component (two inside radius 1).
+    let v = json_of(run_ok(redarm().args([
+        "ik",
+        repo("designs/planar-3r.yaml").to_str().unwrap(),
+        "--point",
+        "0.3,-0.4",
+        "--json",
+    ])));
+    assert_eq!(v["components"], 2);
+    assert_eq!(v["curves"].as_array().unwrap().len(), 2);
+}
+
+/// `eval --json` is byte-identical for any thread count, and `--svg` writes the map.
+#[test]
+fn eval_is_deterministic_and_draws_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |threads: &str, svg: bool| {
+        let mut cmd = redarm();
+        cmd.args([
+            "eval",
+            repo("designs/planar-3r.yaml").to_str().unwrap(),
+            "--obstacles",
+            repo("obstacles/window.yaml").to_str().unwrap(),
+            "--resolution",
+            "40",
+            "--threads",
+            threads,
+            "--json",
+        ]);
+        if svg {
+            cmd.args(["--svg", dir.path().to_str().unwrap()]);
+        }
+        run_ok(&mut cmd).stdout
+    };
+    let one = run("1", true);
+    assert_eq!(one, run("2", false));
+    let v: serde_json::Value = serde_json::from_slice(&one).unwrap();
+    let f = &v["figures"];
+    assert_eq!(f["obstacles"].as_array().unwrap().len(), 2);
+    assert!(f["w_free"]["value"].as_f64().unwrap() < f["w0"]["value"].as_f64().unwrap());
+    let svg = std::fs::read_to_string(dir.path().join("workspace.svg")).unwrap();
+    for label in ["W_free", "reach behind", "excluded", "x (m)", "y (m)"] {
+        assert!(svg.contains(label), "map lacks {label}");
+    }
+}
+
+/// `selfmotion`: the 3R's components agree with the closed form; the plot is written.
+#[test]
+fn selfmotion_reports_components_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("sm.svg");
+    let v = json_of(run_ok(redarm().args([
+        "selfmotion",
+        repo("designs/planar-3r.yaml").to_str().unwrap(),
+        "--point",
+        "1.2,0.5",
+        "--obstacles",
+        repo("obstacles/wall.yaml").to_str().unwrap(),
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+    ])));
+    assert_eq!(v["components"], v["closed_form_components"]);
+    let c = &v["self_motion"][0];
+    assert_eq!(c["closed"], true);
+    let free = c["free_fraction"].as_f64().unwrap();
+    assert!(
+        free > 0.0 && free < 1.0,
+        "the wall blocks part of the curve: {free}"
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("joint-space arc length") && text.contains("j1"));
+}

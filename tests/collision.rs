@@ -33,9 +33,13 @@ fn planar_distances_match_closed_forms() {
     let q = s.capsule_proximity(1, &a, &b, 0.0, 10.0).unwrap();
     assert!((q.distance - 0.8).abs() < 1e-9);
     // Penetration is negative.
-    let r = s.capsule_proximity(1, &a, &Vector3::new(3.0, 0.0, 0.0), 0.0, 10.0).unwrap();
+    let r = s
+        .capsule_proximity(1, &a, &Vector3::new(3.0, 0.0, 0.0), 0.0, 10.0)
+        .unwrap();
     assert!(r.distance < 0.0);
-    assert!(s.contains(0, &Vector3::new(1.2, 2.1, 0.0)) && !s.contains(0, &Vector3::new(1.6, 2.0, 0.0)));
+    assert!(
+        s.contains(0, &Vector3::new(1.2, 2.1, 0.0)) && !s.contains(0, &Vector3::new(1.6, 2.0, 0.0))
+    );
     assert!(s.segment_meets(0, &a, &Vector3::new(2.0, 4.0, 0.0)));
     assert!(!s.segment_meets(0, &a, &Vector3::new(0.0, 4.0, 0.0)));
 }
@@ -57,7 +61,9 @@ fn broad_phase_agrees_with_brute_force() {
         let mut brute = f64::INFINITY;
         for (i, (a, b)) in links.segments().enumerate() {
             for (k, o) in scene.obstacles().iter().enumerate() {
-                let p = scene.capsule_proximity(k, a, b, links.radii[i], 100.0).unwrap();
+                let p = scene
+                    .capsule_proximity(k, a, b, links.radii[i], 100.0)
+                    .unwrap();
                 brute = brute.min(p.distance - o.margin);
             }
         }
@@ -72,17 +78,36 @@ fn broad_phase_agrees_with_brute_force() {
 #[test]
 fn clearance_gradient_matches_finite_differences() {
     let cases = [
-        ("designs/planar-3r.yaml", "obstacles/pillars.yaml", vec![0.3, 0.9, -0.4]),
-        ("designs/panda-like-7r.yaml", "obstacles/clutter.yaml", vec![0.4, 0.3, -0.2, -1.8, 0.1, 1.9, 0.5]),
-        ("designs/panda-like-7r.yaml", "obstacles/shelf.yaml", vec![0.3, -0.2, 0.2, -0.5, 0.1, 0.8, 0.3]),
+        (
+            "designs/planar-3r.yaml",
+            "obstacles/pillars.yaml",
+            vec![0.3, 0.9, -0.4],
+        ),
+        (
+            "designs/panda-like-7r.yaml",
+            "obstacles/clutter.yaml",
+            vec![0.4, 0.3, -0.2, -1.8, 0.1, 1.9, 0.5],
+        ),
+        (
+            "designs/panda-like-7r.yaml",
+            "obstacles/shelf.yaml",
+            vec![0.3, -0.2, 0.2, -0.5, 0.1, 0.8, 0.3],
+        ),
     ];
     for (design, scene_file, q) in cases {
         let robot = load_robot(&common::repo(design), None).unwrap();
-        let scene = Scene::new(&[SceneDesc::read(&common::repo(scene_file)).unwrap()], robot.space).unwrap();
+        let scene = Scene::new(
+            &[SceneDesc::read(&common::repo(scene_file)).unwrap()],
+            robot.space,
+        )
+        .unwrap();
         let mut s = LinkScratch::new(&robot);
         let c = collision::clearance(&robot, &scene, &q, 10.0, &mut s);
         assert!(c.link.is_some(), "{design}: nothing within the horizon");
-        assert!(c.value > 0.0, "{design}: pick a collision-free configuration");
+        assert!(
+            c.value > 0.0,
+            "{design}: pick a collision-free configuration"
+        );
         let mut grad = vec![0.0; robot.dof()];
         collision::clearance_gradient(&robot, &c, &s, &mut grad);
         let h = 1e-5;
@@ -93,7 +118,11 @@ fn clearance_gradient_matches_finite_differences() {
             let fp = collision::clearance(&robot, &scene, &qp, 10.0, &mut s).value;
             let fm = collision::clearance(&robot, &scene, &qm, 10.0, &mut s).value;
             let fd = (fp - fm) / (2.0 * h);
-            assert!((fd - grad[j]).abs() < 1e-4, "{design} joint {j}: {} vs {fd}", grad[j]);
+            assert!(
+                (fd - grad[j]).abs() < 1e-4,
+                "{design} joint {j}: {} vs {fd}",
+                grad[j]
+            );
         }
     }
 }

@@ -49,7 +49,12 @@ fn eval(robot: &Robot, scene: &Scene, resolution: usize) -> Evaluation {
 #[test]
 fn reachable_area_is_the_annulus() {
     let d = tempfile::tempdir().unwrap();
-    for lengths in [vec![1.0, 1.0, 1.0], vec![2.0, 0.5], vec![1.0, 0.3, 0.2], vec![0.6, 0.5, 0.4, 0.3]] {
+    for lengths in [
+        vec![1.0, 1.0, 1.0],
+        vec![2.0, 0.5],
+        vec![1.0, 0.3, 0.2],
+        vec![0.6, 0.5, 0.4, 0.3],
+    ] {
         let robot = planar_design(d.path(), &lengths);
         let sum: f64 = lengths.iter().sum();
         let max = lengths.iter().copied().fold(0.0, f64::max);
@@ -98,7 +103,12 @@ fn measures_converge_with_resolution() {
                 b.value,
                 b.error
             );
-            assert!(b.error <= 0.75 * a.error || a.error == 0.0, "{name}: error {} then {}", a.error, b.error);
+            assert!(
+                b.error <= 0.75 * a.error || a.error == 0.0,
+                "{name}: error {} then {}",
+                a.error,
+                b.error
+            );
         }
     }
 }
@@ -110,7 +120,11 @@ fn obstacles_and_margins_never_grow_w_free() {
     let d = tempfile::tempdir().unwrap();
     let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
     let wall = eval(&robot, &scene(&robot, &["obstacles/wall.yaml"]), 48);
-    let more = eval(&robot, &scene(&robot, &["obstacles/wall.yaml", "obstacles/pillars.yaml"]), 48);
+    let more = eval(
+        &robot,
+        &scene(&robot, &["obstacles/wall.yaml", "obstacles/pillars.yaml"]),
+        48,
+    );
     let wide = eval(
         &robot,
         &scene_text(
@@ -140,7 +154,9 @@ fn rotating_the_scene_about_the_base_changes_nothing() {
         scene_text(
             &robot,
             d.path(),
-            &format!("planar:\n  - name: wall\n    shape: {{ type: box, size: [0.2, 2.0] }}\n    pose: {{ xy: [{x}, {y}], angle_deg: {angle_deg} }}\n"),
+            &format!(
+                "planar:\n  - name: wall\n    shape: {{ type: box, size: [0.2, 2.0] }}\n    pose: {{ xy: [{x}, {y}], angle_deg: {angle_deg} }}\n"
+            ),
         )
     };
     let a = eval(&robot, &wall(0.0), 64);
@@ -151,8 +167,16 @@ fn rotating_the_scene_about_the_base_changes_nothing() {
             ("W_free", fa.w_free, fb.w_free),
             ("excluded", fa.excluded, fb.excluded),
             ("occupied", fa.occupied, fb.occupied),
-            ("reach_behind_area", fa.obstacles[0].reach_behind_area, fb.obstacles[0].reach_behind_area),
-            ("reach_behind_depth", fa.obstacles[0].reach_behind_depth, fb.obstacles[0].reach_behind_depth),
+            (
+                "reach_behind_area",
+                fa.obstacles[0].reach_behind_area,
+                fb.obstacles[0].reach_behind_area,
+            ),
+            (
+                "reach_behind_depth",
+                fa.obstacles[0].reach_behind_depth,
+                fb.obstacles[0].reach_behind_depth,
+            ),
         ] {
             assert!(
                 (x.value - y.value).abs() <= x.error + y.error,
@@ -176,7 +200,10 @@ fn reach_behind_a_wall_is_bounded_by_the_geometry() {
     assert!(o.reach_behind_area.value > 0.0);
     assert!(o.reach_behind_area.value <= o.shadow.value + o.shadow.error);
     // The far face is 1.7 m from the base and the reach 3 m.
-    assert!(o.reach_behind_depth.value > 0.5 && o.reach_behind_depth.value <= 1.3 + o.reach_behind_depth.error);
+    assert!(
+        o.reach_behind_depth.value > 0.5
+            && o.reach_behind_depth.value <= 1.3 + o.reach_behind_depth.error
+    );
 }
 
 /// The seed's claim: a redundant arm escapes the interior singularities that trap a
@@ -184,14 +211,29 @@ fn reach_behind_a_wall_is_bounded_by_the_geometry() {
 #[test]
 fn redundancy_shrinks_the_singular_interior() {
     let empty = Scene::empty(Space::Planar);
-    let opts = |eps| EvalOptions { resolution: 96, eps, ..EvalOptions::default() };
+    let opts = |eps| EvalOptions {
+        resolution: 96,
+        eps,
+        ..EvalOptions::default()
+    };
     let two = load_robot(&common::repo("designs/planar-2r-long.yaml"), None).unwrap();
     let three = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
     for eps in [0.02, 0.05] {
-        let a = fom::evaluate(&two, &empty, &opts(eps), &|_, _| {}).unwrap().figures.singular_interior;
-        let b = fom::evaluate(&three, &empty, &opts(eps), &|_, _| {}).unwrap().figures.singular_interior;
+        let a = fom::evaluate(&two, &empty, &opts(eps), &|_, _| {})
+            .unwrap()
+            .figures
+            .singular_interior;
+        let b = fom::evaluate(&three, &empty, &opts(eps), &|_, _| {})
+            .unwrap()
+            .figures
+            .singular_interior;
         assert!(a.value > 0.0, "the 2R is singular folded at its base");
-        assert!(b.value <= 0.1 * a.value, "eps {eps}: 3R {} vs 2R {}", b.value, a.value);
+        assert!(
+            b.value <= 0.1 * a.value,
+            "eps {eps}: 3R {} vs 2R {}",
+            b.value,
+            a.value
+        );
     }
 }
 
@@ -201,10 +243,19 @@ fn results_are_identical_for_any_thread_count() {
     let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
     let s = scene(&robot, &["obstacles/window.yaml"]);
     let run = |threads| {
-        let opts = EvalOptions { resolution: 40, threads: Some(threads), ..EvalOptions::default() };
+        let opts = EvalOptions {
+            resolution: 40,
+            threads: Some(threads),
+            ..EvalOptions::default()
+        };
         fom::evaluate(&robot, &s, &opts, &|_, _| {}).unwrap()
     };
     let (a, b) = (run(1), run(3));
     assert_eq!(a.figures, b.figures);
-    assert!(a.cells.iter().zip(&b.cells).all(|(x, y)| format!("{x:?}") == format!("{y:?}")));
+    assert!(
+        a.cells
+            .iter()
+            .zip(&b.cells)
+            .all(|(x, y)| format!("{x:?}") == format!("{y:?}"))
+    );
 }

@@ -46,7 +46,10 @@ fn panda_reaches_random_poses() {
     let robot = load_robot(&common::data("robots/panda.urdf"), Some("panda_hand_tcp")).unwrap();
     let mut rng = ik::rng(7);
     let mut s = IkScratch::new(&robot);
-    let opts = IkOptions { starts: 40, ..IkOptions::default() };
+    let opts = IkOptions {
+        starts: 40,
+        ..IkOptions::default()
+    };
     let mut q = vec![0.0; robot.dof()];
     let mut ok = 0;
     let total = 1000;
@@ -58,7 +61,14 @@ fn panda_reaches_random_poses() {
         if sol.converged() {
             let reached = tool_pose(&robot.chain, &sol.q);
             assert!((reached.pos - target.pos).norm() <= 1e-9);
-            assert!(robot.chain.joints().iter().zip(&sol.q).all(|(j, v)| j.limits.contains(*v)));
+            assert!(
+                robot
+                    .chain
+                    .joints()
+                    .iter()
+                    .zip(&sol.q)
+                    .all(|(j, v)| j.limits.contains(*v))
+            );
             ok += 1;
         }
     }

@@ -16,7 +16,13 @@ fn robot(name: &str) -> Robot {
 fn curves(robot: &Robot, x: Vector3<f64>) -> Vec<selfmotion::Trace> {
     let goal = Goal::for_task(robot, x, None);
     let mut s = SearchScratch::new(robot, &goal);
-    match selfmotion::find_components(robot, &goal, &[&robot.home], &SearchOptions::default(), &mut s) {
+    match selfmotion::find_components(
+        robot,
+        &goal,
+        &[&robot.home],
+        &SearchOptions::default(),
+        &mut s,
+    ) {
         SelfMotion::Curves(c) => c,
         other => panic!("expected curves, got {other:?}"),
     }
@@ -32,15 +38,23 @@ fn planar_3r_components_match_the_closed_form() {
         let rho = 0.1 + 0.2 * k as f64 + 0.013;
         let x = Vector3::new(rho * 0.6, rho * 0.8, 0.0);
         let found = curves(&robot, x);
-        assert_eq!(found.len(), planar3r::component_count(l, rho), "rho = {rho}");
+        assert_eq!(
+            found.len(),
+            planar3r::component_count(l, rho),
+            "rho = {rho}"
+        );
         for c in &found {
             assert!(c.closed(), "rho = {rho}: unlimited arm, curves close");
             for p in &c.points {
                 assert!((tool_pose(&robot.chain, &p.q).pos - x).norm() < 1e-9);
                 let phi = p.q.iter().sum::<f64>();
-                let on_curve = planar3r::configurations(l, [x.x, x.y], phi).iter().any(|cf| {
-                    cf.iter().zip(&p.q).all(|(a, b)| wrap_angle(a - b).abs() < 1e-7)
-                });
+                let on_curve = planar3r::configurations(l, [x.x, x.y], phi)
+                    .iter()
+                    .any(|cf| {
+                        cf.iter()
+                            .zip(&p.q)
+                            .all(|(a, b)| wrap_angle(a - b).abs() < 1e-7)
+                    });
                 assert!(on_curve, "rho = {rho}: {:?} off the closed form", p.q);
             }
         }
@@ -55,7 +69,10 @@ fn planar_3r_curve_length_matches_the_closed_form() {
     let l = [1.0, 1.0, 1.0];
     for &rho in &[0.55, 1.7, 2.6] {
         let x = [rho, 0.0];
-        let traced: f64 = curves(&robot, Vector3::new(x[0], x[1], 0.0)).iter().map(|c| c.length).sum();
+        let traced: f64 = curves(&robot, Vector3::new(x[0], x[1], 0.0))
+            .iter()
+            .map(|c| c.length)
+            .sum();
         let steps = 200_000;
         let mut closed_form = 0.0;
         let mut prev = planar3r::configurations(l, x, 0.0);
@@ -63,7 +80,11 @@ fn planar_3r_curve_length_matches_the_closed_form() {
             let phi = std::f64::consts::TAU * i as f64 / steps as f64;
             let now = planar3r::configurations(l, x, phi);
             let dist = |a: &[f64; 3], b: &[f64; 3]| {
-                a.iter().zip(b).map(|(u, v)| wrap_angle(u - v).powi(2)).sum::<f64>().sqrt()
+                a.iter()
+                    .zip(b)
+                    .map(|(u, v)| wrap_angle(u - v).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
             };
             if now.len() == prev.len() {
                 for (a, b) in now.iter().zip(&prev) {
@@ -77,7 +98,10 @@ fn planar_3r_curve_length_matches_the_closed_form() {
             prev = now;
         }
         let rel = (traced - closed_form).abs() / closed_form;
-        assert!(rel < 2e-3, "rho = {rho}: traced {traced}, closed form {closed_form}");
+        assert!(
+            rel < 2e-3,
+            "rho = {rho}: traced {traced}, closed form {closed_form}"
+        );
     }
 }
 
@@ -95,8 +119,19 @@ fn panda_self_motion_stays_on_the_goal() {
         for p in &c.points {
             let t = tool_pose(&robot.chain, &p.q);
             assert!((t.pos - x).norm() < 1e-9);
-            assert!((t.rot - goal.rotation).norm() < 1e-9, "{}", (t.rot - goal.rotation).norm());
-            assert!(robot.chain.joints().iter().zip(&p.q).all(|(j, v)| j.limits.contains(*v)));
+            assert!(
+                (t.rot - goal.rotation).norm() < 1e-9,
+                "{}",
+                (t.rot - goal.rotation).norm()
+            );
+            assert!(
+                robot
+                    .chain
+                    .joints()
+                    .iter()
+                    .zip(&p.q)
+                    .all(|(j, v)| j.limits.contains(*v))
+            );
         }
     }
     let _ = Space::Spatial;

@@ -9,9 +9,13 @@ use crate::spec::chain::rotation_rpy;
 fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
     text.split(',')
         .map(|t| {
-            t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                CliError::Usage(format!("{flag} {text}: `{t}` is not a finite number"))
-            })
+            t.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    CliError::Usage(format!("{flag} {text}: `{t}` is not a finite number"))
+                })
         })
         .collect()
 }

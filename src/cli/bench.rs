@@ -1,4 +1,5 @@
-//! `redarm bench`: nanoseconds per call of the kernels, each also as a ratio to the naive
+//! `redarm bench`: nanoseconds per call of the kernels (fk, jacobian, rnea, crba, and
+//! one inverse-kinematics solve of the robot's task), each also as a ratio to the naive
 //! forward kinematics of [`crate::kinematics::baseline`] timed in the same run, so that
 //! figures from different machines can be compared.
 
@@ -14,6 +15,7 @@ use super::output::print_json;
 use super::{CliError, load};
 use crate::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
 use crate::kinematics::baseline::tool_pose_naive;
+use crate::kinematics::ik::{self, Goal, IkOptions, IkScratch};
 use crate::kinematics::{jacobian, tool_pose};
 use crate::model::{Frame, Robot};
 
@@ -127,12 +129,39 @@ pub fn run(
         black_box(&h);
     });
 
+    // IK: reach the task coordinates of the tool at each sample configuration (so every
+    // target is reachable), from home with seeded random restarts.
+    let goals: Vec<Goal> = qs
+        .iter()
+        .map(|q| {
+            let t = tool_pose(chain, q);
+            Goal::for_task(&robot, t.pos, Some(t.rot))
+        })
+        .collect();
+    let mut ik_scratch = IkScratch::new(&robot);
+    let mut rng = ik::rng(1);
+    let ik_opts = IkOptions {
+        starts: 40,
+        ..IkOptions::default()
+    };
+    let ik_ns = time_ns(seconds, |i| {
+        black_box(ik::solve_first(
+            &robot,
+            &goals[pick(i)],
+            &[&robot.home],
+            &ik_opts,
+            &mut rng,
+            &mut ik_scratch,
+        ));
+    });
+
     let rows = [
         ("baseline_naive_fk", baseline),
         ("fk", fk),
         ("jacobian", jacobian_ns),
         ("rnea", rnea_ns),
         ("crba", crba_ns),
+        ("ik", ik_ns),
     ];
     if as_json {
         let kernels: serde_json::Map<_, _> = rows

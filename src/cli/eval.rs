@@ -117,7 +117,9 @@ pub(super) fn document(
 fn print_table(robot: &Robot, e: &Evaluation) {
     let f = &e.figures;
     let u = unit(e);
-    let row = |name: &str, m: &Measure| println!("  {name:<24} {:>12.5} ± {:<10.5} {u}", m.value, m.error);
+    let row = |name: &str, m: &Measure| {
+        println!("  {name:<24} {:>12.5} ± {:<10.5} {u}", m.value, m.error)
+    };
     println!(
         "{}: {} cells of {:.4} m ({} per axis)",
         robot.name,
@@ -129,7 +131,10 @@ fn print_table(robot: &Robot, e: &Evaluation) {
     row("W_free", &f.w_free);
     row("excluded", &f.excluded);
     row("occupied", &f.occupied);
-    row(&format!("singular_interior({})", f.eps), &f.singular_interior);
+    row(
+        &format!("singular_interior({})", f.eps),
+        &f.singular_interior,
+    );
     for o in &f.obstacles {
         println!("  {}:", o.name);
         row("  reach_behind_area", &o.reach_behind_area);
@@ -174,7 +179,12 @@ fn arms_to_draw(robot: &Robot, scene: &Scene, e: &Evaluation) -> Vec<Vec<f64>> {
             .points()
             .map(|p| {
                 links.update(robot, &p.q);
-                (scene.clearance(&links.points, &links.radii, robot.characteristic_length).value, p)
+                (
+                    scene
+                        .clearance(&links.points, &links.radii, robot.characteristic_length)
+                        .value,
+                    p,
+                )
             })
             .filter(|(c, _)| *c > 0.0)
             .max_by(|a, b| a.0.total_cmp(&b.0));

@@ -41,7 +41,11 @@ pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
             let (x, r) = args::pose(&robot, p)?;
             Goal::pose(robot.space, x, r)
         }
-        _ => return Err(CliError::Usage("give exactly one of --point or --pose".into())),
+        _ => {
+            return Err(CliError::Usage(
+                "give exactly one of --point or --pose".into(),
+            ));
+        }
     };
     if goal.dim() > robot.dof() {
         return Err(CliError::Usage(format!(
@@ -75,12 +79,20 @@ pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
         SelfMotion::Sampled { samples, .. } => {
             // One per representative: the samples of walk k follow each other.
             let per = samples.len() / sm.components().max(1);
-            samples.iter().step_by(per.max(1)).take(sm.components()).collect()
+            samples
+                .iter()
+                .step_by(per.max(1))
+                .take(sm.components())
+                .collect()
         }
     };
     let target = format!(
         "({})",
-        goal.position.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", ")
+        goal.position
+            .iter()
+            .map(|v| format!("{v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     if reps.is_empty() {
         return Err(CliError::Usage(format!(
@@ -122,7 +134,9 @@ pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
         if let SelfMotion::Curves(c) = &sm {
             doc["curves"] = c
                 .iter()
-                .map(|c| json!({"closed": c.closed(), "length": c.length, "points": c.points.len()}))
+                .map(
+                    |c| json!({"closed": c.closed(), "length": c.length, "points": c.points.len()}),
+                )
                 .collect();
         }
         output::print_json(&doc)?;

@@ -54,7 +54,10 @@ pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
             })
             .collect();
         let free = clear.iter().filter(|c| **c > 0.0).count();
-        let smin = points.iter().map(|p| p.sigma_min).fold(f64::INFINITY, f64::min);
+        let smin = points
+            .iter()
+            .map(|p| p.sigma_min)
+            .fold(f64::INFINITY, f64::min);
         let smax = points.iter().map(|p| p.sigma_min).fold(0.0, f64::max);
         json!({
             "points": points.len(),
@@ -121,7 +124,10 @@ pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
                 "  {k}: {} points, closed {}, length {}, sigma_min {} .. {}, free fraction {:.3}, singular crossings {}",
                 c["points"],
                 c.get("closed").unwrap_or(&json!(false)),
-                c.get("length").map_or("-".to_string(), |v| format!("{:.4}", v.as_f64().unwrap_or(0.0))),
+                c.get("length").map_or("-".to_string(), |v| format!(
+                    "{:.4}",
+                    v.as_f64().unwrap_or(0.0)
+                )),
                 c["sigma_min"]["min"],
                 c["sigma_min"]["max"],
                 c["free_fraction"].as_f64().unwrap_or(0.0),

@@ -121,7 +121,9 @@ pub struct Scene {
 
 impl std::fmt::Debug for Scene {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Scene").field("obstacles", &self.info).finish()
+        f.debug_struct("Scene")
+            .field("obstacles", &self.info)
+            .finish()
     }
 }
 
@@ -168,7 +170,9 @@ impl Scene {
                     .iter()
                     .map(|o| (o.name.clone(), o.margin))
                     .collect::<Vec<_>>(),
-                SceneObstacles::Spatial(o) => o.iter().map(|o| (o.name.clone(), o.margin)).collect(),
+                SceneObstacles::Spatial(o) => {
+                    o.iter().map(|o| (o.name.clone(), o.margin)).collect()
+                }
             })
             .unzip();
         let g = backend.geometry();

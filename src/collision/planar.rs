@@ -41,9 +41,7 @@ impl Obstacles {
                     PlanarShape::Polygon { points } => SharedShape::convex_polyline(
                         points.iter().map(|p| Vector::new(p.x, p.y)).collect(),
                     )
-                    .ok_or_else(|| {
-                        SpecError::invalid(o.location.clone(), "degenerate polygon")
-                    })?,
+                    .ok_or_else(|| SpecError::invalid(o.location.clone(), "degenerate polygon"))?,
                 };
                 Ok((pose, shape, o.shape.clone()))
             })
@@ -67,9 +65,17 @@ impl Obstacles {
                 match shape {
                     PlanarShape::Circle { radius } => {
                         arc(Vector::ZERO, *radius, 0.0, std::f64::consts::PI, &mut local);
-                        arc(Vector::ZERO, *radius, std::f64::consts::PI, std::f64::consts::TAU, &mut local);
+                        arc(
+                            Vector::ZERO,
+                            *radius,
+                            std::f64::consts::PI,
+                            std::f64::consts::TAU,
+                            &mut local,
+                        );
                     }
-                    PlanarShape::Box { half_extents: [hx, hy] } => {
+                    PlanarShape::Box {
+                        half_extents: [hx, hy],
+                    } => {
                         local.extend([
                             Vector::new(-hx, -hy),
                             Vector::new(*hx, -hy),
@@ -77,7 +83,10 @@ impl Obstacles {
                             Vector::new(-hx, *hy),
                         ]);
                     }
-                    PlanarShape::Capsule { half_length, radius } => {
+                    PlanarShape::Capsule {
+                        half_length,
+                        radius,
+                    } => {
                         let h = *half_length;
                         let half = std::f64::consts::FRAC_PI_2;
                         arc(Vector::new(h, 0.0), *radius, -half, half, &mut local);

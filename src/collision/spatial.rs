@@ -31,9 +31,9 @@ impl Obstacles {
                 let pose = Pose::from_parts(v(&t), Rot3::from_xyzw(q.x, q.y, q.z, q.w));
                 let shape = match &o.shape {
                     SpatialShape::Sphere { radius } => SharedShape::ball(*radius),
-                    SpatialShape::Box { half_extents: [x, y, z] } => {
-                        SharedShape::cuboid(*x, *y, *z)
-                    }
+                    SpatialShape::Box {
+                        half_extents: [x, y, z],
+                    } => SharedShape::cuboid(*x, *y, *z),
                     SpatialShape::Capsule {
                         half_length,
                         radius,
@@ -44,7 +44,10 @@ impl Obstacles {
                         half_length,
                     } => SharedShape::cylinder(*half_length, *radius),
                     SpatialShape::ConvexHull { points } => SharedShape::convex_hull(
-                        &points.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect::<Vec<_>>(),
+                        &points
+                            .iter()
+                            .map(|p| Vector::new(p.x, p.y, p.z))
+                            .collect::<Vec<_>>(),
                     )
                     .ok_or_else(|| {
                         SpecError::invalid(o.location.clone(), "degenerate convex hull")
@@ -52,7 +55,9 @@ impl Obstacles {
                 };
                 let pose = match &o.shape {
                     SpatialShape::Cylinder { .. } => {
-                        pose * Pose::from_rotation(Rot3::from_rotation_x(std::f64::consts::FRAC_PI_2))
+                        pose * Pose::from_rotation(Rot3::from_rotation_x(
+                            std::f64::consts::FRAC_PI_2,
+                        ))
                     }
                     _ => pose,
                 };

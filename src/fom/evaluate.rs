@@ -93,7 +93,11 @@ pub(super) fn line(
             };
             if ok {
                 free += 1;
-                best_s = if best_s.is_nan() { p.sigma_min } else { best_s.max(p.sigma_min) };
+                best_s = if best_s.is_nan() {
+                    p.sigma_min
+                } else {
+                    best_s.max(p.sigma_min)
+                };
                 best_m = if best_m.is_nan() {
                     p.manipulability
                 } else {
@@ -101,13 +105,21 @@ pub(super) fn line(
                 };
             }
         }
-        warm = sm.representatives().into_iter().map(|q| q.to_vec()).collect();
+        warm = sm
+            .representatives()
+            .into_iter()
+            .map(|q| q.to_vec())
+            .collect();
         out.push(Cell {
             reachable: !sm.is_empty(),
             free: free > 0,
             occupied,
             components: sm.components().min(u16::MAX as usize) as u16,
-            free_fraction: if total > 0 { free as f32 / total as f32 } else { 0.0 },
+            free_fraction: if total > 0 {
+                free as f32 / total as f32
+            } else {
+                0.0
+            },
             best_sigma_min: best_s,
             best_manipulability: best_m,
         });

@@ -140,7 +140,10 @@ impl Grid {
                 if k[axis] < 0 || k[axis] >= n {
                     None
                 } else {
-                    Some(k[0] as usize + (n as usize) * (k[1] as usize + (n as usize) * k[2] as usize))
+                    Some(
+                        k[0] as usize
+                            + (n as usize) * (k[1] as usize + (n as usize) * k[2] as usize),
+                    )
                 }
             })
         })

@@ -21,8 +21,8 @@
 //!   measure. Depths carry half a cell diagonal. These bound the discretisation error;
 //!   they do not cover a configuration the search failed to find.
 
-pub mod grid;
 mod evaluate;
+pub mod grid;
 
 pub use evaluate::Cell;
 pub use grid::{Grid, available_memory};
@@ -42,7 +42,11 @@ pub enum FomError {
     #[error(
         "a grid of {cells} cells needs about {bytes} bytes of results, more than the {limit} bytes allowed: lower --resolution (or raise --max-memory)"
     )]
-    TooLarge { cells: u128, bytes: u128, limit: u64 },
+    TooLarge {
+        cells: u128,
+        bytes: u128,
+        limit: u64,
+    },
     #[error("{0}")]
     Options(String),
 }
@@ -193,7 +197,10 @@ pub fn evaluate(
         )));
     }
     if !(opts.eps > 0.0) {
-        return Err(FomError::Options(format!("eps must be > 0, got {}", opts.eps)));
+        return Err(FomError::Options(format!(
+            "eps must be > 0, got {}",
+            opts.eps
+        )));
     }
     let grid = Grid::new(robot, opts.resolution, scene.len(), opts.memory_limit)?;
     let lines = grid.lines();
@@ -249,7 +256,7 @@ fn measure(grid: &Grid, f: impl Fn(usize) -> bool) -> Measure {
         let inside = f(i);
         count += inside as usize;
         // Cells beyond the grid are outside every set.
-        if grid.neighbours(i).any(|j| j.map_or(false, &f) != inside) {
+        if grid.neighbours(i).any(|j| j.is_some_and(&f) != inside) {
             boundary += 1;
         }
     }
@@ -303,7 +310,11 @@ fn figures(
         manipulability: Stats::of(free.iter().map(|c| c.best_manipulability).collect()),
     };
     let reach: Vec<&Cell> = cells.iter().filter(|c| c.reachable).collect();
-    let max_k = reach.iter().map(|c| c.components as usize).max().unwrap_or(0);
+    let max_k = reach
+        .iter()
+        .map(|c| c.components as usize)
+        .max()
+        .unwrap_or(0);
     let mut histogram = vec![0usize; max_k + 1];
     for c in cells.iter().filter(|c| c.reachable || c.components > 0) {
         histogram[c.components as usize] += 1;

@@ -81,7 +81,11 @@ pub fn joint_frame(chain: &Chain, i: usize, aligned: &Frame) -> Frame {
 /// symmetric part.
 pub fn rotation_log(r: &nalgebra::Matrix3<f64>) -> nalgebra::Vector3<f64> {
     use nalgebra::Vector3;
-    let v = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
+    let v = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
     let s = v.norm();
     let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
     let angle = s.atan2(c);
@@ -94,7 +98,9 @@ pub fn rotation_log(r: &nalgebra::Matrix3<f64>) -> nalgebra::Vector3<f64> {
     // Near pi: the symmetric part of R is cos I + (1 - cos) a a^T; take the axis from the
     // column of a a^T with the largest diagonal, signed by the skew part.
     let b = ((r + r.transpose()) * 0.5 - nalgebra::Matrix3::identity() * c) / (1.0 - c);
-    let k = (0..3).max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)])).unwrap_or(0);
+    let k = (0..3)
+        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
+        .unwrap_or(0);
     let mut axis: Vector3<f64> = b.column(k).into_owned() / b[(k, k)].max(1e-300).sqrt();
     axis /= axis.norm().max(1e-300);
     if axis.dot(&v) < 0.0 {
@@ -119,7 +125,10 @@ mod tests {
             let w = axis.normalize() * angle;
             let r = Rotation3::new(w);
             let back = rotation_log(r.matrix());
-            assert!((back - w).norm() < 1e-12 * angle.max(1.0) + 1e-20, "{w} -> {back}");
+            assert!(
+                (back - w).norm() < 1e-12 * angle.max(1.0) + 1e-20,
+                "{w} -> {back}"
+            );
         }
     }
 }

@@ -17,6 +17,7 @@ use nalgebra::{Matrix3, Matrix6xX, Rotation3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::dense::spd_solve;
 use super::forward::{rotation_log, tool_pose};
 use super::jacobian::jacobian;
 use crate::model::{Frame, JointKind, Robot, Space, Task};
@@ -80,7 +81,9 @@ impl Goal {
 /// and full-pose tasks, the tool orientation at home.
 pub fn task_rotation(robot: &Robot) -> Matrix3<f64> {
     match robot.task {
-        Task::PositionAngle { angle } => *Rotation3::from_axis_angle(&Vector3::z_axis(), angle).matrix(),
+        Task::PositionAngle { angle } => {
+            *Rotation3::from_axis_angle(&Vector3::z_axis(), angle).matrix()
+        }
         Task::PositionOrientation { orientation } => *orientation.to_rotation_matrix().matrix(),
         Task::Position | Task::Pose => tool_pose(&robot.chain, &robot.home).rot,
     }
@@ -197,7 +200,10 @@ pub fn clamp_to_limits(robot: &Robot, q: &mut [f64]) {
 /// Wrap revolute joints without limits into (-pi, pi] (the same configuration).
 pub fn wrap_unlimited(robot: &Robot, q: &mut [f64]) {
     for (qi, j) in q.iter_mut().zip(robot.chain.joints()) {
-        if j.kind == JointKind::Revolute && j.limits.lower == f64::NEG_INFINITY && j.limits.upper == f64::INFINITY {
+        if j.kind == JointKind::Revolute
+            && j.limits.lower == f64::NEG_INFINITY
+            && j.limits.upper == f64::INFINITY
+        {
             *qi = wrap_angle(*qi);
         }
     }
@@ -214,7 +220,10 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// limits (unchanged otherwise).
 pub fn wrap_angle_if_unlimited(robot: &Robot, i: usize, d: f64) -> f64 {
     let j = &robot.chain.joints()[i];
-    if j.kind == JointKind::Revolute && j.limits.lower == f64::NEG_INFINITY && j.limits.upper == f64::INFINITY {
+    if j.kind == JointKind::Revolute
+        && j.limits.lower == f64::NEG_INFINITY
+        && j.limits.upper == f64::INFINITY
+    {
         wrap_angle(d)
     } else {
         d
@@ -254,7 +263,14 @@ pub fn joint_distance(robot: &Robot, a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Damped Newton from `q0` (clamped into the limits first).
-pub fn solve(robot: &Robot, goal: &Goal, q0: &[f64], opts: &IkOptions, s: &mut IkScratch) -> IkSolution {
+#[allow(clippy::needless_range_loop)] // small dense kernel: indices read clearer
+pub fn solve(
+    robot: &Robot,
+    goal: &Goal,
+    q0: &[f64],
+    opts: &IkOptions,
+    s: &mut IkScratch,
+) -> IkSolution {
     let m = goal.dim();
     let n = robot.dof();
     let inv_l = 1.0 / robot.characteristic_length;
@@ -272,7 +288,13 @@ pub fn solve(robot: &Robot, goal: &Goal, q0: &[f64], opts: &IkOptions, s: &mut I
     let weight = |r: usize| if r < 3 { inv_l } else { 1.0 };
     for it in 0..opts.max_iterations {
         if pe <= pos_tol && oe <= opts.tolerance {
-            return IkSolution { q, status: IkStatus::Converged, iterations: it, position_error: pe, orientation_error: oe };
+            return IkSolution {
+                q,
+                status: IkStatus::Converged,
+                iterations: it,
+                position_error: pe,
+                orientation_error: oe,
+            };
         }
         // Active set: a joint whose step would leave its limits is held at the limit and
         // the others are solved for the residual that remains (at most n passes).
@@ -293,7 +315,7 @@ pub fn solve(robot: &Robot, goal: &Goal, q0: &[f64], opts: &IkOptions, s: &mut I
             for (i, row) in a.iter_mut().enumerate().take(m) {
                 row[i] += lambda;
             }
-            if !cholesky_solve(&mut a, m, &target, &mut y) {
+            if !spd_solve(&mut a, m, &target, &mut y) {
                 break;
             }
             let mut blocked = false;
@@ -331,7 +353,13 @@ pub fn solve(robot: &Robot, goal: &Goal, q0: &[f64], opts: &IkOptions, s: &mut I
         if !solved {
             lambda *= 10.0;
             if lambda > 1e8 {
-                return IkSolution { q, status: IkStatus::Stalled, iterations: it + 1, position_error: pe, orientation_error: oe };
+                return IkSolution {
+                    q,
+                    status: IkStatus::Stalled,
+                    iterations: it + 1,
+                    position_error: pe,
+                    orientation_error: oe,
+                };
             }
             continue;
         }
@@ -340,9 +368,19 @@ pub fn solve(robot: &Robot, goal: &Goal, q0: &[f64], opts: &IkOptions, s: &mut I
         if cost_try < cost {
             // Progress below 1 % per step, three times running, far from the goal: a
             // local minimum of the error (usually against a limit); give up this start.
-            slow = if cost_try > 0.99 * cost && cost_try > 1e6 * pos_tol * pos_tol { slow + 1 } else { 0 };
+            slow = if cost_try > 0.99 * cost && cost_try > 1e6 * pos_tol * pos_tol {
+                slow + 1
+            } else {
+                0
+            };
             if slow >= 3 {
-                return IkSolution { q, status: IkStatus::Stalled, iterations: it + 1, position_error: pe, orientation_error: oe };
+                return IkSolution {
+                    q,
+                    status: IkStatus::Stalled,
+                    iterations: it + 1,
+                    position_error: pe,
+                    orientation_error: oe,
+                };
             }
             q.copy_from_slice(&s.q_try);
             e = e_try;
@@ -352,49 +390,28 @@ pub fn solve(robot: &Robot, goal: &Goal, q0: &[f64], opts: &IkOptions, s: &mut I
         } else {
             lambda *= 10.0;
             if lambda > 1e8 {
-                return IkSolution { q, status: IkStatus::Stalled, iterations: it + 1, position_error: pe, orientation_error: oe };
+                return IkSolution {
+                    q,
+                    status: IkStatus::Stalled,
+                    iterations: it + 1,
+                    position_error: pe,
+                    orientation_error: oe,
+                };
             }
         }
     }
-    let status = if pe <= pos_tol && oe <= opts.tolerance { IkStatus::Converged } else { IkStatus::MaxIterations };
-    IkSolution { q, status, iterations: opts.max_iterations, position_error: pe, orientation_error: oe }
-}
-
-/// Solve the m x m SPD system in the lower triangle of `a` in place; false if not SPD.
-fn cholesky_solve(a: &mut [[f64; 6]; 6], m: usize, b: &[f64; 6], x: &mut [f64; 6]) -> bool {
-    for j in 0..m {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
-        if !(d > 0.0) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j][j] = d;
-        for i in j + 1..m {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= a[i][k] * a[j][k];
-            }
-            a[i][j] = s / d;
-        }
+    let status = if pe <= pos_tol && oe <= opts.tolerance {
+        IkStatus::Converged
+    } else {
+        IkStatus::MaxIterations
+    };
+    IkSolution {
+        q,
+        status,
+        iterations: opts.max_iterations,
+        position_error: pe,
+        orientation_error: oe,
     }
-    for i in 0..m {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i][k] * x[k];
-        }
-        x[i] = s / a[i][i];
-    }
-    for i in (0..m).rev() {
-        let mut s = x[i];
-        for k in i + 1..m {
-            s -= a[k][i] * x[k];
-        }
-        x[i] = s / a[i][i];
-    }
-    true
 }
 
 /// A random configuration within limits (revolute joints without limits in [-pi, pi],
@@ -402,14 +419,21 @@ fn cholesky_solve(a: &mut [[f64; 6]; 6], m: usize, b: &[f64; 6], x: &mut [f64; 6
 pub fn random_configuration(robot: &Robot, rng: &mut ChaCha8Rng, q: &mut [f64]) {
     for (qi, j) in q.iter_mut().zip(robot.chain.joints()) {
         let (lo, hi) = match j.kind {
-            JointKind::Revolute => (j.limits.lower.max(-std::f64::consts::PI), j.limits.upper.min(std::f64::consts::PI)),
+            JointKind::Revolute => (
+                j.limits.lower.max(-std::f64::consts::PI),
+                j.limits.upper.min(std::f64::consts::PI),
+            ),
             JointKind::Prismatic => (
                 j.limits.lower.max(-robot.characteristic_length),
                 j.limits.upper.min(robot.characteristic_length),
             ),
         };
         // Limits narrower than the default window (or entirely outside it) win.
-        let (lo, hi) = if lo <= hi { (lo, hi) } else { (j.limits.lower, j.limits.upper) };
+        let (lo, hi) = if lo <= hi {
+            (lo, hi)
+        } else {
+            (j.limits.lower, j.limits.upper)
+        };
         *qi = lo + (hi - lo) * rng.random::<f64>();
     }
 }
@@ -446,7 +470,10 @@ pub fn solve_all(
             continue;
         }
         wrap_unlimited(robot, &mut sol.q);
-        if found.iter().all(|f| joint_distance(robot, &f.q, &sol.q) > distinct) {
+        if found
+            .iter()
+            .all(|f| joint_distance(robot, &f.q, &sol.q) > distinct)
+        {
             found.push(sol);
         }
     }

@@ -6,6 +6,7 @@
 //! origin then angular velocity (SPEC). Kernels take scratch space and allocate nothing.
 
 pub mod baseline;
+pub mod dense;
 pub mod forward;
 pub mod ik;
 pub mod jacobian;

@@ -196,10 +196,9 @@ impl Chain {
 
     /// Joint 1's origin in the base frame (it does not move with q).
     pub fn base_point(&self) -> Vector3<f64> {
-        self.aligned.first().map_or_else(
-            || self.tool.translation.vector,
-            |j| j.placement.pos,
-        )
+        self.aligned
+            .first()
+            .map_or_else(|| self.tool.translation.vector, |j| j.placement.pos)
     }
 }
 

@@ -73,7 +73,14 @@ pub fn workspace_maps(
     let n = g.resolution;
     match g.space {
         Space::Planar => {
-            let svg = map(robot, scene, e, 0, arms, &format!("{}: workspace", robot.name))?;
+            let svg = map(
+                robot,
+                scene,
+                e,
+                0,
+                arms,
+                &format!("{}: workspace", robot.name),
+            )?;
             Ok(vec![("workspace.svg".to_string(), svg)])
         }
         Space::Spatial => {
@@ -86,7 +93,10 @@ pub fn workspace_maps(
                 .map(|iz| {
                     let z = g.lower.z + (iz as f64 + 0.5) * g.cell;
                     let title = format!("{}: workspace slice z = {z:.3} m", robot.name);
-                    Ok((format!("workspace-z{iz:03}.svg"), map(robot, scene, e, iz, &[], &title)?))
+                    Ok((
+                        format!("workspace-z{iz:03}.svg"),
+                        map(robot, scene, e, iz, &[], &title)?,
+                    ))
                 })
                 .collect()
         }
@@ -148,17 +158,25 @@ fn map(
                 .draw_series(runs[k].iter().map(|r| Rectangle::new(*r, colour.filled())))
                 .map_err(err)?
                 .label(*label)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()));
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
+                });
         }
         for outline in scene.outlines() {
             let pts: Vec<(f64, f64)> = outline.iter().map(|p| (p[0], p[1])).collect();
             chart
-                .draw_series(std::iter::once(Polygon::new(pts.clone(), OBSTACLE.filled())))
+                .draw_series(std::iter::once(Polygon::new(
+                    pts.clone(),
+                    OBSTACLE.filled(),
+                )))
                 .map_err(err)?;
             let mut closed = pts.clone();
             closed.extend(pts.first().copied());
             chart
-                .draw_series(std::iter::once(PathElement::new(closed, BLACK.stroke_width(1))))
+                .draw_series(std::iter::once(PathElement::new(
+                    closed,
+                    BLACK.stroke_width(1),
+                )))
                 .map_err(err)?;
         }
         draw_arms(&mut chart, robot, arms, Projection::Xy)?;
@@ -181,7 +199,11 @@ enum Projection {
 }
 
 fn draw_arms<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     robot: &Robot,
     arms: &[Vec<f64>],
     projection: Projection,
@@ -199,10 +221,16 @@ fn draw_arms<DB: DrawingBackend>(
             .collect();
         let alpha = if k == 0 { 1.0 } else { 0.55 };
         chart
-            .draw_series(std::iter::once(PathElement::new(pts.clone(), ARM.mix(alpha).stroke_width(3))))
+            .draw_series(std::iter::once(PathElement::new(
+                pts.clone(),
+                ARM.mix(alpha).stroke_width(3),
+            )))
             .map_err(|e| err(e.to_string()))?;
         chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, ARM.mix(alpha).filled())))
+            .draw_series(
+                pts.iter()
+                    .map(|&p| Circle::new(p, 3, ARM.mix(alpha).filled())),
+            )
             .map_err(|e| err(e.to_string()))?;
     }
     Ok(())
@@ -271,7 +299,10 @@ fn curves<DB: DrawingBackend>(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(50)
-        .caption("joint coordinates along the self-motion", ("sans-serif", 16))
+        .caption(
+            "joint coordinates along the self-motion",
+            ("sans-serif", 16),
+        )
         .build_cartesian_2d(0.0..smax.max(1e-3), (lo - pad)..(hi + pad))
         .map_err(err)?;
     chart
@@ -285,9 +316,12 @@ fn curves<DB: DrawingBackend>(
         for (c, g) in groups.iter().enumerate() {
             let pts: Vec<(f64, f64)> = g.iter().map(|(s, q)| (*s, q[j])).collect();
             let series = chart
-                .draw_series(PointSeries::of_element(pts.clone(), 2, colour.filled(), &|p, s, st| {
-                    EmptyElement::at(p) + Circle::new((0, 0), s, st)
-                }))
+                .draw_series(PointSeries::of_element(
+                    pts.clone(),
+                    2,
+                    colour.filled(),
+                    &|p, s, st| EmptyElement::at(p) + Circle::new((0, 0), s, st),
+                ))
                 .map_err(err)?;
             if c == 0 {
                 series

@@ -13,9 +13,12 @@ pub fn lengths(robot: &Robot) -> Option<[f64; 3]> {
     let joints = robot.chain.joints();
     if robot.space != Space::Planar
         || joints.len() != 3
-        || joints
-            .iter()
-            .any(|j| j.kind != JointKind::Revolute || j.limits.is_bounded() || j.limits.lower.is_finite() || j.limits.upper.is_finite())
+        || joints.iter().any(|j| {
+            j.kind != JointKind::Revolute
+                || j.limits.is_bounded()
+                || j.limits.lower.is_finite()
+                || j.limits.upper.is_finite()
+        })
     {
         return None;
     }

@@ -5,8 +5,9 @@
 
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
 
-use crate::kinematics::ik::{Goal, joint_distance};
+use crate::kinematics::dense::spd_solve;
 use crate::kinematics::forward::rotation_log;
+use crate::kinematics::ik::{Goal, joint_distance};
 use crate::kinematics::jacobian::jacobian;
 use crate::kinematics::svd::SvdScratch;
 use crate::model::{Frame, Robot};
@@ -177,6 +178,7 @@ pub(super) fn linearise(robot: &Robot, goal: &Goal, q: &[f64], s: &mut TraceScra
 
 /// Newton steps dq = J^T (J J^T)^-1 e until |e| <= tol; the iterations used, or None if
 /// it does not converge in `max_iterations` (or J J^T is singular).
+#[allow(clippy::needless_range_loop)] // small dense kernel: indices read clearer
 pub(super) fn correct(
     robot: &Robot,
     goal: &Goal,
@@ -205,7 +207,7 @@ pub(super) fn correct(
                 a[i][k] = sum;
             }
         }
-        if !cholesky_solve(&mut a, m, &s.residual, &mut y) {
+        if !spd_solve(&mut a, m, &s.residual, &mut y) {
             return None;
         }
         for (c, qc) in q.iter_mut().enumerate() {
@@ -217,45 +219,6 @@ pub(super) fn correct(
         }
     }
     None
-}
-
-/// Solve the m x m SPD system in the lower triangle of `a` in place; false if not
-/// positive definite to working precision.
-fn cholesky_solve(a: &mut [[f64; 6]; 6], m: usize, b: &[f64; 6], x: &mut [f64; 6]) -> bool {
-    let scale = (0..m).map(|i| a[i][i]).fold(0.0, f64::max);
-    for j in 0..m {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
-        if !(d > 1e-28 * scale) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j][j] = d;
-        for i in j + 1..m {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= a[i][k] * a[j][k];
-            }
-            a[i][j] = s / d;
-        }
-    }
-    for i in 0..m {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i][k] * x[k];
-        }
-        x[i] = s / a[i][i];
-    }
-    for i in (0..m).rev() {
-        let mut s = x[i];
-        for k in i + 1..m {
-            s -= a[k][i] * x[k];
-        }
-        x[i] = s / a[i][i];
-    }
-    true
 }
 
 /// Decompose the current unit-free Jacobian (warm when `warm`) and return sigma_min and
@@ -420,7 +383,8 @@ fn walk(
         if arc > 3.0 * opts.max_step.min(h.max(opts.step)) && back <= 1.05 * h.max(opts.min_step) {
             let ahead: f64 = (0..n)
                 .map(|i| {
-                    let d = crate::kinematics::ik::wrap_angle_if_unlimited(robot, i, from.q[i] - q[i]);
+                    let d =
+                        crate::kinematics::ik::wrap_angle_if_unlimited(robot, i, from.q[i] - q[i]);
                     d * t[i]
                 })
                 .sum();

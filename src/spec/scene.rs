@@ -118,11 +118,20 @@ pub enum SpatialShapeSpec {
 /// A validated planar shape (sizes positive, polygon convex with area).
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlanarShape {
-    Circle { radius: f64 },
-    Box { half_extents: [f64; 2] },
+    Circle {
+        radius: f64,
+    },
+    Box {
+        half_extents: [f64; 2],
+    },
     /// Counter-clockwise vertices of a convex polygon with positive area.
-    Polygon { points: Vec<Point2<f64>> },
-    Capsule { half_length: f64, radius: f64 },
+    Polygon {
+        points: Vec<Point2<f64>>,
+    },
+    Capsule {
+        half_length: f64,
+        radius: f64,
+    },
 }
 
 /// A validated spatial shape (sizes positive, hull with volume).
@@ -235,7 +244,9 @@ pub fn unique_names(scenes: &[SceneDesc]) -> Result<(), SpecError> {
             if let Some(first) = seen.insert(name, location) {
                 return Err(SpecError::invalid(
                     location.clone(),
-                    format!("duplicate obstacle name `{name}` (first defined at {first}): names must be unique"),
+                    format!(
+                        "duplicate obstacle name `{name}` (first defined at {first}): names must be unique"
+                    ),
                 ));
             }
         }
@@ -260,7 +271,10 @@ fn margin_of(margin: &Option<Spanned<f64>>, path: &Path) -> Result<f64, SpecErro
         Some(m) if m.value.is_finite() && m.value >= 0.0 => Ok(m.value),
         Some(m) => Err(SpecError::invalid(
             at(path, &m.referenced),
-            format!("margin must be a finite length >= 0 in metres, got {}", m.value),
+            format!(
+                "margin must be a finite length >= 0 in metres, got {}",
+                m.value
+            ),
         )),
     }
 }
@@ -272,7 +286,10 @@ fn finite_points<const N: usize>(
     if points.iter().flatten().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(SpecError::invalid(location.clone(), "points must be finite numbers"))
+        Err(SpecError::invalid(
+            location.clone(),
+            "points must be finite numbers",
+        ))
     }
 }
 
@@ -306,7 +323,10 @@ impl PlanarObstacleSpec {
         };
         let p = &self.pose;
         if !(p.xy.iter().all(|v| v.is_finite())) {
-            return Err(SpecError::invalid(location.clone(), "pose xy must be finite"));
+            return Err(SpecError::invalid(
+                location.clone(),
+                "pose xy must be finite",
+            ));
         }
         let theta = angle(p.angle, p.angle_deg, "angle", location)?.unwrap_or(0.0);
         let pose = Isometry3::from_parts(
@@ -357,7 +377,10 @@ impl SpatialObstacleSpec {
             }
         };
         if !self.pose.xyz.iter().all(|v| v.is_finite()) {
-            return Err(SpecError::invalid(location.clone(), "pose xyz must be finite"));
+            return Err(SpecError::invalid(
+                location.clone(),
+                "pose xyz must be finite",
+            ));
         }
         Ok(ObstacleDesc {
             name: checked_name(&self.name, location)?,
@@ -371,7 +394,10 @@ impl SpatialObstacleSpec {
 
 fn checked_name(name: &str, location: &Location) -> Result<String, SpecError> {
     if name.trim().is_empty() {
-        Err(SpecError::invalid(location.clone(), "obstacle name must not be empty"))
+        Err(SpecError::invalid(
+            location.clone(),
+            "obstacle name must not be empty",
+        ))
     } else {
         Ok(name.to_string())
     }
@@ -383,7 +409,9 @@ fn convex_polygon(points: &[[f64; 2]], location: &Location) -> Result<Vec<Point2
     let degenerate = |why: &str| {
         SpecError::invalid(
             location.clone(),
-            format!("degenerate polygon: {why}; expected at least three vertices of a convex polygon in order"),
+            format!(
+                "degenerate polygon: {why}; expected at least three vertices of a convex polygon in order"
+            ),
         )
     };
     if points.len() < 3 {
@@ -409,7 +437,11 @@ fn convex_polygon(points: &[[f64; 2]], location: &Location) -> Result<Vec<Point2
     for i in 0..n {
         let (a, b, c) = (pts[i], pts[(i + 1) % n], pts[(i + 2) % n]);
         if (b - a).norm() <= 1e-12 * scale {
-            return Err(degenerate(&format!("vertex {} repeats vertex {}", (i + 1) % n, i)));
+            return Err(degenerate(&format!(
+                "vertex {} repeats vertex {}",
+                (i + 1) % n,
+                i
+            )));
         }
         let turn = (b - a).perp(&(c - b));
         if turn * sense < -1e-12 * scale * scale {
@@ -445,11 +477,16 @@ fn convex_polygon(points: &[[f64; 2]], location: &Location) -> Result<Vec<Point2
 
 /// Points of a convex hull with volume (at least four, not all in a plane).
 fn hull_points(points: &[[f64; 3]], location: &Location) -> Result<Vec<Point3<f64>>, SpecError> {
-    let pts: Vec<Point3<f64>> = points.iter().map(|p| Point3::new(p[0], p[1], p[2])).collect();
+    let pts: Vec<Point3<f64>> = points
+        .iter()
+        .map(|p| Point3::new(p[0], p[1], p[2]))
+        .collect();
     let degenerate = |why: &str| {
         SpecError::invalid(
             location.clone(),
-            format!("degenerate convex hull: {why}; expected at least four points not all in one plane"),
+            format!(
+                "degenerate convex hull: {why}; expected at least four points not all in one plane"
+            ),
         )
     };
     if pts.len() < 4 {
@@ -501,15 +538,31 @@ mod tests {
         assert!(convex_polygon(&[[0.0, 0.0], [1.0, 0.0]], &loc()).is_err());
         let dented = [[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [2.0, 2.0], [0.0, 2.0]];
         assert!(convex_polygon(&dented, &loc()).is_err());
-        let star = [[0.0, 1.0], [0.59, -0.81], [-0.95, 0.31], [0.95, 0.31], [-0.59, -0.81]];
+        let star = [
+            [0.0, 1.0],
+            [0.59, -0.81],
+            [-0.95, 0.31],
+            [0.95, 0.31],
+            [-0.59, -0.81],
+        ];
         assert!(convex_polygon(&star, &loc()).is_err());
     }
 
     #[test]
     fn hulls_need_volume() {
-        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        let flat = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ];
         assert!(hull_points(&flat, &loc()).is_err());
-        let tet = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let tet = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
         assert_eq!(hull_points(&tet, &loc()).unwrap().len(), 4);
     }
 }
