@@ -68,3 +68,10 @@ home: [0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398]
 task:
   type: position_orientation
   rpy_deg: [180, 0, 0]
+requirements:
+  scenes: [../obstacles/table.yaml]
+  resolution: 16
+  figures:
+    - { figure: w_free, min: 1.2 }
+    - { figure: excluded, max: 0.5 }
+    - { figure: sigma_min_median, min: 0.1 }

@@ -8,3 +8,13 @@ planar:
     - { name: j2, length: 1.5, limits: { velocity: 3.0, effort: 60 } }
 home_deg: [0, 90]
 task: { type: position }
+# The same requirements as planar-3r: this design fails the reach-behind area (it reaches
+# as deep behind the wall as the 3R, but over less area). `redarm check` exits 1 on it.
+requirements:
+  scenes: [../obstacles/wall.yaml]
+  resolution: 64
+  figures:
+    - { figure: w_free, min: 25.0 }
+    - { figure: reach_behind_area, obstacle: wall, min: 1.4 }
+    - { figure: reach_behind_depth, obstacle: wall, min: 0.9 }
+    - { figure: singular_interior, max: 0.005 }

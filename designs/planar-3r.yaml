@@ -19,3 +19,11 @@ planar:
       inertial: { mass: 1.0, com: [0.5, 0, 0], inertia: { ixx: 0.0001, iyy: 0.08333333333333333, izz: 0.08333333333333333 } }
 home_deg: [0, 90, -90]
 task: { type: position }
+requirements:
+  scenes: [../obstacles/wall.yaml]
+  resolution: 64
+  figures:
+    - { figure: w_free, min: 25.0 }
+    - { figure: reach_behind_area, obstacle: wall, min: 1.4 }
+    - { figure: reach_behind_depth, obstacle: wall, min: 0.9 }
+    - { figure: singular_interior, max: 0.005 }

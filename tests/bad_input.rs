@@ -449,3 +449,31 @@ fn unreachable_ik_target_and_bad_point() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("singular"));
 }
+
+#[test]
+fn requirement_on_an_unknown_obstacle_or_without_bounds() {
+    let d = tempfile::tempdir().unwrap();
+    let wall = Path::new(env!("CARGO_MANIFEST_DIR")).join("obstacles/wall.yaml");
+    let f = write(
+        d.path(),
+        "a.yaml",
+        &format!(
+            "{PLANAR}    - {{ length: 1.0 }}\n    - {{ length: 1.0 }}\nrequirements:\n  scenes: [{}]\n  resolution: 8\n  figures:\n    - {{ figure: reach_behind_depth, obstacle: door, min: 0.5 }}\n",
+            wall.display()
+        ),
+    );
+    check(
+        &f,
+        10,
+        7,
+        "no obstacle `door` in the requirement scenes (they have: wall)",
+    );
+    let g = write(
+        d.path(),
+        "b.yaml",
+        &format!(
+            "{PLANAR}    - {{ length: 1.0 }}\nrequirements:\n  figures:\n    - {{ figure: w_free }}\n"
+        ),
+    );
+    check(&g, 7, 7, "needs `min`, `max` or both");
+}

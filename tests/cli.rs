@@ -31,8 +31,11 @@ fn schema_is_json_schema_of_the_design_file() {
     );
 }
 
+/// `check` over every shipped design: each loads, those with requirements are checked,
+/// and the verdicts are what the files say (planar-2r-long fails its reach-behind area,
+/// the rest pass); the exit code is 1 and the JUnit XML parses with the same counts.
 #[test]
-fn check_passes_every_shipped_design() {
+fn check_judges_the_shipped_designs_as_their_requirements_say() {
     let mut designs: Vec<_> = std::fs::read_dir(repo("designs"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -40,16 +43,70 @@ fn check_passes_every_shipped_design() {
         .collect();
     designs.sort();
     assert!(designs.len() >= 5);
-    let out = redarm().arg("check").args(&designs).output().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let junit = dir.path().join("check.xml");
+    let out = redarm()
+        .arg("check")
+        .args(&designs)
+        .arg("--junit")
+        .arg(&junit)
+        .output()
+        .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
+    for d in &designs {
+        let name = d.file_name().unwrap().to_str().unwrap();
+        let verdict = if name == "planar-2r-long.yaml" {
+            "FAIL"
+        } else {
+            "PASS"
+        };
+        assert!(
+            stdout.contains(&format!("{verdict} {}", d.display())),
+            "{name}: {stdout}"
+        );
+    }
     assert!(
-        out.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        stdout.contains(&format!("{} passed, 0 failed", designs.len())),
+        stdout.contains("1 failed requirements, 0 invalid"),
         "{stdout}"
+    );
+    // One annotatable line per failure: file:line:column: error: ...
+    let failure = stderr
+        .lines()
+        .find(|l| l.contains("error: requirement reach_behind_area(wall) >= 1.4 not met"))
+        .expect("a one-line failure message");
+    assert!(failure.starts_with(&format!(
+        "{}:",
+        repo("designs/planar-2r-long.yaml").display()
+    )));
+    // The JUnit XML parses; its counts agree with the table.
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+    let root = doc.root_element();
+    assert_eq!(root.tag_name().name(), "testsuites");
+    assert_eq!(root.attribute("failures"), Some("1"));
+    assert_eq!(root.attribute("errors"), Some("0"));
+    let suites: Vec<_> = root
+        .children()
+        .filter(|n| n.has_tag_name("testsuite"))
+        .collect();
+    assert_eq!(suites.len(), designs.len());
+    let cases: usize = suites
+        .iter()
+        .map(|s| s.children().filter(|n| n.has_tag_name("testcase")).count())
+        .sum();
+    assert_eq!(root.attribute("tests"), Some(cases.to_string().as_str()));
+    let failures: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("failure"))
+        .collect();
+    assert_eq!(failures.len(), 1);
+    assert!(
+        failures[0]
+            .attribute("message")
+            .unwrap()
+            .contains("reach_behind_area(wall)")
     );
 }
 

@@ -1,36 +1,170 @@
-//! `redarm check FILES...`: validate design files. Every file is checked (one bad file
-//! does not hide the others); each gets one line `PASS file` or a located error.
-//! Exit code 2 when any file is invalid.
+//! `redarm check FILES... [--junit FILE]`: validate design files and check the
+//! requirements they state on their figures of merit. Every file is checked (one bad
+//! file hides no other). Output: a `PASS`/`FAIL` line per file, a table of its
+//! requirements (value, error estimate, bound, verdict), and for each failure one line
+//! `file:line:column: error: ...` that CI logs can annotate (under GitHub Actions also a
+//! `::error` workflow command). Exit code 2 when a file is invalid, else 1 when a
+//! requirement fails, else 0.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use super::CliError;
-use crate::model::load_robot;
+use super::{CliError, output};
+use crate::collision::Scene;
+use crate::fom::{self, EvalOptions};
+use crate::model::{Space, load_robot};
+use crate::report::junit::{self, FileResult};
+use crate::spec::design::LoadedDesign;
+use crate::spec::scene::SceneDesc;
+use crate::spec::{SpecError, is_urdf};
 
-pub fn run(files: &[PathBuf]) -> Result<ExitCode, CliError> {
-    let mut invalid = 0;
+enum Verdict {
+    Invalid(CliError),
+    Checked(Vec<fom::check::Outcome>, String),
+}
+
+fn check_file(file: &Path) -> Verdict {
+    let robot = match load_robot(file, None) {
+        Ok(r) => r,
+        Err(e) => return Verdict::Invalid(e.into()),
+    };
+    let summary = format!(
+        "{} ({} joints, task {}, r = {})",
+        robot.name,
+        robot.dof(),
+        robot.task.name(),
+        robot.redundancy()
+    );
+    if is_urdf(file) {
+        return Verdict::Checked(Vec::new(), summary);
+    }
+    let requirements = match LoadedDesign::read(file).and_then(|d| d.requirements()) {
+        Ok(Some(r)) => r,
+        Ok(None) => return Verdict::Checked(Vec::new(), summary),
+        Err(e) => return Verdict::Invalid(e.into()),
+    };
+    let scenes = match requirements
+        .scenes
+        .iter()
+        .map(|p| SceneDesc::read(p))
+        .collect::<Result<Vec<_>, SpecError>>()
+    {
+        Ok(s) => s,
+        Err(e) => return Verdict::Invalid(e.into()),
+    };
+    let scene = match Scene::new(&scenes, robot.space) {
+        Ok(s) => s,
+        Err(e) => return Verdict::Invalid(e.into()),
+    };
+    if let Err(e) = fom::check::validate(&requirements.items, &scene) {
+        return Verdict::Invalid(e.into());
+    }
+    let opts = EvalOptions {
+        resolution: requirements.resolution.unwrap_or(match robot.space {
+            Space::Planar => 128,
+            Space::Spatial => 24,
+        }),
+        eps: requirements.eps.unwrap_or(0.02),
+        memory_limit: fom::available_memory(),
+        ..EvalOptions::default()
+    };
+    match fom::evaluate(&robot, &scene, &opts, &|_, _| {}) {
+        Ok(e) => Verdict::Checked(fom::check::check(&e.figures, &requirements.items), summary),
+        Err(e) => Verdict::Invalid(e.into()),
+    }
+}
+
+pub fn run(files: &[PathBuf], junit_path: Option<&Path>) -> Result<ExitCode, CliError> {
+    let (mut invalid, mut failed) = (0, 0);
+    let github = std::env::var("GITHUB_ACTIONS").is_ok_and(|v| v == "true");
+    let mut junit_files = Vec::new();
     for file in files {
-        match load_robot(file, None) {
-            Ok(robot) => println!(
-                "PASS {}: {} ({} joints, task {}, r = {})",
-                file.display(),
-                robot.name,
-                robot.dof(),
-                robot.task.name(),
-                robot.redundancy()
-            ),
-            Err(e) => {
+        let name = file.display().to_string();
+        match check_file(file) {
+            Verdict::Invalid(e) => {
                 invalid += 1;
-                println!("FAIL {}", file.display());
-                CliError::from(e).report();
+                println!("FAIL {name}");
+                e.report();
+                junit_files.push((name, FileResult::Invalid(e.to_string())));
+            }
+            Verdict::Checked(outcomes, summary) => {
+                let bad = outcomes.iter().filter(|o| !o.pass).count();
+                println!(
+                    "{} {name}: {summary}{}",
+                    if bad == 0 { "PASS" } else { "FAIL" },
+                    if outcomes.is_empty() {
+                        String::new()
+                    } else {
+                        format!(
+                            ", {} of {} requirements met",
+                            outcomes.len() - bad,
+                            outcomes.len()
+                        )
+                    }
+                );
+                let mut items = Vec::new();
+                for o in &outcomes {
+                    let r = &o.requirement;
+                    let value = format!("{:.6} ± {:.6}", o.value, o.error);
+                    println!(
+                        "    {:<32} {:>26}  {:<18} {}",
+                        r.label(),
+                        value,
+                        r.bound(),
+                        if o.pass { "pass" } else { "FAIL" }
+                    );
+                    let message = format!(
+                        "requirement {} {} not met: measured {value}",
+                        r.label(),
+                        r.bound()
+                    );
+                    items.push((
+                        format!("{} {}", r.label(), r.bound()),
+                        value,
+                        o.pass,
+                        message,
+                    ));
+                }
+                for o in outcomes.iter().filter(|o| !o.pass) {
+                    let r = &o.requirement;
+                    let msg = format!(
+                        "requirement {} {} not met: measured {:.6} ± {:.6}",
+                        r.label(),
+                        r.bound(),
+                        o.value,
+                        o.error
+                    );
+                    eprintln!("{}: error: {msg}", r.location);
+                    if github {
+                        println!(
+                            "::error file={},line={},col={}::{msg}",
+                            r.location.file.display(),
+                            r.location.line,
+                            r.location.column
+                        );
+                    }
+                }
+                failed += usize::from(bad > 0);
+                junit_files.push((name, FileResult::Checked(items)));
             }
         }
     }
-    println!("{} passed, {} failed", files.len() - invalid, invalid);
-    if invalid > 0 {
-        Ok(ExitCode::from(2))
-    } else {
-        Ok(ExitCode::SUCCESS)
+    println!(
+        "{} files: {} passed, {} failed requirements, {} invalid",
+        files.len(),
+        files.len() - invalid - failed,
+        failed,
+        invalid
+    );
+    if let Some(path) = junit_path {
+        let xml = junit::report(&junit_files).map_err(CliError::Usage)?;
+        output::write_atomic(path, xml.as_bytes())?;
     }
+    Ok(if invalid > 0 {
+        ExitCode::from(2)
+    } else if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

@@ -138,6 +138,9 @@ pub enum Command {
     Check {
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        /// Write a JUnit XML report here.
+        #[arg(long)]
+        junit: Option<PathBuf>,
     },
     /// Print the JSON Schema of the design file.
     Schema,
@@ -230,7 +233,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             json,
             svg: svg.as_deref(),
         }),
-        Command::Check { files } => check::run(&files),
+        Command::Check { files, junit } => check::run(&files, junit.as_deref()),
         Command::Schema => {
             output::print_json(&crate::spec::design_schema())?;
             Ok(ExitCode::SUCCESS)

@@ -21,6 +21,7 @@
 //!   measure. Depths carry half a cell diagonal. These bound the discretisation error;
 //!   they do not cover a configuration the search failed to find.
 
+pub mod check;
 mod evaluate;
 pub mod grid;
 

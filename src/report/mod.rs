@@ -1,4 +1,5 @@
 //! Stage 7: reports and plots. SVG figures drawn with plotters (the only plotters user):
 //! workspace maps of an evaluation and self-motion plots.
 
+pub mod junit;
 pub mod plot;

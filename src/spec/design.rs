@@ -61,6 +61,10 @@ pub struct DesignFile {
     #[serde(default)]
     #[schemars(with = "Option<f64>")]
     pub characteristic_length: Option<Spanned<f64>>,
+    /// Requirements on the figures of merit, checked by `redarm check`.
+    #[serde(default)]
+    #[schemars(with = "Option<super::requirements::RequirementsSpec>")]
+    pub requirements: Option<Spanned<super::requirements::RequirementsSpec>>,
 }
 
 /// Revolute or prismatic.
@@ -631,6 +635,15 @@ pub struct LoadedDesign {
 }
 
 impl LoadedDesign {
+    /// The design's requirements, validated (None when it states none).
+    pub fn requirements(&self) -> Result<Option<super::requirements::Requirements>, SpecError> {
+        self.file
+            .requirements
+            .as_ref()
+            .map(|r| r.value.resolve(&self.path, &at(&self.path, &r.referenced)))
+            .transpose()
+    }
+
     pub fn read(path: &Path) -> Result<Self, SpecError> {
         let text = read_text(path)?;
         Ok(Self {
