@@ -25,6 +25,8 @@ pub mod selfmotion;
 
 pub mod fom;
 
+pub mod study;
+
 pub mod report;
 
 pub mod cli;

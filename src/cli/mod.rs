@@ -13,6 +13,7 @@ mod kin;
 pub mod output;
 mod progress;
 mod selfmotion;
+mod study;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -134,6 +135,26 @@ pub enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
     },
+    /// Run a design study: sample, evaluate every design, stream rows (JSON lines, CSV).
+    Study {
+        study: PathBuf,
+        /// Output directory (default: studies/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run part K of N (designs with index % N == K - 1); `/N` takes K from
+        /// SLURM_ARRAY_TASK_ID.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Continue an interrupted run in the same directory.
+        #[arg(long)]
+        resume: bool,
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Merge the shards of a study run (checks completeness and that they are one study).
+    Merge { dir: PathBuf },
     /// Validate design files (and, where they state them, check their requirements).
     Check {
         #[arg(required = true)]
@@ -233,6 +254,22 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             json,
             svg: svg.as_deref(),
         }),
+        Command::Study {
+            study,
+            out,
+            shard,
+            resume,
+            threads,
+            json,
+        } => study::run(&study::StudyArgs {
+            study: &study,
+            out: out.as_deref(),
+            shard: shard.as_deref(),
+            resume,
+            threads,
+            json,
+        }),
+        Command::Merge { dir } => study::merge(&dir),
         Command::Check { files, junit } => check::run(&files, junit.as_deref()),
         Command::Schema => {
             output::print_json(&crate::spec::design_schema())?;

@@ -40,28 +40,33 @@ pub fn validate(requirements: &[Requirement], scene: &Scene) -> Result<(), SpecE
 }
 
 fn value_of(f: &Figures, r: &Requirement) -> Measure {
+    figure_value(f, r.figure, r.obstacle.as_deref()).expect("validated against the scene")
+}
+
+/// The value of a figure (per-obstacle figures need the obstacle's name); None when the
+/// obstacle is not in the figures.
+pub fn figure_value(f: &Figures, figure: Figure, obstacle: Option<&str>) -> Option<Measure> {
     let obstacle = || {
         f.obstacles
             .iter()
-            .find(|o| Some(&o.name) == r.obstacle.as_ref())
-            .expect("validated against the scene")
+            .find(|o| Some(o.name.as_str()) == obstacle)
     };
     let median = |s: &Option<super::Stats>| Measure {
         value: s.as_ref().map_or(0.0, |s| s.median),
         error: 0.0,
     };
-    match r.figure {
+    Some(match figure {
         Figure::W0 => f.w0,
         Figure::WFree => f.w_free,
         Figure::Excluded => f.excluded,
         Figure::Occupied => f.occupied,
         Figure::SingularInterior => f.singular_interior,
-        Figure::ReachBehindArea => obstacle().reach_behind_area,
-        Figure::ReachBehindDepth => obstacle().reach_behind_depth,
-        Figure::Shadow => obstacle().shadow,
+        Figure::ReachBehindArea => obstacle()?.reach_behind_area,
+        Figure::ReachBehindDepth => obstacle()?.reach_behind_depth,
+        Figure::Shadow => obstacle()?.shadow,
         Figure::SigmaMinMedian => median(&f.dexterity.sigma_min),
         Figure::ManipulabilityMedian => median(&f.dexterity.manipulability),
-    }
+    })
 }
 
 /// The outcome of every requirement, in order.

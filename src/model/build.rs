@@ -48,7 +48,13 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
             notes,
         });
     }
-    let design = LoadedDesign::read(path)?;
+    build_robot(&LoadedDesign::read(path)?, tip)
+}
+
+/// A robot from a design already read (or made in memory, as a study does: locations
+/// then point into the base design's file).
+pub fn build_robot(design: &LoadedDesign, tip: Option<&str>) -> Result<Robot, ModelError> {
+    let path = design.path.as_path();
     let (desc, notes) = design.chain(tip)?;
     let chain = validate_chain(&desc)?;
     let space = if desc.planar {

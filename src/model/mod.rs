@@ -11,7 +11,7 @@
 mod build;
 pub mod frame;
 
-pub use build::{ModelError, load_robot};
+pub use build::{ModelError, build_robot, load_robot};
 pub use frame::Frame;
 
 use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};

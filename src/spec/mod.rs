@@ -9,6 +9,7 @@ pub mod error;
 pub mod requirements;
 pub mod samples;
 pub mod scene;
+pub mod study;
 pub mod urdf;
 
 pub use error::{Location, SpecError};

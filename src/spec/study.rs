@@ -1,0 +1,318 @@
+//! Study files (YAML): a base design, the parameters to vary, the scenes, the objective
+//! and constraints, the sampler and the evaluation grid.
+//!
+//!     name: planar-3r-wall
+//!     base: planar-3r.yaml                 # relative to the study file
+//!     scenes: [../obstacles/wall.yaml]
+//!     parameters:
+//!       - { name: l1, type: length, joint: 1, min: 0.6, max: 1.4 }
+//!       - { name: r, type: radius, min: 0.0, max: 0.05 }        # every link
+//!       - { name: t3, type: joint_type, joint: 3, choices: [revolute, prismatic] }
+//!       - { name: n, type: joint_count, choices: [3, 4] }
+//!     objective:                            # maximised: a weighted sum of figures
+//!       - { figure: w_free, weight: 1.0 }
+//!       - { figure: reach_behind_area, obstacle: wall, weight: 2.0 }
+//!     pareto:                               # optional: figures for the Pareto front
+//!       - { figure: reach_behind_depth, obstacle: wall, sense: max }
+//!       - { figure: singular_interior, sense: min }
+//!     constraints: { total_length: { max: 3.2 }, mass: { max: 6.0 } }
+//!     sampler: { type: sobol, count: 64, seed: 1 }   # grid | random | latin_hypercube | sobol
+//!     evaluation: { resolution: 48, eps: 0.02 }
+
+use std::path::{Path, PathBuf};
+
+use schemars::JsonSchema;
+use serde::Deserialize;
+use serde_saphyr::Spanned;
+
+use super::design::{JointType, at, parse_yaml};
+use super::error::{Location, SpecError, read_text};
+use super::requirements::Figure;
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    pub name: Option<String>,
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The base design file, relative to the study file.
+    #[schemars(with = "String")]
+    pub base: Spanned<String>,
+    #[serde(default)]
+    pub scenes: Vec<String>,
+    #[schemars(with = "Vec<ParameterSpec>")]
+    pub parameters: Vec<Spanned<ParameterSpec>>,
+    #[schemars(with = "Vec<TermSpec>")]
+    pub objective: Vec<Spanned<TermSpec>>,
+    #[serde(default)]
+    #[schemars(with = "Vec<ParetoSpec>")]
+    pub pareto: Vec<Spanned<ParetoSpec>>,
+    #[serde(default)]
+    pub constraints: ConstraintsSpec,
+    #[schemars(with = "SamplerSpec")]
+    pub sampler: Spanned<SamplerSpec>,
+    #[serde(default)]
+    pub evaluation: EvaluationSpec,
+}
+
+/// One design parameter.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ParameterSpec {
+    /// Length of the link after planar joint `joint` (1-based), m.
+    Length {
+        name: String,
+        joint: usize,
+        min: f64,
+        max: f64,
+    },
+    /// Capsule radius of every link, m.
+    Radius { name: String, min: f64, max: f64 },
+    /// Revolute or prismatic, for planar joint `joint`.
+    JointType {
+        name: String,
+        joint: usize,
+        choices: Vec<JointType>,
+    },
+    /// Number of joints: the base design's joints, cut or extended by copies of its last.
+    JointCount { name: String, choices: Vec<usize> },
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TermSpec {
+    pub figure: Figure,
+    #[serde(default)]
+    pub obstacle: Option<String>,
+    pub weight: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Sense {
+    Max,
+    Min,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ParetoSpec {
+    pub figure: Figure,
+    #[serde(default)]
+    pub obstacle: Option<String>,
+    pub sense: Sense,
+}
+
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BoundSpec {
+    pub max: f64,
+}
+
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintsSpec {
+    /// Sum of the link segment lengths, m.
+    #[serde(default)]
+    pub total_length: Option<BoundSpec>,
+    /// Total link mass, kg.
+    #[serde(default)]
+    pub mass: Option<BoundSpec>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SamplerKind {
+    /// Every combination of `levels` values per continuous parameter and every choice.
+    Grid,
+    Random,
+    LatinHypercube,
+    Sobol,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SamplerSpec {
+    #[serde(rename = "type")]
+    pub kind: SamplerKind,
+    /// Designs to sample (grid: ignored, the grid's size).
+    #[serde(default)]
+    pub count: Option<usize>,
+    /// Values per continuous parameter of a grid.
+    #[serde(default)]
+    pub levels: Option<usize>,
+    #[serde(default)]
+    pub seed: u64,
+}
+
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct EvaluationSpec {
+    #[serde(default)]
+    pub resolution: Option<usize>,
+    #[serde(default)]
+    pub eps: Option<f64>,
+}
+
+/// A validated study file, with its text (for the study's fingerprint).
+#[derive(Debug, Clone)]
+pub struct StudyDesc {
+    pub name: String,
+    pub path: PathBuf,
+    pub base: PathBuf,
+    pub scenes: Vec<PathBuf>,
+    pub file: StudyFile,
+    pub text: String,
+    pub location: Location,
+}
+
+impl StudyDesc {
+    pub fn read(path: &Path) -> Result<Self, SpecError> {
+        let text = read_text(path)?;
+        let file: StudyFile = parse_yaml(path, &text)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let loc = |l: &serde_saphyr::Location| at(path, l);
+        if file.parameters.is_empty() {
+            return Err(SpecError::invalid(
+                Location::start(path),
+                "a study needs at least one parameter",
+            ));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for p in &file.parameters {
+            let l = loc(&p.referenced);
+            let name = match &p.value {
+                ParameterSpec::Length {
+                    name,
+                    joint,
+                    min,
+                    max,
+                } => {
+                    if *joint == 0 {
+                        return Err(SpecError::invalid(l, "joints are numbered from 1"));
+                    }
+                    range(*min, *max, 1e-9, &l)?;
+                    name
+                }
+                ParameterSpec::Radius { name, min, max } => {
+                    range(*min, *max, 0.0, &l)?;
+                    name
+                }
+                ParameterSpec::JointType {
+                    name,
+                    joint,
+                    choices,
+                } => {
+                    if *joint == 0 {
+                        return Err(SpecError::invalid(l, "joints are numbered from 1"));
+                    }
+                    if choices.is_empty() {
+                        return Err(SpecError::invalid(l, "choices must not be empty"));
+                    }
+                    name
+                }
+                ParameterSpec::JointCount { name, choices } => {
+                    if choices.is_empty() || choices.contains(&0) {
+                        return Err(SpecError::invalid(
+                            l,
+                            "choices must be joint counts of at least 1",
+                        ));
+                    }
+                    name
+                }
+            };
+            if !names.insert(name.clone()) {
+                return Err(SpecError::invalid(
+                    l,
+                    format!("duplicate parameter name `{name}`"),
+                ));
+            }
+        }
+        if file.objective.is_empty() {
+            return Err(SpecError::invalid(
+                Location::start(path),
+                "a study needs an objective: a list of {figure, weight}",
+            ));
+        }
+        for t in &file.objective {
+            per_obstacle(t.value.figure, &t.value.obstacle, &loc(&t.referenced))?;
+            if !t.value.weight.is_finite() {
+                return Err(SpecError::invalid(
+                    loc(&t.referenced),
+                    "weight must be finite",
+                ));
+            }
+        }
+        for t in &file.pareto {
+            per_obstacle(t.value.figure, &t.value.obstacle, &loc(&t.referenced))?;
+        }
+        let s = &file.sampler;
+        match s.value.kind {
+            SamplerKind::Grid => {
+                if s.value.levels.is_some_and(|l| l < 2) {
+                    return Err(SpecError::invalid(
+                        loc(&s.referenced),
+                        "a grid needs at least 2 levels per parameter",
+                    ));
+                }
+            }
+            _ => {
+                if s.value.count.is_none_or(|c| c == 0) {
+                    return Err(SpecError::invalid(
+                        loc(&s.referenced),
+                        "this sampler needs `count` (designs to sample, > 0)",
+                    ));
+                }
+            }
+        }
+        if file.evaluation.resolution.is_some_and(|r| r < 2) {
+            return Err(SpecError::invalid(
+                Location::start(path),
+                "evaluation.resolution must be at least 2",
+            ));
+        }
+        let name = file.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map_or("study".into(), |s| s.to_string_lossy().into_owned())
+        });
+        Ok(Self {
+            name,
+            path: path.to_path_buf(),
+            base: dir.join(&file.base.value),
+            scenes: file.scenes.iter().map(|s| dir.join(s)).collect(),
+            location: loc(&file.base.referenced),
+            file,
+            text,
+        })
+    }
+}
+
+fn range(min: f64, max: f64, least: f64, l: &Location) -> Result<(), SpecError> {
+    if !(min.is_finite() && max.is_finite() && min >= least && min <= max) {
+        return Err(SpecError::invalid(
+            l.clone(),
+            format!("expected finite bounds with {least} <= min <= max, got [{min}, {max}]"),
+        ));
+    }
+    Ok(())
+}
+
+fn per_obstacle(f: Figure, obstacle: &Option<String>, l: &Location) -> Result<(), SpecError> {
+    match (f.per_obstacle(), obstacle) {
+        (true, None) => Err(SpecError::invalid(
+            l.clone(),
+            format!(
+                "{} belongs to one obstacle: name it with `obstacle`",
+                f.name()
+            ),
+        )),
+        (false, Some(_)) => Err(SpecError::invalid(
+            l.clone(),
+            format!(
+                "{} is a figure of the whole design: remove `obstacle`",
+                f.name()
+            ),
+        )),
+        _ => Ok(()),
+    }
+}

@@ -1,0 +1,177 @@
+//! The design space of a study: parameters, their values, and a candidate design made
+//! by applying values to the base design file.
+
+use serde_saphyr::{Location as YamlLocation, Spanned};
+
+use crate::spec::design::{DesignFile, JointType};
+use crate::spec::study::ParameterSpec;
+
+/// A parameter's value in one design.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Choice(String),
+    Count(usize),
+}
+
+impl Value {
+    pub fn to_json(&self) -> serde_json::Value {
+        match self {
+            Value::Real(v) => serde_json::json!(v),
+            Value::Choice(s) => serde_json::json!(s),
+            Value::Count(n) => serde_json::json!(n),
+        }
+    }
+
+    /// As a number, for plots and optimisers (choices: their index).
+    pub fn as_f64(&self, p: &ParameterSpec) -> f64 {
+        match (self, p) {
+            (Value::Real(v), _) => *v,
+            (Value::Count(n), _) => *n as f64,
+            (Value::Choice(s), ParameterSpec::JointType { choices, .. }) => choices
+                .iter()
+                .position(|c| joint_type_name(*c) == s)
+                .unwrap_or(0)
+                as f64,
+            (Value::Choice(_), _) => 0.0,
+        }
+    }
+}
+
+pub fn parameter_name(p: &ParameterSpec) -> &str {
+    match p {
+        ParameterSpec::Length { name, .. }
+        | ParameterSpec::Radius { name, .. }
+        | ParameterSpec::JointType { name, .. }
+        | ParameterSpec::JointCount { name, .. } => name,
+    }
+}
+
+/// Discrete choices of a parameter (None for a continuous one).
+pub fn choices(p: &ParameterSpec) -> Option<usize> {
+    match p {
+        ParameterSpec::Length { .. } | ParameterSpec::Radius { .. } => None,
+        ParameterSpec::JointType { choices, .. } => Some(choices.len()),
+        ParameterSpec::JointCount { choices, .. } => Some(choices.len()),
+    }
+}
+
+fn joint_type_name(t: JointType) -> &'static str {
+    match t {
+        JointType::Revolute => "revolute",
+        JointType::Prismatic => "prismatic",
+    }
+}
+
+/// The value at unit coordinate u in [0, 1): continuous parameters map linearly onto
+/// [min, max], discrete ones pick choice floor(u k).
+pub fn value_at(p: &ParameterSpec, u: f64) -> Value {
+    let u = u.clamp(0.0, 1.0);
+    let pick = |k: usize| ((u * k as f64) as usize).min(k - 1);
+    match p {
+        ParameterSpec::Length { min, max, .. } | ParameterSpec::Radius { min, max, .. } => {
+            Value::Real(min + (max - min) * u)
+        }
+        ParameterSpec::JointType { choices, .. } => {
+            Value::Choice(joint_type_name(choices[pick(choices.len())]).to_string())
+        }
+        ParameterSpec::JointCount { choices, .. } => Value::Count(choices[pick(choices.len())]),
+    }
+}
+
+/// The base design with these values applied: joint count first (cut, or extended by
+/// copies of the last joint named `<name>_<k>`), then joint types, lengths and radii.
+/// Errors say why the values do not fit the base design.
+pub fn apply(
+    base: &DesignFile,
+    params: &[ParameterSpec],
+    values: &[Value],
+) -> Result<DesignFile, String> {
+    let mut d = base.clone();
+    let needs_planar = params
+        .iter()
+        .any(|p| !matches!(p, ParameterSpec::Radius { .. }));
+    if needs_planar && d.planar.is_none() {
+        return Err(
+            "length, joint type and joint count parameters need a planar base design".into(),
+        );
+    }
+    // Home and home_deg are per joint: a changed joint count or type invalidates them.
+    let mut reset_home = false;
+    for (p, v) in params.iter().zip(values) {
+        if let (ParameterSpec::JointCount { .. }, Value::Count(n)) = (p, v) {
+            let joints = &mut d.planar.as_mut().expect("checked").value.joints;
+            if *n < joints.len() {
+                joints.truncate(*n);
+            }
+            let last = joints
+                .last()
+                .cloned()
+                .ok_or("the base design has no joints")?;
+            let mut k = 1;
+            while joints.len() < *n {
+                let mut j = last.clone();
+                let stem = j.value.name.clone().unwrap_or_else(|| "joint".into());
+                j.value.name = Some(format!("{stem}_{k}"));
+                joints.push(j);
+                k += 1;
+            }
+            reset_home = true;
+        }
+    }
+    for (p, v) in params.iter().zip(values) {
+        match (p, v) {
+            (ParameterSpec::JointType { joint, .. }, Value::Choice(c)) => {
+                let joints = &mut d.planar.as_mut().expect("checked").value.joints;
+                if let Some(j) = joints.get_mut(joint - 1) {
+                    j.value.kind = if c == "prismatic" {
+                        JointType::Prismatic
+                    } else {
+                        JointType::Revolute
+                    };
+                    if j.value.kind == JointType::Prismatic && j.value.limits.upper.is_none() {
+                        // A prismatic joint needs a bounded stroke: up to its link length.
+                        j.value.limits.lower = Some(0.0);
+                        j.value.limits.upper = Some(j.value.length.value);
+                        j.value.limits.lower_deg = None;
+                        j.value.limits.upper_deg = None;
+                    }
+                    reset_home = true;
+                }
+            }
+            (ParameterSpec::Length { joint, .. }, Value::Real(l)) => {
+                let joints = &mut d.planar.as_mut().expect("checked").value.joints;
+                if let Some(j) = joints.get_mut(joint - 1) {
+                    j.value.length.value = *l;
+                }
+            }
+            (ParameterSpec::Radius { .. }, Value::Real(r)) => {
+                let set = |radius: &mut Option<Spanned<f64>>| {
+                    *radius = Some(Spanned::new(
+                        *r,
+                        YamlLocation::UNKNOWN,
+                        YamlLocation::UNKNOWN,
+                    ));
+                };
+                if let Some(p) = d.planar.as_mut() {
+                    p.value
+                        .joints
+                        .iter_mut()
+                        .for_each(|j| set(&mut j.value.radius));
+                }
+                if let Some(s) = d.spatial.as_mut() {
+                    s.value
+                        .joints
+                        .iter_mut()
+                        .for_each(|j| set(&mut j.value.radius));
+                }
+            }
+            _ => {}
+        }
+    }
+    if reset_home {
+        d.home = None;
+        d.home_deg = None;
+    }
+    Ok(d)
+}

@@ -1,0 +1,181 @@
+//! Studies: determinism over threads, shards and merge, resume after SIGKILL.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use assert_cmd::Command;
+use common::{repo, run_ok};
+
+/// A small study (12 designs on a coarse grid) written next to `dir`.
+fn small_study(dir: &Path, count: usize) -> PathBuf {
+    let p = dir.join("study.yaml");
+    std::fs::write(
+        &p,
+        format!(
+            "name: small\nbase: {}\nscenes: [{}]\nparameters:\n  - {{ name: l1, type: length, joint: 1, min: 0.6, max: 1.4 }}\n  - {{ name: l3, type: length, joint: 3, min: 0.6, max: 1.4 }}\n  - {{ name: t3, type: joint_type, joint: 3, choices: [revolute, prismatic] }}\nobjective:\n  - {{ figure: w_free, weight: 1.0 }}\n  - {{ figure: reach_behind_area, obstacle: wall, weight: 2.0 }}\nconstraints: {{ total_length: {{ max: 3.4 }} }}\nsampler: {{ type: latin_hypercube, count: {count}, seed: 3 }}\nevaluation: {{ resolution: 20 }}\n",
+            repo("designs/planar-3r.yaml").display(),
+            repo("obstacles/wall.yaml").display()
+        ),
+    )
+    .unwrap();
+    p
+}
+
+fn study(args: &[&str]) -> Command {
+    let mut c = Command::cargo_bin("redarm").unwrap();
+    c.arg("study").args(args);
+    c
+}
+
+fn results(dir: &Path) -> (Vec<u8>, Vec<u8>) {
+    (
+        std::fs::read(dir.join("results.jsonl")).unwrap(),
+        std::fs::read(dir.join("results.csv")).unwrap(),
+    )
+}
+
+#[test]
+fn same_results_for_one_and_two_threads() {
+    let d = tempfile::tempdir().unwrap();
+    let s = small_study(d.path(), 12);
+    let (a, b) = (d.path().join("a"), d.path().join("b"));
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+        "--threads",
+        "1",
+    ]));
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+        "--threads",
+        "2",
+    ]));
+    assert_eq!(results(&a), results(&b));
+    let text = String::from_utf8(results(&a).0).unwrap();
+    assert_eq!(text.lines().count(), 13, "a header and one row per design");
+    assert!(text.contains("\"status\":\"ok\""));
+}
+
+/// Shards run by hand, out of order, merge into the single-process results byte for
+/// byte; a missing shard makes merge fail and say which.
+#[test]
+fn shards_merge_to_the_single_run() {
+    let d = tempfile::tempdir().unwrap();
+    let s = small_study(d.path(), 12);
+    let single = d.path().join("single");
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        single.to_str().unwrap(),
+    ]));
+    let sharded = d.path().join("sharded");
+    for k in ["3/3", "1/3"] {
+        run_ok(&mut study(&[
+            s.to_str().unwrap(),
+            "--out",
+            sharded.to_str().unwrap(),
+            "--shard",
+            k,
+        ]));
+    }
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .arg("merge")
+        .arg(&sharded)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("shards [2] of 3 are missing"), "{err}");
+    // K from the Slurm array index.
+    run_ok(
+        study(&[
+            s.to_str().unwrap(),
+            "--out",
+            sharded.to_str().unwrap(),
+            "--shard",
+            "/3",
+        ])
+        .env("SLURM_ARRAY_TASK_ID", "2"),
+    );
+    run_ok(
+        Command::cargo_bin("redarm")
+            .unwrap()
+            .arg("merge")
+            .arg(&sharded),
+    );
+    assert_eq!(results(&single), results(&sharded));
+}
+
+/// Killed with SIGKILL at several points and resumed each time, a study ends with the
+/// results of an uninterrupted run; a torn last journal line is cut off, not duplicated.
+#[test]
+fn resumes_after_sigkill_without_losing_or_duplicating_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let s = small_study(d.path(), 16);
+    let clean = d.path().join("clean");
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        clean.to_str().unwrap(),
+    ]));
+    let killed = d.path().join("killed");
+    let bin = assert_cmd::cargo::cargo_bin("redarm");
+    let mut kills = 0;
+    for delay_ms in [150u64, 300, 450, 600, 900] {
+        let mut child = std::process::Command::new(&bin)
+            .args([
+                "study",
+                s.to_str().unwrap(),
+                "--out",
+                killed.to_str().unwrap(),
+                "--resume",
+                "--threads",
+                "1",
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap(); // SIGKILL on Unix
+            kills += 1;
+        }
+        child.wait().unwrap();
+        if killed.join("results.jsonl").exists() {
+            break;
+        }
+        // Simulate a kill in the middle of writing a row.
+        let journal = killed.join("journal.jsonl");
+        if journal.exists() {
+            let mut f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(&journal)
+                .unwrap();
+            std::io::Write::write_all(&mut f, b"{\"index\":3,\"parame").unwrap();
+        }
+    }
+    assert!(
+        kills >= 1,
+        "the study finished before any kill: make it longer"
+    );
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        killed.to_str().unwrap(),
+        "--resume",
+    ]));
+    assert_eq!(results(&clean), results(&killed));
+    // Without --resume an existing run is not overwritten.
+    let out = study(&[s.to_str().unwrap(), "--out", killed.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pass --resume"));
+}
