@@ -19,5 +19,5 @@ pareto:
   - { figure: reach_behind_depth, obstacle: wall, sense: max }
   - { figure: w_free, sense: max }
 constraints: { total_length: { max: 3.6 } }
-sampler: { type: sobol, count: 64, seed: 7 }
+sampler: { type: sobol, count: 256, seed: 7 }
 evaluation: { resolution: 48 }

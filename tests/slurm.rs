@@ -26,7 +26,12 @@ fn study_as_a_slurm_job_array_equals_a_single_run() {
     let bin = assert_cmd::cargo::cargo_bin("redarm");
     let single = d.path().join("single");
     let ok = Command::new(&bin)
-        .args(["study", study.to_str().unwrap(), "--out", single.to_str().unwrap()])
+        .args([
+            "study",
+            study.to_str().unwrap(),
+            "--out",
+            single.to_str().unwrap(),
+        ])
         .status()
         .unwrap();
     assert!(ok.success());
@@ -38,7 +43,14 @@ fn study_as_a_slurm_job_array_equals_a_single_run() {
         array.display()
     );
     let out = Command::new("sbatch")
-        .args(["--array=1-4", "--wait", "--output", d.path().join("slurm-%A_%a.out").to_str().unwrap(), "--wrap", &wrap])
+        .args([
+            "--array=1-4",
+            "--wait",
+            "--output",
+            d.path().join("slurm-%A_%a.out").to_str().unwrap(),
+            "--wrap",
+            &wrap,
+        ])
         .output()
         .expect("sbatch runs");
     assert!(
@@ -48,9 +60,16 @@ fn study_as_a_slurm_job_array_equals_a_single_run() {
         String::from_utf8_lossy(&out.stderr)
     );
     for k in 1..=4 {
-        assert!(array.join(format!("shard-{k}-of-4/results.jsonl")).exists(), "shard {k} did not finish");
+        assert!(
+            array.join(format!("shard-{k}-of-4/results.jsonl")).exists(),
+            "shard {k} did not finish"
+        );
     }
-    let merged = Command::new(&bin).arg("merge").arg(&array).status().unwrap();
+    let merged = Command::new(&bin)
+        .arg("merge")
+        .arg(&array)
+        .status()
+        .unwrap();
     assert!(merged.success());
     for f in ["results.jsonl", "results.csv"] {
         assert_eq!(

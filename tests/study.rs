@@ -117,7 +117,7 @@ fn shards_merge_to_the_single_run() {
 #[test]
 fn resumes_after_sigkill_without_losing_or_duplicating_rows() {
     let d = tempfile::tempdir().unwrap();
-    let s = small_study(d.path(), 16);
+    let s = small_study(d.path(), 32);
     let clean = d.path().join("clean");
     run_ok(&mut study(&[
         s.to_str().unwrap(),
@@ -178,4 +178,55 @@ fn resumes_after_sigkill_without_losing_or_duplicating_rows() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("pass --resume"));
+}
+
+/// `--report` writes Markdown and HTML with the ranking, the Pareto front and plots, and
+/// maps of the best designs; `redarm report` renders the same from results alone.
+#[test]
+fn reports_rank_designs_and_plot_them() {
+    let d = tempfile::tempdir().unwrap();
+    let s = small_study(d.path(), 8);
+    let text = std::fs::read_to_string(&s).unwrap().replace(
+        "constraints:",
+        "pareto:\n  - { figure: w_free, sense: max }\n  - { figure: singular_interior, sense: min }\nconstraints:",
+    );
+    std::fs::write(&s, text).unwrap();
+    let out = d.path().join("out");
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+    ]));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for part in [
+        "# Study `small`",
+        "## Ranking",
+        "## Pareto front",
+        "report-0-pareto.svg",
+        "best-1-design-",
+    ] {
+        assert!(md.contains(part), "report lacks {part}");
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.starts_with("<!doctype html>") && html.contains("<table>"));
+    for img in md.lines().filter_map(|l| {
+        l.strip_prefix("![")
+            .and_then(|r| r.split_once("]("))
+            .map(|(_, f)| f.trim_end_matches(')'))
+    }) {
+        assert!(out.join(img).exists(), "{img} is linked but missing");
+    }
+    let again = d.path().join("again.md");
+    run_ok(Command::cargo_bin("redarm").unwrap().args([
+        "report",
+        out.join("results.jsonl").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]));
+    assert!(
+        std::fs::read_to_string(&again)
+            .unwrap()
+            .contains("## Ranking")
+    );
 }

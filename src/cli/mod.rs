@@ -152,6 +152,17 @@ pub enum Command {
         threads: Option<usize>,
         #[arg(long)]
         json: bool,
+        /// Also write report.md and report.html (with maps of the best designs) into
+        /// the output directory.
+        #[arg(long)]
+        report: bool,
+    },
+    /// Study reports (Markdown or HTML by the extension of --out) with SVG plots.
+    Report {
+        #[arg(required = true)]
+        results: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Merge the shards of a study run (checks completeness and that they are one study).
     Merge { dir: PathBuf },
@@ -261,6 +272,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             resume,
             threads,
             json,
+            report,
         } => study::run(&study::StudyArgs {
             study: &study,
             out: out.as_deref(),
@@ -268,7 +280,9 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             resume,
             threads,
             json,
+            report,
         }),
+        Command::Report { results, out } => study::report(&results, &out),
         Command::Merge { dir } => study::merge(&dir),
         Command::Check { files, junit } => check::run(&files, junit.as_deref()),
         Command::Schema => {

@@ -5,6 +5,8 @@ use std::process::ExitCode;
 
 use super::progress::Progress;
 use super::{CliError, output};
+use crate::fom;
+use crate::report::{self, study::StudyResults};
 use crate::study::run::{self, RunOptions};
 use crate::study::{Study, StudyError};
 
@@ -50,6 +52,7 @@ pub struct StudyArgs<'a> {
     pub resume: bool,
     pub threads: Option<usize>,
     pub json: bool,
+    pub report: bool,
 }
 
 pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
@@ -68,6 +71,13 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     let started = std::time::Instant::now();
     let summary = run::run(&study, &opts, &|d, t| progress.update(d, t))?;
     progress.finish();
+    if a.report {
+        if opts.shard.is_some() {
+            eprintln!("note: a shard writes no report: merge the shards, then run `redarm report`");
+        } else {
+            study_report(&study, &summary.dir)?;
+        }
+    }
     eprintln!(
         "study {}: {} designs ({} evaluated now, {} from an earlier run), {} ok, in {:.1} s",
         study.desc.name,
@@ -101,4 +111,89 @@ pub fn merge(dir: &Path) -> Result<ExitCode, CliError> {
         dir.join("results.jsonl").display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Read a results file (or the results.jsonl in a directory).
+fn read_results(path: &Path) -> Result<StudyResults, CliError> {
+    let file = if path.is_dir() {
+        path.join("results.jsonl")
+    } else {
+        path.to_path_buf()
+    };
+    let text = std::fs::read_to_string(&file).map_err(|source| CliError::Write {
+        path: file.clone(),
+        source,
+    })?;
+    StudyResults::parse(&text).map_err(|e| CliError::Usage(format!("{}: {e}", file.display())))
+}
+
+/// Write a report (Markdown or HTML by the extension of `out`) and its SVGs beside it.
+fn write_report(
+    studies: &[StudyResults],
+    out: &Path,
+    extra: &[(String, String)],
+) -> Result<(), CliError> {
+    let html = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("html") || e.eq_ignore_ascii_case("htm"));
+    let stem = out
+        .file_stem()
+        .map_or("report".into(), |s| s.to_string_lossy().into_owned());
+    let dir = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let r = report::study::render(studies, &format!("{stem}-"), html, extra)?;
+    for (name, svg) in &r.svgs {
+        output::write_atomic(&dir.join(name), svg.as_bytes())?;
+    }
+    output::write_atomic(out, r.text.as_bytes())?;
+    eprintln!("wrote {} and {} plots", out.display(), r.svgs.len());
+    Ok(())
+}
+
+/// `redarm report RESULTS... --out FILE`.
+pub fn report(results: &[std::path::PathBuf], out: &Path) -> Result<ExitCode, CliError> {
+    let studies = results
+        .iter()
+        .map(|p| read_results(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    write_report(&studies, out, &[])?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// After a whole (unsharded) run: report.md and report.html in the run directory, with
+/// workspace maps of the three best designs.
+pub fn study_report(study: &Study, dir: &Path) -> Result<(), CliError> {
+    let results = read_results(dir)?;
+    let mut extra = Vec::new();
+    for (k, row) in results.ranked().iter().take(3).enumerate() {
+        let index = row["index"].as_u64().unwrap_or(0) as usize;
+        let Ok(robot) = study.robot(index) else {
+            continue;
+        };
+        let eval = fom::evaluate(&robot, &study.scene, &study.eval, &|_, _| {})?;
+        let maps = report::plot::workspace_maps(
+            &robot,
+            &study.scene,
+            &eval,
+            std::slice::from_ref(&robot.home),
+        )?;
+        for (name, svg) in maps {
+            let file = format!("best-{}-design-{index}-{name}", k + 1);
+            output::write_atomic(&dir.join(&file), svg.as_bytes())?;
+            extra.push((file, format!("best design {} (#{index}): {name}", k + 1)));
+        }
+    }
+    write_report(
+        std::slice::from_ref(&results),
+        &dir.join("report.md"),
+        &extra,
+    )?;
+    write_report(
+        std::slice::from_ref(&results),
+        &dir.join("report.html"),
+        &extra,
+    )?;
+    Ok(())
 }

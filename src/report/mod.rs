@@ -3,3 +3,4 @@
 
 pub mod junit;
 pub mod plot;
+pub mod study;

@@ -16,7 +16,7 @@ use crate::selfmotion::SelfMotion;
 /// A plot that could not be drawn.
 #[derive(Debug, thiserror::Error)]
 #[error("plot: {0}")]
-pub struct PlotError(String);
+pub struct PlotError(pub String);
 
 fn err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError(format!("{e:?}"))
@@ -396,4 +396,75 @@ fn arms_panel<DB: DrawingBackend>(
         }
     }
     draw_arms(&mut chart, robot, &arms, projection)
+}
+
+/// A scatter plot: `points` in grey-blue, `highlight` (e.g. a Pareto front) in red and
+/// joined in x order. Axis labels carry their units.
+pub fn scatter(
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    points: &[(f64, f64)],
+    highlight: &[(f64, f64)],
+) -> Result<String, PlotError> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let all: Vec<(f64, f64)> = points
+        .iter()
+        .chain(highlight)
+        .filter(finite)
+        .copied()
+        .collect();
+    let range = |f: fn(&(f64, f64)) -> f64| {
+        let lo = all.iter().map(f).fold(f64::INFINITY, f64::min);
+        let hi = all.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+        if !lo.is_finite() {
+            (0.0, 1.0)
+        } else {
+            let pad = 0.05 * (hi - lo).max(1e-9);
+            (lo - pad, hi + pad)
+        }
+    };
+    let (x0, x1) = range(|p| p.0);
+    let (y0, y1) = range(|p| p.1);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (520, 380)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(xlabel)
+            .y_desc(ylabel)
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .filter(finite)
+                    .map(|&p| Circle::new(p, 3, BEHIND.mix(0.7).filled())),
+            )
+            .map_err(err)?;
+        if !highlight.is_empty() {
+            let mut front: Vec<(f64, f64)> = highlight.iter().filter(finite).copied().collect();
+            front.sort_by(|a, b| a.0.total_cmp(&b.0));
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    front.clone(),
+                    SINGULAR.stroke_width(1),
+                )))
+                .map_err(err)?;
+            chart
+                .draw_series(front.iter().map(|&p| Circle::new(p, 4, SINGULAR.filled())))
+                .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
 }

@@ -6,6 +6,7 @@
 //! A design's row depends only on the study and its index (never on threads, shards or
 //! the order designs finish), so every way of running a study gives the same results.
 
+pub mod pareto;
 pub mod run;
 pub mod sampler;
 pub mod space;
@@ -118,8 +119,9 @@ impl Study {
                     Space::Spatial => 12,
                 }),
             eps: desc.file.evaluation.eps.unwrap_or(0.02),
-            // Designs run in parallel; each design's grid runs on the calling thread.
-            threads: Some(1),
+            // Designs and their grid lines share the study's thread pool (results do
+            // not depend on how rayon spreads them).
+            threads: None,
             memory_limit: fom::available_memory(),
             ..EvalOptions::default()
         };
@@ -209,18 +211,28 @@ impl Study {
         Json::Object(row)
     }
 
-    fn evaluate_into(&self, values: &[Value], row: &mut Map<String, Json>) -> String {
-        let file = match space::apply(&self.base.file, &self.params, values) {
-            Ok(f) => f,
-            Err(e) => return format!("invalid: {e}"),
-        };
+    /// The robot of design `index` (Err: why the values do not make a valid design).
+    pub fn robot(&self, index: usize) -> Result<crate::model::Robot, String> {
+        let values = self.values(index);
+        self.robot_of(&values)
+    }
+
+    fn robot_of(&self, values: &[Value]) -> Result<crate::model::Robot, String> {
+        let file = space::apply(&self.base.file, &self.params, values)?;
         let design = LoadedDesign {
             path: self.base.path.clone(),
             file,
         };
-        let robot = match build_robot(&design, None) {
+        let mut robot =
+            build_robot(&design, None).map_err(|crate::model::ModelError::Spec(e)| e.message())?;
+        robot.notes.clear();
+        Ok(robot)
+    }
+
+    fn evaluate_into(&self, values: &[Value], row: &mut Map<String, Json>) -> String {
+        let robot = match self.robot_of(values) {
             Ok(r) => r,
-            Err(crate::model::ModelError::Spec(e)) => return format!("invalid: {}", e.message()),
+            Err(e) => return format!("invalid: {e}"),
         };
         let total_length: f64 = robot.chain.segment_lengths().iter().sum();
         let mass = robot.chain.mass();

@@ -56,6 +56,14 @@ pub fn header(study: &Study) -> Json {
         "designs": study.len(),
         "parameters": study.params.iter().map(|p| space::parameter_name(p).to_string()).collect::<Vec<_>>(),
         "figures": study.figure_columns().iter().map(|(f, o)| column_name(*f, o.as_deref())).collect::<Vec<_>>(),
+        "objective": study.desc.file.objective.iter().map(|t| json!({
+            "column": column_name(t.value.figure, t.value.obstacle.as_deref()),
+            "weight": t.value.weight,
+        })).collect::<Vec<_>>(),
+        "pareto": study.desc.file.pareto.iter().map(|t| json!({
+            "column": column_name(t.value.figure, t.value.obstacle.as_deref()),
+            "sense": match t.value.sense { crate::spec::study::Sense::Max => "max", crate::spec::study::Sense::Min => "min" },
+        })).collect::<Vec<_>>(),
     })
 }
 

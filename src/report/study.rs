@@ -1,0 +1,315 @@
+//! Study reports in Markdown and HTML (minijinja), with SVG plots: the ranking, the
+//! score and each figure against each parameter, the Pareto front, and (when the caller
+//! supplies them) maps of the best designs in their scenes.
+
+use minijinja::{Environment, context};
+use serde::Serialize;
+use serde_json::Value as Json;
+
+use super::plot::{self, PlotError};
+use crate::study::pareto;
+
+/// One study's results file, parsed.
+#[derive(Debug, Clone)]
+pub struct StudyResults {
+    pub header: Json,
+    pub rows: Vec<Json>,
+}
+
+impl StudyResults {
+    /// Parse results.jsonl text: a header line, then one row per design.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let mut lines = text.lines();
+        let header: Json = lines
+            .next()
+            .and_then(|l| serde_json::from_str(l).ok())
+            .filter(|h: &Json| h.get("fingerprint").is_some())
+            .ok_or("not a study results file: the first line is not its header")?;
+        let rows = lines
+            .enumerate()
+            .map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("row {}: {e}", i + 1)))
+            .collect::<Result<Vec<Json>, _>>()?;
+        Ok(Self { header, rows })
+    }
+
+    pub fn name(&self) -> &str {
+        self.header["study"].as_str().unwrap_or("study")
+    }
+
+    fn names(&self, key: &str) -> Vec<String> {
+        self.header[key]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|v| v.as_str().map(String::from))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    pub fn parameters(&self) -> Vec<String> {
+        self.names("parameters")
+    }
+
+    pub fn figures(&self) -> Vec<String> {
+        self.names("figures")
+    }
+
+    /// Rows with status ok, best score first (ties by index).
+    pub fn ranked(&self) -> Vec<&Json> {
+        let mut ok: Vec<&Json> = self.rows.iter().filter(|r| r["status"] == "ok").collect();
+        ok.sort_by(|a, b| {
+            let s = |r: &Json| r["score"].as_f64().unwrap_or(f64::NEG_INFINITY);
+            s(b).total_cmp(&s(a))
+                .then(a["index"].as_u64().cmp(&b["index"].as_u64()))
+        });
+        ok
+    }
+
+    /// Indices (into `ranked()`) of the Pareto front over the header's `pareto` columns.
+    pub fn front(&self) -> Vec<usize> {
+        let cols: Vec<(String, f64)> = self.header["pareto"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|p| {
+                        let sign = if p["sense"] == "min" { -1.0 } else { 1.0 };
+                        Some((p["column"].as_str()?.to_string(), sign))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        if cols.is_empty() {
+            return Vec::new();
+        }
+        let ranked = self.ranked();
+        let points: Vec<Vec<f64>> = ranked
+            .iter()
+            .map(|r| {
+                cols.iter()
+                    .map(|(c, s)| s * r["figures"][c].as_f64().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect();
+        pareto::ranks(&points)
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| **r == 0)
+            .map(|(i, _)| i)
+            .collect()
+    }
+}
+
+/// A number as a parameter axis value (choices by their position).
+fn numeric(v: &Json, choices: &mut Vec<String>) -> f64 {
+    match v {
+        Json::Number(n) => n.as_f64().unwrap_or(f64::NAN),
+        Json::String(s) => {
+            let i = choices.iter().position(|c| c == s).unwrap_or_else(|| {
+                choices.push(s.clone());
+                choices.len() - 1
+            });
+            i as f64
+        }
+        _ => f64::NAN,
+    }
+}
+
+fn fmt(v: &Json) -> String {
+    match v {
+        Json::Number(n) if n.is_u64() || n.is_i64() => n.to_string(),
+        Json::Number(n) => n
+            .as_f64()
+            .map_or_else(|| n.to_string(), |x| format!("{x:.4}")),
+        Json::String(s) => s.clone(),
+        Json::Null => "-".into(),
+        other => other.to_string(),
+    }
+}
+
+#[derive(Serialize)]
+struct Section {
+    name: String,
+    designs: usize,
+    ok: usize,
+    infeasible: usize,
+    failed: usize,
+    columns: Vec<String>,
+    ranking: Vec<Vec<String>>,
+    front: Vec<Vec<String>>,
+    images: Vec<(String, String)>,
+}
+
+/// A rendered report: the Markdown or HTML text and the SVG files it links.
+pub struct Rendered {
+    pub text: String,
+    pub svgs: Vec<(String, String)>,
+}
+
+/// Render studies (one section each). `prefix` names the SVG files; `extra_images` are
+/// (file, caption) pairs already written by the caller (maps of the best designs).
+pub fn render(
+    studies: &[StudyResults],
+    prefix: &str,
+    html: bool,
+    extra_images: &[(String, String)],
+) -> Result<Rendered, PlotError> {
+    let mut svgs = Vec::new();
+    let mut sections = Vec::new();
+    for (si, s) in studies.iter().enumerate() {
+        let ranked = s.ranked();
+        let params = s.parameters();
+        let figures = s.figures();
+        let mut images = Vec::new();
+        let tag = format!("{prefix}{si}");
+        for p in &params {
+            let mut choices = Vec::new();
+            let xs: Vec<f64> = ranked
+                .iter()
+                .map(|r| numeric(&r["parameters"][p], &mut choices))
+                .collect();
+            let xlabel = if choices.is_empty() {
+                p.clone()
+            } else {
+                format!("{p} ({})", choices.join(" = 0, "))
+            };
+            let score: Vec<(f64, f64)> = xs
+                .iter()
+                .zip(&ranked)
+                .map(|(x, r)| (*x, r["score"].as_f64().unwrap_or(f64::NAN)))
+                .collect();
+            let name = format!("{tag}-score-vs-{p}.svg");
+            svgs.push((
+                name.clone(),
+                plot::scatter(&format!("score against {p}"), &xlabel, "score", &score, &[])?,
+            ));
+            images.push((name, format!("score against {p}")));
+            for f in &figures {
+                let pts: Vec<(f64, f64)> = xs
+                    .iter()
+                    .zip(&ranked)
+                    .map(|(x, r)| (*x, r["figures"][f].as_f64().unwrap_or(f64::NAN)))
+                    .collect();
+                let name = format!("{tag}-{}-vs-{p}.svg", f.replace(['[', ']'], "_"));
+                svgs.push((
+                    name.clone(),
+                    plot::scatter(&format!("{f} against {p}"), &xlabel, f, &pts, &[])?,
+                ));
+                images.push((name, format!("{f} against {p}")));
+            }
+        }
+        let front = s.front();
+        let pareto_cols: Vec<String> = s.header["pareto"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|p| p["column"].as_str().map(String::from))
+                    .collect()
+            })
+            .unwrap_or_default();
+        if pareto_cols.len() >= 2 {
+            let get = |r: &Json, c: &str| r["figures"][c].as_f64().unwrap_or(f64::NAN);
+            let all: Vec<(f64, f64)> = ranked
+                .iter()
+                .map(|r| (get(r, &pareto_cols[0]), get(r, &pareto_cols[1])))
+                .collect();
+            let hi: Vec<(f64, f64)> = front.iter().map(|&i| all[i]).collect();
+            let name = format!("{tag}-pareto.svg");
+            svgs.push((
+                name.clone(),
+                plot::scatter("Pareto front", &pareto_cols[0], &pareto_cols[1], &all, &hi)?,
+            ));
+            images.insert(0, (name, "Pareto front (red)".into()));
+        }
+        let mut columns = vec!["rank".to_string(), "design".to_string()];
+        columns.extend(params.iter().cloned());
+        columns.push("score".into());
+        columns.extend(figures.iter().cloned());
+        let row_cells = |k: usize, r: &Json| {
+            let mut c = vec![(k + 1).to_string(), fmt(&r["index"])];
+            c.extend(params.iter().map(|p| fmt(&r["parameters"][p])));
+            c.push(fmt(&r["score"]));
+            c.extend(figures.iter().map(|f| fmt(&r["figures"][f])));
+            c
+        };
+        let count = |prefix: &str| {
+            s.rows
+                .iter()
+                .filter(|r| r["status"].as_str().is_some_and(|t| t.starts_with(prefix)))
+                .count()
+        };
+        if si == 0 {
+            images.extend(extra_images.iter().cloned());
+        }
+        sections.push(Section {
+            name: s.name().to_string(),
+            designs: s.rows.len(),
+            ok: ranked.len(),
+            infeasible: count("infeasible"),
+            failed: count("failed") + count("invalid"),
+            ranking: ranked
+                .iter()
+                .take(10)
+                .enumerate()
+                .map(|(k, r)| row_cells(k, r))
+                .collect(),
+            front: front.iter().map(|&i| row_cells(i, ranked[i])).collect(),
+            columns,
+            images,
+        });
+    }
+    let mut env = Environment::new();
+    env.add_template("md", MARKDOWN).expect("valid template");
+    env.add_template("html", HTML).expect("valid template");
+    let text = env
+        .get_template(if html { "html" } else { "md" })
+        .and_then(|t| {
+            t.render(
+                context! { sections => minijinja::Value::from(minijinja::value::Serde(&sections)) },
+            )
+        })
+        .map_err(|e| PlotError(format!("template: {e}")))?;
+    Ok(Rendered { text, svgs })
+}
+
+const MARKDOWN: &str = r#"{% for s in sections %}# Study `{{ s.name }}`
+
+{{ s.designs }} designs: {{ s.ok }} evaluated, {{ s.infeasible }} infeasible, {{ s.failed }} failed or invalid.
+
+## Ranking (best score first)
+
+| {{ s.columns | join(" | ") }} |
+|{% for c in s.columns %} --- |{% endfor %}
+{% for r in s.ranking %}| {{ r | join(" | ") }} |
+{% endfor %}
+{% if s.front %}## Pareto front
+
+| {{ s.columns | join(" | ") }} |
+|{% for c in s.columns %} --- |{% endfor %}
+{% for r in s.front %}| {{ r | join(" | ") }} |
+{% endfor %}{% endif %}
+## Plots
+{% for img in s.images %}
+![{{ img[1] }}]({{ img[0] }})
+{% endfor %}
+{% endfor %}"#;
+
+const HTML: &str = r#"<!doctype html>
+<html><head><meta charset="utf-8"><title>redarm report</title>
+<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}figure{display:inline-block;margin:4px}figcaption{font-size:12px;text-align:center}</style>
+</head><body>
+{% for s in sections %}<h1>Study <code>{{ s.name }}</code></h1>
+<p>{{ s.designs }} designs: {{ s.ok }} evaluated, {{ s.infeasible }} infeasible, {{ s.failed }} failed or invalid.</p>
+<h2>Ranking (best score first)</h2>
+<table><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr>
+{% for r in s.ranking %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
+{% endfor %}</table>
+{% if s.front %}<h2>Pareto front</h2>
+<table><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr>
+{% for r in s.front %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
+{% endfor %}</table>{% endif %}
+<h2>Plots</h2>
+{% for img in s.images %}<figure><img src="{{ img[0] }}" alt="{{ img[1] }}"><figcaption>{{ img[1] }}</figcaption></figure>
+{% endfor %}{% endfor %}
+</body></html>
+"#;
