@@ -21,3 +21,4 @@ pareto:
 constraints: { total_length: { max: 3.6 } }
 sampler: { type: sobol, count: 256, seed: 7 }
 evaluation: { resolution: 48 }
+optimiser: { particles: 6, iterations: 3, polish: 8, seed: 3 }

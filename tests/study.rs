@@ -230,3 +230,40 @@ fn reports_rank_designs_and_plot_them() {
             .contains("## Ranking")
     );
 }
+
+/// The optimiser (particle swarm, then Nelder-Mead) starts from the best sampled design,
+/// never reports worse, and gives the same optimum for 1 and 2 threads.
+#[test]
+fn optimiser_improves_on_the_samples_deterministically() {
+    let d = tempfile::tempdir().unwrap();
+    let s = small_study(d.path(), 6);
+    let mut text = std::fs::read_to_string(&s).unwrap();
+    text.push_str("optimiser: { particles: 3, iterations: 2, polish: 3, seed: 1 }\n");
+    std::fs::write(&s, text).unwrap();
+    let run = |name: &str, threads: &str| {
+        let out = d.path().join(name);
+        run_ok(&mut study(&[
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+        ]));
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("optimum.json")).unwrap())
+                .unwrap();
+        let results = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
+        let best_sampled = results
+            .lines()
+            .skip(1)
+            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            .filter_map(|r| r["score"].as_f64())
+            .fold(f64::NEG_INFINITY, f64::max);
+        (doc, best_sampled)
+    };
+    let (a, best) = run("a", "1");
+    let (b, _) = run("b", "2");
+    assert_eq!(a, b);
+    assert!(a["evaluations"].as_u64().unwrap() >= 6);
+    assert!(a["optimum"]["score"].as_f64().unwrap() >= best);
+}

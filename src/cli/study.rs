@@ -71,6 +71,40 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     let started = std::time::Instant::now();
     let summary = run::run(&study, &opts, &|d, t| progress.update(d, t))?;
     progress.finish();
+    if let (Some(o), None) = (&study.desc.file.optimiser, opts.shard) {
+        let results = read_results(&summary.dir)?;
+        if let Some(best) = results.ranked().first().and_then(|r| r["index"].as_u64()) {
+            let (found, history) = crate::study::optimise::optimise(&study, best as usize, o)?;
+            // The optimiser's best, unless the best sampled design is better still.
+            let sampled = results.ranked()[0].clone();
+            let score = |r: &serde_json::Value| r["score"].as_f64().unwrap_or(f64::NEG_INFINITY);
+            let improved = found["status"] == "ok" && score(&found) > score(&sampled);
+            let optimum = if improved { found } else { sampled };
+            let mut lines = String::new();
+            for h in &history {
+                lines.push_str(&h.to_string());
+                lines.push('\n');
+            }
+            output::write_atomic(&summary.dir.join("optimiser.jsonl"), lines.as_bytes())?;
+            let doc = serde_json::json!({"from_design": best, "evaluations": history.len(), "improved": improved, "optimum": optimum});
+            output::write_atomic(
+                &summary.dir.join("optimum.json"),
+                format!(
+                    "{}\n",
+                    serde_json::to_string_pretty(&doc).unwrap_or_default()
+                )
+                .as_bytes(),
+            )?;
+            eprintln!(
+                "optimiser: from design {best} (score {}) to score {} in {} evaluations",
+                results.ranked()[0]["score"],
+                optimum["score"],
+                history.len()
+            );
+        } else {
+            eprintln!("optimiser: no feasible sampled design to start from");
+        }
+    }
     if a.report {
         if opts.shard.is_some() {
             eprintln!("note: a shard writes no report: merge the shards, then run `redarm report`");

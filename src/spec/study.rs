@@ -53,6 +53,34 @@ pub struct StudyFile {
     pub sampler: Spanned<SamplerSpec>,
     #[serde(default)]
     pub evaluation: EvaluationSpec,
+    /// After sampling: particle swarm over the continuous parameters (the discrete ones
+    /// held at the best sampled design's), then Nelder-Mead to polish.
+    #[serde(default)]
+    pub optimiser: Option<OptimiserSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct OptimiserSpec {
+    #[serde(default = "default_particles")]
+    pub particles: usize,
+    #[serde(default = "default_iterations")]
+    pub iterations: u64,
+    /// Nelder-Mead iterations after the swarm (0: none).
+    #[serde(default = "default_polish")]
+    pub polish: u64,
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_particles() -> usize {
+    8
+}
+fn default_iterations() -> u64 {
+    6
+}
+fn default_polish() -> u64 {
+    15
 }
 
 /// One design parameter.

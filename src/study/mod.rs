@@ -6,6 +6,7 @@
 //! A design's row depends only on the study and its index (never on threads, shards or
 //! the order designs finish), so every way of running a study gives the same results.
 
+pub mod optimise;
 pub mod pareto;
 pub mod run;
 pub mod sampler;
@@ -193,20 +194,24 @@ impl Study {
     /// Evaluate design `index`: one row. A design that is invalid, breaks a constraint
     /// or fails to evaluate gets a status saying so, never an error.
     pub fn evaluate(&self, index: usize) -> Json {
-        let values = self.values(index);
+        self.evaluate_values(json!(index), &self.values(index))
+    }
+
+    /// A row for arbitrary parameter values (the optimiser's candidates), labelled `id`.
+    pub fn evaluate_values(&self, id: Json, values: &[Value]) -> Json {
         let mut row = Map::new();
-        row.insert("index".into(), json!(index));
+        row.insert("index".into(), id);
         row.insert(
             "parameters".into(),
             Json::Object(
                 self.params
                     .iter()
-                    .zip(&values)
+                    .zip(values)
                     .map(|(p, v)| (space::parameter_name(p).to_string(), v.to_json()))
                     .collect(),
             ),
         );
-        let status = self.evaluate_into(&values, &mut row);
+        let status = self.evaluate_into(values, &mut row);
         row.insert("status".into(), json!(status));
         Json::Object(row)
     }
