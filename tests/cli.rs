@@ -266,3 +266,40 @@ fn selfmotion_reports_components_and_plots() {
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.contains("joint-space arc length") && text.contains("j1"));
 }
+
+/// `compare` lays two designs side by side: the redundant 3R reaches more area behind the
+/// wall than the 2R of the same reach.
+#[test]
+fn compare_two_designs_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp.md");
+    let stdout = run_ok(redarm().args([
+        "compare",
+        repo("designs/planar-2r-long.yaml").to_str().unwrap(),
+        repo("designs/planar-3r.yaml").to_str().unwrap(),
+        "--obstacles",
+        repo("obstacles/wall.yaml").to_str().unwrap(),
+        "--resolution",
+        "48",
+        "--out",
+        out.to_str().unwrap(),
+    ]))
+    .stdout;
+    let md = String::from_utf8(stdout).unwrap();
+    assert_eq!(md, std::fs::read_to_string(&out).unwrap());
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| reach_behind_area(wall)"))
+        .unwrap();
+    let values: Vec<f64> = row
+        .split('|')
+        .skip(2)
+        .filter_map(|c| c.split('±').next()?.trim().parse().ok())
+        .collect();
+    assert_eq!(values.len(), 2);
+    assert!(values[1] > values[0], "{row}");
+    assert!(
+        dir.path().join("cmp-1-workspace.svg").exists()
+            && dir.path().join("cmp-2-workspace.svg").exists()
+    );
+}

@@ -1,4 +1,4 @@
-//! `redarm check FILES... [--junit FILE]`: validate design files and check the
+//! `redarm check FILES... [--junit FILE]`: validate design (and study) files and check the
 //! requirements they state on their figures of merit. Every file is checked (one bad
 //! file hides no other). Output: a `PASS`/`FAIL` line per file, a table of its
 //! requirements (value, error estimate, bound, verdict), and for each failure one line
@@ -23,7 +23,28 @@ enum Verdict {
     Checked(Vec<fom::check::Outcome>, String),
 }
 
+/// A study file (top-level `base:` and `parameters:`), rather than a design.
+fn is_study(file: &Path) -> bool {
+    std::fs::read_to_string(file).is_ok_and(|t| {
+        t.lines().any(|l| l.starts_with("base:")) && t.lines().any(|l| l.starts_with("parameters:"))
+    })
+}
+
 fn check_file(file: &Path) -> Verdict {
+    if !is_urdf(file) && is_study(file) {
+        return match crate::study::Study::load(file) {
+            Ok(s) => Verdict::Checked(
+                Vec::new(),
+                format!(
+                    "study {} ({} designs over {} parameters)",
+                    s.desc.name,
+                    s.len(),
+                    s.params.len()
+                ),
+            ),
+            Err(e) => Verdict::Invalid(e.into()),
+        };
+    }
     let robot = match load_robot(file, None) {
         Ok(r) => r,
         Err(e) => return Verdict::Invalid(e.into()),

@@ -164,6 +164,18 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Two designs (evaluated in the same scenes) or two studies, side by side.
+    Compare {
+        a: PathBuf,
+        b: PathBuf,
+        #[arg(long = "obstacles", num_args = 1..)]
+        obstacles: Vec<PathBuf>,
+        #[arg(long)]
+        resolution: Option<usize>,
+        /// Markdown file (designs) or Markdown/HTML report (studies).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Merge the shards of a study run (checks completeness and that they are one study).
     Merge { dir: PathBuf },
     /// Validate design files (and, where they state them, check their requirements).
@@ -283,6 +295,13 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             report,
         }),
         Command::Report { results, out } => study::report(&results, &out),
+        Command::Compare {
+            a,
+            b,
+            obstacles,
+            resolution,
+            out,
+        } => study::compare(&a, &b, &obstacles, resolution, &out),
         Command::Merge { dir } => study::merge(&dir),
         Command::Check { files, junit } => check::run(&files, junit.as_deref()),
         Command::Schema => {

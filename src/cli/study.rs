@@ -231,3 +231,91 @@ pub fn study_report(study: &Study, dir: &Path) -> Result<(), CliError> {
     )?;
     Ok(())
 }
+
+/// `redarm compare A B --out FILE [--obstacles SCENE...]`: two studies (results files or
+/// run directories) as one report, or two designs evaluated in the same scenes side by
+/// side (a table of their figures and their workspace maps).
+pub fn compare(
+    a: &Path,
+    b: &Path,
+    obstacles: &[std::path::PathBuf],
+    resolution: Option<usize>,
+    out: &Path,
+) -> Result<ExitCode, CliError> {
+    let is_results = |p: &Path| p.is_dir() || p.extension().is_some_and(|e| e == "jsonl");
+    if is_results(a) && is_results(b) {
+        let studies = [read_results(a)?, read_results(b)?];
+        write_report(&studies, out, &[])?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let dir = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let stem = out
+        .file_stem()
+        .map_or("compare".into(), |s| s.to_string_lossy().into_owned());
+    let mut columns = Vec::new();
+    let mut images = Vec::new();
+    for (k, path) in [a, b].iter().enumerate() {
+        let robot = super::load(path, None)?;
+        let (_, scene) = super::eval::scene(&robot, obstacles)?;
+        let opts = fom::EvalOptions {
+            resolution: resolution.unwrap_or(match robot.space {
+                crate::model::Space::Planar => 128,
+                crate::model::Space::Spatial => 24,
+            }),
+            memory_limit: fom::available_memory(),
+            ..fom::EvalOptions::default()
+        };
+        let e = fom::evaluate(&robot, &scene, &opts, &|_, _| {})?;
+        for (name, svg) in
+            report::plot::workspace_maps(&robot, &scene, &e, std::slice::from_ref(&robot.home))?
+        {
+            let file = format!("{stem}-{}-{name}", k + 1);
+            output::write_atomic(&dir.join(&file), svg.as_bytes())?;
+            images.push((file, format!("{}: {name}", robot.name)));
+        }
+        columns.push((robot.name.clone(), e.figures));
+    }
+    let f = |m: &fom::Measure| format!("{:.5} ± {:.5}", m.value, m.error);
+    let mut md = format!(
+        "# {} against {}\n\n| figure | {} | {} |\n| --- | --- | --- |\n",
+        columns[0].0, columns[1].0, columns[0].0, columns[1].0
+    );
+    let (x, y) = (&columns[0].1, &columns[1].1);
+    for (name, p, q) in [
+        ("W0", &x.w0, &y.w0),
+        ("W_free", &x.w_free, &y.w_free),
+        ("excluded", &x.excluded, &y.excluded),
+        ("occupied", &x.occupied, &y.occupied),
+        (
+            "singular_interior",
+            &x.singular_interior,
+            &y.singular_interior,
+        ),
+    ] {
+        md.push_str(&format!("| {name} | {} | {} |\n", f(p), f(q)));
+    }
+    for (o, p) in x.obstacles.iter().zip(&y.obstacles) {
+        md.push_str(&format!(
+            "| reach_behind_area({}) | {} | {} |\n",
+            o.name,
+            f(&o.reach_behind_area),
+            f(&p.reach_behind_area)
+        ));
+        md.push_str(&format!(
+            "| reach_behind_depth({}) | {} | {} |\n",
+            o.name,
+            f(&o.reach_behind_depth),
+            f(&p.reach_behind_depth)
+        ));
+    }
+    md.push('\n');
+    for (file, caption) in &images {
+        md.push_str(&format!("![{caption}]({file})\n\n"));
+    }
+    output::write_atomic(out, md.as_bytes())?;
+    print!("{md}");
+    Ok(ExitCode::SUCCESS)
+}

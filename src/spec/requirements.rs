@@ -1,13 +1,15 @@
 //! Requirements a design file states on its figures of merit (checked by `redarm
 //! check`): the scenes to evaluate in, the grid, and bounds on named figures.
 //!
-//!     requirements:
-//!       scenes: [../obstacles/wall.yaml]     # relative to the design file
-//!       resolution: 64                       # cells per axis (optional)
-//!       figures:
-//!         - { figure: w_free, min: 25.0 }
-//!         - { figure: reach_behind_depth, obstacle: wall, min: 0.8 }
-//!         - { figure: singular_interior, max: 0.01 }
+//! ```yaml
+//! requirements:
+//!   scenes: [../obstacles/wall.yaml]     # relative to the design file
+//!   resolution: 64                       # cells per axis (optional)
+//!   figures:
+//!     - { figure: w_free, min: 25.0 }
+//!     - { figure: reach_behind_depth, obstacle: wall, min: 0.8 }
+//!     - { figure: singular_interior, max: 0.01 }
+//! ```
 
 use std::path::{Path, PathBuf};
 

@@ -1,23 +1,25 @@
 //! Study files (YAML): a base design, the parameters to vary, the scenes, the objective
 //! and constraints, the sampler and the evaluation grid.
 //!
-//!     name: planar-3r-wall
-//!     base: planar-3r.yaml                 # relative to the study file
-//!     scenes: [../obstacles/wall.yaml]
-//!     parameters:
-//!       - { name: l1, type: length, joint: 1, min: 0.6, max: 1.4 }
-//!       - { name: r, type: radius, min: 0.0, max: 0.05 }        # every link
-//!       - { name: t3, type: joint_type, joint: 3, choices: [revolute, prismatic] }
-//!       - { name: n, type: joint_count, choices: [3, 4] }
-//!     objective:                            # maximised: a weighted sum of figures
-//!       - { figure: w_free, weight: 1.0 }
-//!       - { figure: reach_behind_area, obstacle: wall, weight: 2.0 }
-//!     pareto:                               # optional: figures for the Pareto front
-//!       - { figure: reach_behind_depth, obstacle: wall, sense: max }
-//!       - { figure: singular_interior, sense: min }
-//!     constraints: { total_length: { max: 3.2 }, mass: { max: 6.0 } }
-//!     sampler: { type: sobol, count: 64, seed: 1 }   # grid | random | latin_hypercube | sobol
-//!     evaluation: { resolution: 48, eps: 0.02 }
+//! ```yaml
+//! name: planar-3r-wall
+//! base: planar-3r.yaml                 # relative to the study file
+//! scenes: [../obstacles/wall.yaml]
+//! parameters:
+//!   - { name: l1, type: length, joint: 1, min: 0.6, max: 1.4 }
+//!   - { name: r, type: radius, min: 0.0, max: 0.05 }        # every link
+//!   - { name: t3, type: joint_type, joint: 3, choices: [revolute, prismatic] }
+//!   - { name: n, type: joint_count, choices: [3, 4] }
+//! objective:                            # maximised: a weighted sum of figures
+//!   - { figure: w_free, weight: 1.0 }
+//!   - { figure: reach_behind_area, obstacle: wall, weight: 2.0 }
+//! pareto:                               # optional: figures for the Pareto front
+//!   - { figure: reach_behind_depth, obstacle: wall, sense: max }
+//!   - { figure: singular_interior, sense: min }
+//! constraints: { total_length: { max: 3.2 }, mass: { max: 6.0 } }
+//! sampler: { type: sobol, count: 64, seed: 1 }   # grid | random | latin_hypercube | sobol
+//! evaluation: { resolution: 48, eps: 0.02 }
+//! ```
 
 use std::path::{Path, PathBuf};
 
