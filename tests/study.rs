@@ -267,3 +267,46 @@ fn optimiser_improves_on_the_samples_deterministically() {
     assert!(a["evaluations"].as_u64().unwrap() >= 6);
     assert!(a["optimum"]["score"].as_f64().unwrap() >= best);
 }
+
+/// Axis layouts as discrete choices on a spatial origin/axis design: every layout is
+/// evaluated, and turning elbow and wrist about the link direction (x, x) reaches less
+/// than the planar-like (y, y) layout.
+#[test]
+fn axis_layouts_are_study_parameters() {
+    let d = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("designs/study-spatial-axes.yaml"))
+        .unwrap()
+        .replace(
+            "base: spatial-4r.yaml",
+            &format!("base: {}", repo("designs/spatial-4r.yaml").display()),
+        )
+        .replace(
+            "scenes: [../obstacles/table.yaml]",
+            &format!("scenes: [{}]", repo("obstacles/table.yaml").display()),
+        )
+        .replace("resolution: 12", "resolution: 8");
+    let s = d.path().join("axes.yaml");
+    std::fs::write(&s, text).unwrap();
+    let out = d.path().join("out");
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let rows: Vec<serde_json::Value> = std::fs::read_to_string(out.join("results.jsonl"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 18, "3 x 3 layouts x 2 radii");
+    assert!(rows.iter().all(|r| r["status"] == "ok"), "{rows:?}");
+    let w0 = |e: &str, w: &str| {
+        rows.iter()
+            .find(|r| r["parameters"]["elbow_axis"] == e && r["parameters"]["wrist_axis"] == w)
+            .unwrap()["figures"]["w0"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(w0("x", "x") < w0("y", "y"));
+}

@@ -106,6 +106,55 @@ pub enum ParameterSpec {
     },
     /// Number of joints: the base design's joints, cut or extended by copies of its last.
     JointCount { name: String, choices: Vec<usize> },
+    /// The axis of spatial joint `joint` (given by origin and axis, not DH), in its own
+    /// frame: one of `choices`, each a named direction `x`, `"y"`, `z`, `-x`, ... (quote
+    /// "y": YAML 1.1 reads a bare y as a boolean).
+    Axis {
+        name: String,
+        joint: usize,
+        choices: Vec<AxisChoice>,
+    },
+}
+
+/// A joint axis direction in its joint frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema)]
+pub enum AxisChoice {
+    #[serde(rename = "x")]
+    X,
+    #[serde(rename = "y")]
+    Y,
+    #[serde(rename = "z")]
+    Z,
+    #[serde(rename = "-x")]
+    NegX,
+    #[serde(rename = "-y")]
+    NegY,
+    #[serde(rename = "-z")]
+    NegZ,
+}
+
+impl AxisChoice {
+    pub fn name(&self) -> &'static str {
+        match self {
+            AxisChoice::X => "x",
+            AxisChoice::Y => "y",
+            AxisChoice::Z => "z",
+            AxisChoice::NegX => "-x",
+            AxisChoice::NegY => "-y",
+            AxisChoice::NegZ => "-z",
+        }
+    }
+
+    pub fn vector(&self) -> [f64; 3] {
+        match self {
+            AxisChoice::X => [1.0, 0.0, 0.0],
+            AxisChoice::Y => [0.0, 1.0, 0.0],
+            AxisChoice::Z => [0.0, 0.0, 1.0],
+            AxisChoice::NegX => [-1.0, 0.0, 0.0],
+            AxisChoice::NegY => [0.0, -1.0, 0.0],
+            AxisChoice::NegZ => [0.0, 0.0, -1.0],
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -229,6 +278,19 @@ impl StudyDesc {
                     name
                 }
                 ParameterSpec::JointType {
+                    name,
+                    joint,
+                    choices,
+                } => {
+                    if *joint == 0 {
+                        return Err(SpecError::invalid(l, "joints are numbered from 1"));
+                    }
+                    if choices.is_empty() {
+                        return Err(SpecError::invalid(l, "choices must not be empty"));
+                    }
+                    name
+                }
+                ParameterSpec::Axis {
                     name,
                     joint,
                     choices,

@@ -33,6 +33,9 @@ impl Value {
                 .position(|c| joint_type_name(*c) == s)
                 .unwrap_or(0)
                 as f64,
+            (Value::Choice(s), ParameterSpec::Axis { choices, .. }) => {
+                choices.iter().position(|c| c.name() == s).unwrap_or(0) as f64
+            }
             (Value::Choice(_), _) => 0.0,
         }
     }
@@ -43,7 +46,8 @@ pub fn parameter_name(p: &ParameterSpec) -> &str {
         ParameterSpec::Length { name, .. }
         | ParameterSpec::Radius { name, .. }
         | ParameterSpec::JointType { name, .. }
-        | ParameterSpec::JointCount { name, .. } => name,
+        | ParameterSpec::JointCount { name, .. }
+        | ParameterSpec::Axis { name, .. } => name,
     }
 }
 
@@ -53,6 +57,7 @@ pub fn choices(p: &ParameterSpec) -> Option<usize> {
         ParameterSpec::Length { .. } | ParameterSpec::Radius { .. } => None,
         ParameterSpec::JointType { choices, .. } => Some(choices.len()),
         ParameterSpec::JointCount { choices, .. } => Some(choices.len()),
+        ParameterSpec::Axis { choices, .. } => Some(choices.len()),
     }
 }
 
@@ -76,6 +81,9 @@ pub fn value_at(p: &ParameterSpec, u: f64) -> Value {
             Value::Choice(joint_type_name(choices[pick(choices.len())]).to_string())
         }
         ParameterSpec::JointCount { choices, .. } => Value::Count(choices[pick(choices.len())]),
+        ParameterSpec::Axis { choices, .. } => {
+            Value::Choice(choices[pick(choices.len())].name().to_string())
+        }
     }
 }
 
@@ -90,7 +98,17 @@ pub fn apply(
     let mut d = base.clone();
     let needs_planar = params
         .iter()
-        .any(|p| !matches!(p, ParameterSpec::Radius { .. }));
+        .any(|p| !matches!(p, ParameterSpec::Radius { .. } | ParameterSpec::Axis { .. }));
+    if params
+        .iter()
+        .any(|p| matches!(p, ParameterSpec::Axis { .. }))
+        && d.spatial.as_ref().is_none_or(|s| s.value.dh.is_some())
+    {
+        return Err(
+            "axis parameters need a spatial base design given by origin and axis (not DH rows)"
+                .into(),
+        );
+    }
     if needs_planar && d.planar.is_none() {
         return Err(
             "length, joint type and joint count parameters need a planar base design".into(),
@@ -143,6 +161,17 @@ pub fn apply(
                 let joints = &mut d.planar.as_mut().expect("checked").value.joints;
                 if let Some(j) = joints.get_mut(joint - 1) {
                     j.value.length.value = *l;
+                }
+            }
+            (ParameterSpec::Axis { joint, choices, .. }, Value::Choice(c)) => {
+                let joints = &mut d.spatial.as_mut().expect("checked").value.joints;
+                let choice = choices.iter().find(|a| a.name() == c).copied();
+                if let (Some(j), Some(a)) = (joints.get_mut(joint - 1), choice) {
+                    j.value.axis = Some(Spanned::new(
+                        a.vector(),
+                        YamlLocation::UNKNOWN,
+                        YamlLocation::UNKNOWN,
+                    ));
                 }
             }
             (ParameterSpec::Radius { .. }, Value::Real(r)) => {
