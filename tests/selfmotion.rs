@@ -6,7 +6,7 @@ mod common;
 use nalgebra::Vector3;
 use redarm::kinematics::ik::{Goal, wrap_angle};
 use redarm::kinematics::tool_pose;
-use redarm::model::{Robot, Space, load_robot};
+use redarm::model::{Robot, load_robot};
 use redarm::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, planar3r};
 
 fn robot(name: &str) -> Robot {
@@ -134,5 +134,4 @@ fn panda_self_motion_stays_on_the_goal() {
             );
         }
     }
-    let _ = Space::Spatial;
 }

@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 
 use super::grid::Grid;
 use crate::collision::{LinkScratch, Scene};
-use crate::kinematics::ik::Goal;
+use crate::kinematics::ik::{self, Goal};
 use crate::model::Robot;
 use crate::selfmotion::{self, SearchOptions, SearchScratch};
 
@@ -57,8 +57,9 @@ pub(super) fn line(
     let n = grid.resolution;
     let base = robot.chain.base_point();
     let reach = robot.chain.reach().unwrap_or(f64::INFINITY);
-    let probe = Goal::for_task(robot, Vector3::zeros(), None);
-    let mut scratch = SearchScratch::new(robot, &probe);
+    // One goal for the line: only its position changes from cell to cell.
+    let mut goal = Goal::for_task(robot, Vector3::zeros(), None);
+    let mut scratch = SearchScratch::new(robot, &goal);
     let mut links = LinkScratch::new(robot);
     let mut warm: Vec<Vec<f64>> = Vec::new();
     let mut out = Vec::with_capacity(n);
@@ -75,11 +76,8 @@ pub(super) fn line(
             });
             continue;
         }
-        let goal = Goal {
-            position: x,
-            ..probe.clone()
-        };
-        opts.ik.seed = mix(seed, i as u64);
+        goal.position = x;
+        opts.ik.seed = ik::stream_seed(seed, i as u64);
         let mut seeds: Vec<&[f64]> = warm.iter().map(|q| q.as_slice()).collect();
         seeds.push(&robot.home);
         let sm = selfmotion::find_components(robot, &goal, &seeds, &opts, &mut scratch);
@@ -125,12 +123,4 @@ pub(super) fn line(
         });
     }
     out
-}
-
-/// A 64-bit mix of the study seed and a cell index (SplitMix64 finaliser).
-pub(super) fn mix(seed: u64, i: u64) -> u64 {
-    let mut z = seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }

@@ -166,9 +166,9 @@ impl IkScratch {
     }
 }
 
-/// Errors of a tool pose against the goal: the weighted residual (first `goal.dim()`
-/// entries), |position error| and |orientation error|.
-fn residual(goal: &Goal, tool: &Frame, inv_l: f64, e: &mut [f64; 6]) -> (f64, f64, f64) {
+/// Errors of a tool pose against the goal: the unit-free residual (first `goal.dim()`
+/// entries of `e`), its squared norm, |position error| and |orientation error|.
+pub(crate) fn residual(goal: &Goal, tool: &Frame, inv_l: f64, e: &mut [f64; 6]) -> (f64, f64, f64) {
     let dp = goal.position - tool.pos;
     let has_angular = goal.rows.iter().any(|&r| r >= 3);
     let dw = if has_angular {
@@ -283,6 +283,13 @@ pub fn solve(
     let (mut cost, mut pe, mut oe) = residual(goal, &tool, inv_l, &mut e);
     let mut lambda = opts.damping;
     let mut slow = 0;
+    let stalled = |q, iterations, position_error, orientation_error| IkSolution {
+        q,
+        status: IkStatus::Stalled,
+        iterations,
+        position_error,
+        orientation_error,
+    };
     let mut a = [[0.0; 6]; 6];
     let mut y = [0.0; 6];
     let weight = |r: usize| if r < 3 { inv_l } else { 1.0 };
@@ -353,13 +360,7 @@ pub fn solve(
         if !solved {
             lambda *= 10.0;
             if lambda > 1e8 {
-                return IkSolution {
-                    q,
-                    status: IkStatus::Stalled,
-                    iterations: it + 1,
-                    position_error: pe,
-                    orientation_error: oe,
-                };
+                return stalled(q, it + 1, pe, oe);
             }
             continue;
         }
@@ -374,13 +375,7 @@ pub fn solve(
                 0
             };
             if slow >= 3 {
-                return IkSolution {
-                    q,
-                    status: IkStatus::Stalled,
-                    iterations: it + 1,
-                    position_error: pe,
-                    orientation_error: oe,
-                };
+                return stalled(q, it + 1, pe, oe);
             }
             q.copy_from_slice(&s.q_try);
             e = e_try;
@@ -390,13 +385,7 @@ pub fn solve(
         } else {
             lambda *= 10.0;
             if lambda > 1e8 {
-                return IkSolution {
-                    q,
-                    status: IkStatus::Stalled,
-                    iterations: it + 1,
-                    position_error: pe,
-                    orientation_error: oe,
-                };
+                return stalled(q, it + 1, pe, oe);
             }
         }
     }
@@ -436,6 +425,15 @@ pub fn random_configuration(robot: &Robot, rng: &mut ChaCha8Rng, q: &mut [f64]) 
         };
         *qi = lo + (hi - lo) * rng.random::<f64>();
     }
+}
+
+/// The seed of stream `i` of a run seeded with `seed` (SplitMix64 finaliser): cells,
+/// designs and samples each get their own, so results do not depend on order.
+pub fn stream_seed(seed: u64, i: u64) -> u64 {
+    let mut z = seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
 /// A seeded random-number generator for starts and samples.

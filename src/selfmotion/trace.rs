@@ -3,11 +3,10 @@
 //! steps, step length adapted to the curve, until the curve closes, meets a joint limit
 //! in both directions, or the point budget runs out.
 
-use nalgebra::{DMatrix, Matrix6xX, Vector3};
+use nalgebra::{DMatrix, Matrix6xX};
 
 use crate::kinematics::dense::spd_solve;
-use crate::kinematics::forward::rotation_log;
-use crate::kinematics::ik::{Goal, joint_distance};
+use crate::kinematics::ik::{Goal, joint_distance, residual};
 use crate::kinematics::jacobian::jacobian;
 use crate::kinematics::svd::SvdScratch;
 use crate::model::{Frame, Robot};
@@ -157,21 +156,12 @@ impl TraceScratch {
 pub(super) fn linearise(robot: &Robot, goal: &Goal, q: &[f64], s: &mut TraceScratch) -> f64 {
     let tool = jacobian(&robot.chain, q, &mut s.frames, &mut s.jac);
     let inv_l = 1.0 / robot.characteristic_length;
-    let dp = goal.position - tool.pos;
-    let dw: Vector3<f64> = if goal.rows.iter().any(|&r| r >= 3) {
-        rotation_log(&(goal.rotation * tool.rot.transpose()))
-    } else {
-        Vector3::zeros()
-    };
-    let mut norm2 = 0.0;
+    let (norm2, _, _) = residual(goal, &tool, inv_l, &mut s.residual);
     for (i, &r) in goal.rows.iter().enumerate() {
         let w = if r < 3 { inv_l } else { 1.0 };
         for c in 0..s.jac.ncols() {
             s.scaled[(i, c)] = s.jac[(r, c)] * w;
         }
-        let e = if r < 3 { dp[r] * inv_l } else { dw[r - 3] };
-        s.residual[i] = e;
-        norm2 += e * e;
     }
     norm2.sqrt()
 }

@@ -282,12 +282,7 @@ impl StudyDesc {
                     joint,
                     choices,
                 } => {
-                    if *joint == 0 {
-                        return Err(SpecError::invalid(l, "joints are numbered from 1"));
-                    }
-                    if choices.is_empty() {
-                        return Err(SpecError::invalid(l, "choices must not be empty"));
-                    }
+                    joint_choices(*joint, choices.len(), &l)?;
                     name
                 }
                 ParameterSpec::Axis {
@@ -295,12 +290,7 @@ impl StudyDesc {
                     joint,
                     choices,
                 } => {
-                    if *joint == 0 {
-                        return Err(SpecError::invalid(l, "joints are numbered from 1"));
-                    }
-                    if choices.is_empty() {
-                        return Err(SpecError::invalid(l, "choices must not be empty"));
-                    }
+                    joint_choices(*joint, choices.len(), &l)?;
                     name
                 }
                 ParameterSpec::JointCount { name, choices } => {
@@ -377,6 +367,17 @@ impl StudyDesc {
             text,
         })
     }
+}
+
+/// A per-joint discrete parameter: joints count from 1, and there is something to choose.
+fn joint_choices(joint: usize, choices: usize, l: &Location) -> Result<(), SpecError> {
+    if joint == 0 {
+        return Err(SpecError::invalid(l.clone(), "joints are numbered from 1"));
+    }
+    if choices == 0 {
+        return Err(SpecError::invalid(l.clone(), "choices must not be empty"));
+    }
+    Ok(())
 }
 
 fn range(min: f64, max: f64, least: f64, l: &Location) -> Result<(), SpecError> {

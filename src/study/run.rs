@@ -262,17 +262,7 @@ fn csv(header: &Json, rows: &BTreeMap<usize, String>) -> String {
 }
 
 fn atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    let r = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if r.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    r.map_err(io(path))
+    crate::spec::error::write_atomic(path, bytes).map_err(io(path))
 }
 
 /// Merge the shards `shard-K-of-N/` under `dir` into `dir/results.jsonl` and `.csv`:

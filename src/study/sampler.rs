@@ -30,14 +30,6 @@ pub fn count(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<usize, String>
     }
 }
 
-/// SplitMix64 finaliser of a seed and an index.
-fn mix(seed: u64, i: u64) -> u64 {
-    let mut z = seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 /// Unit coordinates of every design, in index order.
 pub fn points(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<Vec<Vec<f64>>, String> {
     let n = count(s, params)?;
@@ -70,7 +62,7 @@ pub fn points(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<Vec<Vec<f64>>
         }
         SamplerKind::Random => (0..n)
             .map(|k| {
-                let mut rng = ik::rng(mix(s.seed, k as u64));
+                let mut rng = ik::rng(ik::stream_seed(s.seed, k as u64));
                 (0..d).map(|_| rng.random::<f64>()).collect()
             })
             .collect(),
@@ -78,13 +70,16 @@ pub fn points(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<Vec<Vec<f64>>
             let perms: Vec<Vec<usize>> = (0..d)
                 .map(|j| {
                     let mut p: Vec<usize> = (0..n).collect();
-                    p.shuffle(&mut ik::rng(mix(s.seed, 0x5EED_0000 + j as u64)));
+                    p.shuffle(&mut ik::rng(ik::stream_seed(
+                        s.seed,
+                        0x5EED_0000 + j as u64,
+                    )));
                     p
                 })
                 .collect();
             (0..n)
                 .map(|k| {
-                    let mut rng = ik::rng(mix(s.seed, k as u64));
+                    let mut rng = ik::rng(ik::stream_seed(s.seed, k as u64));
                     (0..d)
                         .map(|j| (perms[j][k] as f64 + rng.random::<f64>()) / n as f64)
                         .collect()
