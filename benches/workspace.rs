@@ -10,10 +10,12 @@ use std::path::Path;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use redarm::collision::Scene;
 use redarm::fom::{self, EvalOptions};
-use redarm::kinematics::ik::{self, Goal, IkOptions, IkScratch};
+use redarm::ik::{self, IkOptions, IkScratch};
 use redarm::kinematics::tool_pose;
+use redarm::model::joint_space::{random_configuration, rng};
 use redarm::model::{Space, load_robot};
 use redarm::spec::scene::SceneDesc;
+use redarm::task::Goal;
 
 fn repo(rel: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
@@ -51,16 +53,16 @@ fn ik_panda(c: &mut Criterion) {
         Some("panda_hand_tcp"),
     )
     .unwrap();
-    let mut rng = ik::rng(7);
+    let mut rng = rng(7);
     let mut q = vec![0.0; robot.dof()];
     let goals: Vec<Goal> = (0..64)
         .map(|_| {
-            ik::random_configuration(&robot, &mut rng, &mut q);
+            random_configuration(&robot, &mut rng, &mut q);
             let t = tool_pose(&robot.chain, &q);
             Goal::pose(Space::Spatial, t.pos, t.rot)
         })
         .collect();
-    let mut s = IkScratch::new(&robot);
+    let mut s = IkScratch::new(&robot, &goals[0]);
     let opts = IkOptions {
         starts: 40,
         ..IkOptions::default()

@@ -17,6 +17,10 @@ pub mod model;
 
 pub mod kinematics;
 
+pub mod task;
+
+pub mod ik;
+
 pub mod collision;
 
 pub mod dynamics;

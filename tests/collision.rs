@@ -4,7 +4,9 @@
 mod common;
 
 use nalgebra::Vector3;
-use redarm::collision::{self, LinkScratch, Scene};
+use redarm::collision::{self, Scene};
+use redarm::kinematics::Data;
+use redarm::model::joint_space::{random_configuration, rng};
 use redarm::model::{Robot, load_robot};
 use redarm::spec::scene::SceneDesc;
 
@@ -51,24 +53,24 @@ fn broad_phase_agrees_with_brute_force() {
     let descs = ["obstacles/wall.yaml", "obstacles/pillars.yaml"]
         .map(|f| SceneDesc::read(&common::repo(f)).unwrap());
     let scene = Scene::new(&descs, robot.space).unwrap();
-    let mut links = LinkScratch::new(&robot);
-    let mut rng = redarm::kinematics::ik::rng(3);
+    let mut links = Data::new(&robot.chain);
+    let radii: Vec<f64> = robot.chain.joints().iter().map(|j| j.radius).collect();
+    let mut rng = rng(3);
     let mut q = vec![0.0; 3];
     for _ in 0..500 {
-        redarm::kinematics::ik::random_configuration(&robot, &mut rng, &mut q);
-        links.update(&robot, &q);
-        let c = scene.clearance(&links.points, &links.radii, 100.0);
+        random_configuration(&robot, &mut rng, &mut q);
+        links.forward(&robot.chain, &q);
+        let c = collision::clearance(&robot, &scene, &links, 100.0);
         let mut brute = f64::INFINITY;
         for (i, (a, b)) in links.segments().enumerate() {
             for (k, o) in scene.obstacles().iter().enumerate() {
-                let p = scene
-                    .capsule_proximity(k, a, b, links.radii[i], 100.0)
-                    .unwrap();
+                let p = scene.capsule_proximity(k, a, b, radii[i], 100.0).unwrap();
                 brute = brute.min(p.distance - o.margin);
             }
         }
         assert!((c.value - brute).abs() < 1e-12, "{} vs {brute}", c.value);
-        assert_eq!(c.is_free(), scene.is_free(&links.points, &links.radii));
+        assert_eq!(c.is_free(), scene.is_free(&links.points, &radii));
+        assert_eq!(c.is_free(), collision::is_free(&robot, &scene, &links));
     }
 }
 
@@ -101,8 +103,12 @@ fn clearance_gradient_matches_finite_differences() {
             robot.space,
         )
         .unwrap();
-        let mut s = LinkScratch::new(&robot);
-        let c = collision::clearance(&robot, &scene, &q, 10.0, &mut s);
+        let mut s = Data::new(&robot.chain);
+        let clearance = |q: &[f64], s: &mut Data| {
+            s.forward(&robot.chain, q);
+            collision::clearance(&robot, &scene, s, 10.0)
+        };
+        let c = clearance(&q, &mut s);
         assert!(c.link.is_some(), "{design}: nothing within the horizon");
         assert!(
             c.value > 0.0,
@@ -115,8 +121,8 @@ fn clearance_gradient_matches_finite_differences() {
             let (mut qp, mut qm) = (q.clone(), q.clone());
             qp[j] += h;
             qm[j] -= h;
-            let fp = collision::clearance(&robot, &scene, &qp, 10.0, &mut s).value;
-            let fm = collision::clearance(&robot, &scene, &qm, 10.0, &mut s).value;
+            let fp = clearance(&qp, &mut s).value;
+            let fm = clearance(&qm, &mut s).value;
             let fd = (fp - fm) / (2.0 * h);
             assert!(
                 (fd - grad[j]).abs() < 1e-4,

@@ -3,9 +3,11 @@
 mod common;
 
 use nalgebra::Vector3;
-use redarm::kinematics::ik::{self, Goal, IkOptions, IkScratch};
+use redarm::ik::{self, IkOptions, IkScratch};
 use redarm::kinematics::tool_pose;
+use redarm::model::joint_space::{joint_distance, random_configuration, rng, wrap_angle};
 use redarm::model::{Space, load_robot};
+use redarm::task::Goal;
 
 /// The planar 2R has exactly two solutions (elbow up and down) inside its annulus, given
 /// in closed form; the multi-start solver finds both and nothing else.
@@ -13,7 +15,7 @@ use redarm::model::{Space, load_robot};
 fn planar_2r_matches_the_closed_form() {
     let robot = load_robot(&common::repo("designs/planar-2r.yaml"), None).unwrap();
     let (l1, l2) = (0.75, 0.75);
-    let mut s = IkScratch::new(&robot);
+    let mut s = IkScratch::with_dim(&robot, 2);
     for &(x, y) in &[(1.0, 0.3), (-0.2, 0.9), (0.5, -1.2), (0.1, 0.05)] {
         let goal = Goal::position(Space::Planar, Vector3::new(x, y, 0.0));
         let sols = ik::solve_all(&robot, &goal, &[], &IkOptions::default(), 1e-6, &mut s);
@@ -23,7 +25,7 @@ fn planar_2r_matches_the_closed_form() {
             .map(|sign| {
                 let t2 = sign * c2.acos();
                 let t1 = y.atan2(x) - (l2 * t2.sin()).atan2(l1 + l2 * t2.cos());
-                [ik::wrap_angle(t1), ik::wrap_angle(t2)]
+                [wrap_angle(t1), wrap_angle(t2)]
             })
             .collect();
         expected.sort_by(|a, b| a[1].total_cmp(&b[1]));
@@ -31,7 +33,7 @@ fn planar_2r_matches_the_closed_form() {
         got.sort_by(|a, b| a[1].total_cmp(&b[1]));
         assert_eq!(got.len(), 2, "({x}, {y}): {got:?}");
         for (g, e) in got.iter().zip(&expected) {
-            assert!(ik::joint_distance(&robot, g, e) < 1e-8, "{g:?} vs {e:?}");
+            assert!(joint_distance(&robot, g, e) < 1e-8, "{g:?} vs {e:?}");
         }
     }
     // Outside the annulus nothing converges.
@@ -44,8 +46,8 @@ fn planar_2r_matches_the_closed_form() {
 #[test]
 fn panda_reaches_random_poses() {
     let robot = load_robot(&common::data("robots/panda.urdf"), Some("panda_hand_tcp")).unwrap();
-    let mut rng = ik::rng(7);
-    let mut s = IkScratch::new(&robot);
+    let mut rng = rng(7);
+    let mut s = IkScratch::with_dim(&robot, 6);
     let opts = IkOptions {
         starts: 40,
         ..IkOptions::default()
@@ -54,7 +56,7 @@ fn panda_reaches_random_poses() {
     let mut ok = 0;
     let total = 1000;
     for _ in 0..total {
-        ik::random_configuration(&robot, &mut rng, &mut q);
+        random_configuration(&robot, &mut rng, &mut q);
         let target = tool_pose(&robot.chain, &q);
         let goal = Goal::pose(Space::Spatial, target.pos, target.rot);
         let sol = ik::solve_first(&robot, &goal, &[&robot.home], &opts, &mut rng, &mut s);

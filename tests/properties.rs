@@ -6,9 +6,9 @@ mod common;
 use common::*;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
 use proptest::prelude::*;
-use redarm::kinematics::measures::{KinScratch, null_space};
-use redarm::kinematics::{drift_acceleration, forward, jacobian, joint_frame, measures, tool_pose};
+use redarm::kinematics::{drift_acceleration, forward, jacobian, joint_frame, tool_pose};
 use redarm::model::{Frame, load_robot};
+use redarm::task::{Goal, TaskScratch, measures};
 
 fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(
@@ -143,12 +143,16 @@ proptest! {
     fn task_jacobian_svd_invariants(x in prop::collection::vec(0.05f64..0.95, 7)) {
         let robot = load_robot(&repo("designs/panda-like-7r.yaml"), None).unwrap();
         let q: Vec<f64> = x.iter().zip(robot.chain.joints()).map(|(t, j)| j.limits.lower + t * (j.limits.upper - j.limits.lower)).collect();
-        let mut s = KinScratch::new(&robot);
+        let goal = Goal::for_task(&robot, Vector3::zeros(), None);
+        let mut s = TaskScratch::new(&robot, &goal);
         let m = measures(&robot, &q, &mut s);
         prop_assert_eq!(m.singular_values.len(), 6);
-        let nb = null_space(&s, m.rank);
+        let mut nb = nalgebra::DMatrix::zeros(0, 0);
+        s.null_space(m.rank, &mut nb);
         prop_assert_eq!(nb.ncols(), 7 - m.rank);
-        prop_assert!((&s.task * &nb).norm() < 1e-12);
+        let mut task = nalgebra::DMatrix::zeros(6, 7);
+        goal.task_jacobian(&s.data.jac, 1.0, &mut task);
+        prop_assert!((&task * &nb).norm() < 1e-12);
         prop_assert!((nb.transpose() * &nb - nalgebra::DMatrix::identity(nb.ncols(), nb.ncols())).norm() < 1e-12);
         let jjt = &s.scaled * s.scaled.transpose();
         let mut e: Vec<f64> = jjt.symmetric_eigenvalues().iter().map(|v| v.max(0.0).sqrt()).collect();
@@ -178,7 +182,8 @@ fn planar_3r_home_is_where_it_should_be() {
 #[test]
 fn stretched_planar_arm_is_singular() {
     let robot = load_robot(&repo("designs/planar-3r.yaml"), None).unwrap();
-    let mut s = KinScratch::new(&robot);
+    let goal = Goal::for_task(&robot, Vector3::zeros(), None);
+    let mut s = TaskScratch::new(&robot, &goal);
     let m = measures(&robot, &[0.3, 0.0, 0.0], &mut s);
     assert!(m.sigma_min < 1e-12, "{}", m.sigma_min);
     assert_eq!(m.rank, 1);

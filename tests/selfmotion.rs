@@ -4,10 +4,11 @@
 mod common;
 
 use nalgebra::Vector3;
-use redarm::kinematics::ik::{Goal, wrap_angle};
 use redarm::kinematics::tool_pose;
+use redarm::model::joint_space::wrap_angle;
 use redarm::model::{Robot, load_robot};
 use redarm::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, planar3r};
+use redarm::task::Goal;
 
 fn robot(name: &str) -> Robot {
     load_robot(&common::repo(&format!("designs/{name}.yaml")), None).unwrap()

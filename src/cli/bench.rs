@@ -14,10 +14,12 @@ use serde_json::json;
 use super::output::print_json;
 use super::{CliError, load};
 use crate::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
+use crate::ik::{self, IkOptions, IkScratch};
 use crate::kinematics::baseline::tool_pose_naive;
-use crate::kinematics::ik::{self, Goal, IkOptions, IkScratch};
 use crate::kinematics::{jacobian, tool_pose};
+use crate::model::joint_space::rng;
 use crate::model::{Frame, Robot};
+use crate::task::Goal;
 
 /// Median ns per call of `f` over batches of about 5 ms for `seconds` in total.
 fn time_ns(seconds: f64, mut f: impl FnMut(usize)) -> f64 {
@@ -138,8 +140,8 @@ pub fn run(
             Goal::for_task(&robot, t.pos, Some(t.rot))
         })
         .collect();
-    let mut ik_scratch = IkScratch::new(&robot);
-    let mut rng = ik::rng(1);
+    let mut ik_scratch = IkScratch::new(&robot, &goals[0]);
+    let mut rng = rng(1);
     let ik_opts = IkOptions {
         starts: 40,
         ..IkOptions::default()

@@ -8,12 +8,13 @@ use serde_json::json;
 
 use super::progress::Progress;
 use super::{CliError, args, load, output};
-use crate::collision::{LinkScratch, Scene};
+use crate::collision::Scene;
 use crate::fom::{self, EvalOptions, Evaluation, Measure};
-use crate::kinematics::ik::Goal;
+use crate::kinematics::Data;
 use crate::model::{Robot, Space};
 use crate::selfmotion::{self, SearchScratch};
 use crate::spec::scene::SceneDesc;
+use crate::task::Goal;
 
 pub struct EvalArgs<'a> {
     pub design: &'a Path,
@@ -162,7 +163,7 @@ fn arms_to_draw(robot: &Robot, scene: &Scene, e: &Evaluation) -> Vec<Vec<f64>> {
     if e.grid.space != Space::Planar {
         return arms;
     }
-    let mut links = LinkScratch::new(robot);
+    let mut data = Data::new(&robot.chain);
     for k in 0..scene.len() {
         let deepest = (0..e.grid.len())
             .filter(|&i| e.shadow[k][i] && e.cells[i].free)
@@ -178,10 +179,9 @@ fn arms_to_draw(robot: &Robot, scene: &Scene, e: &Evaluation) -> Vec<Vec<f64>> {
         let best = sm
             .points()
             .map(|p| {
-                links.update(robot, &p.q);
+                data.forward(&robot.chain, &p.q);
                 (
-                    scene
-                        .clearance(&links.points, &links.radii, robot.characteristic_length)
+                    crate::collision::clearance(robot, scene, &data, robot.characteristic_length)
                         .value,
                     p,
                 )

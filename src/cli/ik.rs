@@ -7,9 +7,10 @@ use std::process::ExitCode;
 use serde_json::json;
 
 use super::{CliError, args, load, output};
-use crate::kinematics::ik::{Goal, IkOptions};
+use crate::ik::IkOptions;
 use crate::kinematics::tool_pose;
 use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion};
+use crate::task::Goal;
 
 /// Below this sigma_min (unit-free) a solution counts as singular: the arm is within
 /// about 1e-3 rad of a singular configuration.

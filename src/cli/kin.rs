@@ -7,36 +7,42 @@ use serde_json::json;
 
 use super::output::{flush, num, print_json_line, rows};
 use super::{CliError, load};
-use crate::kinematics::measures::{RANK_TOL, measures_into, select_task_rows};
-use crate::kinematics::{KinScratch, Measures, drift_acceleration, jacobian, joint_frame};
+use crate::kinematics::{Data, Measures, RANK_TOL, drift_acceleration, joint_frame};
 use crate::spec::samples::read_samples;
+use crate::task::{Goal, TaskScratch};
 
 pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, CliError> {
     let robot = load(robot_path, tip)?;
     let samples = read_samples(at, robot.dof())?;
     let chain = &robot.chain;
-    let mut s = KinScratch::new(&robot);
+    // The task's rows at whatever point the sample reaches: only the Jacobian is used.
+    let goal = Goal::for_task(&robot, nalgebra::Vector3::zeros(), None);
+    let mut s = TaskScratch::new(&robot, &goal);
+    let mut task = nalgebra::DMatrix::zeros(goal.dim(), robot.dof());
     let mut m = Measures::empty();
+    let mut drift_frames = Data::new(chain).frames;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (index, sample) in samples.iter().enumerate() {
-        let tool = jacobian(chain, &sample.q, &mut s.frames, &mut s.jac);
+        s.linearise(&robot, &goal, &sample.q);
+        let tool = s.data.tool;
         let frames: Vec<_> = s
+            .data
             .frames
             .iter()
             .enumerate()
             .map(|(i, g)| json!(joint_frame(chain, i, g).to_rows()))
             .collect();
-        select_task_rows(&robot, &mut s);
-        measures_into(&mut s, RANK_TOL, &mut m);
+        goal.task_jacobian(&s.data.jac, 1.0, &mut task);
+        s.measures(RANK_TOL, &mut m);
         let mut doc = json!({
             "index": index,
             "q": sample.q,
             "tool_pose": tool.to_rows(),
             "joint_frames": frames,
-            "jacobian_world": rows(&s.jac),
+            "jacobian_world": rows(&s.data.jac),
             "task": {
                 "type": robot.task.name(),
-                "jacobian": rows(&s.task),
+                "jacobian": rows(&task),
                 "singular_values": m.singular_values,
                 "sigma_min": m.sigma_min,
                 "condition": num(m.condition),
@@ -45,7 +51,7 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
             },
         });
         if let Some(v) = &sample.v {
-            let drift = drift_acceleration(chain, &sample.q, v, &mut s.frames);
+            let drift = drift_acceleration(chain, &sample.q, v, &mut drift_frames);
             doc["v"] = json!(v);
             doc["drift_acceleration_world"] = json!(drift.as_slice());
         }

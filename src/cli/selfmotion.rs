@@ -6,9 +6,9 @@ use std::process::ExitCode;
 use serde_json::json;
 
 use super::{CliError, args, load, output};
-use crate::collision::LinkScratch;
-use crate::kinematics::ik::Goal;
+use crate::kinematics::Data;
 use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, TracePoint, planar3r};
+use crate::task::Goal;
 
 pub struct SelfMotionArgs<'a> {
     pub design: &'a Path,
@@ -43,14 +43,14 @@ pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
             a.point
         )));
     }
-    let mut links = LinkScratch::new(&robot);
+    let mut data = Data::new(&robot.chain);
     let horizon = robot.characteristic_length;
     let mut summarise = |points: &[TracePoint]| {
         let clear: Vec<f64> = points
             .iter()
             .map(|p| {
-                links.update(&robot, &p.q);
-                scene.clearance(&links.points, &links.radii, horizon).value
+                data.forward(&robot.chain, &p.q);
+                crate::collision::clearance(&robot, &scene, &data, horizon).value
             })
             .collect();
         let free = clear.iter().filter(|c| **c > 0.0).count();

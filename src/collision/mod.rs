@@ -18,8 +18,8 @@ mod spatial;
 
 use nalgebra::Vector3;
 
-use crate::kinematics::forward::aligned_frames;
-use crate::model::{Frame, JointKind, Robot, Space};
+use crate::kinematics::Data;
+use crate::model::{Chain, JointKind, Robot, Space};
 use crate::spec::scene::{SceneDesc, SceneObstacles};
 
 /// Why a scene cannot be used with an arm.
@@ -264,6 +264,27 @@ impl Scene {
     /// pairs whose bounding boxes are farther apart cost only the box test.
     pub fn clearance(&self, points: &[Vector3<f64>], radii: &[f64], horizon: f64) -> Clearance {
         debug_assert_eq!(points.len(), radii.len() + 1);
+        self.clearance_with(points, |i| radii[i], horizon)
+    }
+
+    /// [`Scene::clearance`] of the chain's link capsules through `points`.
+    pub fn clearance_links(
+        &self,
+        chain: &Chain,
+        points: &[Vector3<f64>],
+        horizon: f64,
+    ) -> Clearance {
+        let joints = chain.joints();
+        debug_assert_eq!(points.len(), joints.len() + 1);
+        self.clearance_with(points, |i| joints[i].radius, horizon)
+    }
+
+    fn clearance_with(
+        &self,
+        points: &[Vector3<f64>],
+        radius: impl Fn(usize) -> f64,
+        horizon: f64,
+    ) -> Clearance {
         let mut best = Clearance {
             value: horizon,
             link: None,
@@ -271,7 +292,8 @@ impl Scene {
             proximity: None,
         };
         let g = self.backend.geometry();
-        for (i, &r) in radii.iter().enumerate() {
+        for i in 0..points.len() - 1 {
+            let r = radius(i);
             let (a, b) = (&points[i], &points[i + 1]);
             let rv = Vector3::repeat(r);
             let (lo, hi) = (a.inf(b) - rv, a.sup(b) + rv);
@@ -301,8 +323,19 @@ impl Scene {
     /// Whether the links are collision-free (clearance > 0); cheaper than
     /// [`Scene::clearance`] since it stops at the first contact.
     pub fn is_free(&self, points: &[Vector3<f64>], radii: &[f64]) -> bool {
+        self.is_free_with(points, |i| radii[i])
+    }
+
+    /// [`Scene::is_free`] for the chain's link capsules through `points`.
+    pub fn is_free_links(&self, chain: &Chain, points: &[Vector3<f64>]) -> bool {
+        let joints = chain.joints();
+        self.is_free_with(points, |i| joints[i].radius)
+    }
+
+    fn is_free_with(&self, points: &[Vector3<f64>], radius: impl Fn(usize) -> f64) -> bool {
         let g = self.backend.geometry();
-        for (i, &r) in radii.iter().enumerate() {
+        for i in 0..points.len() - 1 {
+            let r = radius(i);
             let (a, b) = (&points[i], &points[i + 1]);
             let rv = Vector3::repeat(r);
             let (lo, hi) = (a.inf(b) - rv, a.sup(b) + rv);
@@ -334,70 +367,27 @@ fn box_gap(lo1: &Vector3<f64>, hi1: &Vector3<f64>, lo2: &Vector3<f64>, hi2: &Vec
     s.sqrt()
 }
 
-/// Link geometry of a configuration: the joint origins and the tool point (n + 1 points,
-/// base frame) and each link's radius.
-#[derive(Debug, Clone)]
-pub struct LinkScratch {
-    pub frames: Vec<Frame>,
-    pub points: Vec<Vector3<f64>>,
-    pub radii: Vec<f64>,
+/// Clearance of the configuration whose kinematics are in `data` (see
+/// [`Scene::clearance`]); the link radii come from the chain.
+pub fn clearance(robot: &Robot, scene: &Scene, data: &Data, horizon: f64) -> Clearance {
+    scene.clearance_links(&robot.chain, &data.points, horizon)
 }
 
-impl LinkScratch {
-    pub fn new(robot: &Robot) -> Self {
-        let n = robot.dof();
-        Self {
-            frames: vec![Frame::IDENTITY; n],
-            points: vec![Vector3::zeros(); n + 1],
-            radii: robot.chain.joints().iter().map(|j| j.radius).collect(),
-        }
-    }
-
-    /// Fill frames and points for configuration q.
-    pub fn update(&mut self, robot: &Robot, q: &[f64]) {
-        let last = aligned_frames(&robot.chain, q, &mut self.frames);
-        for (p, f) in self.points.iter_mut().zip(&self.frames) {
-            *p = f.pos;
-        }
-        let tool = last.compose(robot.chain.aligned_tool());
-        let n = self.frames.len();
-        self.points[n] = tool.pos;
-    }
-
-    /// The link segments (start, end) of the last update.
-    pub fn segments(&self) -> impl Iterator<Item = (&Vector3<f64>, &Vector3<f64>)> {
-        self.points.iter().zip(self.points.iter().skip(1))
-    }
-}
-
-/// Clearance of configuration q (see [`Scene::clearance`]).
-pub fn clearance(
-    robot: &Robot,
-    scene: &Scene,
-    q: &[f64],
-    horizon: f64,
-    s: &mut LinkScratch,
-) -> Clearance {
-    s.update(robot, q);
-    scene.clearance(&s.points, &s.radii, horizon)
-}
-
-/// Whether configuration q is collision-free.
-pub fn is_free(robot: &Robot, scene: &Scene, q: &[f64], s: &mut LinkScratch) -> bool {
-    s.update(robot, q);
-    scene.is_free(&s.points, &s.radii)
+/// Whether the configuration whose kinematics are in `data` is collision-free.
+pub fn is_free(robot: &Robot, scene: &Scene, data: &Data) -> bool {
+    scene.is_free_links(&robot.chain, &data.points)
 }
 
 /// The gradient of the clearance with respect to q at the active pair of `c` (computed
 /// at the same q, whose frames are in `s`): d clearance / dq_j = normal . (d witness /
 /// dq_j), where the witness point rides on link i and so moves with joints 1..=i.
 /// Zero when no pair was within the horizon.
-pub fn clearance_gradient(robot: &Robot, c: &Clearance, s: &LinkScratch, grad: &mut [f64]) {
+pub fn clearance_gradient(robot: &Robot, c: &Clearance, data: &Data, grad: &mut [f64]) {
     grad.fill(0.0);
     let (Some(link), Some(p)) = (c.link, c.proximity) else {
         return;
     };
-    for (j, (f, joint)) in s
+    for (j, (f, joint)) in data
         .frames
         .iter()
         .zip(robot.chain.aligned())

@@ -1,99 +1,15 @@
 //! Composite-rigid-body inertia matrix H(q), its partial derivatives dH/dq_k, and the
 //! Coriolis matrix C(q, v) from Christoffel symbols (so that Hdot - 2C is skew).
 //!
-//! Spatial algebra in the base frame about the base origin: a motion is (w, v_O), the
-//! angular velocity and the velocity of the body point at the origin; a body's spatial
-//! inertia is (mass M, first moment h = M c, rotational inertia J about the origin), and
-//! its momentum for a motion is (J w + h x v_O, M v_O - h x w). Joint i's motion subspace
-//! is S_i = (z_i, o_i x z_i) for a revolute joint and (0, z_i) for a prismatic one.
+//! Spatial algebra ([`super::spatial`]) in the base frame about the base origin. Joint
+//! i's motion subspace is S_i = (z_i, o_i x z_i) for a revolute joint and (0, z_i) for a
+//! prismatic one.
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
+use super::spatial::{Inertia, Motion, parallel_axis, rotate_symmetric};
 use crate::kinematics::forward::aligned_frames;
 use crate::model::{Chain, Frame, JointKind};
-
-#[derive(Debug, Clone, Copy)]
-struct Motion {
-    w: Vector3<f64>,
-    v: Vector3<f64>,
-}
-
-impl Motion {
-    fn cross(&self, o: &Motion) -> Motion {
-        Motion {
-            w: self.w.cross(&o.w),
-            v: self.w.cross(&o.v) + self.v.cross(&o.w),
-        }
-    }
-    #[inline(always)]
-    fn dot(&self, f: &Force) -> f64 {
-        self.w.dot(&f.n) + self.v.dot(&f.f)
-    }
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Force {
-    n: Vector3<f64>,
-    f: Vector3<f64>,
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Inertia {
-    m: f64,
-    h: Vector3<f64>,
-    j: Matrix3<f64>,
-}
-
-impl Inertia {
-    const ZERO: Inertia = Inertia {
-        m: 0.0,
-        h: Vector3::new(0.0, 0.0, 0.0),
-        j: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    };
-    #[inline(always)]
-    fn apply(&self, s: &Motion) -> Force {
-        Force {
-            n: self.j * s.w + self.h.cross(&s.v),
-            f: s.v * self.m - self.h.cross(&s.w),
-        }
-    }
-    fn add(&self, o: &Inertia) -> Inertia {
-        Inertia {
-            m: self.m + o.m,
-            h: self.h + o.h,
-            j: self.j + o.j,
-        }
-    }
-}
-
-/// R I R^T for a symmetric I, computing only the six independent entries.
-#[inline(always)]
-fn rotate_symmetric(r: &Matrix3<f64>, i: &Matrix3<f64>) -> Matrix3<f64> {
-    let a = r * i;
-    let e = |row: usize, col: usize| {
-        a[(row, 0)] * r[(col, 0)] + a[(row, 1)] * r[(col, 1)] + a[(row, 2)] * r[(col, 2)]
-    };
-    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
-    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
-}
-
-/// m (|c|^2 E - c c^T): the inertia of a point mass m at c about the origin.
-#[inline(always)]
-fn parallel_axis(c: &Vector3<f64>, m: f64) -> Matrix3<f64> {
-    let (x, y, z) = (c.x, c.y, c.z);
-    let (xy, xz, yz) = (-m * x * y, -m * x * z, -m * y * z);
-    Matrix3::new(
-        m * (y * y + z * z),
-        xy,
-        xz,
-        xy,
-        m * (x * x + z * z),
-        yz,
-        xz,
-        yz,
-        m * (x * x + y * y),
-    )
-}
 
 /// Scratch for [`inertia_matrix`] and [`inertia_derivatives`].
 #[derive(Debug, Clone)]
@@ -108,13 +24,7 @@ impl CrbaScratch {
         let n = chain.dof();
         Self {
             frames: vec![Frame::IDENTITY; n],
-            subspace: vec![
-                Motion {
-                    w: Vector3::zeros(),
-                    v: Vector3::zeros()
-                };
-                n
-            ],
+            subspace: vec![Motion::ZERO; n],
             composite: vec![Inertia::ZERO; n],
         }
     }

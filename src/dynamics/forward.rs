@@ -7,6 +7,7 @@ use nalgebra::DMatrix;
 use super::crba::{CrbaScratch, inertia_matrix};
 use super::rnea::{RneaScratch, rnea};
 use crate::model::Robot;
+use crate::task::cholesky;
 
 /// Scratch for [`forward_dynamics`].
 #[derive(Debug, Clone)]
@@ -66,46 +67,12 @@ pub fn forward_dynamics(
     for i in 0..n {
         a[i] = tau[i] - s.bias[i];
     }
-    cholesky_solve_in_place(&mut s.h, a)
-}
-
-/// Factor the symmetric matrix `h` = L L^T in place (lower triangle) and solve h x = b,
-/// leaving x in `b`.
-fn cholesky_solve_in_place(h: &mut DMatrix<f64>, b: &mut [f64]) -> Result<(), DynamicsError> {
-    let n = b.len();
-    for j in 0..n {
-        let mut d = h[(j, j)];
-        for k in 0..j {
-            d -= h[(j, k)] * h[(j, k)];
-        }
-        if !(d > 0.0) {
-            return Err(DynamicsError::SingularInertia);
-        }
-        let d = d.sqrt();
-        h[(j, j)] = d;
-        for i in j + 1..n {
-            let mut x = h[(i, j)];
-            for k in 0..j {
-                x -= h[(i, k)] * h[(j, k)];
-            }
-            h[(i, j)] = x / d;
-        }
+    // H is symmetric: its column-major storage reads as the row-major layout.
+    if cholesky::spd_solve(s.h.as_mut_slice(), n, 0.0, &mut a[..n]) {
+        Ok(())
+    } else {
+        Err(DynamicsError::SingularInertia)
     }
-    for i in 0..n {
-        let mut x = b[i];
-        for k in 0..i {
-            x -= h[(i, k)] * b[k];
-        }
-        b[i] = x / h[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut x = b[i];
-        for k in i + 1..n {
-            x -= h[(k, i)] * b[k];
-        }
-        b[i] = x / h[(i, i)];
-    }
-    Ok(())
 }
 
 /// How to integrate.

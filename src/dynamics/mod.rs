@@ -1,6 +1,7 @@
 //! Stage 4: dynamics. Inverse dynamics by recursive Newton-Euler ([`rnea`]), the inertia
 //! matrix by the composite-rigid-body algorithm with its derivatives and the Coriolis
-//! matrix ([`crba`]), forward dynamics and integrators ([`forward`]).
+//! matrix ([`crba`]), forward dynamics and integrators ([`forward`]), on the public
+//! spatial algebra of [`spatial`].
 //!
 //! Equation of motion: tau = H(q) a + C(q, v) v + g(q), gravity from the design (base
 //! frame). Kernels take scratch space and allocate nothing.
@@ -8,6 +9,7 @@
 pub mod crba;
 pub mod forward;
 pub mod rnea;
+pub mod spatial;
 
 pub use crba::{CrbaScratch, coriolis_matrix, inertia_derivatives, inertia_matrix};
 pub use forward::{

@@ -9,10 +9,11 @@
 use nalgebra::Vector3;
 
 use super::grid::Grid;
-use crate::collision::{LinkScratch, Scene};
-use crate::kinematics::ik::{self, Goal};
+use crate::collision::{self, Scene};
 use crate::model::Robot;
+use crate::model::joint_space::stream_seed;
 use crate::selfmotion::{self, SearchOptions, SearchScratch};
+use crate::task::Goal;
 
 /// What one cell's centre x is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,7 +61,6 @@ pub(super) fn line(
     // One goal for the line: only its position changes from cell to cell.
     let mut goal = Goal::for_task(robot, Vector3::zeros(), None);
     let mut scratch = SearchScratch::new(robot, &goal);
-    let mut links = LinkScratch::new(robot);
     let mut warm: Vec<Vec<f64>> = Vec::new();
     let mut out = Vec::with_capacity(n);
     let mut opts = search.clone();
@@ -77,7 +77,7 @@ pub(super) fn line(
             continue;
         }
         goal.position = x;
-        opts.ik.seed = ik::stream_seed(seed, i as u64);
+        opts.ik.seed = stream_seed(seed, i as u64);
         let mut seeds: Vec<&[f64]> = warm.iter().map(|q| q.as_slice()).collect();
         seeds.push(&robot.home);
         let sm = selfmotion::find_components(robot, &goal, &seeds, &opts, &mut scratch);
@@ -86,8 +86,9 @@ pub(super) fn line(
         for p in sm.points() {
             total += 1;
             let ok = scene.is_empty() || {
-                links.update(robot, &p.q);
-                scene.is_free(&links.points, &links.radii)
+                let data = &mut scratch.trace.data;
+                data.forward(&robot.chain, &p.q);
+                collision::is_free(robot, scene, data)
             };
             if ok {
                 free += 1;

@@ -1,18 +1,20 @@
 //! Stage 3: kinematics. Joint frames and the tool pose ([`forward`]), the geometric
-//! Jacobian and drift acceleration ([`jacobian`]), the task Jacobian and its singularity
-//! measures from a one-sided Jacobi SVD ([`measures`], [`svd`]).
+//! Jacobian and drift acceleration ([`jacobian`]), the per-robot [`Data`] one forward
+//! pass fills for everyone downstream, a one-sided Jacobi SVD ([`svd`]) and the
+//! singularity measures of a decomposition ([`measures`]).
 //!
 //! Frames: everything in the base frame; Jacobian rows are linear velocity of the tool
 //! origin then angular velocity (SPEC). Kernels take scratch space and allocate nothing.
 
 pub mod baseline;
-pub mod dense;
+mod data;
 pub mod forward;
-pub mod ik;
 pub mod jacobian;
 pub mod measures;
 pub mod svd;
 
-pub use forward::{forward, joint_frame, tool_pose};
-pub use jacobian::{drift_acceleration, jacobian};
-pub use measures::{KinScratch, Measures, measures};
+pub use data::Data;
+pub use forward::{aligned_frames, forward, joint_frame, tool_pose};
+pub use jacobian::{drift_acceleration, jacobian, jacobian_from_frames};
+pub use measures::{Measures, RANK_TOL};
+pub use svd::SvdScratch;

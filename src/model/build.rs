@@ -11,6 +11,7 @@ use crate::spec::{Location, SpecError, is_urdf, urdf};
 
 /// A file that does not describe a usable robot.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     #[error(transparent)]
     Spec(#[from] SpecError),
@@ -27,24 +28,26 @@ impl ModelError {
 pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
     if is_urdf(path) {
         let (desc, mut notes) = urdf::read_chain_with_notes(path, tip)?;
-        let chain = validate_chain(&desc)?;
-        let home = default_home(&chain);
         // A bare URDF cannot state L; a chain with no length gets 1 m, said on stderr.
-        let characteristic_length = default_length(&chain, &desc.location).unwrap_or_else(|_| {
+        let length: f64 = chain_length(&desc);
+        let characteristic_length = if length > 1e-12 {
+            None
+        } else {
             notes.push("the chain has no link length: singularity measures use L = 1 m".into());
-            1.0
-        });
+            Some((1.0, desc.location.clone()))
+        };
         let name = path
             .file_stem()
             .map_or("robot".into(), |s| s.to_string_lossy().into_owned());
-        return Ok(Robot {
+        let location = desc.location.clone();
+        return assemble(Parts {
             name,
-            chain,
+            desc,
             space: Space::Spatial,
-            task: Task::Position,
-            home,
-            gravity: Vector3::new(0.0, 0.0, -9.81),
+            home: None,
+            task: (Task::Position, location),
             characteristic_length,
+            gravity: None,
             notes,
         });
     }
@@ -56,27 +59,98 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, ModelError> {
 pub fn build_robot(design: &LoadedDesign, tip: Option<&str>) -> Result<Robot, ModelError> {
     let path = design.path.as_path();
     let (desc, notes) = design.chain(tip)?;
-    let chain = validate_chain(&desc)?;
     let space = if desc.planar {
         Space::Planar
     } else {
         Space::Spatial
     };
-    if space == Space::Planar {
-        check_planar(&chain, &desc)?;
-    }
     let kinds: Vec<JointKindDesc> = desc.joints.iter().map(|j| j.kind).collect();
-    let home = match design.home(&kinds)? {
-        Some(h) => {
-            let loc = design
-                .file
-                .home
-                .as_ref()
-                .or(design.file.home_deg.as_ref())
-                .map_or_else(
-                    || Location::start(path),
-                    |s| design.location_of(&s.referenced),
-                );
+    let home = design.home(&kinds)?.map(|h| {
+        let loc = design
+            .file
+            .home
+            .as_ref()
+            .or(design.file.home_deg.as_ref())
+            .map_or_else(
+                || Location::start(path),
+                |s| design.location_of(&s.referenced),
+            );
+        (h, loc)
+    });
+    let task = match &design.file.task {
+        None => (Task::Position, Location::start(path)),
+        Some(t) => {
+            let loc = design.location_of(&t.referenced);
+            let task = match &t.value {
+                TaskSpec::Position => Task::Position,
+                TaskSpec::PositionAngle { .. } => Task::PositionAngle {
+                    angle: t.value.planar_angle(&loc)?,
+                },
+                TaskSpec::PositionOrientation { .. } => Task::PositionOrientation {
+                    orientation: t.value.orientation(&loc)?,
+                },
+                TaskSpec::Pose => Task::Pose,
+            };
+            (task, loc)
+        }
+    };
+    let characteristic_length = design
+        .file
+        .characteristic_length
+        .as_ref()
+        .map(|l| (l.value, design.location_of(&l.referenced)));
+    let gravity = design
+        .file
+        .gravity
+        .as_ref()
+        .map(|g| (Vector3::from(g.value), design.location_of(&g.referenced)));
+    let name = design.file.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map_or("design".into(), |s| s.to_string_lossy().into_owned())
+    });
+    assemble(Parts {
+        name,
+        desc,
+        space,
+        home,
+        task,
+        characteristic_length,
+        gravity,
+        notes,
+    })
+}
+
+/// Everything a robot is made of, as described, with where each piece was written.
+pub(crate) struct Parts {
+    pub name: String,
+    pub desc: ChainDesc,
+    pub space: Space,
+    pub home: Option<(Vec<f64>, Location)>,
+    pub task: (Task, Location),
+    pub characteristic_length: Option<(f64, Location)>,
+    pub gravity: Option<(Vector3<f64>, Location)>,
+    pub notes: Vec<String>,
+}
+
+/// Validate the parts and make the robot: the one place every value is judged.
+pub(crate) fn assemble(p: Parts) -> Result<Robot, ModelError> {
+    let chain = validate_chain(&p.desc)?;
+    let space = p.space;
+    if space == Space::Planar {
+        check_planar(&chain, &p.desc)?;
+    }
+    let home = match p.home {
+        Some((h, loc)) => {
+            if h.len() != chain.dof() {
+                return Err(ModelError::at(
+                    loc,
+                    format!(
+                        "expected {} home values (one per joint), found {}",
+                        chain.dof(),
+                        h.len()
+                    ),
+                ));
+            }
             for (j, (q, joint)) in h.iter().zip(chain.joints()).enumerate() {
                 if !q.is_finite() || !joint.limits.contains(*q) {
                     return Err(ModelError::at(
@@ -96,81 +170,70 @@ pub fn build_robot(design: &LoadedDesign, tip: Option<&str>) -> Result<Robot, Mo
         }
         None => default_home(&chain),
     };
-    let task = match &design.file.task {
-        None => Task::Position,
-        Some(t) => {
-            let loc = design.location_of(&t.referenced);
-            let task = match &t.value {
-                TaskSpec::Position => Task::Position,
-                TaskSpec::PositionAngle { .. } => Task::PositionAngle {
-                    angle: t.value.planar_angle(&loc)?,
+    let (task, task_loc) = p.task;
+    let fits = matches!(
+        (space, &task),
+        (_, Task::Position)
+            | (Space::Planar, Task::PositionAngle { .. })
+            | (
+                Space::Spatial,
+                Task::PositionOrientation { .. } | Task::Pose
+            )
+    );
+    if !fits {
+        return Err(ModelError::at(
+            task_loc,
+            format!(
+                "task `{}` does not apply to a {} arm: expected {}",
+                task.name(),
+                if space == Space::Planar {
+                    "planar"
+                } else {
+                    "spatial"
                 },
-                TaskSpec::PositionOrientation { .. } => Task::PositionOrientation {
-                    orientation: t.value.orientation(&loc)?,
-                },
-                TaskSpec::Pose => Task::Pose,
-            };
-            let fits = matches!(
-                (space, &task),
-                (_, Task::Position)
-                    | (Space::Planar, Task::PositionAngle { .. })
-                    | (
-                        Space::Spatial,
-                        Task::PositionOrientation { .. } | Task::Pose
-                    )
-            );
-            if !fits {
-                return Err(ModelError::at(
-                    loc,
-                    format!(
-                        "task `{}` does not apply to a {} arm: expected {}",
-                        task.name(),
-                        if space == Space::Planar {
-                            "planar"
-                        } else {
-                            "spatial"
-                        },
-                        if space == Space::Planar {
-                            "position or position_angle"
-                        } else {
-                            "position, position_orientation or pose"
-                        }
-                    ),
-                ));
-            }
-            task
-        }
-    };
-    let characteristic_length = match &design.file.characteristic_length {
-        Some(l) if l.value > 0.0 && l.value.is_finite() => l.value,
-        Some(l) => {
+                if space == Space::Planar {
+                    "position or position_angle"
+                } else {
+                    "position, position_orientation or pose"
+                }
+            ),
+        ));
+    }
+    let characteristic_length = match p.characteristic_length {
+        Some((l, _)) if l > 0.0 && l.is_finite() => l,
+        Some((l, loc)) => {
             return Err(ModelError::at(
-                design.location_of(&l.referenced),
-                format!("characteristic_length must be > 0 m, found {}", l.value),
+                loc,
+                format!("characteristic_length must be > 0 m, found {l}"),
             ));
         }
-        None => default_length(&chain, &desc.location)?,
+        None => default_length(&chain, &p.desc.location)?,
     };
-    let gravity = design.file.gravity.map_or_else(
-        || match space {
+    let gravity = match p.gravity {
+        Some((g, loc)) if g.iter().any(|v| !v.is_finite()) => {
+            return Err(ModelError::at(
+                loc,
+                format!(
+                    "gravity must be three finite numbers (m/s^2), found [{}, {}, {}]",
+                    g.x, g.y, g.z
+                ),
+            ));
+        }
+        Some((g, _)) => g,
+        None => match space {
             Space::Planar => Vector3::zeros(),
             Space::Spatial => Vector3::new(0.0, 0.0, -9.81),
         },
-        Vector3::from,
-    );
-    let name = design.file.name.clone().unwrap_or_else(|| {
-        path.file_stem()
-            .map_or("design".into(), |s| s.to_string_lossy().into_owned())
-    });
+    };
     Ok(Robot {
-        name,
+        name: p.name,
         chain,
         space,
         task,
         home,
         gravity,
         characteristic_length,
-        notes,
+        notes: p.notes,
     })
 }
 
@@ -277,6 +340,30 @@ fn default_home(chain: &Chain) -> Vec<f64> {
         .iter()
         .map(|j| 0.0_f64.clamp(j.limits.lower, j.limits.upper))
         .collect()
+}
+
+/// Sum of the described link segment lengths plus each bounded prismatic stroke, m.
+fn chain_length(desc: &ChainDesc) -> f64 {
+    let n = desc.joints.len();
+    (0..n)
+        .map(|i| {
+            let seg = if i + 1 < n {
+                desc.joints[i + 1].placement.translation.vector.norm()
+            } else {
+                desc.tool.translation.vector.norm()
+            };
+            let j = &desc.joints[i];
+            let stroke = if j.kind == JointKindDesc::Prismatic
+                && j.limits.lower.is_finite()
+                && j.limits.upper.is_finite()
+            {
+                j.limits.lower.abs().max(j.limits.upper.abs())
+            } else {
+                0.0
+            };
+            seg + stroke
+        })
+        .sum()
 }
 
 /// Sum of link segment lengths plus the largest extension of each prismatic joint.

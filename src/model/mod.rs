@@ -9,9 +9,12 @@
 //! [`Chain::aligned`]). Units: SI, radians.
 
 mod build;
+mod builder;
 pub mod frame;
+pub mod joint_space;
 
 pub use build::{ModelError, build_robot, load_robot};
+pub use builder::RobotBuilder;
 pub use frame::Frame;
 
 use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};

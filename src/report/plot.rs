@@ -8,8 +8,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::collision::{LinkScratch, Scene};
+use crate::collision::Scene;
 use crate::fom::Evaluation;
+use crate::kinematics::Data;
 use crate::model::{Robot, Space};
 use crate::selfmotion::SelfMotion;
 
@@ -208,10 +209,10 @@ fn draw_arms<DB: DrawingBackend>(
     arms: &[Vec<f64>],
     projection: Projection,
 ) -> Result<(), PlotError> {
-    let mut links = LinkScratch::new(robot);
+    let mut data = Data::new(&robot.chain);
     for (k, q) in arms.iter().enumerate() {
-        links.update(robot, q);
-        let pts: Vec<(f64, f64)> = links
+        data.forward(&robot.chain, q);
+        let pts: Vec<(f64, f64)> = data
             .points
             .iter()
             .map(|p| match projection {

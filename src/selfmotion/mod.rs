@@ -14,10 +14,12 @@ mod sample;
 mod trace;
 
 pub use sample::{SampleOptions, sample};
-pub use trace::{End, Trace, TraceOptions, TracePoint, TraceScratch, trace};
+pub use trace::{End, Trace, TraceOptions, TracePoint, trace};
 
-use crate::kinematics::ik::{self, Goal, IkOptions, IkScratch, IkSolution};
+use crate::ik::{self, IkOptions, IkScratch, IkSolution};
 use crate::model::Robot;
+use crate::model::joint_space::{posture_distance, random_configuration, rng, wrap_unlimited};
+use crate::task::{Goal, TaskScratch};
 
 /// What [`find_components`] found at one point.
 #[derive(Debug, Clone)]
@@ -88,14 +90,14 @@ pub struct SearchOptions {
 #[derive(Debug, Clone)]
 pub struct SearchScratch {
     pub ik: IkScratch,
-    pub trace: TraceScratch,
+    pub trace: TaskScratch,
 }
 
 impl SearchScratch {
     pub fn new(robot: &Robot, goal: &Goal) -> Self {
         Self {
-            ik: IkScratch::new(robot),
-            trace: TraceScratch::new(robot, goal),
+            ik: IkScratch::new(robot, goal),
+            trace: TaskScratch::new(robot, goal),
         }
     }
 }
@@ -114,7 +116,7 @@ pub fn find_components(
     s: &mut SearchScratch,
 ) -> SelfMotion {
     let r = robot.dof() as isize - goal.dim() as isize;
-    let mut rng = ik::rng(opts.ik.seed);
+    let mut rng = rng(opts.ik.seed);
     let mut q0 = vec![0.0; robot.dof()];
     let total = seeds.len() + opts.ik.starts;
     let mut solutions: Vec<IkSolution> = Vec::new();
@@ -123,19 +125,19 @@ pub fn find_components(
         if k < seeds.len() {
             q0.copy_from_slice(seeds[k]);
         } else {
-            ik::random_configuration(robot, &mut rng, &mut q0);
+            random_configuration(robot, &mut rng, &mut q0);
         }
         let mut sol = ik::solve(robot, goal, &q0, &opts.ik, &mut s.ik);
         if !sol.converged() {
             continue;
         }
-        ik::wrap_unlimited(robot, &mut sol.q);
+        wrap_unlimited(robot, &mut sol.q);
         match r {
             ..=0 => {
                 // Isolated solutions are postures: q and q + 2 pi are one.
                 if solutions
                     .iter()
-                    .all(|f| ik::posture_distance(robot, &f.q, &sol.q) > DISTINCT)
+                    .all(|f| posture_distance(robot, &f.q, &sol.q) > DISTINCT)
                 {
                     solutions.push(sol);
                 }
@@ -163,8 +165,8 @@ pub fn find_components(
             solutions
                 .into_iter()
                 .map(|sol| {
-                    trace::linearise(robot, goal, &sol.q, &mut s.trace);
-                    let (sigma_min, manipulability) = trace::measures(&mut s.trace, false);
+                    s.trace.linearise(robot, goal, &sol.q);
+                    let (sigma_min, manipulability) = s.trace.decompose(false);
                     TracePoint {
                         q: sol.q,
                         arc: 0.0,

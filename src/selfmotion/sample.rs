@@ -4,9 +4,10 @@
 
 use rand::Rng;
 
-use super::trace::{TraceOptions, TracePoint, TraceScratch, correct, linearise, measures};
-use crate::kinematics::ik::{self, Goal, joint_distance};
+use super::trace::{TraceOptions, TracePoint};
 use crate::model::Robot;
+use crate::model::joint_space::{joint_distance, out_of_limits, rng};
+use crate::task::{Goal, TaskScratch};
 
 /// Settings of the random walk.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,18 +36,18 @@ pub fn sample(
     q0: &[f64],
     opts: &SampleOptions,
     trace: &TraceOptions,
-    s: &mut TraceScratch,
+    s: &mut TaskScratch,
 ) -> Vec<TracePoint> {
     let n = robot.dof();
     let m = goal.dim();
-    let mut rng = ik::rng(opts.seed);
+    let mut rng = rng(opts.seed);
     let mut q = q0.to_vec();
     let mut trial = vec![0.0; n];
     let mut dir = vec![0.0; n];
     let mut out = Vec::with_capacity(opts.samples);
     let mut arc = 0.0;
-    linearise(robot, goal, &q, s);
-    let (mut sigma, mut manip) = measures(s, false);
+    s.linearise(robot, goal, &q);
+    let (mut sigma, mut manip) = s.decompose(false);
     out.push(TracePoint {
         q: q.clone(),
         arc,
@@ -66,19 +67,16 @@ pub fn sample(
         for i in 0..n {
             trial[i] = q[i] + opts.step * dir[i] / norm;
         }
-        let ok = correct(robot, goal, &mut trial, trace.tolerance, 8, s).is_some()
-            && robot
-                .chain
-                .joints()
-                .iter()
-                .zip(&trial)
-                .all(|(j, v)| j.limits.contains(*v));
+        let ok = s
+            .correct(robot, goal, &mut trial, trace.tolerance, 8, None)
+            .is_some()
+            && out_of_limits(robot, &trial).is_none();
         if ok {
             arc += joint_distance(robot, &q, &trial);
             q.copy_from_slice(&trial);
         }
-        linearise(robot, goal, &q, s);
-        (sigma, manip) = measures(s, false);
+        s.linearise(robot, goal, &q);
+        (sigma, manip) = s.decompose(false);
         out.push(TracePoint {
             q: q.clone(),
             arc,

@@ -3,13 +3,9 @@
 //! steps, step length adapted to the curve, until the curve closes, meets a joint limit
 //! in both directions, or the point budget runs out.
 
-use nalgebra::{DMatrix, Matrix6xX};
-
-use crate::kinematics::dense::spd_solve;
-use crate::kinematics::ik::{Goal, joint_distance, residual};
-use crate::kinematics::jacobian::jacobian;
-use crate::kinematics::svd::SvdScratch;
-use crate::model::{Frame, Robot};
+use crate::model::Robot;
+use crate::model::joint_space::{joint_distance, out_of_limits, wrap_if_unlimited};
+use crate::task::{Goal, TaskScratch};
 
 /// Settings of the tracer.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,117 +123,6 @@ impl Trace {
     }
 }
 
-/// Scratch of the tracer: Jacobians and the decomposition.
-#[derive(Debug, Clone)]
-pub struct TraceScratch {
-    frames: Vec<Frame>,
-    jac: Matrix6xX<f64>,
-    /// Unit-free task Jacobian of the goal's rows (m x n).
-    pub(super) scaled: DMatrix<f64>,
-    pub(super) svd: SvdScratch,
-    pub(super) residual: [f64; 6],
-}
-
-impl TraceScratch {
-    pub fn new(robot: &Robot, goal: &Goal) -> Self {
-        let n = robot.dof();
-        let m = goal.dim();
-        Self {
-            frames: vec![Frame::IDENTITY; n],
-            jac: Matrix6xX::zeros(n),
-            scaled: DMatrix::zeros(m, n),
-            svd: SvdScratch::new(m, n),
-            residual: [0.0; 6],
-        }
-    }
-}
-
-/// Fill the unit-free task Jacobian and residual at q; returns |residual|.
-pub(super) fn linearise(robot: &Robot, goal: &Goal, q: &[f64], s: &mut TraceScratch) -> f64 {
-    let tool = jacobian(&robot.chain, q, &mut s.frames, &mut s.jac);
-    let inv_l = 1.0 / robot.characteristic_length;
-    let (norm2, _, _) = residual(goal, &tool, inv_l, &mut s.residual);
-    for (i, &r) in goal.rows.iter().enumerate() {
-        let w = if r < 3 { inv_l } else { 1.0 };
-        for c in 0..s.jac.ncols() {
-            s.scaled[(i, c)] = s.jac[(r, c)] * w;
-        }
-    }
-    norm2.sqrt()
-}
-
-/// Newton steps dq = J^T (J J^T)^-1 e until |e| <= tol; the iterations used, or None if
-/// it does not converge in `max_iterations` (or J J^T is singular).
-#[allow(clippy::needless_range_loop)] // small dense kernel: indices read clearer
-pub(super) fn correct(
-    robot: &Robot,
-    goal: &Goal,
-    q: &mut [f64],
-    tol: f64,
-    max_iterations: usize,
-    s: &mut TraceScratch,
-) -> Option<usize> {
-    let (m, n) = s.scaled.shape();
-    let mut a = [[0.0; 6]; 6];
-    let mut y = [0.0; 6];
-    for it in 0..=max_iterations {
-        let norm = linearise(robot, goal, q, s);
-        if norm <= tol {
-            return Some(it);
-        }
-        if it == max_iterations || !norm.is_finite() {
-            return None;
-        }
-        for i in 0..m {
-            for k in 0..=i {
-                let mut sum = 0.0;
-                for c in 0..n {
-                    sum += s.scaled[(i, c)] * s.scaled[(k, c)];
-                }
-                a[i][k] = sum;
-            }
-        }
-        if !spd_solve(&mut a, m, &s.residual, &mut y) {
-            return None;
-        }
-        for (c, qc) in q.iter_mut().enumerate() {
-            let mut dq = 0.0;
-            for (i, yi) in y.iter().enumerate().take(m) {
-                dq += s.scaled[(i, c)] * yi;
-            }
-            *qc += dq;
-        }
-    }
-    None
-}
-
-/// Decompose the current unit-free Jacobian (warm when `warm`) and return sigma_min and
-/// the manipulability; the null vector is then `s.svd.right(n - 1)`.
-pub(super) fn measures(s: &mut TraceScratch, warm: bool) -> (f64, f64) {
-    if warm {
-        s.svd.decompose_warm(&s.scaled);
-    } else {
-        s.svd.decompose(&s.scaled);
-    }
-    let (m, n) = s.scaled.shape();
-    if m > n {
-        // More task coordinates than joints: rank-deficient everywhere.
-        return (0.0, 0.0);
-    }
-    let sigma_min = s.svd.sigma(m - 1);
-    let manip = (0..m).map(|k| s.svd.sigma(k)).product();
-    (sigma_min, manip)
-}
-
-fn out_of_limits(robot: &Robot, q: &[f64]) -> Option<usize> {
-    robot
-        .chain
-        .joints()
-        .iter()
-        .zip(q)
-        .position(|(j, v)| !j.limits.contains(*v))
-}
-
 /// Trace the self-motion curve through `q0` (which must satisfy the goal; it is
 /// corrected first). The curve is followed in both directions unless it closes.
 pub fn trace(
@@ -245,14 +130,13 @@ pub fn trace(
     goal: &Goal,
     q0: &[f64],
     opts: &TraceOptions,
-    s: &mut TraceScratch,
+    s: &mut TaskScratch,
 ) -> Trace {
-    let n = robot.dof();
     let mut start = q0.to_vec();
-    let _ = correct(robot, goal, &mut start, opts.tolerance, 8, s);
-    linearise(robot, goal, &start, s);
-    let (sigma, manip) = measures(s, false);
-    let t0: Vec<f64> = s.svd.right(n - 1).iter().copied().collect();
+    let _ = s.correct(robot, goal, &mut start, opts.tolerance, 8, None);
+    s.linearise(robot, goal, &start);
+    let (sigma, manip) = s.decompose(false);
+    let t0: Vec<f64> = s.null_vector().iter().copied().collect();
     let first = TracePoint {
         q: start.clone(),
         arc: 0.0,
@@ -302,7 +186,7 @@ fn walk(
     sign: f64,
     budget: usize,
     opts: &TraceOptions,
-    s: &mut TraceScratch,
+    s: &mut TaskScratch,
 ) -> (Vec<TracePoint>, End, f64) {
     let n = robot.dof();
     let mut points = Vec::new();
@@ -313,8 +197,8 @@ fn walk(
     let mut trial = vec![0.0; n];
     let mut t_new = vec![0.0; n];
     // Re-decompose from the start point (the caller's decomposition may be of another).
-    linearise(robot, goal, &q, s);
-    measures(s, false);
+    s.linearise(robot, goal, &q);
+    s.decompose(false);
     loop {
         if points.len() + 1 >= budget {
             return (points, End::Truncated, 0.0);
@@ -322,7 +206,7 @@ fn walk(
         for i in 0..n {
             trial[i] = q[i] + h * t[i];
         }
-        let corrected = correct(robot, goal, &mut trial, opts.tolerance, 6, s);
+        let corrected = s.correct(robot, goal, &mut trial, opts.tolerance, 6, None);
         let drift = trial
             .iter()
             .zip(&q)
@@ -332,10 +216,10 @@ fn walk(
             .sum::<f64>()
             .sqrt();
         let ok = corrected.is_some() && drift <= 0.5 * h;
-        let (sigma, manip) = if ok { measures(s, true) } else { (0.0, 0.0) };
+        let (sigma, manip) = if ok { s.decompose(true) } else { (0.0, 0.0) };
         let mut turn = 0.0;
         if ok {
-            for (i, v) in s.svd.right(n - 1).iter().enumerate() {
+            for (i, v) in s.null_vector().iter().enumerate() {
                 t_new[i] = *v;
             }
             turn = t_new.iter().zip(&t).map(|(a, b)| a * b).sum::<f64>();
@@ -373,8 +257,7 @@ fn walk(
         if arc > 3.0 * opts.max_step.min(h.max(opts.step)) && back <= 1.05 * h.max(opts.min_step) {
             let ahead: f64 = (0..n)
                 .map(|i| {
-                    let d =
-                        crate::kinematics::ik::wrap_angle_if_unlimited(robot, i, from.q[i] - q[i]);
+                    let d = wrap_if_unlimited(robot, i, from.q[i] - q[i]);
                     d * t[i]
                 })
                 .sum();
@@ -396,11 +279,11 @@ pub(super) fn connected(
     a: &[f64],
     b: &[f64],
     opts: &TraceOptions,
-    s: &mut TraceScratch,
+    s: &mut TaskScratch,
 ) -> bool {
     let n = robot.dof();
     let delta: Vec<f64> = (0..n)
-        .map(|i| crate::kinematics::ik::wrap_angle_if_unlimited(robot, i, b[i] - a[i]))
+        .map(|i| wrap_if_unlimited(robot, i, b[i] - a[i]))
         .collect();
     let dist = delta.iter().map(|d| d * d).sum::<f64>().sqrt();
     let steps = (dist / opts.max_step).ceil().max(1.0) as usize;
@@ -409,7 +292,8 @@ pub(super) fn connected(
         for i in 0..n {
             q[i] += delta[i] / steps as f64;
         }
-        if correct(robot, goal, &mut q, opts.tolerance, 8, s).is_none()
+        if s.correct(robot, goal, &mut q, opts.tolerance, 8, None)
+            .is_none()
             || out_of_limits(robot, &q).is_some()
         {
             return false;

@@ -51,7 +51,8 @@ pub struct DesignFile {
     /// Gravity in the base frame, m/s^2 (default: (0, 0, -9.81) for spatial arms and
     /// URDFs; (0, 0, 0) for planar arms, which lie in a horizontal plane unless told).
     #[serde(default)]
-    pub gravity: Option<[f64; 3]>,
+    #[schemars(with = "Option<[f64; 3]>")]
+    pub gravity: Option<Spanned<[f64; 3]>>,
     /// Which tool coordinates the task prescribes (default: position).
     #[serde(default)]
     #[schemars(with = "Option<TaskSpec>")]

@@ -5,7 +5,7 @@ use rand::Rng;
 use rand::seq::SliceRandom;
 
 use super::space::choices;
-use crate::kinematics::ik;
+use crate::model::joint_space::{rng, stream_seed};
 use crate::spec::study::{ParameterSpec, SamplerKind, SamplerSpec};
 
 /// Grids larger than this are refused.
@@ -62,7 +62,7 @@ pub fn points(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<Vec<Vec<f64>>
         }
         SamplerKind::Random => (0..n)
             .map(|k| {
-                let mut rng = ik::rng(ik::stream_seed(s.seed, k as u64));
+                let mut rng = rng(stream_seed(s.seed, k as u64));
                 (0..d).map(|_| rng.random::<f64>()).collect()
             })
             .collect(),
@@ -70,16 +70,13 @@ pub fn points(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<Vec<Vec<f64>>
             let perms: Vec<Vec<usize>> = (0..d)
                 .map(|j| {
                     let mut p: Vec<usize> = (0..n).collect();
-                    p.shuffle(&mut ik::rng(ik::stream_seed(
-                        s.seed,
-                        0x5EED_0000 + j as u64,
-                    )));
+                    p.shuffle(&mut rng(stream_seed(s.seed, 0x5EED_0000 + j as u64)));
                     p
                 })
                 .collect();
             (0..n)
                 .map(|k| {
-                    let mut rng = ik::rng(ik::stream_seed(s.seed, k as u64));
+                    let mut rng = rng(stream_seed(s.seed, k as u64));
                     (0..d)
                         .map(|j| (perms[j][k] as f64 + rng.random::<f64>()) / n as f64)
                         .collect()

@@ -1,0 +1,182 @@
+//! Stage 3b: the task layer, the one place where a task's rows, scaling and residual
+//! live. IK, the self-motion tracer and sampler, and every redundancy resolver are built
+//! on it.
+//!
+//! - [`Goal`]: prescribed rows, target, the unit-free residual (position / L, rotation
+//!   vector in rad) and the scaled task Jacobian (linear rows / L).
+//! - [`step::damped_min_norm_step`]: the damped minimum-norm step.
+//! - [`cholesky`]: small SPD solves (m x m here, n x n in dynamics).
+//! - [`TaskScratch`]: one robot's [`Data`] plus the scaled task Jacobian, its SVD, the
+//!   null space and the Newton corrector back onto f(q) = x.
+
+pub mod cholesky;
+mod goal;
+pub mod step;
+
+pub use goal::{Goal, Residual, rotation_log, task_rotation};
+pub use step::damped_min_norm_step;
+
+use nalgebra::{DMatrix, DVectorView};
+
+use crate::kinematics::measures::Measures;
+use crate::kinematics::{Data, SvdScratch};
+use crate::model::Robot;
+
+/// One robot's linearisation of one goal: kinematic data, the unit-free task Jacobian
+/// and its decomposition. Allocate once per robot and task dimension; reuse per call.
+#[derive(Debug, Clone)]
+pub struct TaskScratch {
+    pub data: Data,
+    /// Unit-free task Jacobian (m x n) of the last [`TaskScratch::linearise`].
+    pub scaled: DMatrix<f64>,
+    /// Decomposition of `scaled` after [`TaskScratch::decompose`].
+    pub svd: SvdScratch,
+    /// Unit-free residual of the last linearise (first m entries).
+    pub residual: [f64; 6],
+    dq: Vec<f64>,
+    inv_l: f64,
+}
+
+impl TaskScratch {
+    pub fn new(robot: &Robot, goal: &Goal) -> Self {
+        Self::with_dim(robot, goal.dim())
+    }
+
+    /// Scratch for tasks of dimension `m`.
+    pub fn with_dim(robot: &Robot, m: usize) -> Self {
+        let n = robot.dof();
+        Self {
+            data: Data::new(&robot.chain),
+            scaled: DMatrix::zeros(m, n),
+            svd: SvdScratch::new(m, n),
+            residual: [0.0; 6],
+            dq: vec![0.0; n],
+            inv_l: 1.0 / robot.characteristic_length,
+        }
+    }
+
+    /// Task dimension m.
+    pub fn dim(&self) -> usize {
+        self.scaled.nrows()
+    }
+
+    /// 1 / L.
+    pub fn inv_l(&self) -> f64 {
+        self.inv_l
+    }
+
+    /// Forward kinematics, the Jacobian, the unit-free task Jacobian and residual at q.
+    pub fn linearise(&mut self, robot: &Robot, goal: &Goal, q: &[f64]) -> Residual {
+        self.data.jacobian(&robot.chain, q);
+        goal.task_jacobian(&self.data.jac, self.inv_l, &mut self.scaled);
+        goal.residual(&self.data.tool, self.inv_l, &mut self.residual)
+    }
+
+    /// Decompose the unit-free task Jacobian (warm-started from the last decomposition
+    /// when `warm`, for a nearby configuration); returns (sigma_min, manipulability).
+    pub fn decompose(&mut self, warm: bool) -> (f64, f64) {
+        if warm {
+            self.svd.decompose_warm(&self.scaled);
+        } else {
+            self.svd.decompose(&self.scaled);
+        }
+        let (m, n) = self.scaled.shape();
+        if m > n {
+            // More task coordinates than joints: rank-deficient everywhere.
+            return (0.0, 0.0);
+        }
+        let sigma_min = if m == 0 { 0.0 } else { self.svd.sigma(m - 1) };
+        let manip = (0..m).map(|k| self.svd.sigma(k)).product();
+        (sigma_min, manip)
+    }
+
+    /// Decompose (cold) and summarise into `out`.
+    pub fn measures(&mut self, rank_tol: f64, out: &mut Measures) {
+        self.svd.decompose(&self.scaled);
+        out.update(&self.svd, rank_tol);
+    }
+
+    /// The right singular vector of the smallest singular value: the null vector when
+    /// r = 1 (unit length; its sign is arbitrary).
+    pub fn null_vector(&self) -> DVectorView<'_, f64> {
+        self.svd.right(self.svd.v.nrows() - 1)
+    }
+
+    /// An orthonormal basis of the null space (n x (n - rank)) from the last
+    /// decomposition, into `out` (resized only if its shape differs).
+    pub fn null_space(&self, rank: usize, out: &mut DMatrix<f64>) {
+        let n = self.svd.v.nrows();
+        if out.shape() != (n, n - rank) {
+            *out = DMatrix::zeros(n, n - rank);
+        }
+        for (c, k) in (rank..n).enumerate() {
+            out.column_mut(c).copy_from(&self.svd.right(k));
+        }
+    }
+
+    /// Newton steps dq = J^+ e (undamped minimum norm) until |e| <= tol; the iterations
+    /// used, or None if it does not converge in `max_iterations` (or J J^T is singular).
+    /// Joints marked in `hold` do not move (a traced point clamped at a limit stays
+    /// there).
+    pub fn correct(
+        &mut self,
+        robot: &Robot,
+        goal: &Goal,
+        q: &mut [f64],
+        tol: f64,
+        max_iterations: usize,
+        hold: Option<&[bool]>,
+    ) -> Option<usize> {
+        let m = self.dim();
+        for it in 0..=max_iterations {
+            let norm = self.linearise(robot, goal, q).norm2.sqrt();
+            if norm <= tol {
+                return Some(it);
+            }
+            if it == max_iterations || !norm.is_finite() {
+                return None;
+            }
+            if !damped_min_norm_step(&self.scaled, &self.residual[..m], 0.0, hold, &mut self.dq) {
+                return None;
+            }
+            for (qc, d) in q.iter_mut().zip(&self.dq) {
+                *qc += d;
+            }
+        }
+        None
+    }
+}
+
+/// The singularity measures of the robot's own task at q (the task's rows, linear rows
+/// divided by L), with the default rank tolerance. `s` must be made for the robot's task.
+pub fn measures(robot: &Robot, q: &[f64], s: &mut TaskScratch) -> Measures {
+    let goal = Goal::for_task(
+        robot,
+        nalgebra::Vector3::zeros(),
+        Some(nalgebra::Matrix3::identity()),
+    );
+    s.linearise(robot, &goal, q);
+    let mut out = Measures::empty();
+    s.measures(crate::kinematics::RANK_TOL, &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::RobotBuilder;
+
+    #[test]
+    fn null_space_is_annihilated_by_the_task_jacobian() {
+        let robot = RobotBuilder::planar(&[1.0, 0.8, 0.5]).build().unwrap();
+        let goal = Goal::for_task(&robot, nalgebra::Vector3::new(1.2, 0.4, 0.0), None);
+        let mut s = TaskScratch::new(&robot, &goal);
+        s.linearise(&robot, &goal, &[0.3, 0.9, -0.4]);
+        s.decompose(false);
+        let mut basis = DMatrix::zeros(0, 0);
+        s.null_space(2, &mut basis);
+        assert_eq!(basis.shape(), (3, 1));
+        assert!((&s.scaled * &basis).norm() < 1e-14);
+        assert!((basis.norm() - 1.0).abs() < 1e-14);
+    }
+}
