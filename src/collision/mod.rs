@@ -13,6 +13,7 @@
 //! smaller than the best clearance found so far (branch and bound), so far obstacles cost
 //! a box test.
 
+mod backend;
 mod planar;
 mod spatial;
 
@@ -137,6 +138,7 @@ impl Scene {
             scene,
             arm,
         };
+        let mut outlines = Vec::new();
         let backend = match space {
             Space::Planar => {
                 let mut all = Vec::new();
@@ -148,6 +150,7 @@ impl Scene {
                         }
                     }
                 }
+                outlines = planar::outlines(&all);
                 Backend::Planar(planar::Obstacles::new(&all)?)
             }
             Space::Spatial => {
@@ -188,10 +191,6 @@ impl Scene {
                 }
             })
             .collect();
-        let outlines = match &backend {
-            Backend::Planar(o) => o.outlines(),
-            Backend::Spatial(_) => Vec::new(),
-        };
         Ok(Self {
             backend,
             info,

@@ -1,34 +1,43 @@
-//! Planar obstacles on parry2d: shapes in the base xy-plane (z is ignored).
+//! Planar obstacles on parry2d: shapes in the base xy-plane (z is ignored); the queries
+//! are [`super::backend`]'s.
 
 use nalgebra::Vector3;
 use parry2d_f64::math::{Pose, Vector};
-use parry2d_f64::query::{self, Ray};
-use parry2d_f64::shape::{Ball, Capsule, Shape, SharedShape};
+use parry2d_f64::shape::SharedShape;
 
-use super::{CollisionError, Geometry, Proximity};
+use super::CollisionError;
+use super::backend::parry_obstacles;
 use crate::spec::SpecError;
 use crate::spec::scene::{ObstacleDesc, PlanarShape};
 
-pub(super) struct Obstacles {
-    shapes: Vec<(Pose, SharedShape, PlanarShape)>,
-}
-
-fn v2(p: &Vector3<f64>) -> Vector {
+fn to_parry(p: &Vector3<f64>) -> Vector {
     Vector::new(p.x, p.y)
 }
 
-fn v3(p: Vector) -> Vector3<f64> {
+fn from_parry(p: Vector) -> Vector3<f64> {
     Vector3::new(p.x, p.y, 0.0)
 }
+
+/// Planar bounds extend without limit along z.
+fn bounds_of(lo: Vector3<f64>, hi: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    (
+        Vector3::new(lo.x, lo.y, f64::NEG_INFINITY),
+        Vector3::new(hi.x, hi.y, f64::INFINITY),
+    )
+}
+
+fn pose_of(o: &ObstacleDesc<PlanarShape>) -> Pose {
+    let t = o.pose.translation.vector;
+    Pose::new(Vector::new(t.x, t.y), o.pose.rotation.euler_angles().2)
+}
+
+parry_obstacles!(parry2d_f64);
 
 impl Obstacles {
     pub(super) fn new(obstacles: &[ObstacleDesc<PlanarShape>]) -> Result<Self, CollisionError> {
         let shapes = obstacles
             .iter()
             .map(|o| {
-                let t = o.pose.translation.vector;
-                let angle = o.pose.rotation.euler_angles().2;
-                let pose = Pose::new(Vector::new(t.x, t.y), angle);
                 let shape = match &o.shape {
                     PlanarShape::Circle { radius } => SharedShape::ball(*radius),
                     PlanarShape::Box { half_extents } => {
@@ -43,14 +52,16 @@ impl Obstacles {
                     )
                     .ok_or_else(|| SpecError::invalid(o.location.clone(), "degenerate polygon"))?,
                 };
-                Ok((pose, shape, o.shape.clone()))
+                Ok((pose_of(o), shape))
             })
             .collect::<Result<_, CollisionError>>()?;
-        Ok(Self { shapes })
+        Ok(Self::from_shapes(shapes))
     }
+}
 
-    /// Each obstacle's outline (circles and capsule ends as 48-gons), base-frame xy.
-    pub(super) fn outlines(&self) -> Vec<Vec<[f64; 2]>> {
+/// Each obstacle's outline (circles and capsule ends as 48-gons), base-frame xy.
+pub(super) fn outlines(obstacles: &[ObstacleDesc<PlanarShape>]) -> Vec<Vec<[f64; 2]>> {
+    {
         const N: usize = 48;
         let arc = |c: Vector, r: f64, from: f64, to: f64, out: &mut Vec<Vector>| {
             for i in 0..=N / 2 {
@@ -58,9 +69,10 @@ impl Obstacles {
                 out.push(c + Vector::new(r * t.cos(), r * t.sin()));
             }
         };
-        self.shapes
+        obstacles
             .iter()
-            .map(|(pose, _, shape)| {
+            .map(|o| {
+                let (pose, shape) = (pose_of(o), &o.shape);
                 let mut local = Vec::new();
                 match shape {
                     PlanarShape::Circle { radius } => {
@@ -105,67 +117,5 @@ impl Obstacles {
                     .collect()
             })
             .collect()
-    }
-}
-
-impl Geometry for Obstacles {
-    fn len(&self) -> usize {
-        self.shapes.len()
-    }
-
-    fn contains(&self, k: usize, p: &Vector3<f64>) -> bool {
-        let (pose, shape, _) = &self.shapes[k];
-        shape.contains_point(pose, v2(p))
-    }
-
-    fn point_distance(&self, k: usize, p: &Vector3<f64>) -> f64 {
-        let (pose, shape, _) = &self.shapes[k];
-        shape.distance_to_point(pose, v2(p), true)
-    }
-
-    fn segment_meets(&self, k: usize, a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
-        let (pose, shape, _) = &self.shapes[k];
-        let (a, b) = (v2(a), v2(b));
-        shape.contains_point(pose, a) || shape.intersects_ray(pose, &Ray::new(a, b - a), 1.0)
-    }
-
-    fn capsule_proximity(
-        &self,
-        k: usize,
-        a: &Vector3<f64>,
-        b: &Vector3<f64>,
-        radius: f64,
-        prediction: f64,
-    ) -> Option<Proximity> {
-        let (pose, shape, _) = &self.shapes[k];
-        let (a2, b2) = (v2(a), v2(b));
-        let link: Box<dyn Shape> = if (b2 - a2).length() > 1e-12 {
-            Box::new(Capsule::new(a2, b2, radius))
-        } else {
-            Box::new(Ball::new(radius.max(1e-12)))
-        };
-        let link_pose = if (b2 - a2).length() > 1e-12 {
-            Pose::IDENTITY
-        } else {
-            Pose::translation(a2.x, a2.y)
-        };
-        let c = query::contact(&link_pose, link.as_ref(), pose, shape.as_ref(), prediction)
-            .ok()
-            .flatten()?;
-        Some(Proximity {
-            distance: c.dist,
-            on_link: v3(c.point1),
-            on_obstacle: v3(c.point2),
-            normal: -v3(c.normal1),
-        })
-    }
-
-    fn bounds(&self, k: usize) -> (Vector3<f64>, Vector3<f64>) {
-        let (pose, shape, _) = &self.shapes[k];
-        let aabb = shape.compute_aabb(pose);
-        (
-            Vector3::new(aabb.mins.x, aabb.mins.y, f64::NEG_INFINITY),
-            Vector3::new(aabb.maxs.x, aabb.maxs.y, f64::INFINITY),
-        )
     }
 }

@@ -1,0 +1,95 @@
+//! The one source of both parry backends. [`parry_obstacles!`] expands, inside the
+//! planar and the spatial module, to the obstacle set and its [`super::Geometry`] impl on
+//! that dimension's parry crate (the two crates share their API but not their types, so
+//! the code is written once and compiled twice, as parry itself does). The invoking
+//! module provides `to_parry(&Vector3<f64>) -> Vector` and `from_parry(Vector) ->
+//! Vector3<f64>`.
+//!
+//! No query allocates: the link capsule (or, for a zero-length link, a ball) is a stack
+//! value passed to parry as `&dyn Shape`.
+
+macro_rules! parry_obstacles {
+    ($parry:ident) => {
+        /// Obstacles as parry shapes with their poses, base frame.
+        pub(super) struct Obstacles {
+            shapes: Vec<($parry::math::Pose, $parry::shape::SharedShape)>,
+        }
+
+        impl Obstacles {
+            fn from_shapes(shapes: Vec<($parry::math::Pose, $parry::shape::SharedShape)>) -> Self {
+                Self { shapes }
+            }
+        }
+
+        impl super::Geometry for Obstacles {
+            fn len(&self) -> usize {
+                self.shapes.len()
+            }
+
+            fn contains(&self, k: usize, p: &nalgebra::Vector3<f64>) -> bool {
+                let (pose, shape) = &self.shapes[k];
+                shape.contains_point(pose, to_parry(p))
+            }
+
+            fn point_distance(&self, k: usize, p: &nalgebra::Vector3<f64>) -> f64 {
+                let (pose, shape) = &self.shapes[k];
+                shape.distance_to_point(pose, to_parry(p), true)
+            }
+
+            fn segment_meets(
+                &self,
+                k: usize,
+                a: &nalgebra::Vector3<f64>,
+                b: &nalgebra::Vector3<f64>,
+            ) -> bool {
+                let (pose, shape) = &self.shapes[k];
+                let (a, b) = (to_parry(a), to_parry(b));
+                shape.contains_point(pose, a)
+                    || shape.intersects_ray(pose, &$parry::query::Ray::new(a, b - a), 1.0)
+            }
+
+            fn capsule_proximity(
+                &self,
+                k: usize,
+                a: &nalgebra::Vector3<f64>,
+                b: &nalgebra::Vector3<f64>,
+                radius: f64,
+                prediction: f64,
+            ) -> Option<super::Proximity> {
+                use $parry::math::Pose;
+                use $parry::query;
+                use $parry::shape::{Ball, Capsule};
+                let (pose, shape) = &self.shapes[k];
+                let (pa, pb) = (to_parry(a), to_parry(b));
+                let c = if (pb - pa).length() > 1e-12 {
+                    let link = Capsule::new(pa, pb, radius);
+                    query::contact(&Pose::IDENTITY, &link, pose, shape.as_ref(), prediction)
+                } else {
+                    let link = Ball::new(radius.max(1e-12));
+                    query::contact(
+                        &Pose::from_translation(pa),
+                        &link,
+                        pose,
+                        shape.as_ref(),
+                        prediction,
+                    )
+                };
+                let c = c.ok().flatten()?;
+                Some(super::Proximity {
+                    distance: c.dist,
+                    on_link: from_parry(c.point1),
+                    on_obstacle: from_parry(c.point2),
+                    normal: -from_parry(c.normal1),
+                })
+            }
+
+            fn bounds(&self, k: usize) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
+                let (pose, shape) = &self.shapes[k];
+                let aabb = shape.compute_aabb(pose);
+                bounds_of(from_parry(aabb.mins), from_parry(aabb.maxs))
+            }
+        }
+    };
+}
+
+pub(super) use parry_obstacles;
