@@ -31,6 +31,8 @@ pub mod fom;
 
 pub mod study;
 
+#[cfg(feature = "report")]
 pub mod report;
 
+#[cfg(feature = "cli")]
 pub mod cli;

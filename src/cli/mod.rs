@@ -138,7 +138,7 @@ pub enum Command {
     /// Run a design study: sample, evaluate every design, stream rows (JSON lines, CSV).
     Study {
         study: PathBuf,
-        /// Output directory (default: studies/<name>).
+        /// Output directory (default: `studies/<name>`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Run part K of N (designs with index % N == K - 1); `/N` takes K from

@@ -175,7 +175,7 @@ pub struct Figures {
 pub struct Evaluation {
     pub grid: Grid,
     pub cells: Vec<Cell>,
-    /// shadow[k][i]: cell i is in obstacle k's shadow.
+    /// `shadow[k][i]`: cell i is in obstacle k's shadow.
     pub shadow: Vec<Vec<bool>>,
     /// Interior cells of W_free.
     pub interior: Vec<bool>,

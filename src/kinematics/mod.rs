@@ -1,5 +1,5 @@
-//! Stage 3: kinematics. Joint frames and the tool pose ([`forward`]), the geometric
-//! Jacobian and drift acceleration ([`jacobian`]), the per-robot [`Data`] one forward
+//! Stage 3: kinematics. Joint frames and the tool pose ([`mod@forward`]), the geometric
+//! Jacobian and drift acceleration ([`mod@jacobian`]), the per-robot [`Data`] one forward
 //! pass fills for everyone downstream, a one-sided Jacobi SVD ([`svd`]) and the
 //! singularity measures of a decomposition ([`measures`]).
 //!

@@ -2,7 +2,7 @@
 //!
 //! Exactly one of `planar`, `spatial` or `urdf` describes the chain. Lengths are metres,
 //! angles radians unless the field name ends in `_deg`; masses kilograms. Unknown fields
-//! are rejected. The types here mirror the file; [`DesignFile::chain`] turns them into the
+//! are rejected. The types here mirror the file; [`LoadedDesign::chain`] turns them into the
 //! neutral [`ChainDesc`], and the model layer validates the values.
 
 use std::collections::BTreeMap;
