@@ -1,10 +1,37 @@
-//! Parsing of the small argument formats: points, poses, byte sizes.
+//! Arguments shared by several commands, and parsing of the small argument formats:
+//! points, poses, byte sizes.
+
+use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Vector3};
 
 use super::CliError;
 use crate::model::{Robot, Space};
 use crate::spec::chain::rotation_rpy;
+
+/// The robot a command works on.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RobotArg {
+    /// Design YAML or URDF (a URDF by its .urdf/.xml extension or a leading `<`).
+    #[arg(value_name = "ROBOT")]
+    pub robot: PathBuf,
+    /// Tool link of a URDF chain (default: its only leaf link, or the design's
+    /// `urdf.tip`).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+}
+
+/// The design a command evaluates.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DesignArg {
+    /// Design YAML (or a URDF: its chain with a position task).
+    #[arg(value_name = "DESIGN")]
+    pub design: PathBuf,
+    /// Tool link of a URDF chain (default: its only leaf link, or the design's
+    /// `urdf.tip`).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+}
 
 fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
     text.split(',')

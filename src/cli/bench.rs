@@ -4,13 +4,13 @@
 //! figures from different machines can be compared.
 
 use std::hint::black_box;
-use std::path::Path;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use nalgebra::{DMatrix, Matrix6xX};
 use serde_json::json;
 
+use super::args::RobotArg;
 use super::output::print_json;
 use super::{CliError, load};
 use crate::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
@@ -72,18 +72,29 @@ fn configurations(robot: &Robot) -> Vec<Vec<f64>> {
         .collect()
 }
 
-pub fn run(
-    path: &Path,
-    tip: Option<&str>,
-    as_json: bool,
-    seconds: f64,
-) -> Result<ExitCode, CliError> {
-    if !(seconds > 0.0 && seconds.is_finite()) {
+/// The longest a kernel is timed, s.
+const MAX_SECONDS: f64 = 60.0;
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// Print one JSON document instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Seconds spent timing each kernel (0 < S <= 60).
+    #[arg(long, default_value_t = 0.5, value_name = "S")]
+    pub seconds: f64,
+}
+
+pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
+    let (as_json, seconds) = (a.json, a.seconds);
+    if !(seconds > 0.0 && seconds <= MAX_SECONDS) {
         return Err(CliError::Usage(format!(
-            "--seconds must be > 0, found {seconds}"
+            "--seconds {seconds}: expected a time in (0, {MAX_SECONDS}] s per kernel"
         )));
     }
-    let robot = load(path, tip)?;
+    let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
     let chain = &robot.chain;
     let n = robot.dof();
     let qs = configurations(&robot);

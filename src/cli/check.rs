@@ -12,7 +12,7 @@ use std::process::ExitCode;
 use super::{CliError, output};
 use crate::collision::Scene;
 use crate::fom::{self, EvalOptions};
-use crate::model::{Space, load_robot};
+use crate::model::load_robot;
 use crate::report::junit::{self, FileResult};
 use crate::spec::design::LoadedDesign;
 use crate::spec::scene::SceneDesc;
@@ -81,11 +81,10 @@ fn check_file(file: &Path) -> Verdict {
         return Verdict::Invalid(e.into());
     }
     let opts = EvalOptions {
-        resolution: requirements.resolution.unwrap_or(match robot.space {
-            Space::Planar => 128,
-            Space::Spatial => 24,
-        }),
-        eps: requirements.eps.unwrap_or(0.02),
+        resolution: requirements
+            .resolution
+            .unwrap_or_else(|| fom::default_resolution(robot.space)),
+        eps: requirements.eps.unwrap_or(fom::DEFAULT_EPS),
         memory_limit: fom::available_memory(),
         ..EvalOptions::default()
     };
@@ -95,7 +94,18 @@ fn check_file(file: &Path) -> Verdict {
     }
 }
 
-pub fn run(files: &[PathBuf], junit_path: Option<&Path>) -> Result<ExitCode, CliError> {
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// Design (or study) YAML files and URDFs.
+    #[arg(required = true, value_name = "FILES")]
+    pub files: Vec<PathBuf>,
+    /// Write a JUnit XML report here.
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+}
+
+pub fn run(a: &CheckArgs) -> Result<ExitCode, CliError> {
+    let (files, junit_path) = (&a.files, a.junit.as_deref());
     let (mut invalid, mut failed) = (0, 0);
     let github = std::env::var("GITHUB_ACTIONS").is_ok_and(|v| v == "true");
     let mut junit_files = Vec::new();

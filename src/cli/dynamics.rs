@@ -1,21 +1,31 @@
 //! `redarm dyn`: per-sample inverse dynamics as JSON lines (tau, inertia, gravity_torque).
 
-use std::path::Path;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use nalgebra::DMatrix;
 use serde_json::json;
 
+use super::args::RobotArg;
 use super::output::{flush, print_json_line, rows};
 use super::{CliError, load};
 use crate::dynamics::{CrbaScratch, RneaScratch, gravity_torque, inertia_matrix, rnea};
 use crate::spec::samples::read_samples;
 use crate::spec::{Location, SpecError};
 
-pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, CliError> {
-    let robot = load(robot_path, tip)?;
+#[derive(Debug, clap::Args)]
+pub struct DynArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// JSON samples with q, v and a (rad, m, rad/s, m/s, rad/s^2, m/s^2).
+    #[arg(long, value_name = "SAMPLES.json")]
+    pub at: PathBuf,
+}
+
+pub fn run(a: &DynArgs) -> Result<ExitCode, CliError> {
+    let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
     let n = robot.dof();
-    let samples = read_samples(at, n)?;
+    let samples = read_samples(&a.at, n)?;
     let mut rs = RneaScratch::new(&robot.chain);
     let mut cs = CrbaScratch::new(&robot.chain);
     let mut h = DMatrix::zeros(n, n);
@@ -25,7 +35,7 @@ pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, 
     for (index, s) in samples.iter().enumerate() {
         let (Some(v), Some(a)) = (&s.v, &s.a) else {
             return Err(SpecError::invalid(
-                Location::start(at),
+                Location::start(&a.at),
                 format!("sample {index}: `redarm dyn` needs `v` and `a` besides `q`"),
             )
             .into());

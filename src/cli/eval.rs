@@ -1,11 +1,12 @@
 //! `redarm eval`: the figures of merit of a design in obstacle scenes, as JSON or a
 //! table, with SVG workspace maps.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use super::args::DesignArg;
 use super::progress::Progress;
 use super::{CliError, args, load, output};
 use crate::collision::Scene;
@@ -16,17 +17,35 @@ use crate::selfmotion::{self, SearchScratch};
 use crate::spec::scene::SceneDesc;
 use crate::task::Goal;
 
-pub struct EvalArgs<'a> {
-    pub design: &'a Path,
-    pub tip: Option<&'a str>,
-    pub obstacles: &'a [PathBuf],
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// Scene files (YAML); obstacle names must be unique across them.
+    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
+    pub obstacles: Vec<PathBuf>,
+    /// Cells per axis (default 128 for planar arms, 24 for spatial ones).
+    #[arg(long, value_name = "N")]
     pub resolution: Option<usize>,
+    /// Threshold on sigma_min of singular_interior (unit-free).
+    #[arg(long, default_value_t = crate::fom::DEFAULT_EPS, value_name = "E")]
     pub eps: f64,
+    /// Seed of the random IK starts (same seed, same output).
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Worker threads (default: one per core); results do not depend on it.
+    #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
-    pub max_memory: Option<&'a str>,
+    /// Refuse grids needing more memory than this (e.g. 512M, 4G; default: what is
+    /// available).
+    #[arg(long, value_name = "BYTES")]
+    pub max_memory: Option<String>,
+    /// Print one JSON document instead of a table.
+    #[arg(long)]
     pub json: bool,
-    pub svg: Option<&'a Path>,
+    /// Directory for the SVG workspace maps.
+    #[arg(long, value_name = "DIR")]
+    pub svg: Option<PathBuf>,
 }
 
 /// Read the scene files and build the collision scene for `robot`.
@@ -40,17 +59,16 @@ pub(super) fn scene(robot: &Robot, files: &[PathBuf]) -> Result<(Vec<SceneDesc>,
 }
 
 pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
-    let robot = load(a.design, a.tip)?;
-    let (descs, scene) = scene(&robot, a.obstacles)?;
+    let robot = load(&a.design.design, a.design.tip.as_deref())?;
+    let (descs, scene) = scene(&robot, &a.obstacles)?;
     let mut opts = EvalOptions {
-        resolution: a.resolution.unwrap_or(match robot.space {
-            Space::Planar => 128,
-            Space::Spatial => 24,
-        }),
+        resolution: a
+            .resolution
+            .unwrap_or_else(|| fom::default_resolution(robot.space)),
         eps: a.eps,
         seed: a.seed,
         threads: a.threads,
-        memory_limit: match a.max_memory {
+        memory_limit: match a.max_memory.as_deref() {
             Some(m) => args::bytes(m)?,
             None => fom::available_memory(),
         },
@@ -72,7 +90,7 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     } else {
         print_table(&robot, &e);
     }
-    if let Some(dir) = a.svg {
+    if let Some(dir) = &a.svg {
         let arms = arms_to_draw(&robot, &scene, &e);
         for (name, svg) in crate::report::plot::workspace_maps(&robot, &scene, &e, &arms)? {
             let path = dir.join(name);

@@ -1,11 +1,11 @@
 //! `redarm ik`: every distinct inverse-kinematics solution found for a point or a pose;
 //! for a redundant goal, one per self-motion component.
 
-use std::path::Path;
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use super::args::RobotArg;
 use super::{CliError, args, load, output};
 use crate::ik::IkOptions;
 use crate::kinematics::tool_pose;
@@ -16,19 +16,31 @@ use crate::task::Goal;
 /// about 1e-3 rad of a singular configuration.
 const SINGULAR: f64 = 1e-3;
 
-pub struct IkArgs<'a> {
-    pub robot: &'a Path,
-    pub tip: Option<&'a str>,
-    pub point: Option<&'a str>,
-    pub pose: Option<&'a str>,
-    pub json: bool,
+#[derive(Debug, clap::Args)]
+pub struct IkArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// Tool position X,Y (planar) or X,Y,Z (spatial), m; the task's fixed orientation
+    /// applies.
+    #[arg(long, allow_hyphen_values = true, value_name = "X,Y[,Z]")]
+    pub point: Option<String>,
+    /// Tool pose X,Y,ANGLE (planar) or X,Y,Z,ROLL,PITCH,YAW (spatial), m and rad.
+    #[arg(long, allow_hyphen_values = true, value_name = "POSE")]
+    pub pose: Option<String>,
+    /// Random starts after the home configuration.
+    #[arg(long, default_value_t = 64)]
     pub starts: usize,
+    /// Seed of the random starts (same seed, same output).
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Print one JSON document instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
-    let robot = load(a.robot, a.tip)?;
-    let goal = match (a.point, a.pose) {
+    let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
+    let goal = match (a.point.as_deref(), a.pose.as_deref()) {
         (Some(p), None) => {
             let x = args::point(&robot, p)?;
             if robot.task == crate::model::Task::Pose {

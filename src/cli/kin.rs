@@ -1,19 +1,30 @@
 //! `redarm kin`: per-sample kinematics as JSON lines, keys as in the reference data.
 
-use std::path::Path;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use super::args::RobotArg;
 use super::output::{flush, num, print_json_line, rows};
 use super::{CliError, load};
 use crate::kinematics::{Data, Measures, RANK_TOL, drift_acceleration, joint_frame};
 use crate::spec::samples::read_samples;
 use crate::task::{Goal, TaskScratch};
 
-pub fn run(robot_path: &Path, tip: Option<&str>, at: &Path) -> Result<ExitCode, CliError> {
-    let robot = load(robot_path, tip)?;
-    let samples = read_samples(at, robot.dof())?;
+#[derive(Debug, clap::Args)]
+pub struct KinArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// JSON samples: an array of {q, v?} or an object with a `samples` array (rad, m,
+    /// rad/s, m/s).
+    #[arg(long, value_name = "SAMPLES.json")]
+    pub at: PathBuf,
+}
+
+pub fn run(a: &KinArgs) -> Result<ExitCode, CliError> {
+    let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
+    let samples = read_samples(&a.at, robot.dof())?;
     let chain = &robot.chain;
     // The task's rows at whatever point the sample reaches: only the Jacobian is used.
     let goal = Goal::for_task(&robot, nalgebra::Vector3::zeros(), None);

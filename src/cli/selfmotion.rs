@@ -1,29 +1,41 @@
 //! `redarm selfmotion`: the self-motion set at a task point, component by component.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use super::args::DesignArg;
 use super::{CliError, args, load, output};
 use crate::kinematics::Data;
 use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, TracePoint, planar3r};
 use crate::task::Goal;
 
-pub struct SelfMotionArgs<'a> {
-    pub design: &'a Path,
-    pub tip: Option<&'a str>,
-    pub point: &'a str,
-    pub obstacles: &'a [PathBuf],
+#[derive(Debug, clap::Args)]
+pub struct SelfMotionArgs {
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// Tool position X,Y (planar) or X,Y,Z (spatial), m.
+    #[arg(long, allow_hyphen_values = true, value_name = "X,Y[,Z]")]
+    pub point: String,
+    /// Scene files (YAML) for the clearance along each component.
+    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
+    pub obstacles: Vec<PathBuf>,
+    /// Seed of the random starts and samples (same seed, same output).
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Print one JSON document instead of a table.
+    #[arg(long)]
     pub json: bool,
-    pub svg: Option<&'a Path>,
+    /// SVG file for the self-motion plot.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
 }
 
 pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
-    let robot = load(a.design, a.tip)?;
-    let (_, scene) = super::eval::scene(&robot, a.obstacles)?;
-    let x = args::point(&robot, a.point)?;
+    let robot = load(&a.design.design, a.design.tip.as_deref())?;
+    let (_, scene) = super::eval::scene(&robot, &a.obstacles)?;
+    let x = args::point(&robot, &a.point)?;
     if robot.redundancy() < 0 {
         return Err(CliError::Usage(format!(
             "the task prescribes {} coordinates but the arm has only {} joints",
@@ -138,7 +150,7 @@ pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
             println!("  closed form (planar 3R): {k} components");
         }
     }
-    if let Some(path) = a.svg {
+    if let Some(path) = &a.svg {
         let title = format!("{}: self-motion at {:?}", robot.name, x.as_slice());
         let svg = crate::report::plot::self_motion(&robot, &scene, &sm, &title)?;
         output::write_atomic(path, svg.as_bytes())?;

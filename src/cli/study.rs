@@ -1,6 +1,6 @@
 //! `redarm study STUDY [--out DIR] [--shard K/N] [--resume]` and `redarm merge DIR`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::progress::Progress;
@@ -45,25 +45,78 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), CliError> {
     Ok((k, n))
 }
 
-pub struct StudyArgs<'a> {
-    pub study: &'a Path,
-    pub out: Option<&'a Path>,
-    pub shard: Option<&'a str>,
+#[derive(Debug, clap::Args)]
+pub struct StudyArgs {
+    /// Study YAML.
+    #[arg(value_name = "STUDY")]
+    pub study: PathBuf,
+    /// Output directory (default: `studies/<name>`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Run part K of N (designs with index % N == K - 1); `/N` takes K from
+    /// SLURM_ARRAY_TASK_ID.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Continue an interrupted run in the same directory.
+    #[arg(long)]
     pub resume: bool,
+    /// Worker threads (default: one per core); results do not depend on it.
+    #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
+    /// Print a JSON summary instead of the results path.
+    #[arg(long)]
     pub json: bool,
+    /// Also write report.md and report.html (with maps of the best designs) into
+    /// the output directory.
+    #[arg(long)]
     pub report: bool,
 }
 
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// results.jsonl files or study run directories.
+    #[arg(required = true, value_name = "RESULTS")]
+    pub results: Vec<PathBuf>,
+    /// The report: .md for Markdown, .html for HTML (SVG plots are written beside it).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// First design YAML (or study results/run directory).
+    #[arg(value_name = "A")]
+    pub a: PathBuf,
+    /// Second design YAML (or study results/run directory).
+    #[arg(value_name = "B")]
+    pub b: PathBuf,
+    /// Scene files both designs are evaluated in.
+    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
+    pub obstacles: Vec<PathBuf>,
+    /// Cells per axis (default 128 for planar arms, 24 for spatial ones).
+    #[arg(long, value_name = "N")]
+    pub resolution: Option<usize>,
+    /// The comparison: .md for Markdown, .html for HTML.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The study output directory holding `shard-K-of-N/` parts.
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+}
+
 pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
-    let study = Study::load(a.study)?;
-    let out = a.out.map_or_else(
-        || Path::new("studies").join(&study.desc.name),
-        Path::to_path_buf,
-    );
+    let study = Study::load(&a.study)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("studies").join(&study.desc.name));
     let opts = RunOptions {
         out,
-        shard: a.shard.map(parse_shard).transpose()?,
+        shard: a.shard.as_deref().map(parse_shard).transpose()?,
         resume: a.resume,
         threads: a.threads,
     };
@@ -136,7 +189,8 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn merge(dir: &Path) -> Result<ExitCode, CliError> {
+pub fn merge(a: &MergeArgs) -> Result<ExitCode, CliError> {
+    let dir = a.dir.as_path();
     let s = run::merge(dir)?;
     println!(
         "merged {} designs ({} ok) into {}",
@@ -187,7 +241,8 @@ fn write_report(
 }
 
 /// `redarm report RESULTS... --out FILE`.
-pub fn report(results: &[std::path::PathBuf], out: &Path) -> Result<ExitCode, CliError> {
+pub fn report(a: &ReportArgs) -> Result<ExitCode, CliError> {
+    let (results, out) = (&a.results, a.out.as_path());
     let studies = results
         .iter()
         .map(|p| read_results(p))
@@ -235,13 +290,14 @@ pub fn study_report(study: &Study, dir: &Path) -> Result<(), CliError> {
 /// `redarm compare A B --out FILE [--obstacles SCENE...]`: two studies (results files or
 /// run directories) as one report, or two designs evaluated in the same scenes side by
 /// side (a table of their figures and their workspace maps).
-pub fn compare(
-    a: &Path,
-    b: &Path,
-    obstacles: &[std::path::PathBuf],
-    resolution: Option<usize>,
-    out: &Path,
-) -> Result<ExitCode, CliError> {
+pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
+    let (a, b, obstacles, resolution, out) = (
+        args.a.as_path(),
+        args.b.as_path(),
+        &args.obstacles,
+        args.resolution,
+        args.out.as_path(),
+    );
     let is_results = |p: &Path| p.is_dir() || p.extension().is_some_and(|e| e == "jsonl");
     if is_results(a) && is_results(b) {
         let studies = [read_results(a)?, read_results(b)?];
@@ -261,10 +317,7 @@ pub fn compare(
         let robot = super::load(path, None)?;
         let (_, scene) = super::eval::scene(&robot, obstacles)?;
         let opts = fom::EvalOptions {
-            resolution: resolution.unwrap_or(match robot.space {
-                crate::model::Space::Planar => 128,
-                crate::model::Space::Spatial => 24,
-            }),
+            resolution: resolution.unwrap_or_else(|| fom::default_resolution(robot.space)),
             memory_limit: fom::available_memory(),
             ..fom::EvalOptions::default()
         };

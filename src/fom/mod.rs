@@ -52,6 +52,25 @@ pub enum FomError {
     Options(String),
 }
 
+/// Default threshold of `singular_interior` on sigma_min (unit-free).
+pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
+
+/// Default cells per axis of a single evaluation (`eval`, `check`, `compare`).
+pub fn default_resolution(space: crate::model::Space) -> usize {
+    match space {
+        crate::model::Space::Planar => 128,
+        crate::model::Space::Spatial => 24,
+    }
+}
+
+/// Default cells per axis of each design of a study (many designs: coarser).
+pub fn study_resolution(space: crate::model::Space) -> usize {
+    match space {
+        crate::model::Space::Planar => 48,
+        crate::model::Space::Spatial => 12,
+    }
+}
+
 /// Settings of an evaluation.
 #[derive(Debug, Clone)]
 pub struct EvalOptions {
@@ -82,7 +101,7 @@ impl Default for EvalOptions {
         search.sample.samples = 60;
         Self {
             resolution: 64,
-            eps: 0.02,
+            eps: DEFAULT_EPS,
             seed: 0,
             search,
             memory_limit: 4 << 30,

@@ -21,6 +21,11 @@ pub struct Measures {
     pub rank: usize,
 }
 
+/// Default threshold on sigma_min (unit-free) below which a configuration counts as
+/// near-singular: `singular_interior(eps)`, `singular_trap(eps)` and the tracer's
+/// singular crossings all default to it.
+pub const DEFAULT_SINGULAR_EPS: f64 = 0.02;
+
 /// Default rank tolerance on singular values of the scaled (unit-free) task Jacobian.
 pub const RANK_TOL: f64 = 1e-10;
 

@@ -36,7 +36,7 @@ impl Default for TraceOptions {
             max_points: 20_000,
             tolerance: 1e-11,
             same_component: 0.15,
-            singular_eps: 0.02,
+            singular_eps: crate::kinematics::DEFAULT_SINGULAR_EPS,
         }
     }
 }

@@ -18,7 +18,7 @@ use serde_json::{Map, Value as Json, json};
 
 use crate::collision::Scene;
 use crate::fom::{self, EvalOptions, Figures};
-use crate::model::{Space, build_robot};
+use crate::model::build_robot;
 use crate::spec::design::LoadedDesign;
 use crate::spec::requirements::Figure;
 use crate::spec::scene::SceneDesc;
@@ -115,11 +115,8 @@ impl Study {
                 .file
                 .evaluation
                 .resolution
-                .unwrap_or(match robot.space {
-                    Space::Planar => 48,
-                    Space::Spatial => 12,
-                }),
-            eps: desc.file.evaluation.eps.unwrap_or(0.02),
+                .unwrap_or_else(|| fom::study_resolution(robot.space)),
+            eps: desc.file.evaluation.eps.unwrap_or(fom::DEFAULT_EPS),
             // Designs and their grid lines share the study's thread pool (results do
             // not depend on how rayon spreads them).
             threads: None,
