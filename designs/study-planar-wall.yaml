@@ -2,7 +2,8 @@ name: planar-wall
 description: >-
   Link lengths and joint layout of a planar arm that must reach behind a wall: the
   planar-3r base with each link between 0.6 and 1.4 m, an optional fourth joint, and the
-  third joint revolute or prismatic; total length at most 3.6 m.
+  third joint revolute or prismatic; reach (links plus any prismatic stroke) at most
+  3.6 m.
 base: planar-3r.yaml
 scenes: [../obstacles/wall.yaml]
 parameters:
@@ -18,7 +19,7 @@ objective:
 pareto:
   - { figure: reach_behind_depth, obstacle: wall, sense: max }
   - { figure: w_free, sense: max }
-constraints: { total_length: { max: 3.6 } }
+constraints: { reach: { max: 3.6 } }
 sampler: { type: sobol, count: 256, seed: 7 }
 evaluation: { resolution: 48 }
-optimiser: { particles: 6, iterations: 3, polish: 8, seed: 3 }
+optimiser: { particles: 4, iterations: 400 }

@@ -231,14 +231,16 @@ fn reports_rank_designs_and_plot_them() {
     );
 }
 
-/// The optimiser (particle swarm, then Nelder-Mead) starts from the best sampled design,
-/// never reports worse, and gives the same optimum for 1 and 2 threads.
+/// The optimiser searches from the best sampled design first (its first candidate is
+/// that design, scoring what the sample scored), finds a candidate that scores more than
+/// every sample, spends no more than its budget, and gives the same result for 1 and 2
+/// threads.
 #[test]
 fn optimiser_improves_on_the_samples_deterministically() {
     let d = tempfile::tempdir().unwrap();
     let s = small_study(d.path(), 6);
     let mut text = std::fs::read_to_string(&s).unwrap();
-    text.push_str("optimiser: { particles: 3, iterations: 2, polish: 3, seed: 1 }\n");
+    text.push_str("optimiser: { particles: 2, iterations: 100, evaluations: 30 }\n");
     std::fs::write(&s, text).unwrap();
     let run = |name: &str, threads: &str| {
         let out = d.path().join(name);
@@ -252,20 +254,44 @@ fn optimiser_improves_on_the_samples_deterministically() {
         let doc: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("optimum.json")).unwrap())
                 .unwrap();
-        let results = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
-        let best_sampled = results
-            .lines()
-            .skip(1)
-            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
-            .filter_map(|r| r["score"].as_f64())
-            .fold(f64::NEG_INFINITY, f64::max);
-        (doc, best_sampled)
+        let rows = |f: &str| -> Vec<serde_json::Value> {
+            std::fs::read_to_string(out.join(f))
+                .unwrap()
+                .lines()
+                .filter_map(|l| serde_json::from_str(l).ok())
+                .filter(|r: &serde_json::Value| r.get("status").is_some())
+                .collect()
+        };
+        (doc, rows("results.jsonl"), rows("optimiser.jsonl"))
     };
-    let (a, best) = run("a", "1");
-    let (b, _) = run("b", "2");
+    let (a, sampled, history) = run("a", "1");
+    let (b, _, history_b) = run("b", "2");
     assert_eq!(a, b);
-    assert!(a["evaluations"].as_u64().unwrap() >= 6);
-    assert!(a["optimum"]["score"].as_f64().unwrap() >= best);
+    assert_eq!(history, history_b);
+    let best = sampled
+        .iter()
+        .filter(|r| r["status"] == "ok")
+        .max_by(|x, y| {
+            x["score"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&y["score"].as_f64().unwrap())
+        })
+        .unwrap();
+    assert_eq!(a["from_design"], best["index"]);
+    assert_eq!(history[0]["parameters"], best["parameters"]);
+    assert_eq!(history[0]["score"], best["score"]);
+    assert!(history.len() <= 30 && a["evaluations"].as_u64().unwrap() as usize == history.len());
+    let searched = history
+        .iter()
+        .filter(|r| r["status"] == "ok")
+        .map(|r| r["score"].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        searched > best["score"].as_f64().unwrap(),
+        "the search found nothing better than its start: {searched} vs {}",
+        best["score"]
+    );
 }
 
 /// Axis layouts as discrete choices on a spatial origin/axis design: every layout is

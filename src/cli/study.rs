@@ -16,7 +16,7 @@ impl From<StudyError> for CliError {
             StudyError::Spec(s) => CliError::Spec(s),
             StudyError::Collision(c) => c.into(),
             StudyError::Io { path, source } => CliError::Write { path, source },
-            StudyError::Invalid(m) => CliError::Usage(m),
+            other => CliError::Usage(other.to_string()),
         }
     }
 }
@@ -60,6 +60,9 @@ pub struct StudyArgs {
     /// Continue an interrupted run in the same directory.
     #[arg(long)]
     pub resume: bool,
+    /// Replace an earlier run (of this or another study) in the output directory.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
     /// Worker threads (default: one per core); results do not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
@@ -118,6 +121,7 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
         out,
         shard: a.shard.as_deref().map(parse_shard).transpose()?,
         resume: a.resume,
+        force: a.force,
         threads: a.threads,
     };
     let progress = Progress::new(&format!("study {}", study.desc.name), 1);
@@ -126,37 +130,21 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     progress.finish();
     if let (Some(o), None) = (&study.desc.file.optimiser, opts.shard) {
         let results = read_results(&summary.dir)?;
-        if let Some(best) = results.ranked().first().and_then(|r| r["index"].as_u64()) {
-            let (found, history) = crate::study::optimise::optimise(&study, best as usize, o)?;
-            // The optimiser's best, unless the best sampled design is better still.
-            let sampled = results.ranked()[0].clone();
-            let score = |r: &serde_json::Value| r["score"].as_f64().unwrap_or(f64::NEG_INFINITY);
-            let improved = found["status"] == "ok" && score(&found) > score(&sampled);
-            let optimum = if improved { found } else { sampled };
-            let mut lines = String::new();
-            for h in &history {
-                lines.push_str(&h.to_string());
-                lines.push('\n');
+        let optimum = crate::study::optimise::optimise(&study, &results.rows, &o.value)?;
+        crate::study::optimise::write(&summary.dir, &optimum)?;
+        eprintln!(
+            "optimiser: from design {} (score {} at {} cells per axis) to {} in {} evaluations{}",
+            optimum.from_design,
+            fmt_score(&optimum.best_sample),
+            optimum.verification_resolution,
+            fmt_score(&optimum.optimum),
+            optimum.evaluations,
+            if optimum.improved {
+                ": improved beyond the error estimates"
+            } else {
+                ": not beyond the error estimates (tied)"
             }
-            output::write_atomic(&summary.dir.join("optimiser.jsonl"), lines.as_bytes())?;
-            let doc = serde_json::json!({"from_design": best, "evaluations": history.len(), "improved": improved, "optimum": optimum});
-            output::write_atomic(
-                &summary.dir.join("optimum.json"),
-                format!(
-                    "{}\n",
-                    serde_json::to_string_pretty(&doc).unwrap_or_default()
-                )
-                .as_bytes(),
-            )?;
-            eprintln!(
-                "optimiser: from design {best} (score {}) to score {} in {} evaluations",
-                results.ranked()[0]["score"],
-                optimum["score"],
-                history.len()
-            );
-        } else {
-            eprintln!("optimiser: no feasible sampled design to start from");
-        }
+        );
     }
     if a.report {
         if opts.shard.is_some() {
@@ -201,6 +189,14 @@ pub fn merge(a: &MergeArgs) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
+fn fmt_score(r: &crate::study::row::Row) -> String {
+    match (r.score, r.score_error) {
+        (Some(s), Some(e)) => format!("{s:.4} ± {e:.4}"),
+        (Some(s), None) => format!("{s:.4}"),
+        _ => r.status.name().to_string(),
+    }
+}
+
 /// Read a results file (or the results.jsonl in a directory).
 fn read_results(path: &Path) -> Result<StudyResults, CliError> {
     let file = if path.is_dir() {
@@ -208,11 +204,8 @@ fn read_results(path: &Path) -> Result<StudyResults, CliError> {
     } else {
         path.to_path_buf()
     };
-    let text = std::fs::read_to_string(&file).map_err(|source| CliError::Write {
-        path: file.clone(),
-        source,
-    })?;
-    StudyResults::parse(&text).map_err(|e| CliError::Usage(format!("{}: {e}", file.display())))
+    let (header, rows) = run::read_results(&file)?;
+    Ok(StudyResults { header, rows })
 }
 
 /// Write a report (Markdown or HTML by the extension of `out`) and its SVGs beside it.
@@ -257,7 +250,9 @@ pub fn study_report(study: &Study, dir: &Path) -> Result<(), CliError> {
     let results = read_results(dir)?;
     let mut extra = Vec::new();
     for (k, row) in results.ranked().iter().take(3).enumerate() {
-        let index = row["index"].as_u64().unwrap_or(0) as usize;
+        let Some(index) = row.design() else {
+            continue;
+        };
         let Ok(robot) = study.robot(index) else {
             continue;
         };

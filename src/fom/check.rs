@@ -16,6 +16,18 @@ pub struct Outcome {
     pub pass: bool,
 }
 
+/// The unit of a figure for an arm in `space`: `m^2` or `m^3` for measures, `m` for
+/// depths, `1` for unit-free dexterity.
+pub fn unit(f: Figure, space: crate::model::Space) -> &'static str {
+    use crate::spec::requirements::Quantity;
+    match (f.quantity(), space) {
+        (Quantity::Measure, crate::model::Space::Planar) => "m^2",
+        (Quantity::Measure, crate::model::Space::Spatial) => "m^3",
+        (Quantity::Length, _) => "m",
+        (Quantity::UnitFree, _) => "1",
+    }
+}
+
 /// Every named obstacle must be in the scene.
 pub fn validate(requirements: &[Requirement], scene: &Scene) -> Result<(), SpecError> {
     for r in requirements {

@@ -18,6 +18,20 @@ pub enum ModelError {
 }
 
 impl ModelError {
+    /// The message without its location.
+    pub fn message(&self) -> String {
+        match self {
+            ModelError::Spec(e) => e.message(),
+        }
+    }
+
+    /// Where the problem is written, if known.
+    pub fn location(&self) -> Option<&Location> {
+        match self {
+            ModelError::Spec(e) => e.location(),
+        }
+    }
+
     fn at(location: Location, message: impl Into<String>) -> Self {
         ModelError::Spec(SpecError::invalid(location, message))
     }

@@ -4,81 +4,50 @@
 
 use minijinja::{Environment, context};
 use serde::Serialize;
-use serde_json::Value as Json;
 
 use super::plot::{self, PlotError};
 use crate::study::pareto;
+use crate::study::row::{Header, Row, Value};
 
 /// One study's results file, parsed.
 #[derive(Debug, Clone)]
 pub struct StudyResults {
-    pub header: Json,
-    pub rows: Vec<Json>,
+    pub header: Header,
+    pub rows: Vec<Row>,
 }
 
 impl StudyResults {
-    /// Parse results.jsonl text: a header line, then one row per design.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let mut lines = text.lines();
-        let header: Json = lines
-            .next()
-            .and_then(|l| serde_json::from_str(l).ok())
-            .filter(|h: &Json| h.get("fingerprint").is_some())
-            .ok_or("not a study results file: the first line is not its header")?;
-        let rows = lines
-            .enumerate()
-            .map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("row {}: {e}", i + 1)))
-            .collect::<Result<Vec<Json>, _>>()?;
-        Ok(Self { header, rows })
-    }
-
     pub fn name(&self) -> &str {
-        self.header["study"].as_str().unwrap_or("study")
-    }
-
-    fn names(&self, key: &str) -> Vec<String> {
-        self.header[key]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .filter_map(|v| v.as_str().map(String::from))
-                    .collect()
-            })
-            .unwrap_or_default()
+        &self.header.study
     }
 
     pub fn parameters(&self) -> Vec<String> {
-        self.names("parameters")
+        self.header.parameter_names()
     }
 
     pub fn figures(&self) -> Vec<String> {
-        self.names("figures")
+        self.header.figure_names()
     }
 
     /// Rows with status ok, best score first (ties by index).
-    pub fn ranked(&self) -> Vec<&Json> {
-        let mut ok: Vec<&Json> = self.rows.iter().filter(|r| r["status"] == "ok").collect();
+    pub fn ranked(&self) -> Vec<&Row> {
+        let mut ok: Vec<&Row> = self.rows.iter().filter(|r| r.is_ok()).collect();
         ok.sort_by(|a, b| {
-            let s = |r: &Json| r["score"].as_f64().unwrap_or(f64::NEG_INFINITY);
-            s(b).total_cmp(&s(a))
-                .then(a["index"].as_u64().cmp(&b["index"].as_u64()))
+            b.score_or_worst()
+                .total_cmp(&a.score_or_worst())
+                .then(a.index.cmp(&b.index))
         });
         ok
     }
 
     /// Indices (into `ranked()`) of the Pareto front over the header's `pareto` columns.
     pub fn front(&self) -> Vec<usize> {
-        let cols: Vec<(String, f64)> = self.header["pareto"]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .filter_map(|p| {
-                        let sign = if p["sense"] == "min" { -1.0 } else { 1.0 };
-                        Some((p["column"].as_str()?.to_string(), sign))
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
+        let cols: Vec<(String, f64)> = self
+            .header
+            .pareto
+            .iter()
+            .map(|p| (p.column.clone(), if p.sense == "min" { -1.0 } else { 1.0 }))
+            .collect();
         if cols.is_empty() {
             return Vec::new();
         }
@@ -87,7 +56,7 @@ impl StudyResults {
             .iter()
             .map(|r| {
                 cols.iter()
-                    .map(|(c, s)| s * r["figures"][c].as_f64().unwrap_or(f64::NAN))
+                    .map(|(c, s)| s * r.figures.get(c).copied().unwrap_or(f64::NAN))
                     .collect()
             })
             .collect();
@@ -101,29 +70,31 @@ impl StudyResults {
 }
 
 /// A number as a parameter axis value (choices by their position).
-fn numeric(v: &Json, choices: &mut Vec<String>) -> f64 {
+fn numeric(v: Option<&Value>, choices: &mut Vec<String>) -> f64 {
     match v {
-        Json::Number(n) => n.as_f64().unwrap_or(f64::NAN),
-        Json::String(s) => {
+        Some(Value::Real(x)) => *x,
+        Some(Value::Count(n)) => *n as f64,
+        Some(Value::Choice(s)) => {
             let i = choices.iter().position(|c| c == s).unwrap_or_else(|| {
                 choices.push(s.clone());
                 choices.len() - 1
             });
             i as f64
         }
-        _ => f64::NAN,
+        None => f64::NAN,
     }
 }
 
-fn fmt(v: &Json) -> String {
+fn fmt_num(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |x| format!("{x:.4}"))
+}
+
+fn fmt_value(v: Option<&Value>) -> String {
     match v {
-        Json::Number(n) if n.is_u64() || n.is_i64() => n.to_string(),
-        Json::Number(n) => n
-            .as_f64()
-            .map_or_else(|| n.to_string(), |x| format!("{x:.4}")),
-        Json::String(s) => s.clone(),
-        Json::Null => "-".into(),
-        other => other.to_string(),
+        Some(Value::Real(x)) => format!("{x:.4}"),
+        Some(Value::Count(n)) => n.to_string(),
+        Some(Value::Choice(s)) => s.clone(),
+        None => "-".into(),
     }
 }
 
@@ -166,7 +137,7 @@ pub fn render(
             let mut choices = Vec::new();
             let xs: Vec<f64> = ranked
                 .iter()
-                .map(|r| numeric(&r["parameters"][p], &mut choices))
+                .map(|r| numeric(r.parameters.get(p), &mut choices))
                 .collect();
             let xlabel = if choices.is_empty() {
                 p.clone()
@@ -176,7 +147,7 @@ pub fn render(
             let score: Vec<(f64, f64)> = xs
                 .iter()
                 .zip(&ranked)
-                .map(|(x, r)| (*x, r["score"].as_f64().unwrap_or(f64::NAN)))
+                .map(|(x, r)| (*x, r.score.unwrap_or(f64::NAN)))
                 .collect();
             let name = format!("{tag}-score-vs-{p}.svg");
             svgs.push((
@@ -188,7 +159,7 @@ pub fn render(
                 let pts: Vec<(f64, f64)> = xs
                     .iter()
                     .zip(&ranked)
-                    .map(|(x, r)| (*x, r["figures"][f].as_f64().unwrap_or(f64::NAN)))
+                    .map(|(x, r)| (*x, r.figures.get(f).copied().unwrap_or(f64::NAN)))
                     .collect();
                 let name = format!("{tag}-{}-vs-{p}.svg", f.replace(['[', ']'], "_"));
                 svgs.push((
@@ -199,16 +170,9 @@ pub fn render(
             }
         }
         let front = s.front();
-        let pareto_cols: Vec<String> = s.header["pareto"]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .filter_map(|p| p["column"].as_str().map(String::from))
-                    .collect()
-            })
-            .unwrap_or_default();
+        let pareto_cols: Vec<String> = s.header.pareto.iter().map(|p| p.column.clone()).collect();
         if pareto_cols.len() >= 2 {
-            let get = |r: &Json, c: &str| r["figures"][c].as_f64().unwrap_or(f64::NAN);
+            let get = |r: &Row, c: &str| r.figures.get(c).copied().unwrap_or(f64::NAN);
             let all: Vec<(f64, f64)> = ranked
                 .iter()
                 .map(|r| (get(r, &pareto_cols[0]), get(r, &pareto_cols[1])))
@@ -225,18 +189,15 @@ pub fn render(
         columns.extend(params.iter().cloned());
         columns.push("score".into());
         columns.extend(figures.iter().cloned());
-        let row_cells = |k: usize, r: &Json| {
-            let mut c = vec![(k + 1).to_string(), fmt(&r["index"])];
-            c.extend(params.iter().map(|p| fmt(&r["parameters"][p])));
-            c.push(fmt(&r["score"]));
-            c.extend(figures.iter().map(|f| fmt(&r["figures"][f])));
+        let row_cells = |k: usize, r: &Row| {
+            let mut c = vec![(k + 1).to_string(), r.index.to_string()];
+            c.extend(params.iter().map(|p| fmt_value(r.parameters.get(p))));
+            c.push(fmt_num(r.score));
+            c.extend(figures.iter().map(|f| fmt_num(r.figures.get(f).copied())));
             c
         };
-        let count = |prefix: &str| {
-            s.rows
-                .iter()
-                .filter(|r| r["status"].as_str().is_some_and(|t| t.starts_with(prefix)))
-                .count()
+        let count = |status: crate::study::row::Status| {
+            s.rows.iter().filter(|r| r.status == status).count()
         };
         if si == 0 {
             images.extend(extra_images.iter().cloned());
@@ -245,8 +206,9 @@ pub fn render(
             name: s.name().to_string(),
             designs: s.rows.len(),
             ok: ranked.len(),
-            infeasible: count("infeasible"),
-            failed: count("failed") + count("invalid"),
+            infeasible: count(crate::study::row::Status::Infeasible),
+            failed: count(crate::study::row::Status::Failed)
+                + count(crate::study::row::Status::Invalid),
             ranking: ranked
                 .iter()
                 .take(10)

@@ -59,6 +59,33 @@ pub enum Figure {
 }
 
 impl Figure {
+    /// Figures of the whole design, in column order.
+    pub const WHOLE_DESIGN: &'static [Figure] = &[
+        Figure::W0,
+        Figure::WFree,
+        Figure::Excluded,
+        Figure::Occupied,
+        Figure::SingularInterior,
+        Figure::SigmaMinMedian,
+        Figure::ManipulabilityMedian,
+    ];
+
+    /// Figures of each obstacle, in column order.
+    pub const PER_OBSTACLE: &'static [Figure] = &[
+        Figure::Shadow,
+        Figure::ReachBehindArea,
+        Figure::ReachBehindDepth,
+    ];
+
+    /// What kind of quantity the figure is.
+    pub fn quantity(&self) -> Quantity {
+        match self {
+            Figure::ReachBehindDepth => Quantity::Length,
+            Figure::SigmaMinMedian | Figure::ManipulabilityMedian => Quantity::UnitFree,
+            _ => Quantity::Measure,
+        }
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             Figure::W0 => "w0",
@@ -81,6 +108,17 @@ impl Figure {
             Figure::ReachBehindArea | Figure::ReachBehindDepth | Figure::Shadow
         )
     }
+}
+
+/// The kind of quantity a figure is, for its unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// An area (planar, m^2) or a volume (spatial, m^3).
+    Measure,
+    /// A distance, m.
+    Length,
+    /// Unit-free.
+    UnitFree,
 }
 
 /// One bound as written.

@@ -58,31 +58,37 @@ pub struct StudyFile {
     /// After sampling: particle swarm over the continuous parameters (the discrete ones
     /// held at the best sampled design's), then Nelder-Mead to polish.
     #[serde(default)]
-    pub optimiser: Option<OptimiserSpec>,
+    #[schemars(with = "Option<OptimiserSpec>")]
+    pub optimiser: Option<Spanned<OptimiserSpec>>,
 }
 
+/// Limits on the optimiser's settings (refused beyond, with the location).
+pub const MAX_PARTICLES: usize = 1000;
+pub const MAX_ITERATIONS: u64 = 100_000;
+pub const MAX_EVALUATIONS: usize = 1_000_000;
+
+/// Local searches from the best sampled designs (see `study::optimise`).
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OptimiserSpec {
+    /// How many of the best sampled designs to search from, each with its own discrete
+    /// choices (1 to 1000).
     #[serde(default = "default_particles")]
     pub particles: usize,
+    /// Nelder-Mead iterations per search at most (1 to 100000).
     #[serde(default = "default_iterations")]
     pub iterations: u64,
-    /// Nelder-Mead iterations after the swarm (0: none).
-    #[serde(default = "default_polish")]
-    pub polish: u64,
+    /// Designs the searches may evaluate in all (default: as many as the samples; at
+    /// most 1000000).
     #[serde(default)]
-    pub seed: u64,
+    pub evaluations: Option<usize>,
 }
 
 fn default_particles() -> usize {
-    8
+    4
 }
 fn default_iterations() -> u64 {
-    6
-}
-fn default_polish() -> u64 {
-    15
+    400
 }
 
 /// One design parameter.
@@ -191,7 +197,12 @@ pub struct BoundSpec {
 #[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ConstraintsSpec {
-    /// Sum of the link segment lengths, m.
+    /// How far the tool can get from joint 1: the link lengths plus every prismatic
+    /// joint's stroke, m. The bound on the arm's size that a prismatic joint cannot
+    /// slip through.
+    #[serde(default)]
+    pub reach: Option<BoundSpec>,
+    /// Sum of the link segment lengths (prismatic strokes not included), m.
     #[serde(default)]
     pub total_length: Option<BoundSpec>,
     /// Total link mass, kg.
@@ -246,6 +257,11 @@ pub struct StudyDesc {
 }
 
 impl StudyDesc {
+    /// A place in the study file.
+    pub fn location_of(&self, loc: &serde_saphyr::Location) -> Location {
+        at(&self.path, loc)
+    }
+
     pub fn read(path: &Path) -> Result<Self, SpecError> {
         let text = read_text(path)?;
         let file: StudyFile = parse_yaml(path, &text)?;
@@ -345,6 +361,39 @@ impl StudyDesc {
                         "this sampler needs `count` (designs to sample, > 0)",
                     ));
                 }
+            }
+        }
+        if let Some(o) = &file.optimiser {
+            let l = loc(&o.referenced);
+            let o = &o.value;
+            if !(1..=MAX_PARTICLES).contains(&o.particles) {
+                return Err(SpecError::invalid(
+                    l,
+                    format!(
+                        "optimiser.particles must be 1 to {MAX_PARTICLES}, found {}",
+                        o.particles
+                    ),
+                ));
+            }
+            if !(1..=MAX_ITERATIONS).contains(&o.iterations) {
+                return Err(SpecError::invalid(
+                    l,
+                    format!(
+                        "optimiser.iterations must be 1 to {MAX_ITERATIONS}, found {}",
+                        o.iterations
+                    ),
+                ));
+            }
+            if o.evaluations
+                .is_some_and(|e| !(1..=MAX_EVALUATIONS).contains(&e))
+            {
+                return Err(SpecError::invalid(
+                    l,
+                    format!(
+                        "optimiser.evaluations must be 1 to {MAX_EVALUATIONS}, found {}",
+                        o.evaluations.unwrap_or(0)
+                    ),
+                ));
             }
         }
         if file.evaluation.resolution.is_some_and(|r| r < 2) {

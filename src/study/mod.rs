@@ -1,45 +1,69 @@
 //! Stage 7: design studies. A study varies parameters of a base design ([`space`]),
 //! samples the space ([`sampler`]), evaluates every candidate's figures of merit in the
-//! study's scenes, scores it, and streams one row per design ([`run`]); `merge` joins
-//! the parts of a study run as shards.
+//! study's scenes, scores it, and streams one typed [`row::Row`] per design ([`run`]);
+//! `merge` joins the parts of a study run as shards; [`optimise`] searches beyond the
+//! samples.
 //!
 //! A design's row depends only on the study and its index (never on threads, shards or
 //! the order designs finish), so every way of running a study gives the same results.
 
 pub mod optimise;
 pub mod pareto;
+pub mod row;
 pub mod run;
 pub mod sampler;
 pub mod space;
 
+use std::collections::BTreeMap;
 use std::path::Path;
-
-use serde_json::{Map, Value as Json, json};
 
 use crate::collision::Scene;
 use crate::fom::{self, EvalOptions, Figures};
-use crate::model::build_robot;
+use crate::model::{Robot, build_robot};
 use crate::spec::design::LoadedDesign;
 use crate::spec::requirements::Figure;
 use crate::spec::scene::SceneDesc;
 use crate::spec::study::{ParameterSpec, StudyDesc};
-use space::Value;
+use row::{Column, Header, ObjectiveTerm, ParameterColumn, ParetoAxis, Row, RowId, Status, Value};
 
 /// Why a study cannot run.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum StudyError {
     #[error(transparent)]
     Spec(#[from] crate::spec::SpecError),
     #[error(transparent)]
     Collision(#[from] crate::collision::CollisionError),
+    /// The output directory or a journal does not fit this run.
     #[error("{0}")]
-    Invalid(String),
+    Run(String),
+    /// Shards that do not make one whole run.
+    #[error("{0}")]
+    Merge(String),
+    #[error("optimiser: {0}")]
+    Optimiser(String),
+    #[error("cannot start {threads} threads: {message}")]
+    Threads { threads: usize, message: String },
     #[error("{path}: {source}")]
     Io {
         path: std::path::PathBuf,
         #[source]
         source: std::io::Error,
     },
+}
+
+/// Why parameter values do not make a valid design.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DesignError {
+    #[error("axis parameters need a spatial base design given by origin and axis (not DH rows)")]
+    AxisNeedsOriginAxis,
+    #[error("length, joint type and joint count parameters need a planar base design")]
+    NeedsPlanarBase,
+    #[error("the base design has no joints")]
+    NoJoints,
+    #[error("{}", .0.message())]
+    Model(#[from] crate::model::ModelError),
 }
 
 /// A study ready to run: the base design, the scene, the sampled points.
@@ -54,6 +78,8 @@ pub struct Study {
     pub obstacles: Vec<String>,
     /// FNV-1a fingerprint of the study, base design and scene files.
     pub fingerprint: String,
+    /// Planar or spatial (fixes the figures' units).
+    pub space: crate::model::Space,
 }
 
 fn fnv(texts: &[&str]) -> String {
@@ -73,6 +99,7 @@ impl Study {
         let base = LoadedDesign::read(&desc.base)?;
         // The base design must itself be valid.
         let robot = build_robot(&base, None).map_err(|crate::model::ModelError::Spec(e)| e)?;
+        space::check_joints(&desc, &base)?;
         let scenes: Vec<SceneDesc> = desc
             .scenes
             .iter()
@@ -108,8 +135,9 @@ impl Study {
             .iter()
             .map(|p| p.value.clone())
             .collect();
-        let points =
-            sampler::points(&desc.file.sampler.value, &params).map_err(StudyError::Invalid)?;
+        let points = sampler::points(&desc.file.sampler.value, &params).map_err(|e| {
+            crate::spec::SpecError::invalid(desc.location_of(&desc.file.sampler.referenced), e)
+        })?;
         let mut eval = EvalOptions {
             resolution: desc
                 .file
@@ -142,6 +170,7 @@ impl Study {
             eval,
             obstacles,
             fingerprint,
+            space: robot.space,
         })
     }
 
@@ -155,28 +184,65 @@ impl Study {
 
     /// Figure columns, in order: whole-design figures, then per obstacle.
     pub fn figure_columns(&self) -> Vec<(Figure, Option<String>)> {
-        let mut cols: Vec<(Figure, Option<String>)> = [
-            Figure::W0,
-            Figure::WFree,
-            Figure::Excluded,
-            Figure::Occupied,
-            Figure::SingularInterior,
-            Figure::SigmaMinMedian,
-            Figure::ManipulabilityMedian,
-        ]
-        .into_iter()
-        .map(|f| (f, None))
-        .collect();
+        let mut cols: Vec<(Figure, Option<String>)> =
+            Figure::WHOLE_DESIGN.iter().map(|&f| (f, None)).collect();
         for o in &self.obstacles {
-            for f in [
-                Figure::Shadow,
-                Figure::ReachBehindArea,
-                Figure::ReachBehindDepth,
-            ] {
+            for &f in Figure::PER_OBSTACLE {
                 cols.push((f, Some(o.clone())));
             }
         }
         cols
+    }
+
+    /// The header of this study's results files.
+    pub fn header(&self) -> Header {
+        Header {
+            study: self.desc.name.clone(),
+            fingerprint: self.fingerprint.clone(),
+            designs: self.len(),
+            parameters: self
+                .params
+                .iter()
+                .map(|p| ParameterColumn {
+                    name: space::parameter_name(p).to_string(),
+                    unit: space::parameter_unit(p).to_string(),
+                    choices: space::choice_names(p),
+                })
+                .collect(),
+            figures: self
+                .figure_columns()
+                .iter()
+                .map(|(f, o)| Column {
+                    name: column_name(*f, o.as_deref()),
+                    unit: fom::check::unit(*f, self.space).to_string(),
+                })
+                .collect(),
+            objective: self
+                .desc
+                .file
+                .objective
+                .iter()
+                .map(|t| ObjectiveTerm {
+                    column: column_name(t.value.figure, t.value.obstacle.as_deref()),
+                    weight: t.value.weight,
+                })
+                .collect(),
+            pareto: self
+                .desc
+                .file
+                .pareto
+                .iter()
+                .map(|t| ParetoAxis {
+                    column: column_name(t.value.figure, t.value.obstacle.as_deref()),
+                    sense: match t.value.sense {
+                        crate::spec::study::Sense::Max => "max",
+                        crate::spec::study::Sense::Min => "min",
+                    }
+                    .to_string(),
+                })
+                .collect(),
+            shard: None,
+        }
     }
 
     /// The values of design `index`.
@@ -190,106 +256,167 @@ impl Study {
 
     /// Evaluate design `index`: one row. A design that is invalid, breaks a constraint
     /// or fails to evaluate gets a status saying so, never an error.
-    pub fn evaluate(&self, index: usize) -> Json {
-        self.evaluate_values(json!(index), &self.values(index))
+    pub fn evaluate(&self, index: usize) -> Row {
+        self.evaluate_values(RowId::Design(index), &self.values(index), &self.eval)
     }
 
-    /// A row for arbitrary parameter values (the optimiser's candidates), labelled `id`.
-    pub fn evaluate_values(&self, id: Json, values: &[Value]) -> Json {
-        let mut row = Map::new();
-        row.insert("index".into(), id);
-        row.insert(
-            "parameters".into(),
-            Json::Object(
-                self.params
-                    .iter()
-                    .zip(values)
-                    .map(|(p, v)| (space::parameter_name(p).to_string(), v.to_json()))
-                    .collect(),
-            ),
-        );
-        let status = self.evaluate_into(values, &mut row);
-        row.insert("status".into(), json!(status));
-        Json::Object(row)
+    /// A row for arbitrary parameter values (the optimiser's candidates), labelled `id`,
+    /// evaluated with `eval` (the study's own options, or finer ones).
+    pub fn evaluate_values(&self, id: RowId, values: &[Value], eval: &EvalOptions) -> Row {
+        self.evaluate_with(id, values, eval, true)
     }
 
-    /// The robot of design `index` (Err: why the values do not make a valid design).
-    pub fn robot(&self, index: usize) -> Result<crate::model::Robot, String> {
-        let values = self.values(index);
-        self.robot_of(&values)
+    /// A candidate of the optimiser: like [`Study::evaluate_values`], but a design that
+    /// breaks a constraint is evaluated anyway (status infeasible, with its figures,
+    /// score and [`Row::violation`]).
+    pub fn evaluate_candidate(&self, id: RowId, values: &[Value], eval: &EvalOptions) -> Row {
+        self.evaluate_with(id, values, eval, false)
     }
 
-    fn robot_of(&self, values: &[Value]) -> Result<crate::model::Robot, String> {
-        let file = space::apply(&self.base.file, &self.params, values)?;
-        let design = LoadedDesign {
-            path: self.base.path.clone(),
-            file,
-        };
-        let mut robot =
-            build_robot(&design, None).map_err(|crate::model::ModelError::Spec(e)| e.message())?;
-        robot.notes.clear();
-        Ok(robot)
-    }
-
-    fn evaluate_into(&self, values: &[Value], row: &mut Map<String, Json>) -> String {
+    fn evaluate_with(&self, id: RowId, values: &[Value], eval: &EvalOptions, enforce: bool) -> Row {
+        let parameters: BTreeMap<String, Value> = self
+            .params
+            .iter()
+            .zip(values)
+            .map(|(p, v)| (space::parameter_name(p).to_string(), v.clone()))
+            .collect();
+        let mut row = Row::new(id, parameters, Status::Ok);
         let robot = match self.robot_of(values) {
             Ok(r) => r,
-            Err(e) => return format!("invalid: {e}"),
+            Err(e) => {
+                row.status = Status::Invalid;
+                row.reason = Some(e.to_string());
+                return row;
+            }
         };
+        let reach = robot.chain.reach();
         let total_length: f64 = robot.chain.segment_lengths().iter().sum();
         let mass = robot.chain.mass();
-        row.insert("total_length".into(), json!(total_length));
-        row.insert("mass".into(), json!(mass));
-        let c = &self.desc.file.constraints;
-        if let Some(b) = &c.total_length
-            && total_length > b.max
-        {
-            return format!("infeasible: total_length {total_length} > {}", b.max);
+        row.reach = reach;
+        row.total_length = Some(total_length);
+        row.mass = Some(mass);
+        let broken = self.constraint_broken(reach, total_length, mass);
+        if enforce && let Some(why) = broken {
+            row.status = Status::Infeasible;
+            row.reason = Some(why);
+            return row;
         }
-        if let Some(b) = &c.mass
-            && mass > b.max
-        {
-            return format!("infeasible: mass {mass} > {}", b.max);
-        }
-        let e = match fom::evaluate(&robot, &self.scene, &self.eval, &|_, _| {}) {
+        let e = match fom::evaluate(&robot, &self.scene, eval, &|_, _| {}) {
             Ok(e) => e,
-            Err(e) => return format!("failed: {e}"),
+            Err(e) => {
+                row.status = Status::Failed;
+                row.reason = Some(e.to_string());
+                return row;
+            }
         };
-        let (figures, errors) = self.figure_maps(&e.figures);
-        row.insert("figures".into(), Json::Object(figures));
-        row.insert("errors".into(), Json::Object(errors));
-        let score: f64 = self
-            .desc
+        self.fill_figures(&mut row, &e.figures);
+        if row.score.is_none() {
+            row.status = Status::Failed;
+            row.reason =
+                Some("the score is not a finite number: check the objective weights".to_string());
+        } else if let Some(why) = broken {
+            row.status = Status::Infeasible;
+            row.reason = Some(why);
+            row.violation =
+                Some(self.violation(reach.unwrap_or(f64::INFINITY), total_length, mass));
+        }
+        row
+    }
+
+    /// The sum of each broken bound's relative excess (0 when feasible).
+    pub fn violation(&self, reach: f64, total_length: f64, mass: f64) -> f64 {
+        let c = &self.desc.file.constraints;
+        let excess = |v: f64, b: &Option<crate::spec::study::BoundSpec>| {
+            b.as_ref()
+                .map_or(0.0, |b| ((v - b.max) / b.max.abs().max(1e-12)).max(0.0))
+        };
+        excess(reach, &c.reach) + excess(total_length, &c.total_length) + excess(mass, &c.mass)
+    }
+
+    fn fill_figures(&self, row: &mut Row, figures: &Figures) {
+        for (fig, obstacle) in self.figure_columns() {
+            if let Some(m) = fom::check::figure_value(figures, fig, obstacle.as_deref()) {
+                let key = column_name(fig, obstacle.as_deref());
+                row.figures.insert(key.clone(), m.value);
+                row.errors.insert(key, m.error);
+            }
+        }
+        let (score, error) = self.score(figures);
+        if score.is_finite() && error.is_finite() {
+            row.score = Some(score);
+            row.score_error = Some(error);
+        }
+    }
+
+    /// The objective and its error estimate: sum of weight times figure, and of |weight|
+    /// times the figure's error.
+    pub fn score(&self, f: &Figures) -> (f64, f64) {
+        self.desc
             .file
             .objective
             .iter()
             .map(|t| {
-                let m = fom::check::figure_value(
-                    &e.figures,
-                    t.value.figure,
-                    t.value.obstacle.as_deref(),
-                )
-                .map_or(0.0, |m| m.value);
-                t.value.weight * m
+                let m = fom::check::figure_value(f, t.value.figure, t.value.obstacle.as_deref())
+                    .unwrap_or(fom::Measure {
+                        value: 0.0,
+                        error: 0.0,
+                    });
+                (t.value.weight * m.value, t.value.weight.abs() * m.error)
             })
-            .sum();
-        row.insert("score".into(), json!(score));
-        "ok".to_string()
+            .fold((0.0, 0.0), |(a, b), (c, d)| (a + c, b + d))
     }
 
-    fn figure_maps(&self, f: &Figures) -> (Map<String, Json>, Map<String, Json>) {
-        let mut values = Map::new();
-        let mut errors = Map::new();
-        for (fig, obstacle) in self.figure_columns() {
-            let m = fom::check::figure_value(f, fig, obstacle.as_deref()).unwrap_or(fom::Measure {
-                value: f64::NAN,
-                error: f64::NAN,
-            });
-            let key = column_name(fig, obstacle.as_deref());
-            values.insert(key.clone(), json!(m.value));
-            errors.insert(key, json!(m.error));
+    /// The first constraint the design breaks, said in words.
+    fn constraint_broken(
+        &self,
+        reach: Option<f64>,
+        total_length: f64,
+        mass: f64,
+    ) -> Option<String> {
+        let c = &self.desc.file.constraints;
+        if let Some(b) = &c.reach {
+            match reach {
+                None => return Some("unbounded reach (a prismatic joint without limits)".into()),
+                Some(r) if r > b.max => {
+                    return Some(format!("reach {r:.4} m > {} m", b.max));
+                }
+                _ => {}
+            }
         }
-        (values, errors)
+        if let Some(b) = &c.total_length
+            && total_length > b.max
+        {
+            return Some(format!("total_length {total_length:.4} m > {} m", b.max));
+        }
+        if let Some(b) = &c.mass
+            && mass > b.max
+        {
+            return Some(format!("mass {mass:.4} kg > {} kg", b.max));
+        }
+        None
+    }
+
+    /// The robot of design `index`.
+    pub fn robot(&self, index: usize) -> Result<Robot, DesignError> {
+        self.robot_of(&self.values(index))
+    }
+
+    /// The robot for parameter values.
+    pub fn robot_of(&self, values: &[Value]) -> Result<Robot, DesignError> {
+        let design = self.design_of(values)?;
+        let mut robot = build_robot(&design, None)?;
+        robot.notes.clear();
+        Ok(robot)
+    }
+
+    /// The design file for parameter values (the base design with them applied; its
+    /// locations point into the base design's file).
+    pub fn design_of(&self, values: &[Value]) -> Result<LoadedDesign, DesignError> {
+        let file = space::apply(&self.base.file, &self.params, values)?;
+        Ok(LoadedDesign {
+            path: self.base.path.clone(),
+            file,
+        })
     }
 }
 

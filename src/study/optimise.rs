@@ -1,29 +1,77 @@
-//! The optimiser: particle swarm (argmin) over the continuous parameters, in unit
-//! coordinates within their bounds, with the discrete parameters held at the best sampled
-//! design's values; then Nelder-Mead (argmin) from the swarm's best to polish. Both are
-//! seeded and evaluate designs one at a time, so the result is deterministic. The cost is
-//! minus the study's score; a design that is invalid, infeasible or fails costs 1e9.
+//! The optimiser: local searches from the best sampled designs, each with its own
+//! discrete choices, over the continuous parameters (lengths, radii) in unit coordinates.
+//!
+//! 1. Leaders: the `particles` best sampled designs (feasible, ranked by score).
+//! 2. From each leader, Nelder-Mead (argmin) in the unit cube of the continuous
+//!    parameters, with a first simplex of the samples' spacing around the leader itself.
+//!    The budget (`evaluations`, default: as many as the samples) is spent mostly near
+//!    the best: half on the first leader, the rest shared by the others.
+//! 3. Constraints enter as an exact penalty: an infeasible candidate is evaluated anyway
+//!    and costs its score less `penalty` times its relative violation, so that the search
+//!    can follow an optimum that lies on a constraint (it usually does: a longer arm
+//!    reaches more).
+//! 4. The best sample and the optimum are evaluated again at twice the resolution; the
+//!    optimum counts as an improvement only when it beats the best sample there by more
+//!    than their combined error estimate.
+//!
+//! Every step is seeded and evaluates one design at a time (each design's grid in
+//! parallel), so the result is the same for any thread count.
 
+use std::collections::HashMap;
 use std::sync::Mutex;
 
-use argmin::core::{CostFunction, Error, Executor, State};
+use argmin::core::{CostFunction, Error, Executor};
 use argmin::solver::neldermead::NelderMead;
-use argmin::solver::particleswarm::ParticleSwarm;
-use rand::SeedableRng;
-use serde_json::{Value as Json, json};
 
-use super::space::{self, Value};
+use super::row::{Row, RowId, Status, Value};
+use super::space;
 use super::{Study, StudyError};
+use crate::fom::EvalOptions;
 use crate::spec::study::{OptimiserSpec, ParameterSpec};
 
-struct Objective<'a> {
-    study: &'a Study,
-    base: Vec<Value>,
-    continuous: Vec<usize>,
-    history: Mutex<Vec<Json>>,
+/// What the optimiser did.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Optimum {
+    /// The sampled design the best search started from.
+    pub from_design: usize,
+    /// Designs evaluated by the searches (the verification runs not counted).
+    pub evaluations: usize,
+    /// Whether the optimum beats the best sample by more than their errors, at the
+    /// verification resolution (when it beats it by less, the two are tied).
+    pub improved: bool,
+    /// The best sample, evaluated again at the verification resolution.
+    pub best_sample: Row,
+    /// The optimum: the best search result, or the best sample when nothing scored
+    /// higher, at the verification resolution.
+    pub optimum: Row,
+    /// The resolution of the verification runs (cells per axis).
+    pub verification_resolution: usize,
+    /// Every candidate, in evaluation order.
+    pub history: Vec<Row>,
 }
 
-impl Objective<'_> {
+struct Search<'a> {
+    study: &'a Study,
+    /// Which search (each has its own discrete choices).
+    id: usize,
+    continuous: Vec<usize>,
+    base: Vec<Value>,
+    penalty: f64,
+    budget: usize,
+    state: &'a Mutex<State>,
+}
+
+#[derive(Default)]
+struct State {
+    history: Vec<Row>,
+    /// Costs by (search, continuous coordinates' bits): a simplex revisits points.
+    cache: HashMap<(usize, Vec<u64>), f64>,
+    /// (cost, values) of the best candidate so far.
+    best: Option<(f64, Vec<Value>)>,
+}
+
+impl Search<'_> {
     fn values(&self, u: &[f64]) -> Vec<Value> {
         let mut v = self.base.clone();
         for (k, &i) in self.continuous.iter().enumerate() {
@@ -33,31 +81,86 @@ impl Objective<'_> {
     }
 }
 
-impl CostFunction for &Objective<'_> {
+impl CostFunction for &Search<'_> {
     type Param = Vec<f64>;
     type Output = f64;
 
     fn cost(&self, u: &Self::Param) -> Result<f64, Error> {
-        let mut history = self.history.lock().unwrap_or_else(|e| e.into_inner());
-        let id = format!("opt-{}", history.len());
-        let row = self.study.evaluate_values(json!(id), &self.values(u));
-        let cost = if row["status"] == "ok" {
-            -row["score"].as_f64().unwrap_or(f64::NEG_INFINITY)
-        } else {
-            1e9
-        };
-        history.push(row);
+        let values = self.values(u);
+        let key = (
+            self.id,
+            values
+                .iter()
+                .filter_map(|v| match v {
+                    Value::Real(x) => Some(x.to_bits()),
+                    _ => None,
+                })
+                .collect::<Vec<u64>>(),
+        );
+        let mut st = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(&c) = st.cache.get(&key) {
+            return Ok(c);
+        }
+        if st.history.len() >= self.budget {
+            // Out of budget: no more designs; the simplex collapses onto what it has.
+            return Ok(f64::MAX);
+        }
+        let id = RowId::Label(format!("opt-{}", st.history.len()));
+        let row = self.study.evaluate_candidate(id, &values, &self.study.eval);
+        let cost = cost_of(&row, self.penalty);
+        st.history.push(row);
+        st.cache.insert(key, cost);
+        if st.best.as_ref().is_none_or(|(b, _)| cost < *b) {
+            st.best = Some((cost, values));
+        }
         Ok(cost)
     }
 }
 
-/// Optimise from the best sampled design (`best_index`): the optimum's row and every
-/// evaluated candidate's row, in evaluation order.
-pub fn optimise(
-    study: &Study,
-    best_index: usize,
-    o: &OptimiserSpec,
-) -> Result<(Json, Vec<Json>), StudyError> {
+/// Minus the score, plus the penalty times the relative constraint violation; invalid
+/// or failed designs cost the most.
+fn cost_of(row: &Row, penalty: f64) -> f64 {
+    match (row.status, row.score) {
+        (Status::Ok, Some(s)) => -s,
+        (Status::Infeasible, Some(s)) => -s + penalty * row.violation.unwrap_or(1.0),
+        _ => 1e300,
+    }
+}
+
+/// Write `optimum.json` (the decision and both verified rows) and `optimiser.jsonl`
+/// (every candidate) into `dir`, atomically.
+pub fn write(dir: &std::path::Path, o: &Optimum) -> Result<(), StudyError> {
+    let io = |path: std::path::PathBuf| {
+        move |source| StudyError::Io {
+            path: path.clone(),
+            source,
+        }
+    };
+    let mut lines = String::new();
+    for h in &o.history {
+        lines.push_str(&serde_json::to_string(h).expect("rows serialise"));
+        lines.push('\n');
+    }
+    let p = dir.join("optimiser.jsonl");
+    crate::spec::error::write_atomic(&p, lines.as_bytes()).map_err(io(p.clone()))?;
+    let doc = serde_json::json!({
+        "from_design": o.from_design,
+        "evaluations": o.evaluations,
+        "improved": o.improved,
+        "verification_resolution": o.verification_resolution,
+        "best_sample": o.best_sample,
+        "optimum": o.optimum,
+    });
+    let p = dir.join("optimum.json");
+    let text = format!(
+        "{}\n",
+        serde_json::to_string_pretty(&doc).expect("serialises")
+    );
+    crate::spec::error::write_atomic(&p, text.as_bytes()).map_err(io(p.clone()))
+}
+
+/// Optimise from the sampled rows `sampled` (the study's results).
+pub fn optimise(study: &Study, sampled: &[Row], o: &OptimiserSpec) -> Result<Optimum, StudyError> {
     let continuous: Vec<usize> = study
         .params
         .iter()
@@ -71,59 +174,129 @@ pub fn optimise(
         .map(|(i, _)| i)
         .collect();
     if continuous.is_empty() {
-        return Err(StudyError::Invalid(
-            "the optimiser needs a continuous parameter (length or radius)".into(),
+        return Err(StudyError::Optimiser(
+            "it needs a continuous parameter (length or radius)".into(),
         ));
     }
-    let obj = Objective {
-        study,
-        base: study.values(best_index),
-        continuous: continuous.clone(),
-        history: Mutex::new(Vec::new()),
+    let mut ranked: Vec<&Row> = sampled
+        .iter()
+        .filter(|r| r.is_ok() && r.design().is_some())
+        .collect();
+    ranked.sort_by(|a, b| {
+        b.score_or_worst()
+            .total_cmp(&a.score_or_worst())
+            .then(a.design().cmp(&b.design()))
+    });
+    let Some(first) = ranked.first() else {
+        return Err(StudyError::Optimiser(
+            "no feasible sampled design to start from".into(),
+        ));
     };
+    let from_design = first.design().expect("sampled rows have indices");
     let d = continuous.len();
-    let fail = |e: Error| StudyError::Invalid(format!("optimiser: {e}"));
-    let swarm = ParticleSwarm::new((vec![0.0; d], vec![1.0; d]), o.particles.max(2))
-        .with_rng_generator(rand_chacha::ChaCha8Rng::seed_from_u64(o.seed));
-    let res = Executor::new(&obj, swarm)
-        .configure(|s| s.max_iters(o.iterations))
-        .run()
-        .map_err(fail)?;
-    let mut best: Vec<f64> = res
-        .state()
-        .get_best_param()
-        .map(|p| p.position.clone())
-        .unwrap_or_else(|| study.points[best_index].clone());
-    if o.polish > 0 {
-        let mut simplex = vec![best.clone()];
-        for k in 0..d {
-            let mut v = best.clone();
-            v[k] = if v[k] > 0.5 { v[k] - 0.05 } else { v[k] + 0.05 };
+    let budget = o.evaluations.unwrap_or(study.len()).max(d + 1);
+    let leaders: Vec<usize> = ranked
+        .iter()
+        .take(o.particles.max(1))
+        .filter_map(|r| r.design())
+        .collect();
+    // The samples' spacing in the unit cube of the continuous parameters.
+    let spacing = (1.0 / (study.len().max(1) as f64).powf(1.0 / d as f64)).clamp(0.01, 0.25);
+    let penalty = 10.0 * (first.score_or_worst().abs() + 1.0);
+    let state = Mutex::new(State::default());
+    let fail = |e: Error| StudyError::Optimiser(e.to_string());
+    let mut spent = 0usize;
+    for (k, &leader) in leaders.iter().enumerate() {
+        // Half the budget on the best leader, the rest in equal parts.
+        let share = if k == 0 {
+            if leaders.len() == 1 {
+                budget
+            } else {
+                budget / 2
+            }
+        } else {
+            (budget - budget / 2) / (leaders.len() - 1)
+        };
+        let limit = (spent + share).min(budget);
+        let u0: Vec<f64> = continuous
+            .iter()
+            .map(|&i| study.points[leader][i])
+            .collect();
+        let search = Search {
+            study,
+            id: k,
+            continuous: continuous.clone(),
+            base: study.values(leader),
+            penalty,
+            budget: limit,
+            state: &state,
+        };
+        let mut simplex = vec![u0.clone()];
+        for j in 0..d {
+            let mut v = u0.clone();
+            v[j] = if v[j] + spacing <= 1.0 {
+                v[j] + spacing
+            } else {
+                v[j] - spacing
+            };
             simplex.push(v);
         }
         let nm = NelderMead::new(simplex)
-            .with_sd_tolerance(1e-4)
+            .with_sd_tolerance(1e-7)
             .map_err(fail)?;
-        let res = Executor::new(&obj, nm)
-            .configure(|s| s.max_iters(o.polish))
+        Executor::new(&search, nm)
+            .configure(|s| s.max_iters(o.iterations.max(1)))
             .run()
             .map_err(fail)?;
-        if let Some(p) = res.state().get_best_param() {
-            best = p.clone();
+        spent = state
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .history
+            .len();
+        if spent >= budget {
+            break;
         }
     }
-    let history = obj.history.into_inner().unwrap_or_else(|e| e.into_inner());
-    let row = study.evaluate_values(
-        json!("optimum"),
-        &obj_values(study, best_index, &continuous, &best),
+    let st = state.into_inner().unwrap_or_else(|e| e.into_inner());
+    // Verify at twice the resolution: the best sample and the best candidate.
+    let fine = EvalOptions {
+        resolution: study.eval.resolution * 2,
+        ..study.eval.clone()
+    };
+    let best_sample = study.evaluate_values(
+        RowId::Design(from_design),
+        &study.values(from_design),
+        &fine,
     );
-    Ok((row, history))
-}
-
-fn obj_values(study: &Study, best_index: usize, continuous: &[usize], u: &[f64]) -> Vec<Value> {
-    let mut v = study.values(best_index);
-    for (k, &i) in continuous.iter().enumerate() {
-        v[i] = space::value_at(&study.params[i], u[k].clamp(0.0, 1.0));
-    }
-    v
+    let candidate = st
+        .best
+        .as_ref()
+        .map(|(_, v)| study.evaluate_values(RowId::Label("optimum".into()), v, &fine));
+    let beats = |c: &Row| {
+        c.is_ok()
+            && best_sample.is_ok()
+            && c.score_or_worst() - best_sample.score_or_worst()
+                > c.score_error.unwrap_or(0.0) + best_sample.score_error.unwrap_or(0.0)
+    };
+    let improved = candidate.as_ref().is_some_and(beats);
+    let better = candidate
+        .as_ref()
+        .is_some_and(|c| c.is_ok() && c.score_or_worst() > best_sample.score_or_worst());
+    let optimum = match candidate {
+        Some(c) if better => c,
+        _ => {
+            let mut b = best_sample.clone();
+            b.index = RowId::Label("optimum".into());
+            b
+        }
+    };
+    Ok(Optimum {
+        from_design,
+        evaluations: st.history.len(),
+        improved,
+        best_sample,
+        optimum,
+        verification_resolution: fine.resolution,
+        history: st.history,
+    })
 }

@@ -2,13 +2,16 @@
 //! resumable after any interruption, shardable, and merged back.
 //!
 //! Files in the output directory (a shard writes to `shard-K-of-N/` inside it):
-//! - `journal.jsonl`: a header line, then one row per finished design in the order they
-//!   finished, each written whole and flushed before the next. On `--resume` a torn last
-//!   line (the process was killed mid-write) is cut off and the designs already there
-//!   are skipped, so no row is lost or written twice.
+//! - `journal.jsonl`: a header line, then one entry per finished design in the order
+//!   they finished, each written whole and flushed before the next. An entry carries the
+//!   study's fingerprint and a checksum of its row, so that a corrupted, edited or
+//!   foreign entry is refused by its line number. On `--resume` a torn last line (the
+//!   process was killed mid-write) is cut off and the designs already there are
+//!   skipped, so no row is lost or written twice.
 //! - `results.jsonl` and `results.csv`, written atomically when every design of the run
 //!   is done: the header and the rows sorted by design index. They are the same bytes for
 //!   any thread count, for a resumed run, and (after `merge`) for a sharded one.
+//! - `.lock` while a run is writing: a second run into the same directory is refused.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -17,9 +20,10 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
-use serde_json::{Value as Json, json};
+use serde::{Deserialize, Serialize};
 
-use super::{Study, StudyError, column_name, space};
+use super::row::{Header, Row, Status};
+use super::{Study, StudyError};
 
 /// How to run.
 #[derive(Debug, Clone, Default)]
@@ -28,11 +32,14 @@ pub struct RunOptions {
     /// (K, N): this run does the designs with index % N == K - 1.
     pub shard: Option<(usize, usize)>,
     pub resume: bool,
+    /// Replace an earlier run (of this or another study) in the directory.
+    pub force: bool,
     pub threads: Option<usize>,
 }
 
 /// What a run did.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Summary {
     pub dir: PathBuf,
     pub designs: usize,
@@ -48,23 +55,32 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> StudyError + '_ {
     }
 }
 
-/// The header every results file of this study starts with (no shard information).
-pub fn header(study: &Study) -> Json {
-    json!({
-        "study": study.desc.name,
-        "fingerprint": study.fingerprint,
-        "designs": study.len(),
-        "parameters": study.params.iter().map(|p| space::parameter_name(p).to_string()).collect::<Vec<_>>(),
-        "figures": study.figure_columns().iter().map(|(f, o)| column_name(*f, o.as_deref())).collect::<Vec<_>>(),
-        "objective": study.desc.file.objective.iter().map(|t| json!({
-            "column": column_name(t.value.figure, t.value.obstacle.as_deref()),
-            "weight": t.value.weight,
-        })).collect::<Vec<_>>(),
-        "pareto": study.desc.file.pareto.iter().map(|t| json!({
-            "column": column_name(t.value.figure, t.value.obstacle.as_deref()),
-            "sense": match t.value.sense { crate::spec::study::Sense::Max => "max", crate::spec::study::Sense::Min => "min" },
-        })).collect::<Vec<_>>(),
-    })
+/// FNV-1a 64 of some bytes, as 16 hex digits.
+pub fn fnv(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// One journal line after the header.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Entry {
+    fingerprint: String,
+    /// [`fnv`] of the row's JSON.
+    checksum: String,
+    row: Row,
+}
+
+fn entry_line(fingerprint: &str, row: &Row) -> String {
+    let text = serde_json::to_string(row).expect("rows serialise");
+    format!(
+        "{{\"fingerprint\":\"{fingerprint}\",\"checksum\":\"{}\",\"row\":{text}}}\n",
+        fnv(text.as_bytes())
+    )
 }
 
 /// The directory a run writes to.
@@ -75,11 +91,64 @@ pub fn run_dir(opts: &RunOptions) -> PathBuf {
     }
 }
 
-/// Read a journal: its header and rows by index; a torn last line is cut off the file.
-fn read_journal(path: &Path) -> Result<(Json, BTreeMap<usize, String>), StudyError> {
+/// Holds `.lock` in a run directory; removes it when dropped.
+struct Lock(PathBuf);
+
+impl Lock {
+    fn take(dir: &Path) -> Result<Self, StudyError> {
+        let path = dir.join(".lock");
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    let _ = writeln!(f, "{}", std::process::id());
+                    return Ok(Lock(path));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid: Option<u32> = holder.trim().parse().ok();
+                    let alive = pid.is_some_and(|p| Path::new(&format!("/proc/{p}")).exists());
+                    if alive {
+                        return Err(StudyError::Run(format!(
+                            "{} is in use by another run (process {}): wait for it, or use another --out",
+                            dir.display(),
+                            holder.trim()
+                        )));
+                    }
+                    // Left by a run that was killed: take it over.
+                    let _ = std::fs::remove_file(&path);
+                }
+                Err(e) => return Err(io(&path)(e)),
+            }
+        }
+        Err(StudyError::Run(format!(
+            "{}: cannot take the lock",
+            dir.display()
+        )))
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// Read a journal: its header and rows by index, each entry checked (fingerprint,
+/// checksum, an index of this study and shard, no repeats). A torn last line is cut off
+/// the file when `repair` is set.
+fn read_journal(
+    path: &Path,
+    expected: &Header,
+    shard: Option<(usize, usize)>,
+    repair: bool,
+) -> Result<BTreeMap<usize, Row>, StudyError> {
     let bytes = std::fs::read(path).map_err(io(path))?;
     let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    if complete < bytes.len() {
+    if complete < bytes.len() && repair {
         // Killed mid-line: keep only whole lines.
         let f = std::fs::OpenOptions::new()
             .write(true)
@@ -89,21 +158,58 @@ fn read_journal(path: &Path) -> Result<(Json, BTreeMap<usize, String>), StudyErr
     }
     let text = String::from_utf8_lossy(&bytes[..complete]);
     let mut lines = text.lines();
-    let header: Json = lines
+    let header: Header = lines
         .next()
         .and_then(|l| serde_json::from_str(l).ok())
-        .ok_or_else(|| StudyError::Invalid(format!("{}: no header line", path.display())))?;
-    let mut rows = BTreeMap::new();
-    for line in lines {
-        let row: Json = serde_json::from_str(line).map_err(|e| {
-            StudyError::Invalid(format!("{}: a row is not JSON: {e}", path.display()))
-        })?;
-        let index = row["index"].as_u64().ok_or_else(|| {
-            StudyError::Invalid(format!("{}: a row has no index", path.display()))
-        })?;
-        rows.insert(index as usize, line.to_string());
+        .ok_or_else(|| StudyError::Run(format!("{}:1: no study header line", path.display())))?;
+    if &header != expected {
+        return Err(StudyError::Run(format!(
+            "{} belongs to another study or shard (fingerprint {}, shard {}; this run: {}, {}): pass --force to replace it",
+            path.display(),
+            header.fingerprint,
+            header.shard.as_deref().unwrap_or("none"),
+            expected.fingerprint,
+            expected.shard.as_deref().unwrap_or("none"),
+        )));
     }
-    Ok((header, rows))
+    let mut rows = BTreeMap::new();
+    for (k, line) in lines.enumerate() {
+        let at = format!("{}:{}", path.display(), k + 2);
+        let bad = |why: String| {
+            StudyError::Run(format!(
+                "{at}: {why}: the journal is corrupt (remove the line, or run again with --force)"
+            ))
+        };
+        let entry: Entry =
+            serde_json::from_str(line).map_err(|e| bad(format!("not a journal entry ({e})")))?;
+        if entry.fingerprint != expected.fingerprint {
+            return Err(bad(format!(
+                "an entry of another study (fingerprint {})",
+                entry.fingerprint
+            )));
+        }
+        let text = serde_json::to_string(&entry.row).expect("rows serialise");
+        if fnv(text.as_bytes()) != entry.checksum {
+            return Err(bad("the row does not match its checksum".into()));
+        }
+        let index = entry
+            .row
+            .design()
+            .filter(|&i| i < expected.designs)
+            .ok_or_else(|| {
+                bad(format!(
+                    "row {} is not a design of this study ({} designs)",
+                    entry.row.index, expected.designs
+                ))
+            })?;
+        if shard.is_some_and(|(k, n)| index % n != k - 1) {
+            return Err(bad(format!("design {index} is not in this shard")));
+        }
+        if rows.insert(index, entry.row).is_some() {
+            return Err(bad(format!("design {index} appears twice")));
+        }
+    }
+    Ok(rows)
 }
 
 /// Run (or resume) a study. `progress(done, total)` is called as designs finish.
@@ -114,30 +220,45 @@ pub fn run(
 ) -> Result<Summary, StudyError> {
     let dir = run_dir(opts);
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let _lock = Lock::take(&dir)?;
     let journal = dir.join("journal.jsonl");
-    let mut journal_header = header(study);
-    journal_header["shard"] = json!(opts.shard.map(|(k, n)| format!("{k}/{n}")));
+    let mut journal_header = study.header();
+    journal_header.shard = opts.shard.map(|(k, n)| format!("{k}/{n}"));
     let mut done = BTreeMap::new();
+    if opts.force {
+        for f in ["journal.jsonl", "results.jsonl", "results.csv"] {
+            let p = dir.join(f);
+            if p.exists() {
+                std::fs::remove_file(&p).map_err(io(&p))?;
+            }
+        }
+    }
     if journal.exists() {
         if !opts.resume {
-            return Err(StudyError::Invalid(format!(
-                "{} exists: pass --resume to continue that run, or remove it",
+            return Err(StudyError::Run(format!(
+                "{} exists: pass --resume to continue that run, or --force to replace it",
                 journal.display()
             )));
         }
-        let (h, rows) = read_journal(&journal)?;
-        if h != journal_header {
-            return Err(StudyError::Invalid(format!(
-                "{} belongs to another study or shard (fingerprint {}, shard {}): cannot resume",
-                journal.display(),
-                h["fingerprint"],
-                h["shard"]
-            )));
-        }
-        done = rows;
+        done = read_journal(&journal, &journal_header, opts.shard, true)?;
     } else {
+        let results = dir.join("results.jsonl");
+        if results.exists() {
+            let first = std::fs::read_to_string(&results).unwrap_or_default();
+            let theirs: Option<Header> = first
+                .lines()
+                .next()
+                .and_then(|l| serde_json::from_str(l).ok());
+            if theirs.is_none_or(|h| h.fingerprint != journal_header.fingerprint) {
+                return Err(StudyError::Run(format!(
+                    "{} holds the results of another study: pass --force to replace them, or use another --out",
+                    dir.display()
+                )));
+            }
+        }
         // The header appears atomically: a kill now leaves no journal or a whole one.
-        atomic(&journal, format!("{journal_header}\n").as_bytes())?;
+        let head = serde_json::to_string(&journal_header).expect("headers serialise");
+        atomic(&journal, format!("{head}\n").as_bytes())?;
     }
     let mine: Vec<usize> = (0..study.len())
         .filter(|i| opts.shard.is_none_or(|(k, n)| i % n == k - 1))
@@ -155,9 +276,13 @@ pub fn run(
     let writer = Mutex::new(file);
     let finished = AtomicUsize::new(resumed);
     let failure: Mutex<Option<StudyError>> = Mutex::new(None);
+    let fingerprint = &study.fingerprint;
     let work = || {
         todo.par_iter().for_each(|&i| {
-            let line = format!("{}\n", study.evaluate(i));
+            if failure.lock().unwrap_or_else(|p| p.into_inner()).is_some() {
+                return;
+            }
+            let line = entry_line(fingerprint, &study.evaluate(i));
             let mut f = writer.lock().unwrap_or_else(|e| e.into_inner());
             // One write per row: a kill leaves at most a torn last line.
             if let Err(e) = f.write_all(line.as_bytes()).and_then(|()| f.flush()) {
@@ -167,30 +292,20 @@ pub fn run(
             progress(finished.fetch_add(1, Ordering::Relaxed) + 1, mine.len());
         })
     };
-    match opts.threads {
-        Some(t) => rayon::ThreadPoolBuilder::new()
-            .num_threads(t.max(1))
-            .build()
-            .map_err(|e| StudyError::Invalid(format!("cannot start {t} threads: {e}")))?
-            .install(work),
-        None => work(),
-    }
+    in_pool(opts.threads, work)?;
     if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }
     drop(writer);
-    let (_, rows) = read_journal(&journal)?;
+    let rows = read_journal(&journal, &journal_header, opts.shard, false)?;
     if let Some(missing) = mine.iter().find(|i| !rows.contains_key(i)) {
-        return Err(StudyError::Invalid(format!(
+        return Err(StudyError::Run(format!(
             "design {missing} has no row in {}",
             journal.display()
         )));
     }
-    let ok = rows
-        .values()
-        .filter(|r| r.contains("\"status\":\"ok\""))
-        .count();
-    write_results(&dir, &header(study), &rows)?;
+    let ok = rows.values().filter(|r| r.status == Status::Ok).count();
+    write_results(&dir, &study.header(), &rows)?;
     Ok(Summary {
         dir,
         designs: mine.len(),
@@ -200,34 +315,51 @@ pub fn run(
     })
 }
 
+/// Run `work` on a pool of `threads` (None: the global pool).
+pub fn in_pool<T: Send>(
+    threads: Option<usize>,
+    work: impl FnOnce() -> T + Send,
+) -> Result<T, StudyError> {
+    match threads {
+        Some(t) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(t.max(1))
+            .build()
+            .map_err(|e| StudyError::Threads {
+                threads: t,
+                message: e.to_string(),
+            })?
+            .install(work)),
+        None => Ok(work()),
+    }
+}
+
+/// The results file's text: the header and the rows sorted by index.
+pub fn results_text(header: &Header, rows: &BTreeMap<usize, Row>) -> String {
+    let mut jsonl = serde_json::to_string(header).expect("headers serialise");
+    jsonl.push('\n');
+    for r in rows.values() {
+        jsonl.push_str(&serde_json::to_string(r).expect("rows serialise"));
+        jsonl.push('\n');
+    }
+    jsonl
+}
+
 /// Write results.jsonl and results.csv (atomically) from the header and sorted rows.
 fn write_results(
     dir: &Path,
-    header: &Json,
-    rows: &BTreeMap<usize, String>,
+    header: &Header,
+    rows: &BTreeMap<usize, Row>,
 ) -> Result<(), StudyError> {
-    let mut jsonl = format!("{header}\n");
-    for r in rows.values() {
-        jsonl.push_str(r);
-        jsonl.push('\n');
-    }
-    atomic(&dir.join("results.jsonl"), jsonl.as_bytes())?;
+    atomic(
+        &dir.join("results.jsonl"),
+        results_text(header, rows).as_bytes(),
+    )?;
     atomic(&dir.join("results.csv"), csv(header, rows).as_bytes())
 }
 
-/// One CSV row per design: index, parameters, status, score, length, mass, figures.
-fn csv(header: &Json, rows: &BTreeMap<usize, String>) -> String {
-    let names = |k: &str| -> Vec<String> {
-        header[k]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .filter_map(|v| v.as_str().map(str::to_string))
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
-    let (params, figures) = (names("parameters"), names("figures"));
+/// One CSV row per design: index, parameters, status, score, reach, length, mass,
+/// figures; the header line names each column with its unit.
+fn csv(header: &Header, rows: &BTreeMap<usize, Row>) -> String {
     let quote = |s: &str| {
         if s.contains([',', '"', '\n']) {
             format!("\"{}\"", s.replace('"', "\"\""))
@@ -235,26 +367,62 @@ fn csv(header: &Json, rows: &BTreeMap<usize, String>) -> String {
             s.to_string()
         }
     };
-    let cell = |v: &Json| match v {
-        Json::Null => String::new(),
-        Json::String(s) => quote(s),
-        other => other.to_string(),
-    };
+    let num = |v: Option<f64>| v.map_or_else(String::new, |x| x.to_string());
     let mut out = String::new();
     let mut head = vec!["index".to_string()];
-    head.extend(params.iter().map(|p| quote(p)));
-    head.extend(["status", "score", "total_length", "mass"].map(String::from));
-    head.extend(figures.iter().map(|f| quote(f)));
+    head.extend(header.parameters.iter().map(|p| {
+        quote(&if p.unit == "1" {
+            p.name.clone()
+        } else {
+            format!("{} [{}]", p.name, p.unit)
+        })
+    }));
+    head.extend(
+        [
+            "status",
+            "reason",
+            "score",
+            "score_error",
+            "reach [m]",
+            "total_length [m]",
+            "mass [kg]",
+        ]
+        .map(String::from),
+    );
+    head.extend(
+        header
+            .figures
+            .iter()
+            .map(|f| quote(&format!("{} [{}]", f.name, f.unit))),
+    );
     out.push_str(&head.join(","));
     out.push('\n');
     for r in rows.values() {
-        let row: Json = serde_json::from_str(r).unwrap_or(Json::Null);
-        let mut cells = vec![cell(&row["index"])];
-        cells.extend(params.iter().map(|p| cell(&row["parameters"][p])));
-        for k in ["status", "score", "total_length", "mass"] {
-            cells.push(cell(&row[k]));
-        }
-        cells.extend(figures.iter().map(|f| cell(&row["figures"][f])));
+        let mut cells = vec![r.index.to_string()];
+        cells.extend(
+            header
+                .parameters
+                .iter()
+                .map(|p| match r.parameters.get(&p.name) {
+                    Some(super::row::Value::Real(v)) => v.to_string(),
+                    Some(super::row::Value::Count(n)) => n.to_string(),
+                    Some(super::row::Value::Choice(c)) => quote(c),
+                    None => String::new(),
+                }),
+        );
+        cells.push(r.status.name().to_string());
+        cells.push(quote(r.reason.as_deref().unwrap_or("")));
+        cells.push(num(r.score));
+        cells.push(num(r.score_error));
+        cells.push(num(r.reach));
+        cells.push(num(r.total_length));
+        cells.push(num(r.mass));
+        cells.extend(
+            header
+                .figures
+                .iter()
+                .map(|f| num(r.figures.get(&f.name).copied())),
+        );
         out.push_str(&cells.join(","));
         out.push('\n');
     }
@@ -263,6 +431,47 @@ fn csv(header: &Json, rows: &BTreeMap<usize, String>) -> String {
 
 fn atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
     crate::spec::error::write_atomic(path, bytes).map_err(io(path))
+}
+
+/// A results file: its header and rows, each checked to belong to it.
+pub fn read_results(path: &Path) -> Result<(Header, Vec<Row>), StudyError> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    parse_results(path, &text)
+}
+
+/// Parse results text (see [`read_results`]): rows by line, with line numbers in errors.
+pub fn parse_results(path: &Path, text: &str) -> Result<(Header, Vec<Row>), StudyError> {
+    let mut lines = text.lines();
+    let header: Header = lines
+        .next()
+        .and_then(|l| serde_json::from_str(l).ok())
+        .ok_or_else(|| {
+            StudyError::Run(format!(
+                "{}:1: not a study results file: the first line is not its header",
+                path.display()
+            ))
+        })?;
+    let mut rows = Vec::new();
+    for (k, l) in lines.enumerate() {
+        let row: Row = serde_json::from_str(l).map_err(|e| {
+            StudyError::Run(format!(
+                "{}:{}: not a result row: {e}",
+                path.display(),
+                k + 2
+            ))
+        })?;
+        if row.design().is_none_or(|i| i >= header.designs) {
+            return Err(StudyError::Run(format!(
+                "{}:{}: row {} is not a design of this study ({} designs)",
+                path.display(),
+                k + 2,
+                row.index,
+                header.designs
+            )));
+        }
+        rows.push(row);
+    }
+    Ok((header, rows))
 }
 
 /// Merge the shards `shard-K-of-N/` under `dir` into `dir/results.jsonl` and `.csv`:
@@ -283,7 +492,7 @@ pub fn merge(dir: &Path) -> Result<Summary, StudyError> {
             .and_then(|(k, n)| Some((k.parse::<usize>().ok()?, n.parse::<usize>().ok()?)));
         let Some((k, n)) = parsed else { continue };
         if *total.get_or_insert(n) != n {
-            return Err(StudyError::Invalid(format!(
+            return Err(StudyError::Merge(format!(
                 "{} has shards of {} and of {n} parts: they are not one run",
                 dir.display(),
                 total.unwrap_or(0)
@@ -292,61 +501,57 @@ pub fn merge(dir: &Path) -> Result<Summary, StudyError> {
         shards.insert(k, (n, e.path()));
     }
     let n = total.ok_or_else(|| {
-        StudyError::Invalid(format!("{}: no shard-K-of-N directories", dir.display()))
+        StudyError::Merge(format!("{}: no shard-K-of-N directories", dir.display()))
     })?;
     let missing: Vec<usize> = (1..=n).filter(|k| !shards.contains_key(k)).collect();
     if !missing.is_empty() {
-        return Err(StudyError::Invalid(format!(
+        return Err(StudyError::Merge(format!(
             "{}: shards {missing:?} of {n} are missing: run them (redarm study ... --shard K/{n}) before merging",
             dir.display()
         )));
     }
-    let mut header: Option<Json> = None;
+    let mut header: Option<Header> = None;
     let mut rows = BTreeMap::new();
     for (k, (_, path)) in &shards {
         let results = path.join("results.jsonl");
         if !results.exists() {
-            return Err(StudyError::Invalid(format!(
+            return Err(StudyError::Merge(format!(
                 "shard {k} of {n} is not finished ({} missing): resume it with --resume",
                 results.display()
             )));
         }
-        let (h, r) = read_journal(&results)?;
+        let (h, r) = read_results(&results)?;
         match &header {
             None => header = Some(h),
             Some(first) if *first != h => {
-                return Err(StudyError::Invalid(format!(
+                return Err(StudyError::Merge(format!(
                     "shard {k} belongs to another study (fingerprint {} vs {})",
-                    h["fingerprint"], first["fingerprint"]
+                    h.fingerprint, first.fingerprint
                 )));
             }
             _ => {}
         }
-        for (i, line) in r {
-            if rows.insert(i, line).is_some() {
-                return Err(StudyError::Invalid(format!(
-                    "design {i} appears in two shards"
+        for row in r {
+            let i = row.design().expect("checked by read_results");
+            if i % n != k - 1 {
+                return Err(StudyError::Merge(format!(
+                    "shard {k} of {n} holds design {i}, which belongs to shard {}",
+                    i % n + 1
                 )));
+            }
+            if rows.insert(i, row).is_some() {
+                return Err(StudyError::Merge(format!("design {i} appears twice")));
             }
         }
     }
     let header = header.expect("at least one shard");
-    let designs = header["designs"].as_u64().unwrap_or(0) as usize;
+    let designs = header.designs;
     if let Some(i) = (0..designs).find(|i| !rows.contains_key(i)) {
-        return Err(StudyError::Invalid(format!(
+        return Err(StudyError::Merge(format!(
             "design {i} of {designs} is in no shard"
         )));
     }
-    if rows.len() != designs {
-        return Err(StudyError::Invalid(format!(
-            "{} rows for a study of {designs} designs",
-            rows.len()
-        )));
-    }
-    let ok = rows
-        .values()
-        .filter(|r| r.contains("\"status\":\"ok\""))
-        .count();
+    let ok = rows.values().filter(|r| r.status == Status::Ok).count();
     write_results(dir, &header, &rows)?;
     Ok(Summary {
         dir: dir.to_path_buf(),

@@ -3,42 +3,89 @@
 
 use serde_saphyr::{Location as YamlLocation, Spanned};
 
-use crate::spec::design::{DesignFile, JointType};
-use crate::spec::study::ParameterSpec;
+use super::DesignError;
+pub use super::row::Value;
+use crate::spec::SpecError;
+use crate::spec::design::{DesignFile, JointType, LoadedDesign};
+use crate::spec::study::{ParameterSpec, StudyDesc};
 
-/// A parameter's value in one design.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Choice(String),
-    Count(usize),
+/// As a number, for plots and optimisers (choices: their index).
+pub fn numeric(v: &Value, p: &ParameterSpec) -> f64 {
+    match (v, p) {
+        (Value::Real(v), _) => *v,
+        (Value::Count(n), _) => *n as f64,
+        (Value::Choice(s), _) => choice_names(p).iter().position(|c| c == s).unwrap_or(0) as f64,
+    }
 }
 
-impl Value {
-    pub fn to_json(&self) -> serde_json::Value {
-        match self {
-            Value::Real(v) => serde_json::json!(v),
-            Value::Choice(s) => serde_json::json!(s),
-            Value::Count(n) => serde_json::json!(n),
-        }
+/// The unit of a parameter's values: `m` for lengths and radii, `1` otherwise.
+pub fn parameter_unit(p: &ParameterSpec) -> &'static str {
+    match p {
+        ParameterSpec::Length { .. } | ParameterSpec::Radius { .. } => "m",
+        _ => "1",
     }
+}
 
-    /// As a number, for plots and optimisers (choices: their index).
-    pub fn as_f64(&self, p: &ParameterSpec) -> f64 {
-        match (self, p) {
-            (Value::Real(v), _) => *v,
-            (Value::Count(n), _) => *n as f64,
-            (Value::Choice(s), ParameterSpec::JointType { choices, .. }) => choices
-                .iter()
-                .position(|c| joint_type_name(*c) == s)
-                .unwrap_or(0)
-                as f64,
-            (Value::Choice(s), ParameterSpec::Axis { choices, .. }) => {
-                choices.iter().position(|c| c.name() == s).unwrap_or(0) as f64
-            }
-            (Value::Choice(_), _) => 0.0,
+/// The names of a discrete parameter's choices, in order (empty if continuous).
+pub fn choice_names(p: &ParameterSpec) -> Vec<String> {
+    match p {
+        ParameterSpec::Length { .. } | ParameterSpec::Radius { .. } => Vec::new(),
+        ParameterSpec::JointType { choices, .. } => choices
+            .iter()
+            .map(|c| joint_type_name(*c).to_string())
+            .collect(),
+        ParameterSpec::JointCount { choices, .. } => {
+            choices.iter().map(|c| c.to_string()).collect()
+        }
+        ParameterSpec::Axis { choices, .. } => {
+            choices.iter().map(|c| c.name().to_string()).collect()
         }
     }
+}
+
+/// Every parameter that names a joint must name one that exists: in the base design,
+/// or in the longest arm a `joint_count` parameter makes.
+pub fn check_joints(desc: &StudyDesc, base: &LoadedDesign) -> Result<(), SpecError> {
+    let f = &base.file;
+    let base_joints = f
+        .planar
+        .as_ref()
+        .map(|p| p.value.joints.len())
+        .or_else(|| f.spatial.as_ref().map(|s| s.value.joints.len()))
+        .unwrap_or(0);
+    let most = desc
+        .file
+        .parameters
+        .iter()
+        .filter_map(|p| match &p.value {
+            ParameterSpec::JointCount { choices, .. } => choices.iter().copied().max(),
+            _ => None,
+        })
+        .fold(base_joints, usize::max);
+    for p in &desc.file.parameters {
+        let joint = match &p.value {
+            ParameterSpec::Length { joint, .. }
+            | ParameterSpec::JointType { joint, .. }
+            | ParameterSpec::Axis { joint, .. } => *joint,
+            _ => continue,
+        };
+        if joint > most {
+            return Err(SpecError::invalid(
+                desc.location_of(&p.referenced),
+                format!(
+                    "parameter `{}` names joint {joint}, but the arm has {most} joint{} (the base design has {base_joints}{})",
+                    parameter_name(&p.value),
+                    if most == 1 { "" } else { "s" },
+                    if most > base_joints {
+                        ", joint_count adds more"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 pub fn parameter_name(p: &ParameterSpec) -> &str {
@@ -94,7 +141,7 @@ pub fn apply(
     base: &DesignFile,
     params: &[ParameterSpec],
     values: &[Value],
-) -> Result<DesignFile, String> {
+) -> Result<DesignFile, DesignError> {
     let mut d = base.clone();
     let needs_planar = params
         .iter()
@@ -104,15 +151,10 @@ pub fn apply(
         .any(|p| matches!(p, ParameterSpec::Axis { .. }))
         && d.spatial.as_ref().is_none_or(|s| s.value.dh.is_some())
     {
-        return Err(
-            "axis parameters need a spatial base design given by origin and axis (not DH rows)"
-                .into(),
-        );
+        return Err(DesignError::AxisNeedsOriginAxis);
     }
     if needs_planar && d.planar.is_none() {
-        return Err(
-            "length, joint type and joint count parameters need a planar base design".into(),
-        );
+        return Err(DesignError::NeedsPlanarBase);
     }
     // Home and home_deg are per joint: a changed joint count or type invalidates them.
     let mut reset_home = false;
@@ -122,10 +164,7 @@ pub fn apply(
             if *n < joints.len() {
                 joints.truncate(*n);
             }
-            let last = joints
-                .last()
-                .cloned()
-                .ok_or("the base design has no joints")?;
+            let last = joints.last().cloned().ok_or(DesignError::NoJoints)?;
             let mut k = 1;
             while joints.len() < *n {
                 let mut j = last.clone();
