@@ -68,7 +68,7 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
         );
     }
     assert!(
-        stdout.contains("1 failed requirements, 0 invalid"),
+        stdout.contains("0 uncertain, 1 failed requirements, 0 invalid"),
         "{stdout}"
     );
     // One annotatable line per failure: file:line:column: error: ...

@@ -1,98 +1,20 @@
-//! `redarm check FILES... [--junit FILE]`: validate design (and study) files and check the
-//! requirements they state on their figures of merit. Every file is checked (one bad
-//! file hides no other). Output: a `PASS`/`FAIL` line per file, a table of its
-//! requirements (value, error estimate, bound, verdict), and for each failure one line
-//! `file:line:column: error: ...` that CI logs can annotate (under GitHub Actions also a
-//! `::error` workflow command). Exit code 2 when a file is invalid, else 1 when a
-//! requirement fails, else 0.
+//! `redarm check FILES... [--junit FILE] [--sarif FILE] [--strict]`: validate design,
+//! study and URDF files and check the requirements designs state on their figures of
+//! merit. Every file is checked (one bad file hides no other). Output: a
+//! `PASS`/`FAIL`/`UNCERTAIN` line per file, a table of its requirements (value, error
+//! estimate, unit, bound, verdict), and for each failed or uncertain requirement one line
+//! `file:line:column: error|warning: ...` that CI logs can annotate (under GitHub Actions
+//! also a workflow command). Exit code 2 when a file is invalid, else 1 when a
+//! requirement fails (or, under `--strict`, is uncertain), else 0.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::{CliError, output};
-use crate::collision::Scene;
-use crate::fom::{self, EvalOptions};
-use crate::model::load_robot;
-use crate::report::junit::{self, FileResult};
-use crate::spec::design::LoadedDesign;
-use crate::spec::scene::SceneDesc;
-use crate::spec::{SpecError, is_urdf};
-
-enum Verdict {
-    Invalid(CliError),
-    Checked(Vec<fom::check::Outcome>, String),
-}
-
-/// A study file (top-level `base:` and `parameters:`), rather than a design.
-fn is_study(file: &Path) -> bool {
-    std::fs::read_to_string(file).is_ok_and(|t| {
-        t.lines().any(|l| l.starts_with("base:")) && t.lines().any(|l| l.starts_with("parameters:"))
-    })
-}
-
-fn check_file(file: &Path) -> Verdict {
-    if !is_urdf(file) && is_study(file) {
-        return match crate::study::Study::load(file) {
-            Ok(s) => Verdict::Checked(
-                Vec::new(),
-                format!(
-                    "study {} ({} designs over {} parameters)",
-                    s.desc.name,
-                    s.len(),
-                    s.params.len()
-                ),
-            ),
-            Err(e) => Verdict::Invalid(e.into()),
-        };
-    }
-    let robot = match load_robot(file, None) {
-        Ok(r) => r,
-        Err(e) => return Verdict::Invalid(e.into()),
-    };
-    let summary = format!(
-        "{} ({} joints, task {}, r = {})",
-        robot.name,
-        robot.dof(),
-        robot.task.name(),
-        robot.redundancy()
-    );
-    if is_urdf(file) {
-        return Verdict::Checked(Vec::new(), summary);
-    }
-    let requirements = match LoadedDesign::read(file).and_then(|d| d.requirements()) {
-        Ok(Some(r)) => r,
-        Ok(None) => return Verdict::Checked(Vec::new(), summary),
-        Err(e) => return Verdict::Invalid(e.into()),
-    };
-    let scenes = match requirements
-        .scenes
-        .iter()
-        .map(|p| SceneDesc::read(p))
-        .collect::<Result<Vec<_>, SpecError>>()
-    {
-        Ok(s) => s,
-        Err(e) => return Verdict::Invalid(e.into()),
-    };
-    let scene = match Scene::new(&scenes, robot.space) {
-        Ok(s) => s,
-        Err(e) => return Verdict::Invalid(e.into()),
-    };
-    if let Err(e) = fom::check::validate(&requirements.items, &scene) {
-        return Verdict::Invalid(e.into());
-    }
-    let opts = EvalOptions {
-        resolution: requirements
-            .resolution
-            .unwrap_or_else(|| fom::default_resolution(robot.space)),
-        eps: requirements.eps.unwrap_or(fom::DEFAULT_EPS),
-        memory_limit: fom::available_memory(),
-        ..EvalOptions::default()
-    };
-    match fom::evaluate(&robot, &scene, &opts, &|_, _| {}) {
-        Ok(e) => Verdict::Checked(fom::check::check(&e.figures, &requirements.items), summary),
-        Err(e) => Verdict::Invalid(e.into()),
-    }
-}
+use crate::fom::check::{self, DesignCheck, Verdict};
+use crate::report::{junit, sarif};
+use crate::spec::yaml::{FileKind, kind_of};
+use crate::spec::is_urdf;
 
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
@@ -102,94 +24,137 @@ pub struct CheckArgs {
     /// Write a JUnit XML report here.
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
+    /// Write a SARIF 2.1.0 log here (code-scanning annotations on the design files).
+    #[arg(long, value_name = "FILE")]
+    pub sarif: Option<PathBuf>,
+    /// Count a requirement whose margin is within its error estimate as failed.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+fn check_file(file: &Path) -> Result<DesignCheck, CliError> {
+    let is_study = !is_urdf(file)
+        && std::fs::read_to_string(file).is_ok_and(|t| kind_of(&t) == Some(FileKind::Study));
+    if is_study {
+        let s = crate::study::Study::load(file)?;
+        return Ok(DesignCheck::summary_only(format!(
+            "study {} ({} designs over {} parameters)",
+            s.desc.name,
+            s.len(),
+            s.params.len()
+        )));
+    }
+    Ok(check::check_design(file)?)
 }
 
 pub fn run(a: &CheckArgs) -> Result<ExitCode, CliError> {
-    let (files, junit_path) = (&a.files, a.junit.as_deref());
-    let (mut invalid, mut failed) = (0, 0);
+    let (mut invalid, mut failed, mut uncertain) = (0, 0, 0);
     let github = std::env::var("GITHUB_ACTIONS").is_ok_and(|v| v == "true");
-    let mut junit_files = Vec::new();
-    for file in files {
-        let name = file.display().to_string();
-        match check_file(file) {
-            Verdict::Invalid(e) => {
+    let results: Vec<(String, Result<DesignCheck, CliError>)> = a
+        .files
+        .iter()
+        .map(|f| (f.display().to_string(), check_file(f)))
+        .collect();
+    for (name, result) in &results {
+        let check = match result {
+            Err(e) => {
                 invalid += 1;
                 println!("FAIL {name}");
                 e.report();
-                junit_files.push((name, FileResult::Invalid(e.to_string())));
+                continue;
             }
-            Verdict::Checked(outcomes, summary) => {
-                let bad = outcomes.iter().filter(|o| !o.pass).count();
+            Ok(c) => c,
+        };
+        let count = |v: Verdict| check.outcomes.iter().filter(|o| o.verdict == v).count();
+        let (bad, unsure) = (count(Verdict::Fail), count(Verdict::Uncertain));
+        let verdict = if bad > 0 || (a.strict && unsure > 0) {
+            "FAIL"
+        } else if unsure > 0 {
+            "UNCERTAIN"
+        } else {
+            "PASS"
+        };
+        let tally = if check.outcomes.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", {} of {} requirements met{}",
+                count(Verdict::Pass),
+                check.outcomes.len(),
+                if unsure > 0 {
+                    format!(", {unsure} uncertain")
+                } else {
+                    String::new()
+                }
+            )
+        };
+        println!("{verdict} {name}: {}{tally}", check.summary);
+        for o in &check.outcomes {
+            let r = &o.requirement;
+            println!(
+                "    {:<32} {:>28} {:<4} {:<18} {}",
+                r.label(),
+                format!("{:.6} ± {:.6}", o.value, o.error),
+                o.unit,
+                r.bound(),
+                o.verdict.name()
+            );
+        }
+        for o in check.outcomes.iter().filter(|o| o.verdict != Verdict::Pass) {
+            let r = &o.requirement;
+            let error = o.verdict == Verdict::Fail || a.strict;
+            let msg = format!(
+                "requirement {} {} {}: measured {:.6} ± {:.6} {}",
+                r.label(),
+                r.bound(),
+                if o.verdict == Verdict::Fail {
+                    "not met"
+                } else {
+                    "uncertain (the margin is within the error estimate)"
+                },
+                o.value,
+                o.error,
+                o.unit
+            );
+            let level = if error { "error" } else { "warning" };
+            eprintln!("{}: {level}: {msg}", r.location);
+            if github {
                 println!(
-                    "{} {name}: {summary}{}",
-                    if bad == 0 { "PASS" } else { "FAIL" },
-                    if outcomes.is_empty() {
-                        String::new()
-                    } else {
-                        format!(
-                            ", {} of {} requirements met",
-                            outcomes.len() - bad,
-                            outcomes.len()
-                        )
-                    }
+                    "::{level} file={},line={},col={}::{msg}",
+                    r.location.file.display(),
+                    r.location.line,
+                    r.location.column
                 );
-                let mut items = Vec::new();
-                for o in &outcomes {
-                    let r = &o.requirement;
-                    let value = format!("{:.6} ± {:.6}", o.value, o.error);
-                    println!(
-                        "    {:<32} {:>26}  {:<18} {}",
-                        r.label(),
-                        value,
-                        r.bound(),
-                        if o.pass { "pass" } else { "FAIL" }
-                    );
-                    let message = format!(
-                        "requirement {} {} not met: measured {value}",
-                        r.label(),
-                        r.bound()
-                    );
-                    items.push((
-                        format!("{} {}", r.label(), r.bound()),
-                        value,
-                        o.pass,
-                        message,
-                    ));
-                }
-                for o in outcomes.iter().filter(|o| !o.pass) {
-                    let r = &o.requirement;
-                    let msg = format!(
-                        "requirement {} {} not met: measured {:.6} ± {:.6}",
-                        r.label(),
-                        r.bound(),
-                        o.value,
-                        o.error
-                    );
-                    eprintln!("{}: error: {msg}", r.location);
-                    if github {
-                        println!(
-                            "::error file={},line={},col={}::{msg}",
-                            r.location.file.display(),
-                            r.location.line,
-                            r.location.column
-                        );
-                    }
-                }
-                failed += usize::from(bad > 0);
-                junit_files.push((name, FileResult::Checked(items)));
             }
         }
+        failed += usize::from(verdict == "FAIL");
+        uncertain += usize::from(verdict == "UNCERTAIN");
     }
+    let files = results.len();
     println!(
-        "{} files: {} passed, {} failed requirements, {} invalid",
-        files.len(),
-        files.len() - invalid - failed,
-        failed,
-        invalid
+        "{files} files: {} passed, {uncertain} uncertain, {failed} failed requirements, {invalid} invalid",
+        files - invalid - failed - uncertain,
     );
-    if let Some(path) = junit_path {
-        let xml = junit::report(&junit_files).map_err(CliError::Usage)?;
+    if let Some(path) = &a.junit {
+        let items: Vec<(String, junit::FileResult)> = results
+            .iter()
+            .map(|(n, r)| (n.clone(), r.as_ref().map_err(|e| e.to_string())))
+            .collect();
+        let xml = junit::report(&items, a.strict).map_err(CliError::Usage)?;
         output::write_atomic(path, xml.as_bytes())?;
+    }
+    if let Some(path) = &a.sarif {
+        let items: Vec<(String, sarif::FileResult)> = results
+            .iter()
+            .map(|(n, r)| {
+                (
+                    n.clone(),
+                    r.as_ref()
+                        .map_err(|e| (e.location().cloned(), e.message())),
+                )
+            })
+            .collect();
+        output::write_atomic(path, sarif::report(&items, a.strict).as_bytes())?;
     }
     Ok(if invalid > 0 {
         ExitCode::from(2)

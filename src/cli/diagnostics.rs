@@ -37,6 +37,18 @@ impl From<crate::collision::CollisionError> for CliError {
     }
 }
 
+impl From<crate::fom::check::CheckError> for CliError {
+    fn from(e: crate::fom::check::CheckError) -> Self {
+        use crate::fom::check::CheckError;
+        match e {
+            CheckError::Spec(s) => s.into(),
+            CheckError::Model(m) => m.into(),
+            CheckError::Collision(c) => c.into(),
+            CheckError::Fom(f) => f.into(),
+        }
+    }
+}
+
 impl From<crate::fom::FomError> for CliError {
     fn from(e: crate::fom::FomError) -> Self {
         CliError::Usage(e.to_string())
@@ -58,6 +70,22 @@ impl From<ModelError> for CliError {
 }
 
 impl CliError {
+    /// Where the problem is written, when it is in an input file.
+    pub fn location(&self) -> Option<&Location> {
+        match self {
+            CliError::Spec(e) => e.location(),
+            _ => None,
+        }
+    }
+
+    /// The message without its location.
+    pub fn message(&self) -> String {
+        match self {
+            CliError::Spec(e) => e.message(),
+            other => other.to_string(),
+        }
+    }
+
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Failed(_) => 1,

@@ -1,19 +1,126 @@
-//! Requirements against figures of merit: the measured value of each, and whether it
-//! meets its bound. A requirement passes when the measured value does; the error
-//! estimate is reported beside it, not used to widen or narrow the bound.
+//! Requirements against figures of merit: the measured value of each, its error
+//! estimate, and a verdict of three: pass (the bound holds with the error estimate to
+//! spare), fail (it is broken by more than the error), uncertain (the margin is within
+//! the error estimate: a finer evaluation could go either way).
+//!
+//! [`check_design`] is the whole pipeline of `redarm check` for one design file: load,
+//! read the requirements and their scenes, evaluate, judge.
 
-use super::{Figures, Measure};
-use crate::collision::Scene;
-use crate::spec::SpecError;
+use std::path::Path;
+
+use super::{EvalOptions, FomError, Figures, Measure};
+use crate::collision::{CollisionError, Scene};
+use crate::model::{ModelError, load_robot};
+use crate::spec::design::LoadedDesign;
 use crate::spec::requirements::{Figure, Requirement};
+use crate::spec::scene::SceneDesc;
+use crate::spec::{SpecError, is_urdf};
+
+/// A requirement's verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Met, with the error estimate to spare.
+    Pass,
+    /// Broken by more than the error estimate.
+    Fail,
+    /// The margin is within the error estimate.
+    Uncertain,
+}
+
+impl Verdict {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "FAIL",
+            Verdict::Uncertain => "uncertain",
+        }
+    }
+}
 
 /// One requirement's outcome.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Outcome {
     pub requirement: Requirement,
     pub value: f64,
     pub error: f64,
-    pub pass: bool,
+    /// The unit of value and error (`m^2`, `m`, ...).
+    pub unit: &'static str,
+    pub verdict: Verdict,
+}
+
+/// Why a design file could not be checked.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckError {
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Collision(#[from] CollisionError),
+    #[error(transparent)]
+    Fom(#[from] FomError),
+}
+
+/// A checked design file.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct DesignCheck {
+    /// `name (n joints, task t, r = k)`.
+    pub summary: String,
+    /// One per requirement, in file order (empty when the file states none).
+    pub outcomes: Vec<Outcome>,
+}
+
+impl DesignCheck {
+    /// A file that states no requirements.
+    pub fn summary_only(summary: String) -> Self {
+        Self {
+            summary,
+            outcomes: Vec::new(),
+        }
+    }
+}
+
+/// Validate a design file (or URDF) and check the requirements it states.
+pub fn check_design(file: &Path) -> Result<DesignCheck, CheckError> {
+    let robot = load_robot(file, None)?;
+    let summary = format!(
+        "{} ({} joints, task {}, r = {})",
+        robot.name,
+        robot.dof(),
+        robot.task.name(),
+        robot.redundancy()
+    );
+    let none = DesignCheck::summary_only;
+    if is_urdf(file) {
+        return Ok(none(summary));
+    }
+    let Some(requirements) = LoadedDesign::read(file)?.requirements()? else {
+        return Ok(none(summary));
+    };
+    let scenes = requirements
+        .scenes
+        .iter()
+        .map(|p| SceneDesc::read(p))
+        .collect::<Result<Vec<_>, SpecError>>()?;
+    let scene = Scene::new(&scenes, robot.space)?;
+    validate(&requirements.items, &scene)?;
+    let opts = EvalOptions {
+        resolution: requirements
+            .resolution
+            .unwrap_or_else(|| super::default_resolution(robot.space)),
+        eps: requirements.eps.unwrap_or(super::DEFAULT_EPS),
+        memory_limit: super::available_memory(),
+        ..EvalOptions::default()
+    };
+    let e = super::evaluate(&robot, &scene, &opts, &|_, _| {})?;
+    let mut outcomes = check(&e.figures, &requirements.items);
+    for o in &mut outcomes {
+        o.unit = unit(o.requirement.figure, robot.space);
+    }
+    Ok(DesignCheck { summary, outcomes })
 }
 
 /// The unit of a figure for an arm in `space`: `m^2` or `m^3` for measures, `m` for
@@ -51,10 +158,6 @@ pub fn validate(requirements: &[Requirement], scene: &Scene) -> Result<(), SpecE
     Ok(())
 }
 
-fn value_of(f: &Figures, r: &Requirement) -> Measure {
-    figure_value(f, r.figure, r.obstacle.as_deref()).expect("validated against the scene")
-}
-
 /// The value of a figure (per-obstacle figures need the obstacle's name); None when the
 /// obstacle is not in the figures.
 pub fn figure_value(f: &Figures, figure: Figure, obstacle: Option<&str>) -> Option<Measure> {
@@ -81,18 +184,34 @@ pub fn figure_value(f: &Figures, figure: Figure, obstacle: Option<&str>) -> Opti
     })
 }
 
-/// The outcome of every requirement, in order.
+/// The verdict on `value` with error estimate `error` against the requirement's bounds.
+pub fn verdict(r: &Requirement, value: f64, error: f64) -> Verdict {
+    let error = error.max(0.0);
+    if !value.is_finite() {
+        return Verdict::Fail;
+    }
+    if r.holds(value - error) && r.holds(value + error) {
+        Verdict::Pass
+    } else if !r.holds(value - error) && !r.holds(value + error) && !r.holds(value) {
+        Verdict::Fail
+    } else {
+        Verdict::Uncertain
+    }
+}
+
+/// The outcome of every requirement, in order (units unset: see [`check_design`]).
 pub fn check(figures: &Figures, requirements: &[Requirement]) -> Vec<Outcome> {
     requirements
         .iter()
-        .map(|r| {
-            let m = value_of(figures, r);
-            Outcome {
+        .filter_map(|r| {
+            let m = figure_value(figures, r.figure, r.obstacle.as_deref())?;
+            Some(Outcome {
                 requirement: r.clone(),
                 value: m.value,
                 error: m.error,
-                pass: r.holds(m.value),
-            }
+                unit: "",
+                verdict: verdict(r, m.value, m.error),
+            })
         })
         .collect()
 }

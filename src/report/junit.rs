@@ -1,41 +1,58 @@
-//! JUnit XML of `redarm check` (quick-junit): one test suite per design file, one test
-//! case per requirement (or one for a file that does not load).
+//! JUnit XML of `redarm check` (quick-junit): one test suite per file, one test case per
+//! requirement (or one for a file that does not load). A requirement whose margin is
+//! within its error estimate is skipped with the message "uncertain" (a failure under
+//! `--strict`).
 
 use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
 
-/// What happened to one design file.
-pub enum FileResult {
-    /// The file is invalid: the located message.
-    Invalid(String),
-    /// (requirement label and bound, value line, passed, failure message).
-    Checked(Vec<(String, String, bool, String)>),
-}
+use crate::fom::check::{DesignCheck, Verdict};
+
+/// What happened to one file: its check, or why it could not be checked.
+pub type FileResult<'a> = Result<&'a DesignCheck, String>;
 
 /// The report as XML text.
-pub fn report(files: &[(String, FileResult)]) -> Result<String, String> {
+pub fn report(files: &[(String, FileResult)], strict: bool) -> Result<String, String> {
     let mut report = Report::new("redarm check");
     for (name, result) in files {
         let mut suite = TestSuite::new(name.as_str());
         match result {
-            FileResult::Invalid(message) => {
+            Err(message) => {
                 let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
                 status.set_message(message.as_str());
                 suite.add_test_case(TestCase::new("load", status));
             }
-            FileResult::Checked(items) => {
-                if items.is_empty() {
+            Ok(check) => {
+                if check.outcomes.is_empty() {
                     suite.add_test_case(TestCase::new("load", TestCaseStatus::success()));
                 }
-                for (label, value, pass, message) in items {
-                    let status = if *pass {
-                        TestCaseStatus::success()
-                    } else {
-                        let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
-                        s.set_message(message.as_str());
-                        s.set_description(value.as_str());
-                        s
+                for o in &check.outcomes {
+                    let r = &o.requirement;
+                    let value = format!("{:.6} ± {:.6} {}", o.value, o.error, o.unit);
+                    let message = format!(
+                        "requirement {} {} {}: measured {value}",
+                        r.label(),
+                        r.bound(),
+                        match o.verdict {
+                            Verdict::Pass => "met",
+                            Verdict::Fail => "not met",
+                            Verdict::Uncertain => "uncertain (the margin is within the error estimate)",
+                        }
+                    );
+                    let status = match (o.verdict, strict) {
+                        (Verdict::Pass, _) => TestCaseStatus::success(),
+                        (Verdict::Uncertain, false) => {
+                            let mut s = TestCaseStatus::skipped();
+                            s.set_message(message.as_str());
+                            s
+                        }
+                        _ => {
+                            let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                            s.set_message(message.as_str());
+                            s.set_description(value.as_str());
+                            s
+                        }
                     };
-                    let mut case = TestCase::new(label.as_str(), status);
+                    let mut case = TestCase::new(format!("{} {}", r.label(), r.bound()), status);
                     case.set_classname(name.as_str());
                     suite.add_test_case(case);
                 }

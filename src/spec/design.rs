@@ -18,6 +18,7 @@ use super::chain::{
 };
 use super::error::{Location, SpecError, read_text};
 use super::urdf;
+use super::yaml::{FileKind, expect_kind, parse_yaml};
 
 /// A design file: one arm, its task and (later) its requirements.
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -305,27 +306,7 @@ pub enum TaskSpec {
     Pose,
 }
 
-/// Parse a YAML document into `T`, with file:line:column on failure.
-pub fn parse_yaml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, SpecError> {
-    let options = serde_saphyr::options! { with_snippet: false };
-    serde_saphyr::from_str_with_options::<T>(text, options).map_err(|e| {
-        let location = e
-            .location()
-            .map_or_else(|| Location::start(path), |l| Location::from_yaml(path, &l));
-        let message = first_line_without_location(&e.to_string());
-        SpecError::invalid(location, message)
-    })
-}
-
-/// serde-saphyr's messages may repeat the position; keep the message itself.
-fn first_line_without_location(message: &str) -> String {
-    let line = message.lines().next().unwrap_or(message).trim();
-    match line.rfind(" at line ") {
-        Some(i) => line[..i].to_string(),
-        None => line.to_string(),
-    }
-}
-
+/// A serde-saphyr location in `path`.
 pub(crate) fn at(path: &Path, loc: &serde_saphyr::Location) -> Location {
     Location::from_yaml(path, loc)
 }
@@ -647,6 +628,7 @@ impl LoadedDesign {
 
     pub fn read(path: &Path) -> Result<Self, SpecError> {
         let text = read_text(path)?;
+        expect_kind(path, &text, FileKind::Design)?;
         Ok(Self {
             path: path.to_path_buf(),
             file: parse_yaml(path, &text)?,

@@ -11,6 +11,7 @@ pub mod samples;
 pub mod scene;
 pub mod study;
 pub mod urdf;
+pub mod yaml;
 
 pub use error::{Location, SpecError};
 

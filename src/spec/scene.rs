@@ -19,7 +19,8 @@ use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 
-use super::design::{PoseSpec, angle, at, parse_yaml};
+use super::design::{PoseSpec, angle, at};
+use super::yaml::{FileKind, expect_kind, parse_yaml};
 use super::error::{Location, SpecError, read_text};
 
 /// A scene file.
@@ -174,6 +175,7 @@ impl SceneDesc {
     /// Read and validate a scene file.
     pub fn read(path: &Path) -> Result<Self, SpecError> {
         let text = read_text(path)?;
+        expect_kind(path, &text, FileKind::Scene)?;
         let file: SceneFile = parse_yaml(path, &text)?;
         let name = file.name.clone().unwrap_or_else(|| {
             path.file_stem()

@@ -27,7 +27,8 @@ use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 
-use super::design::{JointType, at, parse_yaml};
+use super::design::{JointType, at};
+use super::yaml::{FileKind, expect_kind, parse_yaml};
 use super::error::{Location, SpecError, read_text};
 use super::requirements::Figure;
 
@@ -264,6 +265,7 @@ impl StudyDesc {
 
     pub fn read(path: &Path) -> Result<Self, SpecError> {
         let text = read_text(path)?;
+        expect_kind(path, &text, FileKind::Study)?;
         let file: StudyFile = parse_yaml(path, &text)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let loc = |l: &serde_saphyr::Location| at(path, l);

@@ -10,7 +10,7 @@
 //! - continuous joints are revolute without position limits;
 //! - floating and planar joints are refused; meshes and other geometry are ignored.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
@@ -34,8 +34,8 @@ pub fn read_chain_with_notes(
 struct Positions<'a> {
     path: &'a Path,
     text: &'a str,
-    joints: HashMap<String, roxmltree::Node<'a, 'a>>,
-    links: HashMap<String, roxmltree::Node<'a, 'a>>,
+    joints: BTreeMap<String, roxmltree::Node<'a, 'a>>,
+    links: BTreeMap<String, roxmltree::Node<'a, 'a>>,
 }
 
 impl Positions<'_> {
@@ -115,12 +115,72 @@ fn check_numbers(pos: &Positions, doc: &roxmltree::Document) -> Result<(), SpecE
     Ok(())
 }
 
+/// Largest URDF read, bytes (a robot's URDF is kilobytes; meshes live in other files).
+pub const MAX_URDF_BYTES: usize = 16 << 20;
+
+/// Deepest element nesting read (URDFs nest four or five deep).
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// Refuse, before the XML parser sees them, files too large or nested too deep to be a
+/// URDF (the parser recurses per level).
+fn check_size_and_depth(path: &Path, text: &str) -> Result<(), SpecError> {
+    if text.len() > MAX_URDF_BYTES {
+        return Err(SpecError::invalid(
+            Location::start(path),
+            format!(
+                "the file has {} bytes, more than the {MAX_URDF_BYTES} a URDF may have",
+                text.len()
+            ),
+        ));
+    }
+    let bytes = text.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &bytes[i + 1..];
+        let skip_to = |end: &[u8]| {
+            rest.windows(end.len())
+                .position(|w| w == end)
+                .map_or(bytes.len(), |p| i + 1 + p + end.len())
+        };
+        if rest.starts_with(b"!--") {
+            i = skip_to(b"-->");
+        } else if rest.starts_with(b"![CDATA[") {
+            i = skip_to(b"]]>");
+        } else if rest.starts_with(b"?") || rest.starts_with(b"!") {
+            i = skip_to(b">");
+        } else if rest.starts_with(b"/") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(b">");
+        } else {
+            let end = skip_to(b">");
+            let self_closing = end >= 2 && bytes[end - 2] == b'/';
+            if !self_closing {
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    return Err(SpecError::invalid(
+                        Location::from_offset(path, text, i),
+                        format!("elements nest more than {MAX_XML_DEPTH} deep: this is not a URDF"),
+                    ));
+                }
+            }
+            i = end;
+        }
+    }
+    Ok(())
+}
+
 /// The URDF text reduced to the chain from the root to `tip`.
 pub fn parse_chain(
     path: &Path,
     text: &str,
     tip: Option<&str>,
 ) -> Result<(ChainDesc, Notes), SpecError> {
+    check_size_and_depth(path, text)?;
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         let p = e.pos();
         SpecError::invalid(
@@ -141,8 +201,8 @@ pub fn parse_chain(
     let mut pos = Positions {
         path,
         text,
-        joints: HashMap::new(),
-        links: HashMap::new(),
+        joints: BTreeMap::new(),
+        links: BTreeMap::new(),
     };
     for node in root.children().filter(|n| n.is_element()) {
         let map = match node.tag_name().name() {
@@ -163,7 +223,13 @@ pub fn parse_chain(
             ));
         }
     }
-    for (name, node) in &pos.joints {
+    // In document order, so that the first problem reported is the first in the file.
+    let in_order: Vec<(&str, roxmltree::Node)> = root
+        .children()
+        .filter(|n| n.is_element() && n.has_tag_name("joint"))
+        .filter_map(|n| Some((n.attribute("name")?, n)))
+        .collect();
+    for (name, node) in &in_order {
         let Some(kind) = node.attribute("type") else {
             return Err(SpecError::invalid(
                 pos.at(*node),
@@ -232,10 +298,10 @@ fn build_chain(
     robot: &urdf_rs::Robot,
     tip: Option<&str>,
 ) -> Result<(ChainDesc, Notes), SpecError> {
-    let links: HashMap<&str, &urdf_rs::Link> =
+    let links: BTreeMap<&str, &urdf_rs::Link> =
         robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
-    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+    let mut parent_joint: BTreeMap<&str, &urdf_rs::Joint> = BTreeMap::new();
+    let mut children: BTreeMap<&str, Vec<&urdf_rs::Joint>> = BTreeMap::new();
     for j in &robot.joints {
         if let Some(other) = parent_joint.insert(j.child.link.as_str(), j) {
             return Err(SpecError::invalid(
@@ -250,7 +316,7 @@ fn build_chain(
     }
     // Every link must reach a root by walking up; a cycle means a loop.
     for j in &robot.joints {
-        let mut seen = HashSet::new();
+        let mut seen = BTreeSet::new();
         let mut link = j.child.link.as_str();
         while let Some(pj) = parent_joint.get(link) {
             if !seen.insert(pj.name.as_str()) {
@@ -322,7 +388,7 @@ fn build_chain(
         link = j.parent.link.as_str();
     }
     path_joints.reverse();
-    let on_path: HashSet<&str> = path_joints.iter().map(|j| j.name.as_str()).collect();
+    let on_path: BTreeSet<&str> = path_joints.iter().map(|j| j.name.as_str()).collect();
 
     let mut notes = Notes::new();
     let mut joints: Vec<JointDesc> = Vec::new();
