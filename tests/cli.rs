@@ -32,8 +32,10 @@ fn schema_is_json_schema_of_the_design_file() {
 }
 
 /// `check` over every shipped design: each loads, those with requirements are checked,
-/// and the verdicts are what the files say (planar-2r-long fails its reach-behind area,
-/// the rest pass); the exit code is 1 and the JUnit XML parses with the same counts.
+/// and the verdicts are what the files and the error estimates say: a requirement whose
+/// margin is inside its error estimate is uncertain (exit 0), a failure under
+/// `--strict` (exit 1). JUnit XML and SARIF agree with the table, and SARIF locates each
+/// finding at the requirement's line and column in the design file.
 #[test]
 fn check_judges_the_shipped_designs_as_their_requirements_say() {
     let mut designs: Vec<_> = std::fs::read_dir(repo("designs"))
@@ -43,71 +45,122 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
         .collect();
     designs.sort();
     assert!(designs.len() >= 5);
+    // The verdict of each file at the resolution it states.
+    let expected = |name: &str| match name {
+        "panda-like-7r.yaml" | "planar-2r-long.yaml" | "planar-3r.yaml" => "UNCERTAIN",
+        _ => "PASS",
+    };
     let dir = tempfile::tempdir().unwrap();
     let junit = dir.path().join("check.xml");
+    let sarif = dir.path().join("check.sarif");
     let out = redarm()
         .arg("check")
         .args(&designs)
         .arg("--junit")
         .arg(&junit)
+        .arg("--sarif")
+        .arg(&sarif)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stdout}{stderr}");
+    let mut uncertain = 0;
     for d in &designs {
         let name = d.file_name().unwrap().to_str().unwrap();
-        let verdict = if name == "planar-2r-long.yaml" {
-            "FAIL"
-        } else {
-            "PASS"
-        };
+        let verdict = expected(name);
+        uncertain += usize::from(verdict == "UNCERTAIN");
         assert!(
             stdout.contains(&format!("{verdict} {}", d.display())),
             "{name}: {stdout}"
         );
     }
     assert!(
-        stdout.contains("0 uncertain, 1 failed requirements, 0 invalid"),
+        stdout.contains(&format!(
+            "{uncertain} uncertain, 0 failed requirements, 0 invalid"
+        )),
         "{stdout}"
     );
-    // One annotatable line per failure: file:line:column: error: ...
-    let failure = stderr
+    // One annotatable line per finding: file:line:column: warning: ...
+    let finding = stderr
         .lines()
-        .find(|l| l.contains("error: requirement reach_behind_area(wall) >= 1.4 not met"))
-        .expect("a one-line failure message");
-    assert!(failure.starts_with(&format!(
-        "{}:",
-        repo("designs/planar-2r-long.yaml").display()
-    )));
-    // The JUnit XML parses; its counts agree with the table.
+        .find(|l| l.contains("warning: requirement reach_behind_area(wall) >= 1.4 uncertain"))
+        .expect("a one-line message");
+    assert!(
+        finding.starts_with(&format!(
+            "{}:",
+            repo("designs/planar-2r-long.yaml").display()
+        )) || finding.starts_with(&format!("{}:", repo("designs/planar-3r.yaml").display()))
+    );
+    // JUnit: uncertain requirements are skipped with a message, nothing failed.
     let xml = std::fs::read_to_string(&junit).unwrap();
     let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
     let root = doc.root_element();
     assert_eq!(root.tag_name().name(), "testsuites");
-    assert_eq!(root.attribute("failures"), Some("1"));
+    assert_eq!(root.attribute("failures"), Some("0"));
     assert_eq!(root.attribute("errors"), Some("0"));
     let suites: Vec<_> = root
         .children()
         .filter(|n| n.has_tag_name("testsuite"))
         .collect();
     assert_eq!(suites.len(), designs.len());
-    let cases: usize = suites
-        .iter()
-        .map(|s| s.children().filter(|n| n.has_tag_name("testcase")).count())
-        .sum();
-    assert_eq!(root.attribute("tests"), Some(cases.to_string().as_str()));
-    let failures: Vec<_> = doc
+    let skipped: Vec<_> = doc
         .descendants()
-        .filter(|n| n.has_tag_name("failure"))
+        .filter(|n| n.has_tag_name("skipped"))
         .collect();
-    assert_eq!(failures.len(), 1);
+    let table_uncertain = stdout
+        .lines()
+        .filter(|l| l.starts_with("    ") && l.trim_end().ends_with(" uncertain"))
+        .count();
+    assert_eq!(skipped.len(), table_uncertain);
     assert!(
-        failures[0]
-            .attribute("message")
-            .unwrap()
-            .contains("reach_behind_area(wall)")
+        skipped
+            .iter()
+            .all(|n| n.attribute("message").unwrap().contains("uncertain"))
     );
+    // SARIF: one warning per uncertain requirement, at its line and column.
+    let log: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sarif).unwrap()).unwrap();
+    assert_eq!(log["version"], "2.1.0");
+    let results = log["runs"][0]["results"].as_array().unwrap();
+    assert_eq!(results.len(), table_uncertain);
+    for r in results {
+        assert_eq!(r["level"], "warning");
+        assert_eq!(r["ruleId"], "redarm/requirement-uncertain");
+        let loc = &r["locations"][0]["physicalLocation"];
+        let file = loc["artifactLocation"]["uri"].as_str().unwrap();
+        let line = loc["region"]["startLine"].as_u64().unwrap() as usize;
+        let text = std::fs::read_to_string(file).unwrap();
+        let written = text.lines().nth(line - 1).unwrap();
+        let col = loc["region"]["startColumn"].as_u64().unwrap() as usize;
+        assert!(
+            written[col - 1..].starts_with('{') || written[col - 1..].starts_with("figure"),
+            "{file}:{line}:{col}: {written}"
+        );
+        let figure = r["message"]["text"]
+            .as_str()
+            .unwrap()
+            .split_whitespace()
+            .nth(1)
+            .unwrap();
+        let figure = figure.split('(').next().unwrap();
+        assert!(
+            written.contains(figure),
+            "{file}:{line}: {written} vs {figure}"
+        );
+    }
+    // Under --strict an uncertain requirement fails.
+    let strict = redarm()
+        .arg("check")
+        .args(&designs)
+        .arg("--strict")
+        .output()
+        .unwrap();
+    assert_eq!(strict.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&strict.stdout).contains(&format!(
+        "FAIL {}",
+        repo("designs/planar-3r.yaml").display()
+    )));
 }
 
 #[test]

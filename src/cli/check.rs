@@ -13,8 +13,8 @@ use std::process::ExitCode;
 use super::{CliError, output};
 use crate::fom::check::{self, DesignCheck, Verdict};
 use crate::report::{junit, sarif};
-use crate::spec::yaml::{FileKind, kind_of};
 use crate::spec::is_urdf;
+use crate::spec::yaml::{FileKind, kind_of};
 
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
@@ -149,8 +149,7 @@ pub fn run(a: &CheckArgs) -> Result<ExitCode, CliError> {
             .map(|(n, r)| {
                 (
                     n.clone(),
-                    r.as_ref()
-                        .map_err(|e| (e.location().cloned(), e.message())),
+                    r.as_ref().map_err(|e| (e.location().cloned(), e.message())),
                 )
             })
             .collect();

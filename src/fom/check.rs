@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use super::{EvalOptions, FomError, Figures, Measure};
+use super::{EvalOptions, Figures, FomError, Measure};
 use crate::collision::{CollisionError, Scene};
 use crate::model::{ModelError, load_robot};
 use crate::spec::design::LoadedDesign;

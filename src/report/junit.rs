@@ -35,7 +35,8 @@ pub fn report(files: &[(String, FileResult)], strict: bool) -> Result<String, St
                         match o.verdict {
                             Verdict::Pass => "met",
                             Verdict::Fail => "not met",
-                            Verdict::Uncertain => "uncertain (the margin is within the error estimate)",
+                            Verdict::Uncertain =>
+                                "uncertain (the margin is within the error estimate)",
                         }
                     );
                     let status = match (o.verdict, strict) {

@@ -2,6 +2,6 @@
 //! workspace maps of an evaluation and self-motion plots.
 
 pub mod junit;
-pub mod sarif;
 pub mod plot;
+pub mod sarif;
 pub mod study;

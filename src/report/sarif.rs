@@ -15,7 +15,13 @@ use crate::spec::Location;
 /// One file's outcome for SARIF: its check, or the located reason it did not load.
 pub type FileResult<'a> = std::result::Result<&'a DesignCheck, (Option<Location>, String)>;
 
-fn located(file: &str, loc: Option<&Location>, rule: &str, level: ResultLevel, text: String) -> Result {
+fn located(
+    file: &str,
+    loc: Option<&Location>,
+    rule: &str,
+    level: ResultLevel,
+    text: String,
+) -> Result {
     let mut region = Region::builder().build();
     if let Some(l) = loc.filter(|l| l.line > 0) {
         region = Region::builder()
@@ -32,7 +38,9 @@ fn located(file: &str, loc: Option<&Location>, rule: &str, level: ResultLevel, t
         .rule_id(rule)
         .level(level)
         .message(Message::builder().text(text).build())
-        .locations(vec![SarifLocation::builder().physical_location(physical).build()])
+        .locations(vec![
+            SarifLocation::builder().physical_location(physical).build(),
+        ])
         .build()
 }
 
@@ -54,10 +62,16 @@ pub fn report(files: &[(String, FileResult)], strict: bool) -> String {
                     let measured = format!("measured {:.6} ± {:.6} {}", o.value, o.error, o.unit);
                     let (rule, level, what) = match o.verdict {
                         Verdict::Pass => continue,
-                        Verdict::Fail => ("redarm/requirement-failed", ResultLevel::Error, "not met"),
+                        Verdict::Fail => {
+                            ("redarm/requirement-failed", ResultLevel::Error, "not met")
+                        }
                         Verdict::Uncertain => (
                             "redarm/requirement-uncertain",
-                            if strict { ResultLevel::Error } else { ResultLevel::Warning },
+                            if strict {
+                                ResultLevel::Error
+                            } else {
+                                ResultLevel::Warning
+                            },
                             "uncertain: the margin is within the error estimate",
                         ),
                     };

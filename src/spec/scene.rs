@@ -20,8 +20,8 @@ use serde::Deserialize;
 use serde_saphyr::Spanned;
 
 use super::design::{PoseSpec, angle, at};
-use super::yaml::{FileKind, expect_kind, parse_yaml};
 use super::error::{Location, SpecError, read_text};
+use super::yaml::{FileKind, expect_kind, parse_yaml};
 
 /// A scene file.
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

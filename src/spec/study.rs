@@ -28,9 +28,9 @@ use serde::Deserialize;
 use serde_saphyr::Spanned;
 
 use super::design::{JointType, at};
-use super::yaml::{FileKind, expect_kind, parse_yaml};
 use super::error::{Location, SpecError, read_text};
 use super::requirements::Figure;
+use super::yaml::{FileKind, expect_kind, parse_yaml};
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]

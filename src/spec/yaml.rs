@@ -194,7 +194,11 @@ pub fn parse_yaml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Re
     if let Ok(tree) = serde_saphyr::from_str_with_options::<Spanned<Node>>(text, scan_options())
         && let Some((at, key, x)) = non_finite(&tree, "")
     {
-        let what = if x.is_nan() { "NaN" } else { "an infinite number" };
+        let what = if x.is_nan() {
+            "NaN"
+        } else {
+            "an infinite number"
+        };
         let field = if key.is_empty() {
             String::new()
         } else {
@@ -202,7 +206,9 @@ pub fn parse_yaml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Re
         };
         return Err(SpecError::invalid(
             Location::from_yaml(path, &at),
-            format!("expected a finite number{field}, found {what} (a literal beyond 1.8e308 also reads as infinite)"),
+            format!(
+                "expected a finite number{field}, found {what} (a literal beyond 1.8e308 also reads as infinite)"
+            ),
         ));
     }
     serde_saphyr::from_str_with_options::<T>(text, options()).map_err(|e| yaml_error(path, &e))
@@ -292,7 +298,10 @@ mod tests {
     fn file_kinds_are_told_apart() {
         assert_eq!(kind_of("planar:\n  joints: []\n"), Some(FileKind::Design));
         assert_eq!(kind_of("planar:\n  - { name: w }\n"), Some(FileKind::Scene));
-        assert_eq!(kind_of("base: x.yaml\nparameters: []\n"), Some(FileKind::Study));
+        assert_eq!(
+            kind_of("base: x.yaml\nparameters: []\n"),
+            Some(FileKind::Study)
+        );
         assert_eq!(kind_of("segments: []\n"), Some(FileKind::Path));
         assert_eq!(kind_of("- 1\n"), None);
         let e = expect_kind(Path::new("s.yaml"), "planar: []\n", FileKind::Design).unwrap_err();
