@@ -19,6 +19,15 @@ pub enum CliError {
     /// A check or requirement failed: exit code 1 (already reported).
     #[error("{0}")]
     Failed(String),
+    /// The evaluation could not run (too large a grid, bad options): exit code 2.
+    #[error(transparent)]
+    Fom(#[from] crate::fom::FomError),
+    /// A study could not run (its directory, journal or shards): exit code 2.
+    #[error(transparent)]
+    Study(crate::study::StudyError),
+    /// A plot or report could not be drawn: exit code 2.
+    #[error(transparent)]
+    Plot(#[from] crate::report::plot::PlotError),
     /// Writing output failed: exit code 2.
     #[error("cannot write {path}: {source}")]
     Write {
@@ -46,18 +55,6 @@ impl From<crate::fom::check::CheckError> for CliError {
             CheckError::Collision(c) => c.into(),
             CheckError::Fom(f) => f.into(),
         }
-    }
-}
-
-impl From<crate::fom::FomError> for CliError {
-    fn from(e: crate::fom::FomError) -> Self {
-        CliError::Usage(e.to_string())
-    }
-}
-
-impl From<crate::report::plot::PlotError> for CliError {
-    fn from(e: crate::report::plot::PlotError) -> Self {
-        CliError::Usage(e.to_string())
     }
 }
 

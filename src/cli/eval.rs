@@ -11,11 +11,8 @@ use super::progress::Progress;
 use super::{CliError, args, load, output};
 use crate::collision::Scene;
 use crate::fom::{self, EvalOptions, Evaluation, Measure};
-use crate::kinematics::Data;
 use crate::model::{Robot, Space};
-use crate::selfmotion::{self, SearchScratch};
 use crate::spec::scene::SceneDesc;
-use crate::task::Goal;
 
 #[derive(Debug, clap::Args)]
 pub struct EvalArgs {
@@ -181,33 +178,13 @@ fn arms_to_draw(robot: &Robot, scene: &Scene, e: &Evaluation) -> Vec<Vec<f64>> {
     if e.grid.space != Space::Planar {
         return arms;
     }
-    let mut data = Data::new(&robot.chain);
+    let opts = fom::EvalOptions::default();
     for k in 0..scene.len() {
-        let deepest = (0..e.grid.len())
-            .filter(|&i| e.shadow[k][i] && e.cells[i].free)
-            .max_by(|&i, &j| {
-                let d = |c| scene.point_distance(k, &e.grid.centre(c));
-                d(i).total_cmp(&d(j))
-            });
-        let Some(i) = deepest else { continue };
-        let goal = Goal::for_task(robot, e.grid.centre(i), None);
-        let mut s = SearchScratch::new(robot, &goal);
-        let opts = fom::EvalOptions::default().search;
-        let sm = selfmotion::find_components(robot, &goal, &[&robot.home], &opts, &mut s);
-        let best = sm
-            .points()
-            .map(|p| {
-                data.forward(&robot.chain, &p.q);
-                (
-                    crate::collision::clearance(robot, scene, &data, robot.characteristic_length)
-                        .value,
-                    p,
-                )
-            })
-            .filter(|(c, _)| *c > 0.0)
-            .max_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, p)) = best {
-            arms.push(p.q.clone());
+        if let Some(q) = e
+            .deepest_behind(scene, k)
+            .and_then(|(i, _)| e.clearest_posture(robot, scene, &opts, i))
+        {
+            arms.push(q);
         }
     }
     arms

@@ -16,7 +16,7 @@ impl From<StudyError> for CliError {
             StudyError::Spec(s) => CliError::Spec(s),
             StudyError::Collision(c) => c.into(),
             StudyError::Io { path, source } => CliError::Write { path, source },
-            other => CliError::Usage(other.to_string()),
+            other => CliError::Study(other),
         }
     }
 }

@@ -25,6 +25,7 @@ use crate::spec::scene::{SceneDesc, SceneObstacles};
 
 /// Why a scene cannot be used with an arm.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CollisionError {
     #[error("{file}: a {scene} scene cannot be used with a {arm} arm")]
     SpaceMismatch {

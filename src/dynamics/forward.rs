@@ -34,6 +34,7 @@ impl ForwardScratch {
 
 /// Why a forward-dynamics step failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum DynamicsError {
     #[error("the inertia matrix is not positive definite (a massless joint?)")]
     SingularInertia,

@@ -39,6 +39,7 @@ use crate::selfmotion::SearchOptions;
 
 /// Why an evaluation cannot run.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum FomError {
     #[error(
         "a grid of {cells} cells needs about {bytes} bytes of results, more than the {limit} bytes allowed: lower --resolution (or raise --max-memory)"
@@ -268,6 +269,53 @@ pub fn evaluate(
     })
 }
 
+impl Evaluation {
+    /// The cell behind obstacle k (in its shadow and in W_free) farthest from it, with
+    /// that distance (m): where `reach_behind_depth` is attained.
+    pub fn deepest_behind(&self, scene: &Scene, k: usize) -> Option<(usize, f64)> {
+        deepest_behind(scene, &self.grid, &self.cells, &self.shadow, k)
+    }
+
+    /// The clearest collision-free configuration found at the centre of cell `i` (None
+    /// when none is free): what a map draws there.
+    pub fn clearest_posture(
+        &self,
+        robot: &Robot,
+        scene: &Scene,
+        opts: &EvalOptions,
+        i: usize,
+    ) -> Option<Vec<f64>> {
+        let goal = crate::task::Goal::for_task(robot, self.grid.centre(i), None);
+        let mut s = crate::selfmotion::SearchScratch::new(robot, &goal);
+        let sm =
+            crate::selfmotion::find_components(robot, &goal, &[&robot.home], &opts.search, &mut s);
+        let mut data = crate::kinematics::Data::new(&robot.chain);
+        sm.points()
+            .map(|p| {
+                data.forward(&robot.chain, &p.q);
+                let c =
+                    crate::collision::clearance(robot, scene, &data, robot.characteristic_length);
+                (c.value, p)
+            })
+            .filter(|(c, _)| *c > 0.0)
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| p.q.clone())
+    }
+}
+
+fn deepest_behind(
+    scene: &Scene,
+    grid: &Grid,
+    cells: &[Cell],
+    shadow: &[Vec<bool>],
+    k: usize,
+) -> Option<(usize, f64)> {
+    (0..grid.len())
+        .filter(|&i| shadow[k][i] && cells[i].free)
+        .map(|i| (i, scene.point_distance(k, &grid.centre(i))))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
 /// Measure of the cells where `f` holds, with the boundary error estimate.
 fn measure(grid: &Grid, f: impl Fn(usize) -> bool) -> Measure {
     let mut count = 0usize;
@@ -309,10 +357,7 @@ fn figures(
         .enumerate()
         .map(|(k, o)| {
             let behind = |i: usize| shadow[k][i] && cells[i].free;
-            let depth = (0..grid.len())
-                .filter(|&i| behind(i))
-                .map(|i| scene.point_distance(k, &grid.centre(i)))
-                .fold(0.0, f64::max);
+            let depth = deepest_behind(scene, grid, cells, shadow, k).map_or(0.0, |(_, d)| d);
             ObstacleFom {
                 name: o.name.clone(),
                 shadow: measure(grid, |i| shadow[k][i]),

@@ -56,6 +56,7 @@ impl fmt::Display for Location {
 
 /// An input file that could not be read or does not describe a valid object.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SpecError {
     #[error("{path}: cannot read: {source}")]
     Io {
