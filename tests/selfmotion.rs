@@ -115,8 +115,35 @@ fn panda_self_motion_stays_on_the_goal() {
     let found = curves(&robot, x);
     assert!(!found.is_empty());
     let goal = Goal::for_task(&robot, x, None);
+    let mut task = redarm::task::TaskScratch::new(&robot, &goal);
     for c in &found {
         assert!(c.points.len() > 10);
+        // The curve's secants run along the null vector: J s is second order in the
+        // step, and s is parallel to the null vector at the step's start.
+        for w in c.points.windows(2) {
+            let s: Vec<f64> = w[1].q.iter().zip(&w[0].q).map(|(a, b)| a - b).collect();
+            let h = s.iter().map(|v| v * v).sum::<f64>().sqrt();
+            task.linearise(&robot, &goal, &w[0].q);
+            task.decompose(false);
+            let js = &task.scaled * nalgebra::DVector::from_column_slice(&s);
+            assert!(
+                js.norm() <= 2.0 * h * h,
+                "|J s| = {} for a step of {h}",
+                js.norm()
+            );
+            let along = task
+                .null_vector()
+                .iter()
+                .zip(&s)
+                .map(|(n, v)| n * v)
+                .sum::<f64>()
+                .abs()
+                / h;
+            assert!(
+                along > 1.0 - h,
+                "secant off the null vector: cos {along}, step {h}"
+            );
+        }
         for p in &c.points {
             let t = tool_pose(&robot.chain, &p.q);
             assert!((t.pos - x).norm() < 1e-9);

@@ -7,7 +7,7 @@ use nalgebra::{SymmetricEigen, Unit, Vector3};
 use super::{Chain, Joint, JointKind, Limits, RigidBody, Robot, Space, Task};
 use crate::spec::chain::{ChainDesc, JointKindDesc};
 use crate::spec::design::{LoadedDesign, TaskSpec};
-use crate::spec::{Location, SpecError, is_urdf, urdf};
+use crate::spec::{Location, SpecError, is_urdf, range, urdf};
 
 /// A file that does not describe a usable robot.
 #[derive(Debug, thiserror::Error)]
@@ -214,26 +214,23 @@ pub(crate) fn assemble(p: Parts) -> Result<Robot, ModelError> {
         ));
     }
     let characteristic_length = match p.characteristic_length {
-        Some((l, _)) if l > 0.0 && l.is_finite() => l,
-        Some((l, loc)) => {
-            return Err(ModelError::at(
-                loc,
-                format!("characteristic_length must be > 0 m, found {l}"),
-            ));
-        }
+        Some((l, loc)) => range::length(l, "characteristic_length", &loc)?,
         None => default_length(&chain, &p.desc.location)?,
     };
     let gravity = match p.gravity {
-        Some((g, loc)) if g.iter().any(|v| !v.is_finite()) => {
-            return Err(ModelError::at(
-                loc,
-                format!(
-                    "gravity must be three finite numbers (m/s^2), found [{}, {}, {}]",
-                    g.x, g.y, g.z
-                ),
-            ));
+        Some((g, loc)) => {
+            for v in g.iter() {
+                range::magnitude(
+                    *v,
+                    range::MAX_GRAVITY,
+                    false,
+                    "a gravity component",
+                    "m/s^2",
+                    &loc,
+                )?;
+            }
+            g
         }
-        Some((g, _)) => g,
         None => match space {
             Space::Planar => Vector3::zeros(),
             Space::Spatial => Vector3::new(0.0, 0.0, -9.81),
@@ -255,8 +252,29 @@ pub(crate) fn assemble(p: Parts) -> Result<Robot, ModelError> {
 pub(crate) fn validate_chain(desc: &ChainDesc) -> Result<Chain, ModelError> {
     let mut joints = Vec::with_capacity(desc.joints.len());
     let mut names = std::collections::HashSet::new();
+    let placed =
+        |iso: &nalgebra::Isometry3<f64>, what: &str, loc: &Location| -> Result<(), ModelError> {
+            range::point(iso.translation.vector.as_slice(), what, loc)?;
+            if iso.rotation.coords.iter().any(|v| !v.is_finite()) {
+                return Err(ModelError::at(
+                    loc.clone(),
+                    format!("{what}: the rotation is not finite"),
+                ));
+            }
+            Ok(())
+        };
     for j in &desc.joints {
         let loc = || j.location.clone();
+        placed(
+            &j.placement,
+            &format!("joint `{}`: origin", j.name),
+            &j.location,
+        )?;
+        range::thickness(
+            j.radius,
+            &format!("joint `{}`: link radius", j.name),
+            &j.location,
+        )?;
         if !names.insert(j.name.as_str()) {
             return Err(ModelError::at(
                 loc(),
@@ -280,6 +298,32 @@ pub(crate) fn validate_chain(desc: &ChainDesc) -> Result<Chain, ModelError> {
                 ),
             ));
         }
+        for (v, what) in [(l.lower, "lower"), (l.upper, "upper")] {
+            range::magnitude(
+                v,
+                range::MAX_POSITION_LIMIT,
+                true,
+                &format!("joint `{}`: {what} limit", j.name),
+                "(rad or m)",
+                &j.location,
+            )?;
+        }
+        range::magnitude(
+            l.velocity,
+            range::MAX_SPEED,
+            true,
+            &format!("joint `{}`: velocity limit", j.name),
+            "rad/s or m/s",
+            &j.location,
+        )?;
+        range::magnitude(
+            l.effort,
+            range::MAX_EFFORT,
+            true,
+            &format!("joint `{}`: effort limit", j.name),
+            "N m or N",
+            &j.location,
+        )?;
         if !(l.velocity > 0.0) || !(l.effort > 0.0) {
             return Err(ModelError::at(
                 loc(),
@@ -292,6 +336,29 @@ pub(crate) fn validate_chain(desc: &ChainDesc) -> Result<Chain, ModelError> {
         let body = match &j.body {
             None => RigidBody::MASSLESS,
             Some(b) => {
+                range::magnitude(
+                    b.mass,
+                    range::MAX_MASS,
+                    false,
+                    &format!("joint `{}`: link mass", j.name),
+                    "kg",
+                    &j.location,
+                )?;
+                range::point(
+                    b.com.as_slice(),
+                    &format!("joint `{}`: centre of mass", j.name),
+                    &j.location,
+                )?;
+                for v in b.inertia.iter() {
+                    range::magnitude(
+                        *v,
+                        range::MAX_INERTIA,
+                        false,
+                        &format!("joint `{}`: inertia entry", j.name),
+                        "kg m^2",
+                        &j.location,
+                    )?;
+                }
                 check_inertia(b.mass, &b.inertia).map_err(|why| {
                     ModelError::at(loc(), format!("joint `{}`: link inertia {why}", j.name))
                 })?;
@@ -320,6 +387,7 @@ pub(crate) fn validate_chain(desc: &ChainDesc) -> Result<Chain, ModelError> {
             body,
         });
     }
+    placed(&desc.tool, "the tool frame", &desc.location)?;
     Ok(Chain::new(joints, desc.tool))
 }
 

@@ -472,13 +472,11 @@ impl PlanarArm {
         for (i, spanned) in self.joints.iter().enumerate() {
             let j = &spanned.value;
             let location = at(path, &spanned.referenced);
-            let length = j.length.value;
-            if !(length > 0.0 && length.is_finite()) {
-                return Err(SpecError::invalid(
-                    at(path, &j.length.referenced),
-                    format!("link length must be a finite length > 0 m, found {length}"),
-                ));
-            }
+            let length = super::range::length(
+                j.length.value,
+                "the link length",
+                &at(path, &j.length.referenced),
+            )?;
             let offset = angle(j.offset, j.offset_deg, "offset", &location)?.unwrap_or(0.0);
             let placement = translation(previous_length, 0.0, 0.0)
                 * Isometry3::from_parts(Translation3::identity(), rot_z(offset));

@@ -257,27 +257,13 @@ pub fn unique_names(scenes: &[SceneDesc]) -> Result<(), SpecError> {
 }
 
 fn positive(v: f64, what: &str, location: &Location) -> Result<f64, SpecError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(SpecError::invalid(
-            location.clone(),
-            format!("{what} must be a positive finite length in metres, got {v}"),
-        ))
-    }
+    super::range::length(v, what, location)
 }
 
 fn margin_of(margin: &Option<Spanned<f64>>, path: &Path) -> Result<f64, SpecError> {
     match margin {
         None => Ok(0.0),
-        Some(m) if m.value.is_finite() && m.value >= 0.0 => Ok(m.value),
-        Some(m) => Err(SpecError::invalid(
-            at(path, &m.referenced),
-            format!(
-                "margin must be a finite length >= 0 in metres, got {}",
-                m.value
-            ),
-        )),
+        Some(m) => super::range::thickness(m.value, "margin", &at(path, &m.referenced)),
     }
 }
 
@@ -285,14 +271,10 @@ fn finite_points<const N: usize>(
     points: &[[f64; N]],
     location: &Location,
 ) -> Result<(), SpecError> {
-    if points.iter().flatten().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(SpecError::invalid(
-            location.clone(),
-            "points must be finite numbers",
-        ))
+    for p in points {
+        super::range::point(p, "a point coordinate", location)?;
     }
+    Ok(())
 }
 
 impl PlanarObstacleSpec {
@@ -324,13 +306,9 @@ impl PlanarObstacleSpec {
             }
         };
         let p = &self.pose;
-        if !(p.xy.iter().all(|v| v.is_finite())) {
-            return Err(SpecError::invalid(
-                location.clone(),
-                "pose xy must be finite",
-            ));
-        }
+        super::range::point(&p.xy, "pose xy", location)?;
         let theta = angle(p.angle, p.angle_deg, "angle", location)?.unwrap_or(0.0);
+        super::range::angle(theta, "pose angle", location)?;
         let pose = Isometry3::from_parts(
             Translation3::new(p.xy[0], p.xy[1], 0.0),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
@@ -378,12 +356,7 @@ impl SpatialObstacleSpec {
                 }
             }
         };
-        if !self.pose.xyz.iter().all(|v| v.is_finite()) {
-            return Err(SpecError::invalid(
-                location.clone(),
-                "pose xyz must be finite",
-            ));
-        }
+        super::range::point(&self.pose.xyz, "pose xyz", location)?;
         Ok(ObstacleDesc {
             name: checked_name(&self.name, location)?,
             shape,

@@ -70,11 +70,11 @@ impl<'de> Deserialize<'de> for Node {
             fn visit_f32<E>(self, v: f32) -> Result<Node, E> {
                 Ok(Node::Number(v.into()))
             }
-            fn visit_i64<E>(self, _: i64) -> Result<Node, E> {
-                Ok(Node::Other)
+            fn visit_i64<E>(self, v: i64) -> Result<Node, E> {
+                Ok(Node::Number(v as f64))
             }
-            fn visit_u64<E>(self, _: u64) -> Result<Node, E> {
-                Ok(Node::Other)
+            fn visit_u64<E>(self, v: u64) -> Result<Node, E> {
+                Ok(Node::Number(v as f64))
             }
             fn visit_i128<E>(self, _: i128) -> Result<Node, E> {
                 Ok(Node::Other)
@@ -188,6 +188,30 @@ fn non_finite(node: &Spanned<Node>, key: &str) -> Option<(serde_saphyr::Location
     }
 }
 
+/// The byte ranges of every numeric scalar in a YAML text, in document order (for
+/// fuzzing and tests that put other numbers in their place).
+pub fn number_literals(text: &str) -> Vec<(usize, usize)> {
+    fn walk(n: &Spanned<Node>, out: &mut Vec<(usize, usize)>) {
+        match &n.value {
+            Node::Number(_) => {
+                let s = n.referenced.span();
+                if let (Some(o), Some(l)) = (s.byte_offset(), s.byte_len()) {
+                    out.push((o as usize, (o + l) as usize));
+                }
+            }
+            Node::Seq(items) => items.iter().for_each(|i| walk(i, out)),
+            Node::Map(entries) => entries.iter().for_each(|(_, v)| walk(v, out)),
+            Node::Other => {}
+        }
+    }
+    let mut out = Vec::new();
+    if let Ok(tree) = serde_saphyr::from_str_with_options::<Spanned<Node>>(text, scan_options()) {
+        walk(&tree, &mut out);
+    }
+    out.sort_unstable();
+    out
+}
+
 /// Parse a YAML document into `T`, refusing non-finite numbers first.
 pub fn parse_yaml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, SpecError> {
     // The scan only fails where the typed parse would fail too; let that one speak.
@@ -292,6 +316,13 @@ mod tests {
             assert_eq!((l.line, l.column), (line, col), "{text}: {e}");
             assert!(e.message().contains("finite"), "{e}");
         }
+    }
+
+    #[test]
+    fn number_literals_are_the_numeric_scalars() {
+        let t = "name: a-3r\ndescription: >-\n  a 0.8 m arm\nj: { length: 1.5, lower: -170 }\nx: [1e-3, 2]\n";
+        let found: Vec<&str> = number_literals(t).iter().map(|&(a, b)| &t[a..b]).collect();
+        assert_eq!(found, ["1.5", "-170", "1e-3", "2"]);
     }
 
     #[test]
