@@ -75,7 +75,12 @@ fn negative_and_zero_length() {
         "a.yaml",
         &format!("{PLANAR}    - length: 1.0\n    - length: -0.5\n"),
     );
-    check(&f, 5, 15, "the link length is -0.5: expected a length from 1e-6 m to 1e4 m");
+    check(
+        &f,
+        5,
+        15,
+        "the link length is -0.5: expected a length from 1e-6 m to 1e4 m",
+    );
     let f = write(d.path(), "b.yaml", &format!("{PLANAR}    - length: 0\n"));
     check(&f, 4, 15, "the link length is 0: expected a length from");
 }
@@ -340,7 +345,12 @@ fn scene_negative_size() {
         "s.yaml",
         "planar:\n  - name: a\n    shape: { type: box, size: [0.2, -1.0] }\n",
     );
-    scene_rejected(&f, 3, 12, "box size y is -1: expected a length from 1e-6 m to 1e4 m");
+    scene_rejected(
+        &f,
+        3,
+        12,
+        "box size y is -1: expected a length from 1e-6 m to 1e4 m",
+    );
 }
 
 #[test]
