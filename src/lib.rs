@@ -27,6 +27,8 @@ pub mod dynamics;
 
 pub mod selfmotion;
 
+pub mod resolve;
+
 pub mod fom;
 
 pub mod study;

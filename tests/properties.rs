@@ -192,3 +192,51 @@ fn stretched_planar_arm_is_singular() {
     assert_eq!(bent.rank, 2);
     assert!(bent.sigma_min > 0.1);
 }
+
+/// dJ/dq_k from the frames equals central differences of the Jacobian, on the Panda URDF
+/// (revolute) and on a random reference chain with prismatic joints; and sum_k dJ/dq_k v_k
+/// times v equals the drift acceleration Jdot v.
+#[test]
+fn jacobian_derivatives_match_finite_differences() {
+    use redarm::kinematics::{Data, jacobian_derivative};
+    for robot in common::reference_robots() {
+        let n = robot.dof();
+        let q: Vec<f64> = (0..n)
+            .map(|i| 0.3 + 0.17 * i as f64 - 0.05 * (i * i) as f64)
+            .collect();
+        let v: Vec<f64> = (0..n).map(|i| 0.4 - 0.11 * i as f64).collect();
+        let mut d = Data::new(&robot.chain);
+        d.jacobian(&robot.chain, &q);
+        let mut djk = nalgebra::Matrix6xX::zeros(n);
+        let mut jdot = nalgebra::Matrix6xX::zeros(n);
+        let h = 1e-6;
+        for k in 0..n {
+            jacobian_derivative(&robot.chain, &d.frames, &d.tool, &d.jac, k, &mut djk);
+            jdot += &djk * v[k];
+            let mut dp = Data::new(&robot.chain);
+            let mut dm = Data::new(&robot.chain);
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[k] += h;
+            qm[k] -= h;
+            dp.jacobian(&robot.chain, &qp);
+            dm.jacobian(&robot.chain, &qm);
+            let fd = (&dp.jac - &dm.jac) / (2.0 * h);
+            assert!(
+                (&fd - &djk).norm() < 1e-7 * (1.0 + fd.norm()),
+                "{}: joint {k}: {}",
+                robot.name,
+                (&fd - &djk).norm()
+            );
+        }
+        let mut frames = vec![Frame::IDENTITY; n];
+        let drift = drift_acceleration(&robot.chain, &q, &v, &mut frames);
+        let jv = jdot * nalgebra::DVector::from_column_slice(&v);
+        for r in 0..6 {
+            assert!(
+                (jv[r] - drift[r]).abs() < 1e-10 * (1.0 + drift.norm()),
+                "{}: row {r}",
+                robot.name
+            );
+        }
+    }
+}

@@ -19,6 +19,7 @@ use crate::kinematics::baseline::tool_pose_naive;
 use crate::kinematics::{jacobian, tool_pose};
 use crate::model::joint_space::rng;
 use crate::model::{Frame, Robot};
+use crate::resolve::{Constraint, Method, Objectives, Options, Resolver};
 use crate::task::Goal;
 
 /// Median ns per call of `f` over batches of about 5 ms for `seconds` in total.
@@ -168,7 +169,38 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
         ));
     });
 
-    let rows = [
+    // One resolution step of each local method: linearise at q (forward kinematics,
+    // Jacobian, task rows) and map a task velocity to joint velocities.
+    let mut resolve_rows: Vec<(String, f64)> = Vec::new();
+    let v = [0.1, -0.05, 0.08, 0.2, -0.1, 0.05];
+    let m = goals[0].dim();
+    for method in Method::ALL {
+        if method == Method::ExtendedJacobian && robot.redundancy() != 1 {
+            continue;
+        }
+        let opts = Options {
+            method,
+            objectives: Objectives {
+                joint_limits: 1.0,
+                ..Objectives::default()
+            },
+            constraint: Constraint::Optimal {
+                weights: vec![1.0; n],
+            },
+            ..Options::default()
+        };
+        let Ok(mut r) = Resolver::new(&robot, &goals[0], opts, None) else {
+            continue;
+        };
+        let mut qdot = vec![0.0; n];
+        let ns = time_ns(seconds, |i| {
+            let k = pick(i);
+            r.task.linearise(&robot, &goals[k], black_box(&qs[k]));
+            let _ = black_box(r.velocity(&goals[k], &qs[k], &v[..m], 1e-3, &mut qdot));
+        });
+        resolve_rows.push((format!("resolve_{}", method.name().replace('-', "_")), ns));
+    }
+    let mut rows: Vec<(&str, f64)> = vec![
         ("baseline_naive_fk", baseline),
         ("fk", fk),
         ("jacobian", jacobian_ns),
@@ -176,6 +208,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
         ("crba", crba_ns),
         ("ik", ik_ns),
     ];
+    rows.extend(resolve_rows.iter().map(|(k, v)| (k.as_str(), *v)));
     if as_json {
         let kernels: serde_json::Map<_, _> = rows
             .iter()
@@ -194,7 +227,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
     } else {
         println!("{} ({} joints)", robot.name, n);
         println!("{:<20} {:>10} {:>10}", "kernel", "ns/call", "x naive fk");
-        for (k, ns) in rows {
+        for (k, ns) in rows.iter().copied() {
             println!("{k:<20} {ns:>10.1} {:>10.3}", ns / baseline);
         }
     }

@@ -14,6 +14,7 @@ pub mod output;
 mod progress;
 mod selfmotion;
 mod study;
+mod track;
 
 use std::process::ExitCode;
 
@@ -43,6 +44,9 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// The self-motion set at a task point: components, lengths, singularity, clearance.
     Selfmotion(selfmotion::SelfMotionArgs),
+    /// Follow a task path with a local redundancy resolution: drift, cost, singularity,
+    /// limits.
+    Track(Box<track::TrackArgs>),
     /// Run a design study: sample, evaluate every design, stream rows (JSON lines, CSV).
     Study(study::StudyArgs),
     /// Study reports (Markdown or HTML by the extension of --out) with SVG plots.
@@ -85,6 +89,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Ik(a) => ik::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Selfmotion(a) => selfmotion::run(&a),
+        Command::Track(a) => track::run(&a),
         Command::Study(a) => study::run(&a),
         Command::Report(a) => study::report(&a),
         Command::Compare(a) => study::compare(&a),

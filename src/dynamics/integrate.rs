@@ -7,6 +7,9 @@
 /// How to integrate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Integrator {
+    /// Explicit Euler with a fixed step (s): the zero-order hold of a discrete
+    /// controller that decides once per step (the per-step QP).
+    Euler { step: f64 },
     /// Classical fourth-order Runge-Kutta with a fixed step (s); the step is shrunk to
     /// fit the interval in whole steps.
     Rk4 { step: f64 },
@@ -99,6 +102,33 @@ pub fn integrate<E>(
         f(t, y, dy).map_err(IntegrateError::Rhs)
     };
     match integrator {
+        Integrator::Euler { step } => {
+            let steps = ((t1 - t0) / step).ceil().max(1.0);
+            if !(steps < MAX_STEPS as f64) {
+                return Err(IntegrateError::TooManySteps(MAX_STEPS));
+            }
+            let steps = steps as usize;
+            let h = (t1 - t0) / steps as f64;
+            for i in 0..steps {
+                eval(t, y, &mut k[0], &mut stats)?;
+                for j in 0..dim {
+                    y[j] += h * k[0][j];
+                }
+                t = if i + 1 == steps {
+                    t1
+                } else {
+                    t0 + (i + 1) as f64 * h
+                };
+                if y.iter().any(|x| !x.is_finite()) {
+                    return Err(IntegrateError::NonFinite(t));
+                }
+                stats.accepted += 1;
+                stats.t = t;
+                if observe(t, y) == Control::Stop {
+                    return Ok(stats);
+                }
+            }
+        }
         Integrator::Rk4 { step } => {
             let steps = ((t1 - t0) / step).ceil().max(1.0);
             if !(steps < MAX_STEPS as f64) {

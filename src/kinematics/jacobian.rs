@@ -95,3 +95,54 @@ pub fn drift_acceleration(
     let lin = d.cross(&p) - e + w.cross(&vp) - f + pr;
     Vector6::new(lin.x, lin.y, lin.z, d.x, d.y, d.z)
 }
+
+/// The partial derivative dJ/dq_k of the geometric Jacobian (6 x n, base-frame axes)
+/// into `out`, from the frames and tool pose of the same configuration (as left by
+/// [`super::Data::jacobian`] together with `jac`). With z_i, o_i the axis and origin of
+/// joint i and p the tool point, for a revolute joint k:
+/// - column i >= k rotates with joint k about (z_k, o_k): d z_i = z_k x z_i and
+///   d (p - o_i) = z_k x (p - o_i);
+/// - column i < k: only p moves, by the linear column J_k, so d J_i = (z_i x J_k, 0).
+///
+/// A prismatic joint k moves p (and the origins after it) along z_k without rotating
+/// anything: column i < k gains z_i x z_k, columns i >= k do not change.
+pub fn jacobian_derivative(
+    chain: &Chain,
+    frames: &[Frame],
+    tool: &Frame,
+    jac: &Matrix6xX<f64>,
+    k: usize,
+    out: &mut Matrix6xX<f64>,
+) {
+    let p = tool.pos;
+    let zk: Vector3<f64> = frames[k].rot.column(2).into_owned();
+    let jk_lin: Vector3<f64> = jac.fixed_view::<3, 1>(0, k).into_owned();
+    let kind_k = chain.aligned()[k].kind;
+    for (i, (joint, g)) in chain.aligned().iter().zip(frames).enumerate() {
+        let zi: Vector3<f64> = g.rot.column(2).into_owned();
+        let (lin, ang) = match (kind_k, i >= k) {
+            (JointKind::Revolute, true) => {
+                let dz = zk.cross(&zi);
+                match joint.kind {
+                    JointKind::Revolute => {
+                        let r = p - g.pos;
+                        (dz.cross(&r) + zi.cross(&zk.cross(&r)), dz)
+                    }
+                    JointKind::Prismatic => (dz, Vector3::zeros()),
+                }
+            }
+            (JointKind::Revolute, false) => match joint.kind {
+                JointKind::Revolute => (zi.cross(&jk_lin), Vector3::zeros()),
+                JointKind::Prismatic => (Vector3::zeros(), Vector3::zeros()),
+            },
+            (JointKind::Prismatic, true) => (Vector3::zeros(), Vector3::zeros()),
+            (JointKind::Prismatic, false) => match joint.kind {
+                JointKind::Revolute => (zi.cross(&zk), Vector3::zeros()),
+                JointKind::Prismatic => (Vector3::zeros(), Vector3::zeros()),
+            },
+        };
+        let mut col = out.column_mut(i);
+        col.fixed_rows_mut::<3>(0).copy_from(&lin);
+        col.fixed_rows_mut::<3>(3).copy_from(&ang);
+    }
+}

@@ -2,6 +2,7 @@
 //! workspace maps of an evaluation and self-motion plots.
 
 pub mod junit;
+pub mod motion;
 pub mod plot;
 pub mod sarif;
 pub mod study;

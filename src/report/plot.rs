@@ -19,7 +19,7 @@ use crate::selfmotion::SelfMotion;
 #[error("plot: {0}")]
 pub struct PlotError(pub String);
 
-fn err<E: std::fmt::Debug>(e: E) -> PlotError {
+pub(crate) fn err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError(format!("{e:?}"))
 }
 

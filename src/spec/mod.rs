@@ -6,6 +6,7 @@
 pub mod chain;
 pub mod design;
 pub mod error;
+pub mod path;
 pub mod range;
 pub mod requirements;
 pub mod samples;

@@ -11,6 +11,7 @@
 
 pub mod cholesky;
 mod goal;
+pub mod path;
 pub mod step;
 
 pub use goal::{Goal, Residual, rotation_log, task_rotation};

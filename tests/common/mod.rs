@@ -91,3 +91,9 @@ pub fn run_ok(cmd: &mut assert_cmd::Command) -> std::process::Output {
     );
     out
 }
+
+/// The redarm binary as a command.
+#[allow(dead_code)]
+pub fn redarm_cmd() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("redarm").unwrap()
+}

@@ -1,0 +1,267 @@
+//! SVG plots of motions: quantities against time (joint angles, sigma_min, torques), a
+//! bar per cycle (drift), and the tool path with the arm drawn along it in its scene
+//! (planar arms in the xy-plane, spatial ones projected on xz). Units on every axis.
+
+use plotters::prelude::*;
+
+use super::plot::{PlotError, err};
+use crate::collision::Scene;
+use crate::kinematics::Data;
+use crate::model::{Robot, Space};
+
+/// Distinct colours for series (joint 1, 2, ...).
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 * (1.0 + lo.abs()) {
+        let pad = 0.5 * (1.0 + lo.abs()) * 1e-3 + 1e-9;
+        return (lo - pad, hi + pad);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+/// Lines against a common x: `series` of (label, points). The legend sits to the right
+/// of the plot, outside the data.
+pub fn lines(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<String, PlotError> {
+    let (x0, x1) = extent(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)));
+    let (y0, y1) = extent(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.1)));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (plot, legend) = root.split_horizontally(740);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(err)?;
+        for (k, (label, pts)) in series.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().copied().filter(|p| p.1.is_finite()),
+                    colour.stroke_width(2),
+                ))
+                .map_err(err)?;
+            legend
+                .draw(&Rectangle::new(
+                    [(8, 40 + 22 * k as i32), (24, 48 + 22 * k as i32)],
+                    colour.filled(),
+                ))
+                .map_err(err)?;
+            legend
+                .draw(&Text::new(
+                    label.clone(),
+                    (30, 37 + 22 * k as i32),
+                    ("sans-serif", 14),
+                ))
+                .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// One bar per entry (label, value).
+pub fn bars(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    values: &[(String, f64)],
+) -> Result<String, PlotError> {
+    let (lo, hi) = extent(values.iter().map(|v| v.1).chain(std::iter::once(0.0)));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 420)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let k = values.len().max(1);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d((0..k).into_segmented(), lo..hi)
+            .map_err(err)?;
+        let labels: Vec<String> = values.iter().map(|v| v.0.clone()).collect();
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .x_labels(k.min(30))
+            .x_label_formatter(&|x| match x {
+                SegmentValue::CenterOf(i) => labels.get(*i).cloned().unwrap_or_default(),
+                _ => String::new(),
+            })
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(values.iter().enumerate().map(|(i, (_, v))| {
+                let mut bar = Rectangle::new(
+                    [
+                        (SegmentValue::Exact(i), 0.0),
+                        (SegmentValue::Exact(i + 1), *v),
+                    ],
+                    PALETTE[0].filled(),
+                );
+                bar.set_margin(0, 0, 6, 6);
+                bar
+            }))
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// The tool path (and the arm at `snapshots`) in the scene: the xy-plane for planar
+/// arms, the xz-plane for spatial ones (obstacles as their outlines where known).
+pub fn arm_along_path(
+    robot: &Robot,
+    scene: &Scene,
+    tool: &[[f64; 3]],
+    snapshots: &[Vec<f64>],
+    title: &str,
+) -> Result<String, PlotError> {
+    let (a, b, la, lb) = match robot.space {
+        Space::Planar => (0, 1, "x (m)", "y (m)"),
+        Space::Spatial => (0, 2, "x (m)", "z (m)"),
+    };
+    let mut data = Data::new(&robot.chain);
+    let mut arms: Vec<Vec<(f64, f64)>> = Vec::new();
+    for q in snapshots {
+        data.forward(&robot.chain, q);
+        arms.push(data.points.iter().map(|p| (p[a], p[b])).collect());
+    }
+    let path: Vec<(f64, f64)> = tool.iter().map(|p| (p[a], p[b])).collect();
+    let outlines: Vec<Vec<(f64, f64)>> = scene
+        .outlines()
+        .iter()
+        .map(|o| o.iter().map(|p| (p[0], p[1])).collect())
+        .collect();
+    let all = || {
+        path.iter()
+            .chain(arms.iter().flatten())
+            .chain(if robot.space == Space::Planar {
+                outlines.iter().flatten().collect::<Vec<_>>()
+            } else {
+                Vec::new()
+            })
+    };
+    let (x0, x1) = extent(all().map(|p| p.0));
+    let (y0, y1) = extent(all().map(|p| p.1));
+    // Equal scales on both axes.
+    let span = (x1 - x0).max(y1 - y0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (860, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (plot, legend) = root.split_horizontally(700);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(
+                cx - span / 2.0..cx + span / 2.0,
+                cy - span / 2.0..cy + span / 2.0,
+            )
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(la)
+            .y_desc(lb)
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(err)?;
+        let grey = RGBColor(120, 120, 120);
+        if robot.space == Space::Planar {
+            for o in &outlines {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(o.clone(), grey.filled())))
+                    .map_err(err)?;
+            }
+        }
+        let light = RGBColor(150, 150, 150);
+        for (k, pts) in arms.iter().enumerate() {
+            let (colour, width) = if k == 0 || k + 1 == arms.len() {
+                (RGBColor(30, 30, 30), 3)
+            } else {
+                (light, 1)
+            };
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    pts.clone(),
+                    colour.stroke_width(width),
+                )))
+                .map_err(err)?;
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 2, colour.filled())))
+                .map_err(err)?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                path.iter().copied(),
+                PALETTE[3].stroke_width(2),
+            ))
+            .map_err(err)?;
+        let entries: [(RGBColor, &str); 4] = [
+            (PALETTE[3], "tool path"),
+            (RGBColor(30, 30, 30), "arm at start and end"),
+            (light, "arm along the path"),
+            (grey, "obstacles"),
+        ];
+        for (k, (c, label)) in entries.iter().enumerate() {
+            if k == 3 && (robot.space != Space::Planar || outlines.is_empty()) {
+                continue;
+            }
+            legend
+                .draw(&Rectangle::new(
+                    [(8, 40 + 22 * k as i32), (24, 48 + 22 * k as i32)],
+                    c.filled(),
+                ))
+                .map_err(err)?;
+            legend
+                .draw(&Text::new(
+                    label.to_string(),
+                    (30, 37 + 22 * k as i32),
+                    ("sans-serif", 14),
+                ))
+                .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
