@@ -364,3 +364,30 @@ fn track_cli_json_and_bad_paths() {
         assert!(err.contains(what), "{text}: {err}");
     }
 }
+
+/// A pose path for the Panda-like arm whose segments end in given orientations: the
+/// tool turns by slerp along each segment, and the arm follows position and orientation.
+#[test]
+fn pose_paths_turn_the_tool() {
+    let r = robot("designs/panda-like-7r.yaml");
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("pose.yaml");
+    std::fs::write(
+        &f,
+        "name: pose\nsegments:\n  - { type: line, to: [0.35, 0.1, 0.45], rpy_deg: [170, 10, 20] }\n  - { type: line, to: [0.32, -0.05, 0.5], rpy_deg: [180, 0, -30] }\ntiming: { law: quintic, duration: 2.0 }\n",
+    )
+    .unwrap();
+    let desc = PathDesc::read(&f).unwrap();
+    let home = r.home.clone();
+    let p = TaskPath::new(&desc, &r, &tool_pose(&r.chain, &home)).unwrap();
+    let out = run(&r, &p, &home, Method::Pinv, 1);
+    assert!(out.max_position_error < 1e-8 && out.max_orientation_error < 1e-8);
+    let end = tool_pose(&r.chain, &out.q_final);
+    let want = redarm::spec::chain::rotation_rpy([180f64.to_radians(), 0.0, (-30f64).to_radians()]);
+    assert!((end.rot - want.to_rotation_matrix().matrix()).norm() < 1e-8);
+    let mid = tool_pose(&r.chain, &out.samples[out.samples.len() / 4].q);
+    assert!(
+        (mid.rot - end.rot).norm() > 0.1,
+        "the tool turns along the path"
+    );
+}
