@@ -29,6 +29,8 @@ pub mod selfmotion;
 
 pub mod resolve;
 
+pub mod plan;
+
 pub mod fom;
 
 pub mod study;

@@ -11,6 +11,7 @@ mod eval;
 mod ik;
 mod kin;
 pub mod output;
+mod plan;
 mod progress;
 mod selfmotion;
 mod study;
@@ -47,6 +48,9 @@ pub enum Command {
     /// Follow a task path with a local redundancy resolution: drift, cost, singularity,
     /// limits.
     Track(Box<track::TrackArgs>),
+    /// Velocity-optimal motions along a task path as boundary value problems (shooting,
+    /// checked by a direct transcription).
+    Plan(Box<plan::PlanArgs>),
     /// Run a design study: sample, evaluate every design, stream rows (JSON lines, CSV).
     Study(study::StudyArgs),
     /// Study reports (Markdown or HTML by the extension of --out) with SVG plots.
@@ -90,6 +94,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Eval(a) => eval::run(&a),
         Command::Selfmotion(a) => selfmotion::run(&a),
         Command::Track(a) => track::run(&a),
+        Command::Plan(a) => plan::run(&a),
         Command::Study(a) => study::run(&a),
         Command::Report(a) => study::report(&a),
         Command::Compare(a) => study::compare(&a),

@@ -63,6 +63,12 @@ pub fn drift_acceleration(
 ) -> Vector6<f64> {
     assert_eq!(v.len(), q.len(), "v has the wrong length");
     let tool = forward(chain, q, frames);
+    drift_from_frames(chain, frames, &tool, v)
+}
+
+/// [`drift_acceleration`] from frames already computed at q (by [`forward`] or
+/// [`super::Data::forward`]). Allocation-free.
+pub fn drift_from_frames(chain: &Chain, frames: &[Frame], tool: &Frame, v: &[f64]) -> Vector6<f64> {
     let p = tool.pos;
     let mut w = Vector3::zeros(); // angular velocity of the current link
     let mut vel = Vector3::zeros(); // velocity of the current link's origin

@@ -15,6 +15,8 @@ pub mod svd;
 
 pub use data::Data;
 pub use forward::{aligned_frames, forward, joint_frame, tool_pose};
-pub use jacobian::{drift_acceleration, jacobian, jacobian_derivative, jacobian_from_frames};
+pub use jacobian::{
+    drift_acceleration, drift_from_frames, jacobian, jacobian_derivative, jacobian_from_frames,
+};
 pub use measures::{DEFAULT_SINGULAR_EPS, Measures, RANK_TOL};
 pub use svd::SvdScratch;

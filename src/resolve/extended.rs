@@ -91,8 +91,9 @@ pub(crate) fn eliminate(a: &mut [f64], m: usize, mut b: Option<&mut [f64]>) -> f
     det
 }
 
-/// The cofactor null vector of the m x (m + 1) matrix `j` into `out`.
-fn cofactor_null(j: &DMatrix<f64>, out: &mut [f64]) {
+/// The cofactor null vector of the m x (m + 1) matrix `j` into `out`: smooth in the
+/// entries of j, so its orientation is consistent from one configuration to the next.
+pub fn cofactor_null(j: &DMatrix<f64>, out: &mut [f64]) {
     let (m, n) = j.shape();
     let mut minor = [0.0; 36];
     for (skip, o) in out.iter_mut().enumerate().take(n) {

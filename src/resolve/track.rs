@@ -181,7 +181,8 @@ fn goal_at(
     t: f64,
     fixed: Option<nalgebra::Matrix3<f64>>,
 ) -> (Goal, crate::task::path::PathSample) {
-    let s = path.at(t);
+    let angular = robot.task.rows(robot.space).iter().any(|&r| r >= 3);
+    let s = path.sample(t, angular);
     let goal = Goal::for_task(robot, s.position, Some(fixed.unwrap_or(s.rotation)));
     (goal, s)
 }
