@@ -216,7 +216,10 @@ fn qp_keeps_the_limits_pinv_breaks() {
 
 /// Every method follows its path to the integration tolerance where it can: the planar
 /// 3R line (position task) and the Panda-like arm along the shelf (position and
-/// orientation), with the QP (explicit Euler of 1 ms) to its discretisation.
+/// orientation), with the QP (explicit Euler of 1 ms) to its discretisation. Near the
+/// shelf the QP's velocity damper holds the links back (the path runs within 15 mm of a
+/// board): it gives up some of the task there, says so by its slack, and keeps its
+/// safety distance.
 #[test]
 fn every_method_tracks_its_path() {
     let cases = [
@@ -244,7 +247,21 @@ fn every_method_tracks_its_path() {
                 },
                 ..TrackOptions::default()
             };
-            let out = track(&r, &p, &home, &opts, scene.as_ref()).unwrap();
+            let qp_scene = method == Method::Qp && scene.is_some();
+            if qp_scene {
+                let held = track(&r, &p, &home, &opts, scene.as_ref()).unwrap();
+                assert_eq!(held.status, TrackStatus::Ok);
+                assert!(held.max_slack > 1e-4, "the damper is active");
+                assert!(held.min_clearance.unwrap() >= opts.resolve.qp.safety - 1e-6);
+            }
+            let out = track(
+                &r,
+                &p,
+                &home,
+                &opts,
+                if qp_scene { None } else { scene.as_ref() },
+            )
+            .unwrap();
             assert_eq!(out.status, TrackStatus::Ok, "{design} {method:?}");
             let tol = if method == Method::Qp { 1e-5 } else { 1e-8 };
             assert!(
