@@ -1,12 +1,15 @@
 //! redarm: design and motion programming of kinematically redundant manipulators.
 //!
 //! The modules follow the data flow, each using only those before it:
-//! [`spec`] (files: designs, URDF, scenes, samples) -> [`model`] (validated robot) ->
-//! [`kinematics`] (forward, Jacobians, measures, IK) -> [`collision`] (scene geometry,
-//! link clearance; the only parry user) -> [`dynamics`] -> [`selfmotion`] (tracing,
-//! sampling, the planar 3R closed form) -> [`fom`] (figures of merit on a grid) ->
-//! [`report`] (SVG plots; the only plotters user) -> [`cli`] (commands, output
-//! formats, progress).
+//! [`spec`] (files: designs, URDF, scenes, paths, samples) -> [`model`] (validated
+//! robot) -> [`kinematics`] (forward, Jacobians, measures) -> [`task`] (task goals, the
+//! damped step, task paths in time) -> [`ik`] -> [`collision`] (scene geometry, link
+//! clearance; the only parry user) -> [`dynamics`] -> [`selfmotion`] (tracing,
+//! sampling, the planar 3R closed form) -> [`resolve`] (local redundancy resolution
+//! along a path) -> [`plan`] (velocity-optimal motions as boundary value problems) ->
+//! [`torque`] (torque-optimal resolution, local and global) -> [`fom`] (figures of merit
+//! on a grid) -> [`study`] (sampler, optimiser, journal) -> [`report`] (SVG plots and
+//! reports; the only plotters user) -> [`cli`] (commands, output formats, progress).
 
 // `!(x > 0.0)` is deliberate throughout: it rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -30,6 +33,8 @@ pub mod selfmotion;
 pub mod resolve;
 
 pub mod plan;
+
+pub mod torque;
 
 pub mod fom;
 

@@ -33,7 +33,8 @@ pub struct DesignArg {
     pub tip: Option<String>,
 }
 
-fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
+/// Comma-separated finite numbers of flag `flag`.
+pub(super) fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
     text.split(',')
         .map(|t| {
             t.trim()

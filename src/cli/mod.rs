@@ -15,6 +15,7 @@ mod plan;
 mod progress;
 mod selfmotion;
 mod study;
+mod torque;
 mod track;
 
 use std::process::ExitCode;
@@ -51,6 +52,10 @@ pub enum Command {
     /// Velocity-optimal motions along a task path as boundary value problems (shooting,
     /// checked by a direct transcription).
     Plan(Box<plan::PlanArgs>),
+    /// Joint torques along a task path under torque-oriented redundancy resolution
+    /// (local methods, the global optimum, a torque-limited QP), with instability
+    /// detection; --sweep over move lengths.
+    Torque(Box<torque::TorqueArgs>),
     /// Run a design study: sample, evaluate every design, stream rows (JSON lines, CSV).
     Study(study::StudyArgs),
     /// Study reports (Markdown or HTML by the extension of --out) with SVG plots.
@@ -95,6 +100,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Selfmotion(a) => selfmotion::run(&a),
         Command::Track(a) => track::run(&a),
         Command::Plan(a) => plan::run(&a),
+        Command::Torque(a) => torque::run(&a),
         Command::Study(a) => study::run(&a),
         Command::Report(a) => study::report(&a),
         Command::Compare(a) => study::compare(&a),

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
+use super::args::numbers;
 use super::track::{PathArgs, setup};
 use super::{CliError, output};
 use crate::plan::shooting::plan;
@@ -43,20 +44,6 @@ pub struct PlanArgs {
     /// Relative tolerance of the integrator.
     #[arg(long, default_value_t = 1e-10, value_name = "TOL")]
     pub rtol: f64,
-}
-
-fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
-    text.split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    CliError::Usage(format!("{flag} {text}: `{t}` is not a finite number"))
-                })
-        })
-        .collect()
 }
 
 pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use serde_json::json;
 
 use super::args::DesignArg;
+use super::args::numbers;
 use super::{CliError, load, output};
 use crate::dynamics::Integrator;
 use crate::kinematics::tool_pose;
@@ -93,20 +94,6 @@ pub struct TrackArgs {
     /// Relative tolerance of dp5.
     #[arg(long, default_value_t = 1e-10, value_name = "TOL")]
     pub rtol: f64,
-}
-
-fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
-    text.split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    CliError::Usage(format!("{flag} {text}: `{t}` is not a finite number"))
-                })
-        })
-        .collect()
 }
 
 /// The robot, the path from the start configuration, and that configuration.

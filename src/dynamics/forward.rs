@@ -1,5 +1,5 @@
 //! Forward dynamics a = H^-1 (tau - c - g), and simulating an arm under given torques
-//! with the integrators of [`super::integrate`].
+//! with the integrators of [`mod@super::integrate`].
 
 use nalgebra::DMatrix;
 

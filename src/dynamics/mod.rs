@@ -1,6 +1,6 @@
 //! Stage 4: dynamics. Inverse dynamics by recursive Newton-Euler ([`mod@rnea`]), the inertia
 //! matrix by the composite-rigid-body algorithm with its derivatives and the Coriolis
-//! matrix ([`crba`]), forward dynamics ([`forward`]), ODE integrators ([`integrate`]),
+//! matrix ([`crba`]), forward dynamics ([`forward`]), ODE integrators ([`mod@integrate`]),
 //! on the public spatial algebra of [`spatial`].
 //!
 //! Equation of motion: tau = H(q) a + C(q, v) v + g(q), gravity from the design (base

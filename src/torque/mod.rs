@@ -1,0 +1,313 @@
+//! Stage 5d: torque-optimal redundancy resolution (seed section 5), local and global.
+//!
+//! Every method resolves the task at the acceleration level with PD feedback on the
+//! task error: with b = xddot_d + Kv (xdot_d - J qdot) + Kp e - Jdot qdot (unit-free
+//! rows), the joint acceleration satisfies J qddot = b and the torques are
+//! tau = H qddot + c(q, qdot) + g(q) (RNEA):
+//!
+//! - [`Method::Upi`] (seed eq. 31): qddot = J^+ b, the least |qddot|;
+//! - [`Method::Iwpi`] (32): qddot = H^-1 J^T (J H^-1 J^T)^-1 b, the least qddot^T H qddot;
+//! - [`Method::Uns`] (33): qddot = J^+ b + N zeta with the null-space acceleration zeta
+//!   that brings tau nearest the middle of the torque ranges (tau+ + tau-) / 2, in the
+//!   least-squares sense;
+//! - [`Method::Wns`] (34): the same, each joint weighted by 1 / half its torque range
+//!   squared, so that joints with little torque to spare keep nearer their middle.
+//!
+//! For r = 1 the null-space term goes through the null vector n: zeta = (H n)^T d / |H n|^2
+//! (a pseudo-inverse of the rank-deficient H (I - J^+ J) would be fragile). The global
+//! methods are in [`global`], the per-step QP with torque, velocity and position limits
+//! in [`qp`]; [`local`] simulates the local ones and detects instability.
+
+pub mod global;
+pub mod local;
+pub mod qp;
+
+pub use local::TorqueError;
+
+use crate::model::Robot;
+use crate::task::TaskScratch;
+use crate::task::path::TaskPath;
+
+/// The torque methods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Upi,
+    Iwpi,
+    Uns,
+    Wns,
+    /// The global optimum of the integral of |tau|^2 over the motion ([`global`]).
+    Global,
+    /// A per-step QP with torque, velocity and position limits ([`qp`]).
+    Qp,
+}
+
+impl Method {
+    pub const ALL: [Method; 6] = [
+        Method::Upi,
+        Method::Iwpi,
+        Method::Uns,
+        Method::Wns,
+        Method::Global,
+        Method::Qp,
+    ];
+    pub const LOCAL: [Method; 4] = [Method::Upi, Method::Iwpi, Method::Uns, Method::Wns];
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Upi => "upi",
+            Method::Iwpi => "iwpi",
+            Method::Uns => "uns",
+            Method::Wns => "wns",
+            Method::Global => "global",
+            Method::Qp => "qp",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Method> {
+        Method::ALL.iter().copied().find(|m| m.name() == s)
+    }
+}
+
+/// Settings of the torque methods.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TorqueOptions {
+    pub method: Method,
+    /// Feedback on the task position error, 1/s^2.
+    pub kp: f64,
+    /// Feedback on the task velocity error, 1/s.
+    pub kv: f64,
+    /// Relative tolerance of the integrator.
+    pub rtol: f64,
+    /// global: also require the arm to come to rest at the end (qdot(T) = 0).
+    pub come_to_rest: bool,
+    /// global: nodes of the direct transcription (its cross-check and its start).
+    pub nodes: usize,
+    /// qp: the control step (s), and the fraction of each limit's remaining margin
+    /// allowed per step.
+    pub control_step: f64,
+}
+
+impl Default for TorqueOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Upi,
+            kp: 100.0,
+            kv: 20.0,
+            rtol: 1e-9,
+            come_to_rest: false,
+            nodes: 40,
+            control_step: 1e-3,
+        }
+    }
+}
+
+/// A kind of trouble along a motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Trouble {
+    /// A joint speed beyond ten times its limit (or 50 rad/s without one).
+    Speed,
+    /// A torque beyond ten times its effort limit.
+    Torque,
+    /// The tool more than 1 % of the reach (or 0.05 rad) off the path.
+    LeavesPath,
+    /// Two consecutive links aligned (|sin| of their angle below 0.02, or passing through
+    /// parallel between two samples): the redundancy is partially lost there.
+    Alignment,
+}
+
+impl Trouble {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Trouble::Speed => "speed",
+            Trouble::Torque => "torque",
+            Trouble::LeavesPath => "leaves_path",
+            Trouble::Alignment => "alignment",
+        }
+    }
+}
+
+/// When trouble of one kind first appeared.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    pub kind: Trouble,
+    pub t: f64,
+    /// For alignment: the two links (1-based); for speed and torque: the joint.
+    pub detail: String,
+}
+
+/// How a motion ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    /// Speed, torque or the path blew up (see [`TorqueResult::unstable_at`]).
+    Unstable,
+    /// The motion could not be computed to the end (see [`TorqueResult::message`]).
+    Failed,
+}
+
+impl Status {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Unstable => "unstable",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// A motion with its torques.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct TorqueResult {
+    pub method: Method,
+    pub status: Status,
+    pub message: Option<String>,
+    /// Integral of |tau|^2 dt, N^2 m^2 s.
+    pub int_tau2: f64,
+    /// max |tau_i| over the motion and the joints, N m or N.
+    pub peak_tau: f64,
+    /// max over the motion and the joints of |tau_i| / effort_i (inf without limits).
+    pub peak_tau_ratio: f64,
+    /// |qdot| at the end, rad/s.
+    pub final_qdot: f64,
+    /// The first time the motion blew up (speed, torque or path), or None.
+    pub unstable_at: Option<f64>,
+    pub events: Vec<Event>,
+    pub max_tracking_error: f64,
+    /// Integral of |qdot|^2 dt, rad^2/s.
+    pub int_qdot2: f64,
+    pub t: Vec<f64>,
+    pub q: Vec<Vec<f64>>,
+    pub qdot: Vec<Vec<f64>>,
+    pub tau: Vec<Vec<f64>>,
+    /// The global method's cross-check and search (None for the others).
+    pub global: Option<GlobalInfo>,
+}
+
+/// How the global optimum was found and checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GlobalInfo {
+    /// The optimal cost of the direct transcription, N^2 m^2 s.
+    pub transcription_cost: f64,
+    /// phiddot(0) and phidddot(0) (seed section 5.2's unknown initial derivatives).
+    pub phi_ddot0: f64,
+    pub phi_dddot0: f64,
+    /// The end (and matching) conditions left unmet by the shooting.
+    pub residual: f64,
+    /// Shooting segments of the reported solution (1: single shooting; 0: the
+    /// transcription's motion, when the shooting did not converge).
+    pub segments: usize,
+    /// The local methods' costs it started from (method, int_tau2, status).
+    pub starts: Vec<(Method, f64, String)>,
+    /// Whether the shooting converged (else the transcription's motion is reported).
+    pub shooting_converged: bool,
+}
+
+/// Run one method from q0 with joint velocity qdot0 along the path.
+///
+/// The global method first runs the four local ones from the same start (their motions
+/// start its transcription); it needs r = 1 and starts at rest in the null space
+/// (m^T qdot0 = 0, as any pseudo-inverse start is).
+pub fn run(
+    robot: &Robot,
+    path: &TaskPath,
+    q0: &[f64],
+    qdot0: &[f64],
+    opts: &TorqueOptions,
+) -> Result<TorqueResult, TorqueError> {
+    match opts.method {
+        Method::Upi | Method::Iwpi | Method::Uns | Method::Wns => {
+            local::simulate(robot, path, q0, qdot0, opts)
+        }
+        Method::Qp => qp::simulate(robot, path, q0, qdot0, opts),
+        Method::Global => {
+            let mut starts = Vec::new();
+            let mut info = Vec::new();
+            for m in Method::LOCAL {
+                let o = TorqueOptions {
+                    method: m,
+                    ..opts.clone()
+                };
+                match local::simulate(robot, path, q0, qdot0, &o) {
+                    Ok(r) => {
+                        info.push((m, r.int_tau2, r.status.name().to_string()));
+                        if r.status == Status::Ok {
+                            starts.push((r.t, r.q));
+                        }
+                    }
+                    Err(e) => info.push((m, f64::NAN, format!("failed: {e}"))),
+                }
+            }
+            let outcome = global::solve(
+                robot,
+                path,
+                q0,
+                &starts,
+                opts.nodes,
+                opts.come_to_rest,
+                opts.rtol,
+            )?;
+            let transcription_cost = outcome.transcription.as_ref().map_or(f64::NAN, |s| s.cost);
+            let converged = outcome.shooting.is_some();
+            let Some(sol) = outcome.shooting.or(outcome.transcription) else {
+                let mut out = local::Watch::new(robot, Method::Global).out;
+                out.status = Status::Failed;
+                out.message = Some("the direct transcription found no motion along the path (no start could be evaluated)".into());
+                out.int_tau2 = f64::NAN;
+                out.global = Some(GlobalInfo {
+                    transcription_cost,
+                    phi_ddot0: f64::NAN,
+                    phi_dddot0: f64::NAN,
+                    residual: f64::NAN,
+                    segments: 0,
+                    starts: info,
+                    shooting_converged: false,
+                });
+                return Ok(out);
+            };
+            let mut watch = local::Watch::new(robot, Method::Global);
+            let mut task = TaskScratch::new(robot, &local::goal_at(robot, path, 0.0).0);
+            for k in 0..sol.t.len() {
+                let goal = local::goal_at(robot, path, sol.t[k]).0;
+                let r = task.linearise(robot, &goal, &sol.q[k]);
+                let links = task.data.points.clone();
+                watch.observe(
+                    sol.t[k],
+                    &sol.q[k],
+                    &sol.qdot[k],
+                    &sol.tau[k],
+                    (r.position, r.orientation),
+                    &links,
+                );
+            }
+            let mut out = watch.out;
+            out.int_tau2 = sol.cost;
+            out.int_qdot2 = trapezoid(&sol.t, &sol.qdot);
+            if out.unstable_at.is_some() {
+                out.status = Status::Unstable;
+            }
+            if !converged {
+                out.message = Some("the shooting did not converge on up to 16 segments; the direct transcription's motion is reported".into());
+            }
+            out.global = Some(GlobalInfo {
+                transcription_cost,
+                phi_ddot0: sol.phi_ddot0,
+                phi_dddot0: sol.phi_dddot0,
+                residual: if converged { sol.residual } else { f64::NAN },
+                segments: sol.segments,
+                starts: info,
+                shooting_converged: converged,
+            });
+            Ok(out)
+        }
+    }
+}
+
+/// Integral of |v|^2 dt by the trapezoid rule over recorded samples.
+fn trapezoid(t: &[f64], v: &[Vec<f64>]) -> f64 {
+    let sq = |x: &[f64]| x.iter().map(|a| a * a).sum::<f64>();
+    t.windows(2)
+        .zip(v.windows(2))
+        .map(|(t, v)| 0.5 * (t[1] - t[0]) * (sq(&v[0]) + sq(&v[1])))
+        .sum()
+}
