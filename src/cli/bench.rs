@@ -1,5 +1,6 @@
 //! `redarm bench`: nanoseconds per call of the kernels (fk, jacobian, rnea, crba, and
-//! one inverse-kinematics solve of the robot's task), each also as a ratio to the naive
+//! one inverse-kinematics solve of the robot's task, one step of each local resolver, a
+//! whole torque-resolved motion of each local torque method and the QP), each also as a ratio to the naive
 //! forward kinematics of [`crate::kinematics::baseline`] timed in the same run, so that
 //! figures from different machines can be compared.
 
@@ -18,9 +19,39 @@ use crate::ik::{self, IkOptions, IkScratch};
 use crate::kinematics::baseline::tool_pose_naive;
 use crate::kinematics::{jacobian, tool_pose};
 use crate::model::joint_space::rng;
-use crate::model::{Frame, Robot};
+use crate::model::{Frame, Robot, Space};
 use crate::resolve::{Constraint, Method, Objectives, Options, Resolver};
+use crate::spec::Location;
+use crate::spec::path::{EndDesc, Law, PathDesc, SegmentDesc};
 use crate::task::Goal;
+use crate::task::path::TaskPath;
+
+/// The bench's torque path: 0.2 s, quintic, a line of 5 % of the reach along the first
+/// base axis from the home tool point (None where the robot cannot have one).
+fn bench_path(robot: &Robot) -> Option<TaskPath> {
+    let start = tool_pose(&robot.chain, &robot.home);
+    let dim = match robot.space {
+        Space::Planar => 2,
+        Space::Spatial => 3,
+    };
+    let mut to: Vec<f64> = start.pos.as_slice()[..dim].to_vec();
+    to[0] += 0.05 * robot.characteristic_length;
+    let loc = Location::start(std::path::Path::new("bench"));
+    let desc = PathDesc {
+        name: "bench-line".into(),
+        path: "bench".into(),
+        start: None,
+        start_location: loc.clone(),
+        dim,
+        segments: vec![(SegmentDesc::Line { to }, EndDesc::Keep, loc.clone())],
+        law: Law::Quintic,
+        duration: 0.2,
+        ramp: 0.25,
+        cycles: 1,
+        location: loc,
+    };
+    TaskPath::new(&desc, robot, &start).ok()
+}
 
 /// Median ns per call of `f` over batches of about 5 ms for `seconds` in total.
 fn time_ns(seconds: f64, mut f: impl FnMut(usize)) -> f64 {
@@ -200,6 +231,32 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
         });
         resolve_rows.push((format!("resolve_{}", method.name().replace('-', "_")), ns));
     }
+    // A whole torque-resolved motion (local methods and the QP): 0.2 s rest to rest along
+    // a straight line of 5 % of the reach from the home tool point.
+    let mut torque_rows: Vec<(String, f64)> = Vec::new();
+    if let Some(path) = bench_path(&robot) {
+        let qdot0 = vec![0.0; n];
+        for method in crate::torque::Method::LOCAL
+            .into_iter()
+            .chain([crate::torque::Method::Qp])
+        {
+            let opts = crate::torque::TorqueOptions {
+                method,
+                ..crate::torque::TorqueOptions::default()
+            };
+            if crate::torque::run(&robot, &path, &robot.home, &qdot0, &opts).is_err() {
+                continue;
+            }
+            let ns = time_ns(seconds, |_| {
+                black_box(
+                    crate::torque::run(&robot, &path, &robot.home, &qdot0, &opts)
+                        .map(|r| r.int_tau2)
+                        .ok(),
+                );
+            });
+            torque_rows.push((format!("torque_{}_motion", method.name()), ns));
+        }
+    }
     let mut rows: Vec<(&str, f64)> = vec![
         ("baseline_naive_fk", baseline),
         ("fk", fk),
@@ -209,6 +266,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
         ("ik", ik_ns),
     ];
     rows.extend(resolve_rows.iter().map(|(k, v)| (k.as_str(), *v)));
+    rows.extend(torque_rows.iter().map(|(k, v)| (k.as_str(), *v)));
     if as_json {
         let kernels: serde_json::Map<_, _> = rows
             .iter()
@@ -226,9 +284,9 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
         }))?;
     } else {
         println!("{} ({} joints)", robot.name, n);
-        println!("{:<20} {:>10} {:>10}", "kernel", "ns/call", "x naive fk");
+        println!("{:<26} {:>12} {:>12}", "kernel", "ns/call", "x naive fk");
         for (k, ns) in rows.iter().copied() {
-            println!("{k:<20} {ns:>10.1} {:>10.3}", ns / baseline);
+            println!("{k:<26} {ns:>12.1} {:>12.3}", ns / baseline);
         }
     }
     Ok(ExitCode::SUCCESS)
