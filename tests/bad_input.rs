@@ -487,3 +487,82 @@ fn requirement_on_an_unknown_obstacle_or_without_bounds() {
     );
     check(&g, 7, 7, "needs `min`, `max` or both");
 }
+
+/// A very long line (beyond what the diagnostic renderer can lay out) still gives the
+/// location and exit 2, without the snippet.
+#[test]
+fn very_long_line() {
+    let d = tempfile::tempdir().unwrap();
+    let name = "a".repeat(70_000);
+    let f = write(
+        d.path(),
+        "long.yaml",
+        &format!("{{name: {name}, bogus: 1}}\n"),
+    );
+    check(&f, 1, 70_010, "unknown field `bogus`");
+}
+
+/// Joint counts beyond the supported bound are refused in designs and studies before
+/// anything is allocated for them.
+#[test]
+fn too_many_joints() {
+    let d = tempfile::tempdir().unwrap();
+    let joints = "    - { length: 0.01 }\n".repeat(300);
+    let f = write(d.path(), "many.yaml", &format!("{PLANAR}{joints}"));
+    check(&f, 3, 3, "at most 256");
+    let study = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/designs/study-planar-wall.yaml"
+    ))
+    .unwrap()
+    .replace("choices: [3, 4]", "choices: [3, 9223372036854775807]")
+    .replace(
+        "base: planar-3r.yaml",
+        &format!(
+            "base: {}/designs/planar-3r.yaml",
+            env!("CARGO_MANIFEST_DIR")
+        ),
+    );
+    let s = write(d.path(), "study.yaml", &study);
+    let line = study
+        .lines()
+        .position(|l| l.contains("joint_count"))
+        .unwrap() as u64
+        + 1;
+    rejected(
+        &[
+            "study",
+            s.to_str().unwrap(),
+            "--out",
+            d.path().join("out").to_str().unwrap(),
+        ],
+        &s,
+        line,
+        5,
+        "joint counts from 1 to 256",
+    );
+}
+
+/// Reports and comparisons are Markdown or HTML; another extension is refused up front.
+#[test]
+fn report_extension() {
+    let d = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args([
+            "compare",
+            &format!("{root}/designs/planar-3r.yaml"),
+            &format!("{root}/designs/planar-2r-long.yaml"),
+            "--out",
+        ])
+        .arg(d.path().join("c.pdf"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("expected a .md (Markdown) or .html (HTML) file")
+    );
+    assert!(!d.path().join("c.pdf").exists());
+}

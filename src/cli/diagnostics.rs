@@ -124,9 +124,20 @@ fn install_hook() {
     });
 }
 
+/// Bytes of a source line beyond which its snippet is not shown.
+const MAX_SNIPPET_LINE: usize = 500;
+
 fn located_report(location: &Location, message: &str) -> miette::Report {
     install_hook();
-    let text = std::fs::read_to_string(&location.file).ok();
+    // The snippet is left out for a very long line: the handler cannot lay it out (and the
+    // message already gives file, line and column).
+    let text = std::fs::read_to_string(&location.file).ok().filter(|t| {
+        let line = t
+            .lines()
+            .nth(location.line.saturating_sub(1) as usize)
+            .unwrap_or("");
+        line.len() <= MAX_SNIPPET_LINE
+    });
     let span = text
         .as_ref()
         .and_then(|t| offset_of(t, location.line, location.column))

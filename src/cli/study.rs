@@ -208,15 +208,29 @@ fn read_results(path: &Path) -> Result<StudyResults, CliError> {
     Ok(StudyResults { header, rows })
 }
 
+/// Whether a report file is HTML (.html, .htm) or Markdown (.md, .markdown); any other
+/// extension is refused before any work is done.
+fn is_html(out: &Path) -> Result<bool, CliError> {
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("html" | "htm") => Ok(true),
+        Some("md" | "markdown") => Ok(false),
+        _ => Err(CliError::Usage(format!(
+            "--out {}: expected a .md (Markdown) or .html (HTML) file",
+            out.display()
+        ))),
+    }
+}
+
 /// Write a report (Markdown or HTML by the extension of `out`) and its SVGs beside it.
 fn write_report(
     studies: &[StudyResults],
     out: &Path,
     extra: &[(String, String)],
 ) -> Result<(), CliError> {
-    let html = out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("html") || e.eq_ignore_ascii_case("htm"));
+    let html = is_html(out)?;
     let stem = out
         .file_stem()
         .map_or("report".into(), |s| s.to_string_lossy().into_owned());
@@ -293,6 +307,7 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
         args.resolution,
         args.out.as_path(),
     );
+    let html = is_html(out)?;
     let is_results = |p: &Path| p.is_dir() || p.extension().is_some_and(|e| e == "jsonl");
     if is_results(a) && is_results(b) {
         let studies = [read_results(a)?, read_results(b)?];
@@ -308,6 +323,8 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
         .map_or("compare".into(), |s| s.to_string_lossy().into_owned());
     let mut columns = Vec::new();
     let mut images = Vec::new();
+    let mut svgs = Vec::new();
+    let mut space = crate::model::Space::Planar;
     for (k, path) in [a, b].iter().enumerate() {
         let robot = super::load(path, None)?;
         let (_, scene) = super::eval::scene(&robot, obstacles)?;
@@ -323,15 +340,18 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
             let file = format!("{stem}-{}-{name}", k + 1);
             output::write_atomic(&dir.join(&file), svg.as_bytes())?;
             images.push((file, format!("{}: {name}", robot.name)));
+            svgs.push(svg);
         }
+        space = robot.space;
         columns.push((robot.name.clone(), e.figures));
     }
     let f = |m: &fom::Measure| format!("{:.5} ± {:.5}", m.value, m.error);
-    let mut md = format!(
-        "# {} against {}\n\n| figure | {} | {} |\n| --- | --- | --- |\n",
-        columns[0].0, columns[1].0, columns[0].0, columns[1].0
+    let (area, length) = (
+        fom::check::unit(crate::spec::requirements::Figure::WFree, space),
+        "m",
     );
     let (x, y) = (&columns[0].1, &columns[1].1);
+    let mut table: Vec<(String, String, String)> = Vec::new();
     for (name, p, q) in [
         ("W0", &x.w0, &y.w0),
         ("W_free", &x.w_free, &y.w_free),
@@ -343,27 +363,63 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
             &y.singular_interior,
         ),
     ] {
-        md.push_str(&format!("| {name} | {} | {} |\n", f(p), f(q)));
+        table.push((format!("{name} ({area})"), f(p), f(q)));
     }
     for (o, p) in x.obstacles.iter().zip(&y.obstacles) {
-        md.push_str(&format!(
-            "| reach_behind_area({}) | {} | {} |\n",
-            o.name,
+        table.push((
+            format!("reach_behind_area({}) ({area})", o.name),
             f(&o.reach_behind_area),
-            f(&p.reach_behind_area)
+            f(&p.reach_behind_area),
         ));
-        md.push_str(&format!(
-            "| reach_behind_depth({}) | {} | {} |\n",
-            o.name,
+        table.push((
+            format!("reach_behind_depth({}) ({length})", o.name),
             f(&o.reach_behind_depth),
-            f(&p.reach_behind_depth)
+            f(&p.reach_behind_depth),
         ));
+    }
+    let mut md = format!(
+        "# {} against {}\n\n| figure | {} | {} |\n| --- | --- | --- |\n",
+        columns[0].0, columns[1].0, columns[0].0, columns[1].0
+    );
+    for (name, p, q) in &table {
+        md.push_str(&format!("| {name} | {p} | {q} |\n"));
     }
     md.push('\n');
     for (file, caption) in &images {
         md.push_str(&format!("![{caption}]({file})\n\n"));
     }
-    output::write_atomic(out, md.as_bytes())?;
+    let text = if html {
+        // One self-contained page: the maps inline.
+        let esc = |t: &str| {
+            t.replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+        };
+        let mut h = format!(
+            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{0} against {1}</title>\n<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:4px 8px;text-align:right}}td:first-child{{text-align:left}}figure{{display:inline-block;margin:1em}}</style></head><body>\n<h1>{0} against {1}</h1>\n<table><tr><th>figure</th><th>{0}</th><th>{1}</th></tr>\n",
+            esc(&columns[0].0),
+            esc(&columns[1].0)
+        );
+        for (name, p, q) in &table {
+            h.push_str(&format!(
+                "<tr><td>{}</td><td>{p}</td><td>{q}</td></tr>\n",
+                esc(name)
+            ));
+        }
+        h.push_str("</table>\n");
+        for ((_, caption), svg) in images.iter().zip(&svgs) {
+            let svg = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+            h.push_str(&format!(
+                "<figure>{svg}<figcaption>{}</figcaption></figure>\n",
+                esc(caption)
+            ));
+        }
+        h.push_str("</body></html>\n");
+        h
+    } else {
+        md.clone()
+    };
+    output::write_atomic(out, text.as_bytes())?;
     print!("{md}");
     Ok(ExitCode::SUCCESS)
 }

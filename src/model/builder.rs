@@ -199,6 +199,16 @@ impl RobotBuilder {
                 "an arm needs at least one joint",
             )));
         }
+        if self.joints.len() > crate::spec::MAX_JOINTS {
+            return Err(ModelError::Spec(crate::spec::SpecError::invalid(
+                here(0),
+                format!(
+                    "{} joints: an arm has at most {}",
+                    self.joints.len(),
+                    crate::spec::MAX_JOINTS
+                ),
+            )));
+        }
         let whole = here(0);
         assemble(Parts {
             name: self.name,

@@ -185,10 +185,15 @@ pub fn render(
             ));
             images.insert(0, (name, "Pareto front (red)".into()));
         }
+        // Column titles carry their units (none for counts, choices and ratios).
+        let titled = |name: &str, unit: &str| match unit {
+            "" | "1" => name.to_string(),
+            u => format!("{name} ({u})"),
+        };
         let mut columns = vec!["rank".to_string(), "design".to_string()];
-        columns.extend(params.iter().cloned());
+        columns.extend(s.header.parameters.iter().map(|p| titled(&p.name, &p.unit)));
         columns.push("score".into());
-        columns.extend(figures.iter().cloned());
+        columns.extend(figures.iter().map(|f| titled(f, s.header.unit_of(f))));
         let row_cells = |k: usize, r: &Row| {
             let mut c = vec![(k + 1).to_string(), r.index.to_string()];
             c.extend(params.iter().map(|p| fmt_value(r.parameters.get(p))));

@@ -467,6 +467,16 @@ impl PlanarArm {
                 "a planar arm needs at least one joint",
             ));
         }
+        if self.joints.len() > super::MAX_JOINTS {
+            return Err(SpecError::invalid(
+                whole.clone(),
+                format!(
+                    "{} joints: a planar arm has at most {}",
+                    self.joints.len(),
+                    super::MAX_JOINTS
+                ),
+            ));
+        }
         let mut joints = Vec::with_capacity(self.joints.len());
         let mut previous_length = 0.0;
         for (i, spanned) in self.joints.iter().enumerate() {
@@ -511,6 +521,16 @@ impl SpatialArm {
             return Err(SpecError::invalid(
                 whole.clone(),
                 "a spatial arm needs at least one joint",
+            ));
+        }
+        if self.joints.len() > super::MAX_JOINTS {
+            return Err(SpecError::invalid(
+                whole.clone(),
+                format!(
+                    "{} joints: a spatial arm has at most {}",
+                    self.joints.len(),
+                    super::MAX_JOINTS
+                ),
             ));
         }
         let mut joints = Vec::with_capacity(self.joints.len());

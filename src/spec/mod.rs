@@ -17,6 +17,10 @@ pub mod yaml;
 
 pub use error::{Location, SpecError};
 
+/// Movable joints per arm at most (designs, URDF chains and study joint counts): a
+/// bound that keeps every per-joint table small, refused with a clear error beyond it.
+pub const MAX_JOINTS: usize = 256;
+
 use std::path::Path;
 
 /// Whether a robot argument names a URDF (by extension, or by content starting with `<`).

@@ -312,10 +312,15 @@ impl StudyDesc {
                     name
                 }
                 ParameterSpec::JointCount { name, choices } => {
-                    if choices.is_empty() || choices.contains(&0) {
+                    if choices.is_empty()
+                        || choices.iter().any(|&c| c == 0 || c > super::MAX_JOINTS)
+                    {
                         return Err(SpecError::invalid(
                             l,
-                            "choices must be joint counts of at least 1",
+                            format!(
+                                "choices must be joint counts from 1 to {}",
+                                super::MAX_JOINTS
+                            ),
                         ));
                     }
                     name

@@ -513,6 +513,16 @@ fn build_chain(
             ),
         ));
     }
+    if joints.len() > super::MAX_JOINTS {
+        return Err(SpecError::invalid(
+            Location::start(pos.path),
+            format!(
+                "{} movable joints between the root and the tip: at most {} are supported",
+                joints.len(),
+                super::MAX_JOINTS
+            ),
+        ));
+    }
     if let Some(last) = joints.last_mut() {
         last.body = have_body.then_some(segment_body);
     }
