@@ -32,9 +32,10 @@ fn schema_is_json_schema_of_the_design_file() {
 }
 
 /// `check` over every shipped design: each loads, those with requirements are checked,
-/// and the verdicts are what the files and the error estimates say: a requirement whose
-/// margin is inside its error estimate is uncertain (exit 0), a failure under
-/// `--strict` (exit 1). JUnit XML and SARIF agree with the table, and SARIF locates each
+/// and the verdicts are what the files and the error estimates say: planar-3r passes,
+/// planar-2r-long fails its reach-behind area (exit 1), and a requirement whose margin is
+/// inside its error estimate is uncertain (panda-like-7r's w_free), a failure under
+/// `--strict`. JUnit XML and SARIF agree with the table, and SARIF locates each
 /// finding at the requirement's line and column in the design file.
 #[test]
 fn check_judges_the_shipped_designs_as_their_requirements_say() {
@@ -47,7 +48,8 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
     assert!(designs.len() >= 5);
     // The verdict of each file at the resolution it states.
     let expected = |name: &str| match name {
-        "panda-like-7r.yaml" | "planar-2r-long.yaml" | "planar-3r.yaml" => "UNCERTAIN",
+        "panda-like-7r.yaml" => "UNCERTAIN",
+        "planar-2r-long.yaml" => "FAIL",
         _ => "PASS",
     };
     let dir = tempfile::tempdir().unwrap();
@@ -64,7 +66,7 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stdout}{stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
     let mut uncertain = 0;
     for d in &designs {
         let name = d.file_name().unwrap().to_str().unwrap();
@@ -77,27 +79,36 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
     }
     assert!(
         stdout.contains(&format!(
-            "{uncertain} uncertain, 0 failed requirements, 0 invalid"
+            "{uncertain} uncertain, 1 failed requirements, 0 invalid"
         )),
         "{stdout}"
     );
-    // One annotatable line per finding: file:line:column: warning: ...
+    // One annotatable line per finding: file:line:column: warning|error: ...
     let finding = stderr
         .lines()
-        .find(|l| l.contains("warning: requirement reach_behind_area(wall) >= 1.4 uncertain"))
+        .find(|l| l.contains("warning: requirement w_free >= 1.2 uncertain"))
+        .expect("a one-line message");
+    assert!(finding.starts_with(&format!(
+        "{}:",
+        repo("designs/panda-like-7r.yaml").display()
+    )));
+    let failed = stderr
+        .lines()
+        .find(|l| l.contains("error: requirement reach_behind_area(wall) >= 1.4"))
         .expect("a one-line message");
     assert!(
-        finding.starts_with(&format!(
+        failed.starts_with(&format!(
             "{}:",
             repo("designs/planar-2r-long.yaml").display()
-        )) || finding.starts_with(&format!("{}:", repo("designs/planar-3r.yaml").display()))
+        )),
+        "{failed}"
     );
-    // JUnit: uncertain requirements are skipped with a message, nothing failed.
+    // JUnit: uncertain requirements are skipped with a message, the failed one fails.
     let xml = std::fs::read_to_string(&junit).unwrap();
     let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
     let root = doc.root_element();
     assert_eq!(root.tag_name().name(), "testsuites");
-    assert_eq!(root.attribute("failures"), Some("0"));
+    assert_eq!(root.attribute("failures"), Some("1"));
     assert_eq!(root.attribute("errors"), Some("0"));
     let suites: Vec<_> = root
         .children()
@@ -118,15 +129,20 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
             .iter()
             .all(|n| n.attribute("message").unwrap().contains("uncertain"))
     );
-    // SARIF: one warning per uncertain requirement, at its line and column.
+    // SARIF: a warning per uncertain requirement and an error per failed one, each at its
+    // line and column.
     let log: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&sarif).unwrap()).unwrap();
     assert_eq!(log["version"], "2.1.0");
     let results = log["runs"][0]["results"].as_array().unwrap();
-    assert_eq!(results.len(), table_uncertain);
+    assert_eq!(results.len(), table_uncertain + 1);
     for r in results {
-        assert_eq!(r["level"], "warning");
-        assert_eq!(r["ruleId"], "redarm/requirement-uncertain");
+        let (level, rule) = (r["level"].as_str().unwrap(), r["ruleId"].as_str().unwrap());
+        assert!(
+            (level, rule) == ("warning", "redarm/requirement-uncertain")
+                || (level, rule) == ("error", "redarm/requirement-failed"),
+            "{level} {rule}"
+        );
         let loc = &r["locations"][0]["physicalLocation"];
         let file = loc["artifactLocation"]["uri"].as_str().unwrap();
         let line = loc["region"]["startLine"].as_u64().unwrap() as usize;
@@ -159,7 +175,7 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
     assert_eq!(strict.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&strict.stdout).contains(&format!(
         "FAIL {}",
-        repo("designs/planar-3r.yaml").display()
+        repo("designs/panda-like-7r.yaml").display()
     )));
 }
 
