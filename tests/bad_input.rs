@@ -566,3 +566,132 @@ fn report_extension() {
     );
     assert!(!d.path().join("c.pdf").exists());
 }
+
+/// Likely unit mistakes are accepted with a warning that gives the location: links over
+/// 20 m, revolute limits beyond 4 pi in a radian field, an obstacle out of reach.
+#[test]
+fn unit_mistakes_warn_with_locations() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "mm.yaml",
+        &format!(
+            "{PLANAR}    - {{ length: 800 }}\n    - {{ length: 1.0, limits: {{ lower: -160, upper: 160 }} }}\n"
+        ),
+    );
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .arg("check")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("{}:4:7: warning: a link of 800 m", f.display())),
+        "{err}"
+    );
+    assert!(
+        err.contains(&format!(
+            "{}:5:7: warning: lower limit -160 rad is beyond 4 pi",
+            f.display()
+        )),
+        "{err}"
+    );
+    let scene = write(
+        d.path(),
+        "far.yaml",
+        "name: far\nplanar:\n  - name: far\n    shape: { type: box, size: [1, 1] }\n    pose: { xy: [1200, 0] }\n",
+    );
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args([
+            "eval",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/designs/planar-3r.yaml"),
+            "--resolution",
+            "8",
+            "--obstacles",
+        ])
+        .arg(&scene)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!(
+            "{}:3:5: warning: obstacle `far` is 1199.5000 m from the base",
+            scene.display()
+        )),
+        "{err}"
+    );
+}
+
+/// Study sizes are refused before anything is allocated: designs per study, Sobol
+/// dimensions and seed, worker threads.
+#[test]
+fn study_resource_limits() {
+    let d = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let base = std::fs::read_to_string(format!("{root}/designs/study-planar-wall.yaml"))
+        .unwrap()
+        .replace(
+            "base: planar-3r.yaml",
+            &format!("base: {root}/designs/planar-3r.yaml"),
+        )
+        .replace(
+            "[../obstacles/wall.yaml]",
+            &format!("[{root}/obstacles/wall.yaml]"),
+        );
+    let line = base
+        .lines()
+        .position(|l| l.starts_with("sampler:"))
+        .unwrap() as u64
+        + 1;
+    let out = d.path().join("out");
+    for (i, (from, to, phrase)) in [
+        (
+            "count: 256",
+            "count: 1000000000",
+            "a study samples at most 1000000 designs",
+        ),
+        (
+            "count: 256",
+            "count: 18446744073709551615",
+            "a study samples at most 1000000 designs",
+        ),
+        (
+            "seed: 7",
+            "seed: 4294967303",
+            "the Sobol sampler's seed is 0 to 4294967295",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        assert!(base.contains(from), "the shipped study changed: {from}");
+        let s = write(d.path(), &format!("s{i}.yaml"), &base.replace(from, to));
+        rejected(
+            &["study", s.to_str().unwrap(), "--out", out.to_str().unwrap()],
+            &s,
+            line,
+            10,
+            phrase,
+        );
+    }
+    let s = write(d.path(), "ok.yaml", &base);
+    let r = Command::cargo_bin("redarm")
+        .unwrap()
+        .args([
+            "study",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "20000",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("expected a thread count from 1 to 1024"));
+    assert!(!out.exists(), "nothing written");
+}

@@ -111,3 +111,16 @@ pub fn bytes(text: &str) -> Result<u64, CliError> {
             ))
         })
 }
+
+/// Worker threads at most (`--threads`).
+pub const MAX_THREADS: usize = 1024;
+
+/// `--threads T`: 1 to [`MAX_THREADS`], refused before any pool is started.
+pub(super) fn thread_count(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(t) if (1..=MAX_THREADS).contains(&t) => Ok(t),
+        _ => Err(format!(
+            "expected a thread count from 1 to {MAX_THREADS}, found `{text}`"
+        )),
+    }
+}

@@ -89,6 +89,9 @@ pub fn run(a: &CheckArgs) -> Result<ExitCode, CliError> {
             )
         };
         println!("{verdict} {name}: {}{tally}", check.summary);
+        for note in &check.notes {
+            eprintln!("{note}");
+        }
         for o in &check.outcomes {
             let r = &o.requirement;
             println!(

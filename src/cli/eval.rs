@@ -30,8 +30,8 @@ pub struct EvalArgs {
     /// Seed of the random IK starts (same seed, same output).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Worker threads (default: one per core); results do not depend on it.
-    #[arg(long, value_name = "T")]
+    /// Worker threads, 1 to 1024 (default: one per core); results do not depend on it.
+    #[arg(long, value_name = "T", value_parser = super::args::thread_count)]
     pub threads: Option<usize>,
     /// Refuse grids needing more memory than this (e.g. 512M, 4G; default: what is
     /// available).
@@ -52,7 +52,52 @@ pub(super) fn scene(robot: &Robot, files: &[PathBuf]) -> Result<(Vec<SceneDesc>,
         .map(|f| SceneDesc::read(f))
         .collect::<Result<Vec<_>, _>>()?;
     let scene = Scene::new(&descs, robot.space)?;
+    far_obstacle_warnings(robot, &descs, &scene);
     Ok((descs, scene))
+}
+
+/// A warning for every obstacle out of the arm's reach (every figure for it is zero):
+/// often a unit mistake in the scene.
+fn far_obstacle_warnings(robot: &Robot, descs: &[SceneDesc], scene: &Scene) {
+    let Some(reach) = robot.chain.reach() else {
+        return;
+    };
+    let base = robot.chain.base_point();
+    let radius = robot
+        .chain
+        .joints()
+        .iter()
+        .map(|j| j.radius)
+        .fold(0.0, f64::max);
+    let locations: Vec<&crate::spec::Location> = descs
+        .iter()
+        .flat_map(|d| -> Vec<&crate::spec::Location> {
+            match &d.obstacles {
+                crate::spec::scene::SceneObstacles::Planar(o) => {
+                    o.iter().map(|o| &o.location).collect()
+                }
+                crate::spec::scene::SceneObstacles::Spatial(o) => {
+                    o.iter().map(|o| &o.location).collect()
+                }
+            }
+        })
+        .collect();
+    for (k, o) in scene.obstacles().iter().enumerate() {
+        let nearest = (0..3)
+            .map(|i| base[i].clamp(o.lower[i], o.upper[i]) - base[i])
+            .map(|d| d * d)
+            .sum::<f64>()
+            .sqrt();
+        if nearest > reach + radius + o.margin {
+            let at = locations
+                .get(k)
+                .map_or_else(String::new, |l| format!("{l}: "));
+            eprintln!(
+                "{at}warning: obstacle `{}` is {nearest:.4} m from the base, beyond {}'s reach of {reach:.4} m: every figure for it is zero (a unit mistake?)",
+                o.name, robot.name
+            );
+        }
+    }
 }
 
 pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {

@@ -63,8 +63,8 @@ pub struct StudyArgs {
     /// Replace an earlier run (of this or another study) in the output directory.
     #[arg(long, conflicts_with = "resume")]
     pub force: bool,
-    /// Worker threads (default: one per core); results do not depend on it.
-    #[arg(long, value_name = "T")]
+    /// Worker threads, 1 to 1024 (default: one per core); results do not depend on it.
+    #[arg(long, value_name = "T", value_parser = super::args::thread_count)]
     pub threads: Option<usize>,
     /// Print a JSON summary instead of the results path.
     #[arg(long)]

@@ -71,6 +71,8 @@ pub struct DesignCheck {
     pub summary: String,
     /// One per requirement, in file order (empty when the file states none).
     pub outcomes: Vec<Outcome>,
+    /// Warnings from loading the design (likely unit mistakes), each with its location.
+    pub notes: Vec<String>,
 }
 
 impl DesignCheck {
@@ -79,6 +81,7 @@ impl DesignCheck {
         Self {
             summary,
             outcomes: Vec::new(),
+            notes: Vec::new(),
         }
     }
 }
@@ -93,7 +96,11 @@ pub fn check_design(file: &Path) -> Result<DesignCheck, CheckError> {
         robot.task.name(),
         robot.redundancy()
     );
-    let none = DesignCheck::summary_only;
+    let notes = robot.notes.clone();
+    let none = |summary| DesignCheck {
+        notes: notes.clone(),
+        ..DesignCheck::summary_only(summary)
+    };
     if is_urdf(file) {
         return Ok(none(summary));
     }
@@ -120,7 +127,11 @@ pub fn check_design(file: &Path) -> Result<DesignCheck, CheckError> {
     for o in &mut outcomes {
         o.unit = unit(o.requirement.figure, robot.space);
     }
-    Ok(DesignCheck { summary, outcomes })
+    Ok(DesignCheck {
+        summary,
+        outcomes,
+        notes,
+    })
 }
 
 /// The unit of a figure for an arm in `space`: `m^2` or `m^3` for measures, `m` for

@@ -459,6 +459,45 @@ fn translation(x: f64, y: f64, z: f64) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::identity())
 }
 
+/// Link lengths beyond this (m) draw a warning: millimetres written as metres?
+pub const SUSPICIOUS_LENGTH: f64 = 20.0;
+/// Revolute limits beyond this (rad) draw a warning: degrees written in a radian field?
+pub const SUSPICIOUS_ANGLE: f64 = 4.0 * std::f64::consts::PI;
+
+/// Warnings, with locations, for values that are valid but look like unit mistakes.
+pub fn unit_warnings(chain: &ChainDesc) -> Vec<String> {
+    let mut notes = Vec::new();
+    // Joint i's link runs to joint i + 1's origin (the last one's to the tool).
+    let mut links: Vec<(f64, &Location)> = chain
+        .joints
+        .windows(2)
+        .map(|w| (w[1].placement.translation.vector.norm(), &w[0].location))
+        .collect();
+    if let Some(last) = chain.joints.last() {
+        links.push((chain.tool.translation.vector.norm(), &last.location));
+    }
+    for (length, location) in links {
+        if length > SUSPICIOUS_LENGTH {
+            notes.push(format!(
+                "{location}: warning: a link of {length} m (over {SUSPICIOUS_LENGTH} m): lengths are in metres; were millimetres meant?"
+            ));
+        }
+    }
+    for j in &chain.joints {
+        if j.kind == JointKindDesc::Revolute {
+            for (side, v) in [("lower", j.limits.lower), ("upper", j.limits.upper)] {
+                if v.is_finite() && v.abs() > SUSPICIOUS_ANGLE {
+                    notes.push(format!(
+                        "{}: warning: {side} limit {v} rad is beyond 4 pi: radian fields take radians; were degrees meant (use {side}_deg)?",
+                        j.location
+                    ));
+                }
+            }
+        }
+    }
+    notes
+}
+
 impl PlanarArm {
     fn chain(&self, path: &Path, whole: &Location) -> Result<ChainDesc, SpecError> {
         if self.joints.is_empty() {
@@ -671,10 +710,14 @@ impl LoadedDesign {
             ));
         }
         if let Some(p) = &f.planar {
-            return Ok((p.value.chain(path, &at(path, &p.referenced))?, Vec::new()));
+            let chain = p.value.chain(path, &at(path, &p.referenced))?;
+            let notes = unit_warnings(&chain);
+            return Ok((chain, notes));
         }
         if let Some(s) = &f.spatial {
-            return Ok((s.value.chain(path, &at(path, &s.referenced))?, Vec::new()));
+            let chain = s.value.chain(path, &at(path, &s.referenced))?;
+            let notes = unit_warnings(&chain);
+            return Ok((chain, notes));
         }
         let u = f.urdf.as_ref().expect("one of three is set");
         let arm = &u.value;

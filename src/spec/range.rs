@@ -27,10 +27,19 @@ pub const MAX_MASS: f64 = 1e6;
 pub const MAX_INERTIA: f64 = 1e9;
 pub const MAX_GRAVITY: f64 = 1e3;
 
+/// A number as written by a person: plain when moderate, else in exponent form.
+fn compact(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 fn refuse(location: &Location, what: &str, v: f64, expected: &str) -> SpecError {
     SpecError::invalid(
         location.clone(),
-        format!("{what} is {v}: expected {expected}"),
+        format!("{what} is {}: expected {expected}", compact(v)),
     )
 }
 

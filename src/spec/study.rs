@@ -65,6 +65,10 @@ pub struct StudyFile {
 
 /// Limits on the optimiser's settings (refused beyond, with the location).
 pub const MAX_PARTICLES: usize = 1000;
+/// Designs per study at most (every sampler, grids included).
+pub const MAX_DESIGNS: usize = 1_000_000;
+/// Parameters of a Sobol study at most (the dimensions of its sequence).
+pub const MAX_SOBOL_DIMENSIONS: usize = 256;
 pub const MAX_ITERATIONS: u64 = 100_000;
 pub const MAX_EVALUATIONS: usize = 1_000_000;
 
@@ -368,6 +372,35 @@ impl StudyDesc {
                         "this sampler needs `count` (designs to sample, > 0)",
                     ));
                 }
+                if let Some(c) = s.value.count.filter(|&c| c > MAX_DESIGNS) {
+                    return Err(SpecError::invalid(
+                        loc(&s.referenced),
+                        format!(
+                            "count {c}: a study samples at most {MAX_DESIGNS} designs (split it into several studies)"
+                        ),
+                    ));
+                }
+            }
+        }
+        if s.value.kind == SamplerKind::Sobol {
+            if file.parameters.len() > MAX_SOBOL_DIMENSIONS {
+                return Err(SpecError::invalid(
+                    loc(&s.referenced),
+                    format!(
+                        "{} parameters: the Sobol sampler supports at most {MAX_SOBOL_DIMENSIONS}",
+                        file.parameters.len()
+                    ),
+                ));
+            }
+            if s.value.seed > u64::from(u32::MAX) {
+                return Err(SpecError::invalid(
+                    loc(&s.referenced),
+                    format!(
+                        "seed {}: the Sobol sampler's seed is 0 to {} (32 bits)",
+                        s.value.seed,
+                        u32::MAX
+                    ),
+                ));
             }
         }
         if let Some(o) = &file.optimiser {

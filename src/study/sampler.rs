@@ -8,8 +8,7 @@ use super::space::choices;
 use crate::model::joint_space::{rng, stream_seed};
 use crate::spec::study::{ParameterSpec, SamplerKind, SamplerSpec};
 
-/// Grids larger than this are refused.
-pub const MAX_DESIGNS: usize = 10_000_000;
+pub use crate::spec::study::MAX_DESIGNS;
 
 /// Number of designs the sampler yields.
 pub fn count(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<usize, String> {
