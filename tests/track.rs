@@ -318,13 +318,21 @@ fn track_cli_json_and_bad_paths() {
         "cost",
         "max_tracking_error",
         "min_sigma_min",
-        "min_clearance",
+        "min_det",
         "limit_violations",
         "trajectory",
     ] {
         assert!(v.get(k).is_some(), "no {k}");
     }
     assert_eq!(v["status"], "ok");
+    assert!(
+        v.get("min_clearance").is_none(),
+        "no obstacles, no clearance (not null)"
+    );
+    assert!(
+        !String::from_utf8_lossy(&out.stdout).contains("null"),
+        "no null anywhere"
+    );
     assert_eq!(v["cycles"].as_array().unwrap().len(), 2);
     assert!(
         v["cycles"][0]["drift"]

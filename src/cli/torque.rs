@@ -214,15 +214,38 @@ pub(super) fn document(robot: &Robot, path: &str, r: &TorqueResult) -> serde_jso
         "max_tracking_error_unit": "m",
         "int_qdot2": number(r.int_qdot2),
         "events": r.events.iter().map(|e| json!({"kind": e.kind.name(), "t": e.t, "detail": e.detail})).collect::<Vec<_>>(),
-        "global": r.global.as_ref().map(|g| json!({
-            "transcription_cost": number(g.transcription_cost),
-            "shooting_converged": g.shooting_converged,
-            "phi_ddot0": number(g.phi_ddot0),
-            "phi_dddot0": number(g.phi_dddot0),
-            "residual": number(g.residual),
-            "segments": g.segments,
-            "starts": g.starts.iter().map(|(m, c, s)| json!({"method": m.name(), "int_tau2": number(*c), "status": s})).collect::<Vec<_>>(),
-        })),
+        // Figures that do not exist (no residual when the shooting did not converge) are
+        // left out rather than written as null.
+        "global": r.global.as_ref().map(|g| {
+            let mut o = serde_json::Map::new();
+            for (k, v) in [
+                ("transcription_cost", g.transcription_cost),
+                ("phi_ddot0", g.phi_ddot0),
+                ("phi_dddot0", g.phi_dddot0),
+                ("residual", g.residual),
+            ] {
+                if v.is_finite() {
+                    o.insert(k.into(), json!(v));
+                }
+            }
+            o.insert("shooting_converged".into(), json!(g.shooting_converged));
+            o.insert("segments".into(), json!(g.segments));
+            o.insert(
+                "starts".into(),
+                g.starts
+                    .iter()
+                    .map(|(m, c, s)| {
+                        let mut e = json!({"method": m.name(), "status": s});
+                        if c.is_finite() {
+                            e["int_tau2"] = json!(c);
+                        }
+                        e
+                    })
+                    .collect::<Vec<_>>()
+                    .into(),
+            );
+            serde_json::Value::Object(o)
+        }),
         "samples": r.t.len(),
     })
 }

@@ -262,7 +262,9 @@ pub(super) fn document(
             json!({"status": "failed", "t": t, "message": message})
         }
     };
-    json!({
+    // Figures that do not apply (clearance without obstacles, slack without the QP, the
+    // determinant without the extended Jacobian) are left out rather than written as null.
+    let mut doc = json!({
         "design": robot.name,
         "path": path.name,
         "method": method,
@@ -293,7 +295,13 @@ pub(super) fn document(
             "position_error": r.samples.iter().map(|s| s.position_error).collect::<Vec<_>>(),
             "sigma_min": r.samples.iter().map(|s| s.sigma_min).collect::<Vec<_>>(),
         },
-    })
+    });
+    if let Some(o) = doc.as_object_mut() {
+        o.retain(|k, v| {
+            !(v.is_null() && matches!(k.as_str(), "min_clearance" | "min_det" | "max_slack"))
+        });
+    }
+    doc
 }
 
 pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {

@@ -163,7 +163,10 @@ pub struct ObstacleFom {
 /// Dexterity over W_free: the best sigma_min and manipulability per cell.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Dexterity {
+    /// None (left out of JSON) when no cell is collision-free: there is nothing to rank.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub sigma_min: Option<Stats>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub manipulability: Option<Stats>,
 }
 

@@ -9,6 +9,11 @@ use serde::Deserialize;
 
 use super::error::{Location, SpecError, read_text};
 
+/// Largest |q| of a sample (rad or m), |v| (rad/s or m/s) and |a| (rad/s^2 or m/s^2).
+pub const MAX_Q: f64 = 1e4;
+pub const MAX_V: f64 = 1e4;
+pub const MAX_A: f64 = 1e6;
+
 /// One configuration with optional velocity and acceleration.
 #[derive(Debug, Clone, Deserialize)]
 pub struct Sample {
@@ -51,6 +56,22 @@ pub fn read_samples(path: &Path, dof: usize) -> Result<Vec<Sample>, SpecError> {
                         vec.len()
                     ),
                 ));
+            }
+            // Physical magnitudes only: beyond them the torques and poses overflow.
+            let (max, unit) = match key {
+                "q" => (MAX_Q, "rad or m"),
+                "v" => (MAX_V, "rad/s or m/s"),
+                _ => (MAX_A, "rad/s^2 or m/s^2"),
+            };
+            for (j, &x) in vec.into_iter().flatten().enumerate() {
+                super::range::magnitude(
+                    x,
+                    max,
+                    false,
+                    &format!("sample {i}: `{key}`[{j}]"),
+                    unit,
+                    &Location::start(path),
+                )?;
             }
         }
     }
