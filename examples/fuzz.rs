@@ -6,7 +6,8 @@
 //!
 //!     cargo build --release && cargo run --release --example fuzz -- [SECONDS_PER_TARGET] [TARGET...]
 //!
-//! `fuzz/run` does both. Deterministic for a given seed (`FUZZ_SEED`, default 1).
+//! `fuzz/run` does both. Deterministic for a given seed (`FUZZ_SEED`, default 1);
+//! `FUZZ_BIN` runs another binary.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -295,7 +296,8 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let seconds: f64 = args.first().and_then(|a| a.parse().ok()).unwrap_or(60.0);
     let only: Vec<&String> = args.iter().skip(1).collect();
-    let bin = root().join("target/release/redarm");
+    let bin = std::env::var_os("FUZZ_BIN")
+        .map_or_else(|| root().join("target/release/redarm"), PathBuf::from);
     if !bin.exists() {
         eprintln!("build the release binary first: cargo build --release");
         std::process::exit(2);
