@@ -242,7 +242,19 @@ fn write_report(
     for (name, svg) in &r.svgs {
         output::write_atomic(&dir.join(name), svg.as_bytes())?;
     }
-    output::write_atomic(out, r.text.as_bytes())?;
+    // HTML is one self-contained file: every plot inline.
+    let text = if html {
+        report::study::inline_images(&r.text, |name| {
+            r.svgs
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, svg)| svg.clone())
+                .or_else(|| std::fs::read_to_string(dir.join(name)).ok())
+        })
+    } else {
+        r.text
+    };
+    output::write_atomic(out, text.as_bytes())?;
     eprintln!("wrote {} and {} plots", out.display(), r.svgs.len());
     Ok(())
 }

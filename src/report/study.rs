@@ -108,6 +108,8 @@ struct Section {
     columns: Vec<String>,
     ranking: Vec<Vec<String>>,
     front: Vec<Vec<String>>,
+    /// Every evaluated design, each cell as (shown text, sort key), errors as `± e`.
+    table: Vec<Vec<(String, String)>>,
     images: Vec<(String, String)>,
 }
 
@@ -207,6 +209,36 @@ pub fn render(
         if si == 0 {
             images.extend(extra_images.iter().cloned());
         }
+        let key = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
+        let table: Vec<Vec<(String, String)>> = ranked
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let mut c = vec![
+                    ((k + 1).to_string(), (k + 1).to_string()),
+                    (r.index.to_string(), r.index.to_string()),
+                ];
+                for p in &params {
+                    let v = r.parameters.get(p);
+                    let sort = match v {
+                        Some(Value::Real(x)) => format!("{x}"),
+                        Some(Value::Count(n)) => n.to_string(),
+                        _ => fmt_value(v),
+                    };
+                    c.push((fmt_value(v), sort));
+                }
+                c.push((fmt_num(r.score), key(r.score)));
+                for f in &figures {
+                    let v = r.figures.get(f).copied();
+                    let shown = match (v, r.errors.get(f)) {
+                        (Some(x), Some(e)) if *e > 0.0 => format!("{x:.4} ± {e:.4}"),
+                        _ => fmt_num(v),
+                    };
+                    c.push((shown, key(v)));
+                }
+                c
+            })
+            .collect();
         sections.push(Section {
             name: s.name().to_string(),
             designs: s.rows.len(),
@@ -221,6 +253,7 @@ pub fn render(
                 .map(|(k, r)| row_cells(k, r))
                 .collect(),
             front: front.iter().map(|&i| row_cells(i, ranked[i])).collect(),
+            table,
             columns,
             images,
         });
@@ -237,6 +270,31 @@ pub fn render(
         })
         .map_err(|e| PlotError(format!("template: {e}")))?;
     Ok(Rendered { text, svgs })
+}
+
+/// Replace each `<img src="NAME" alt="...">` whose SVG `lookup` knows by the SVG itself
+/// (without its XML prolog), so that an HTML report is one self-contained file.
+pub fn inline_images(html: &str, lookup: impl Fn(&str) -> Option<String>) -> String {
+    let mut out = String::with_capacity(html.len());
+    let mut rest = html;
+    while let Some(i) = rest.find("<img src=\"") {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + 10..];
+        let (Some(q), Some(end)) = (after.find('"'), after.find('>')) else {
+            out.push_str(&rest[i..]);
+            return out;
+        };
+        match lookup(&after[..q]) {
+            Some(svg) => {
+                let svg = svg.find("<svg").map_or(svg.as_str(), |k| &svg[k..]);
+                out.push_str(svg.trim_end());
+            }
+            None => out.push_str(&rest[i..i + 10 + end + 1]),
+        }
+        rest = &after[end + 1..];
+    }
+    out.push_str(rest);
+    out
 }
 
 const MARKDOWN: &str = r#"{% for s in sections %}# Study `{{ s.name }}`
@@ -262,21 +320,61 @@ const MARKDOWN: &str = r#"{% for s in sections %}# Study `{{ s.name }}`
 {% endfor %}"#;
 
 const HTML: &str = r#"<!doctype html>
-<html><head><meta charset="utf-8"><title>redarm report</title>
-<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}figure{display:inline-block;margin:4px}figcaption{font-size:12px;text-align:center}</style>
+<html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width, initial-scale=1"><title>redarm report</title>
+<style>
+body{font-family:sans-serif;margin:1.5em;max-width:1320px}
+.scroll{overflow-x:auto;max-height:70vh;overflow-y:auto;border:1px solid #ddd}
+table{border-collapse:collapse;font-size:12px}
+td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
+th{background:#f4f4f4;position:sticky;top:0;cursor:pointer}
+th[data-dir="asc"]::after{content:" \25B2"}th[data-dir="desc"]::after{content:" \25BC"}
+tr:hover td{background:#eef5ff}
+figure{display:inline-block;margin:4px;vertical-align:top}
+figure svg{width:420px;height:auto}
+figcaption{font-size:12px;text-align:center}
+input{margin:6px 0;padding:3px;width:20em}
+</style>
 </head><body>
 {% for s in sections %}<h1>Study <code>{{ s.name }}</code></h1>
-<p>{{ s.designs }} designs: {{ s.ok }} evaluated, {{ s.infeasible }} infeasible, {{ s.failed }} failed or invalid.</p>
+<p>{{ s.designs }} designs: {{ s.ok }} evaluated, {{ s.infeasible }} infeasible, {{ s.failed }} failed or invalid. Click a column to sort; type to filter.</p>
 <h2>Ranking (best score first)</h2>
-<table><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr>
-{% for r in s.ranking %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
-{% endfor %}</table>
+<input type="search" placeholder="filter designs" data-table="rank{{ loop.index0 }}" oninput="filterRows(this)">
+<div class="scroll"><table class="sortable" id="rank{{ loop.index0 }}"><thead><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
+<tbody>{% for r in s.table %}<tr>{% for c in r %}<td data-v="{{ c[1] }}">{{ c[0] }}</td>{% endfor %}</tr>
+{% endfor %}</tbody></table></div>
 {% if s.front %}<h2>Pareto front</h2>
-<table><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr>
-{% for r in s.front %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
-{% endfor %}</table>{% endif %}
+<div class="scroll"><table><thead><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
+<tbody>{% for r in s.front %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
+{% endfor %}</tbody></table></div>{% endif %}
 <h2>Plots</h2>
 {% for img in s.images %}<figure><img src="{{ img[0] }}" alt="{{ img[1] }}"><figcaption>{{ img[1] }}</figcaption></figure>
 {% endfor %}{% endfor %}
+<script>
+function sortTable(t, i, dir) {
+  var body = t.tBodies[0], rows = Array.prototype.slice.call(body.rows);
+  rows.sort(function (a, b) {
+    var x = a.cells[i].getAttribute("data-v"), y = b.cells[i].getAttribute("data-v");
+    var fx = parseFloat(x), fy = parseFloat(y);
+    var c = (isNaN(fx) || isNaN(fy)) ? String(x).localeCompare(String(y)) : fx - fy;
+    return dir === "asc" ? c : -c;
+  });
+  rows.forEach(function (r) { body.appendChild(r); });
+  Array.prototype.forEach.call(t.tHead.rows[0].cells, function (h, k) { h.setAttribute("data-dir", k === i ? dir : ""); });
+}
+function filterRows(input) {
+  var q = input.value.toLowerCase(), t = document.getElementById(input.getAttribute("data-table"));
+  Array.prototype.forEach.call(t.tBodies[0].rows, function (r) { r.style.display = r.textContent.toLowerCase().indexOf(q) >= 0 ? "" : "none"; });
+}
+Array.prototype.forEach.call(document.querySelectorAll("table.sortable"), function (t) {
+  Array.prototype.forEach.call(t.tHead.rows[0].cells, function (th, i) {
+    th.addEventListener("click", function () { sortTable(t, i, th.getAttribute("data-dir") === "asc" ? "desc" : "asc"); });
+  });
+});
+// #sort=COLUMN-asc|desc sorts the first ranking on load (a link can share a view).
+(function () {
+  var m = /sort=(\d+)-(asc|desc)/.exec(location.hash), t = document.querySelector("table.sortable");
+  if (m && t) { sortTable(t, parseInt(m[1], 10), m[2]); }
+})();
+</script>
 </body></html>
 "#;
