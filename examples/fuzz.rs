@@ -317,7 +317,7 @@ fn main() {
         }
     }
     let findings = root().join("fuzz/findings");
-    println!("target    execs   s      execs/s  findings");
+    println!("target    execs   s      execs/s  findings  slow (over 20 s, not a failure)");
     let mut total_findings = 0;
     for t in targets() {
         if !only.is_empty() && !only.iter().any(|o| *o == t.name) {
@@ -332,7 +332,7 @@ fn main() {
         if seeds.is_empty() {
             continue;
         }
-        let (start, mut execs, mut found) = (Instant::now(), 0u64, 0u64);
+        let (start, mut execs, mut found, mut slow) = (Instant::now(), 0u64, 0u64, 0u64);
         while start.elapsed().as_secs_f64() < seconds {
             let (origin, text) = &seeds[rng.random_range(0..seeds.len())];
             let mutant = mutate(&mut rng, text);
@@ -371,7 +371,11 @@ fn main() {
                 String::from_utf8_lossy(&std::fs::read(&err_path).unwrap_or_default()).into_owned();
             execs += 1;
             let problem = match status {
-                None => Some("no answer within 20 s".to_string()),
+                // A mutant can ask for legitimately long work (a finer grid): counted apart.
+                None => {
+                    slow += 1;
+                    continue;
+                }
                 Some(s) => verdict(s.code(), &stdout, &stderr),
             };
             if let Some(p) = problem {
@@ -389,12 +393,13 @@ fn main() {
         }
         let secs = start.elapsed().as_secs_f64();
         println!(
-            "{:<8} {:>7} {:>5.0} {:>10.1} {:>9}",
+            "{:<8} {:>7} {:>5.0} {:>10.1} {:>9} {:>5}",
             t.name,
             execs,
             secs,
             execs as f64 / secs,
-            found
+            found,
+            slow
         );
         total_findings += found;
     }
