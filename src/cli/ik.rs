@@ -154,16 +154,37 @@ pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
         }
         output::print_json(&doc)?;
     } else {
+        let r = robot.dof() as isize - goal.dim() as isize;
+        let what = if r == 0 {
+            "posture"
+        } else {
+            "self-motion component"
+        };
         println!(
-            "{}: {} solution{} for {target} (r = {})",
+            "{}: {} {what}{} for {target} (r = {r})",
             robot.name,
             reps.len(),
             if reps.len() == 1 { "" } else { "s" },
-            robot.dof() as isize - goal.dim() as isize
         );
+        if r > 0 {
+            println!(
+                "  (r = {r}: each solution below is one configuration on a distinct {r}-dimensional self-motion component)"
+            );
+        }
+        let units: Vec<&str> = robot
+            .chain
+            .joints()
+            .iter()
+            .map(|j| if j.kind == crate::model::JointKind::Prismatic { "m" } else { "rad" })
+            .collect();
+        let unit = if units.iter().all(|u| *u == "rad") {
+            "rad".to_string()
+        } else {
+            units.join(", ")
+        };
         for (k, p) in reps.iter().enumerate() {
             let q: Vec<String> = p.q.iter().map(|v| format!("{v:8.4}")).collect();
-            println!("  {k}: q [{}]  sigma_min {:.4}", q.join(" "), p.sigma_min);
+            println!("  {k}: q [{}] ({unit})  sigma_min {:.4}", q.join(" "), p.sigma_min);
         }
     }
     Ok(ExitCode::SUCCESS)
