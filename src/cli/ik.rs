@@ -175,7 +175,13 @@ pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
             .chain
             .joints()
             .iter()
-            .map(|j| if j.kind == crate::model::JointKind::Prismatic { "m" } else { "rad" })
+            .map(|j| {
+                if j.kind == crate::model::JointKind::Prismatic {
+                    "m"
+                } else {
+                    "rad"
+                }
+            })
             .collect();
         let unit = if units.iter().all(|u| *u == "rad") {
             "rad".to_string()
@@ -184,7 +190,11 @@ pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
         };
         for (k, p) in reps.iter().enumerate() {
             let q: Vec<String> = p.q.iter().map(|v| format!("{v:8.4}")).collect();
-            println!("  {k}: q [{}] ({unit})  sigma_min {:.4}", q.join(" "), p.sigma_min);
+            println!(
+                "  {k}: q [{}] ({unit})  sigma_min {:.4}",
+                q.join(" "),
+                p.sigma_min
+            );
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 pub struct Progress {
     bar: Option<ProgressBar>,
     what: String,
+    start: std::time::Instant,
     last_tenth: Mutex<usize>,
 }
 
@@ -28,19 +29,36 @@ impl Progress {
             bar,
             what: what.to_string(),
             last_tenth: Mutex::new(0),
+            start: std::time::Instant::now(),
         }
     }
 
     /// `done` of `total` finished (callable from any thread).
     pub fn update(&self, done: usize, total: usize) {
         match &self.bar {
-            Some(b) => b.set_position(done as u64),
+            Some(b) => {
+                // The total is known only once the work starts (grid lines, designs).
+                if b.length() != Some(total as u64) {
+                    b.set_length(total as u64);
+                }
+                b.set_position(done as u64);
+            }
             None => {
                 let tenth = done * 10 / total.max(1);
                 let mut last = self.last_tenth.lock().unwrap_or_else(|e| e.into_inner());
                 if tenth > *last {
                     *last = tenth;
-                    eprintln!("{}: {}%", self.what, tenth * 10);
+                    let elapsed = self.start.elapsed().as_secs_f64();
+                    let left = elapsed * (total.saturating_sub(done)) as f64 / done.max(1) as f64;
+                    if done < total {
+                        eprintln!(
+                            "{}: {}% ({done}/{total}, about {left:.0} s left)",
+                            self.what,
+                            tenth * 10
+                        );
+                    } else {
+                        eprintln!("{}: 100% ({total}/{total})", self.what);
+                    }
                 }
             }
         }
