@@ -695,3 +695,49 @@ fn study_resource_limits() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("expected a thread count from 1 to 1024"));
     assert!(!out.exists(), "nothing written");
 }
+
+/// Obstacles per scene and fixed integration steps per motion are bounded, and refused
+/// with what the limit is before any work starts.
+#[test]
+fn scene_and_motion_limits() {
+    let d = tempfile::tempdir().unwrap();
+    let many = "  - { name: o, shape: { type: circle, radius: 0.1 }, pose: { xy: [5, 5] } }\n"
+        .repeat(10_001);
+    let scene = write(
+        d.path(),
+        "many.yaml",
+        &format!("name: many\nplanar:\n{many}"),
+    );
+    let root = env!("CARGO_MANIFEST_DIR");
+    rejected(
+        &[
+            "eval",
+            &format!("{root}/designs/planar-3r.yaml"),
+            "--obstacles",
+            scene.to_str().unwrap(),
+        ],
+        &scene,
+        3,
+        3,
+        "a scene holds at most 10000",
+    );
+    for cmd in [
+        vec!["torque", "--method", "qp", "--control-step", "1e-9"],
+        vec!["track", "--method", "qp", "--control-step", "1e-9"],
+    ] {
+        let out = Command::cargo_bin("redarm")
+            .unwrap()
+            .args(&cmd[..1])
+            .arg(format!("{root}/designs/planar-3r.yaml"))
+            .args(["--path", &format!("{root}/designs/paths/line-3r.yaml")])
+            .args(&cmd[1..])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{cmd:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr)
+                .contains("steps over the 1.000000 s motion; at most 1e8"),
+            "{cmd:?}"
+        );
+    }
+}

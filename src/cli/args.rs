@@ -124,3 +124,23 @@ pub(super) fn thread_count(text: &str) -> Result<usize, String> {
         )),
     }
 }
+
+/// Fixed integration steps along a whole motion at most (duration x cycles / step).
+pub const MAX_STEPS: f64 = 1e8;
+
+/// Refuse a fixed-step motion of more than [`MAX_STEPS`] steps before it starts.
+pub(super) fn check_steps(
+    duration: f64,
+    cycles: usize,
+    step: f64,
+    flag: &str,
+) -> Result<(), CliError> {
+    let steps = duration * cycles.max(1) as f64 / step;
+    if steps > MAX_STEPS {
+        return Err(CliError::Usage(format!(
+            "{flag} {step}: {steps:.3e} steps over the {:.6} s motion; at most {MAX_STEPS:e} (raise the step)",
+            duration * cycles.max(1) as f64
+        )));
+    }
+    Ok(())
+}

@@ -151,6 +151,14 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     let (robot, path, q0, _scene) = setup(&a.path)?;
     let methods = methods(a)?;
     let opts = options(a)?;
+    if methods.contains(&Method::Qp) {
+        super::args::check_steps(
+            path.duration,
+            path.cycles,
+            opts.control_step,
+            "--control-step",
+        )?;
+    }
     let qdot0 = vec![0.0; robot.dof()];
     if let Some(text) = &a.sweep {
         let lengths = numbers("--sweep", text)?;

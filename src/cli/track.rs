@@ -307,6 +307,16 @@ pub(super) fn document(
 pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {
     let (robot, path, q0, scene) = setup(&a.path)?;
     let opts = options(a, &robot)?;
+    let cycles = opts.cycles.unwrap_or(path.cycles);
+    match opts.integrator {
+        Some(Integrator::Euler { step } | Integrator::Rk4 { step }) => {
+            super::args::check_steps(path.duration, cycles, step, "--step")?
+        }
+        None if opts.resolve.method == crate::resolve::Method::Qp => {
+            super::args::check_steps(path.duration, cycles, opts.control_step, "--control-step")?
+        }
+        _ => {}
+    }
     let scene_ref = (!scene.is_empty()).then_some(&scene);
     let result =
         track(&robot, &path, &q0, &opts, scene_ref).map_err(|e| CliError::Usage(e.to_string()))?;

@@ -171,6 +171,9 @@ pub struct SceneDesc {
     pub obstacles: SceneObstacles,
 }
 
+/// Obstacles per scene file at most.
+pub const MAX_OBSTACLES: usize = 10_000;
+
 impl SceneDesc {
     /// Read and validate a scene file.
     pub fn read(path: &Path) -> Result<Self, SpecError> {
@@ -192,6 +195,24 @@ impl SceneDesc {
                 return Err(SpecError::invalid(
                     Location::start(path),
                     "expected `planar:` or `spatial:` with a list of obstacles",
+                ));
+            }
+            (Some(p), _) if p.value.len() > MAX_OBSTACLES => {
+                return Err(SpecError::invalid(
+                    at(path, &p.referenced),
+                    format!(
+                        "{} obstacles: a scene holds at most {MAX_OBSTACLES} (split it into several scene files)",
+                        p.value.len()
+                    ),
+                ));
+            }
+            (_, Some(sp)) if sp.value.len() > MAX_OBSTACLES => {
+                return Err(SpecError::invalid(
+                    at(path, &sp.referenced),
+                    format!(
+                        "{} obstacles: a scene holds at most {MAX_OBSTACLES} (split it into several scene files)",
+                        sp.value.len()
+                    ),
                 ));
             }
             (Some(p), None) => SceneObstacles::Planar(
