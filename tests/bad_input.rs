@@ -741,3 +741,25 @@ fn scene_and_motion_limits() {
         );
     }
 }
+
+/// The memory check honours the process's own limit (an address-space rlimit), not only
+/// what the machine has free.
+#[test]
+fn memory_check_honours_the_rlimit() {
+    let bin = assert_cmd::cargo::cargo_bin("redarm");
+    let out = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 400000; exec {} eval {}/designs/planar-3r.yaml --resolution 3000",
+            bin.display(),
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("more than the 409600000 bytes allowed"),
+        "{err}"
+    );
+}

@@ -150,16 +150,41 @@ impl Grid {
     }
 }
 
-/// Memory this machine has available for results: MemAvailable from /proc/meminfo, or
-/// 4 GiB where that cannot be read.
+/// Memory available for results: the least of MemAvailable (/proc/meminfo), the
+/// process's address-space rlimit and its cgroup's memory limit less its usage; 4 GiB
+/// where none can be read.
 pub fn available_memory() -> u64 {
-    std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("MemAvailable:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|kb| kb.parse::<u64>().ok())
-        })
-        .map_or(4 << 30, |kb| kb * 1024)
+    let read = |p: &str| std::fs::read_to_string(p).ok();
+    let mem_available = read("/proc/meminfo").and_then(|t| {
+        t.lines()
+            .find(|l| l.starts_with("MemAvailable:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|kb| kb.parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    // The process's own limits: its address-space rlimit and its cgroup's memory limit
+    // (v2, else v1) less what the cgroup already uses.
+    let rlimit = read("/proc/self/limits").and_then(|t| {
+        t.lines()
+            .find(|l| l.starts_with("Max address space"))
+            .and_then(|l| l.split_whitespace().nth(3))
+            .and_then(|v| v.parse::<u64>().ok())
+    });
+    let number = |p: &str| read(p).and_then(|t| t.trim().parse::<u64>().ok());
+    let cgroup = number("/sys/fs/cgroup/memory.max")
+        .map(|max| max.saturating_sub(number("/sys/fs/cgroup/memory.current").unwrap_or(0)))
+        .or_else(|| {
+            number("/sys/fs/cgroup/memory/memory.limit_in_bytes")
+                .filter(|&l| l < 1 << 60)
+                .map(|l| {
+                    l.saturating_sub(
+                        number("/sys/fs/cgroup/memory/memory.usage_in_bytes").unwrap_or(0),
+                    )
+                })
+        });
+    [mem_available, rlimit, cgroup]
+        .into_iter()
+        .flatten()
+        .min()
+        .unwrap_or(4 << 30)
 }
