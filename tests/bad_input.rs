@@ -763,3 +763,37 @@ fn memory_check_honours_the_rlimit() {
         "{err}"
     );
 }
+
+/// A report that cannot be written completely leaves none of its files behind (here the
+/// report file itself cannot be created, after its plots were written).
+#[test]
+fn failed_report_leaves_no_partial_files() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("r.md");
+    std::fs::create_dir(&out).unwrap();
+    let r = Command::cargo_bin("redarm")
+        .unwrap()
+        .args([
+            "report",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/reports/study-planar-wall"),
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        r.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let left: Vec<_> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        left,
+        vec![std::ffi::OsString::from("r.md")],
+        "only the directory that was there"
+    );
+}

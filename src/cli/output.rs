@@ -42,6 +42,39 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
     })
 }
 
+/// Several files written as one: each atomically, and on the first failure the files this
+/// set created are removed again (files it replaced keep their new content), so that a
+/// full disk leaves no partial report behind.
+#[derive(Default)]
+pub struct FileSet {
+    created: Vec<std::path::PathBuf>,
+}
+
+impl FileSet {
+    pub fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+        let existed = path.exists();
+        match write_atomic(path, bytes) {
+            Ok(()) => {
+                if !existed {
+                    self.created.push(path.to_path_buf());
+                }
+                Ok(())
+            }
+            Err(e) => {
+                self.rollback();
+                Err(e)
+            }
+        }
+    }
+
+    /// Remove every file this set created.
+    pub fn rollback(&mut self) {
+        for p in self.created.drain(..) {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
 /// A matrix as row-major nested arrays.
 pub fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
     m: &nalgebra::Matrix<f64, R, C, S>,

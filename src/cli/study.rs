@@ -239,8 +239,9 @@ fn write_report(
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     let r = report::study::render(studies, &format!("{stem}-"), html, extra)?;
+    let mut files = output::FileSet::default();
     for (name, svg) in &r.svgs {
-        output::write_atomic(&dir.join(name), svg.as_bytes())?;
+        files.write(&dir.join(name), svg.as_bytes())?;
     }
     // HTML is one self-contained file: every plot inline.
     let text = if html {
@@ -254,7 +255,7 @@ fn write_report(
     } else {
         r.text
     };
-    output::write_atomic(out, text.as_bytes())?;
+    files.write(out, text.as_bytes())?;
     eprintln!("wrote {} and {} plots", out.display(), r.svgs.len());
     Ok(())
 }
