@@ -163,3 +163,37 @@ fn panda_self_motion_stays_on_the_goal() {
         }
     }
 }
+
+/// For r > 1 the output lists exactly the components it counts: one random walk per
+/// component, each from its own IK solution, in text and JSON.
+#[test]
+fn sampled_components_are_listed_as_counted() {
+    let out = common::redarm_cmd()
+        .args([
+            "selfmotion",
+            "designs/planar-4r.yaml",
+            "--point",
+            "1.0,0.5",
+            "--json",
+        ])
+        .current_dir(common::repo(""))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["redundancy"], 2);
+    let listed = v["self_motion"].as_array().unwrap();
+    assert!(!listed.is_empty());
+    assert_eq!(v["components"].as_u64().unwrap() as usize, listed.len());
+    for c in listed {
+        assert_eq!(c["sampled"], true);
+        assert!(
+            c["walk_length"].as_f64().unwrap() > 0.0,
+            "each walk moves along its component"
+        );
+    }
+}

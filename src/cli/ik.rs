@@ -89,15 +89,8 @@ pub fn run(a: &IkArgs) -> Result<ExitCode, CliError> {
                     .expect("a traced curve has points")
             })
             .collect(),
-        SelfMotion::Sampled { samples, .. } => {
-            // One per representative: the samples of walk k follow each other.
-            let per = samples.len() / sm.components().max(1);
-            samples
-                .iter()
-                .step_by(per.max(1))
-                .take(sm.components())
-                .collect()
-        }
+        // The start of each component's walk (its IK solution).
+        SelfMotion::Sampled { walks, .. } => walks.iter().filter_map(|w| w.first()).collect(),
     };
     let target = format!(
         "({})",

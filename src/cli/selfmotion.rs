@@ -102,12 +102,17 @@ pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
                 d
             })
             .collect(),
-        SelfMotion::Sampled { samples, .. } => {
-            let mut d = summarise(samples);
-            d["sampled"] = json!(true);
-            d["q"] = json!(samples.iter().map(|p| p.q.clone()).collect::<Vec<_>>());
-            vec![d]
-        }
+        // One entry per component counted: the random walk from its IK solution.
+        SelfMotion::Sampled { walks, .. } => walks
+            .iter()
+            .map(|w| {
+                let mut d = summarise(w);
+                d["sampled"] = json!(true);
+                d["walk_length"] = json!(w.last().map_or(0.0, |p| p.arc));
+                d["q"] = json!(w.iter().map(|p| p.q.clone()).collect::<Vec<_>>());
+                d
+            })
+            .collect(),
     };
     let closed_form = planar3r::lengths(&robot)
         .filter(|_| robot.task_dim() == 2)

@@ -270,13 +270,11 @@ fn curves<DB: DrawingBackend>(
             .map(|c| c.points.iter().map(|p| (p.arc, p.q.clone())).collect())
             .collect(),
         SelfMotion::Isolated(p) => p.iter().map(|p| vec![(0.0, p.q.clone())]).collect(),
-        SelfMotion::Sampled { samples, .. } => vec![
-            samples
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (i as f64, p.q.clone()))
-                .collect(),
-        ],
+        // One walk per component, against its joint-space arc length.
+        SelfMotion::Sampled { walks, .. } => walks
+            .iter()
+            .map(|w| w.iter().map(|p| (p.arc, p.q.clone())).collect())
+            .collect(),
     };
     let (mut lo, mut hi, mut smax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64);
     for g in &groups {
@@ -293,7 +291,7 @@ fn curves<DB: DrawingBackend>(
     }
     let pad = 0.05 * (hi - lo).max(1e-3);
     let xlabel = match sm {
-        SelfMotion::Sampled { .. } => "sample",
+        SelfMotion::Sampled { .. } => "joint-space arc length of the random walk",
         _ => "joint-space arc length",
     };
     let mut chart = ChartBuilder::on(area)
@@ -391,9 +389,11 @@ fn arms_panel<DB: DrawingBackend>(
             }
         }
         SelfMotion::Isolated(p) => arms.extend(p.iter().map(|p| p.q.clone())),
-        SelfMotion::Sampled { samples, .. } => {
-            let stride = (samples.len() / 12).max(1);
-            arms.extend(samples.iter().step_by(stride).map(|p| p.q.clone()));
+        SelfMotion::Sampled { walks, .. } => {
+            for w in walks {
+                let stride = (w.len() / 8).max(1);
+                arms.extend(w.iter().step_by(stride).map(|p| p.q.clone()));
+            }
         }
     }
     draw_arms(&mut chart, robot, &arms, projection)

@@ -28,10 +28,11 @@ pub enum SelfMotion {
     Isolated(Vec<TracePoint>),
     /// r = 1: one traced curve per component.
     Curves(Vec<Trace>),
-    /// r > 1: sampled configurations, each component represented by its IK solution.
+    /// r > 1: each component represented by its IK solution and sampled by a random
+    /// walk from it (`walks[k]` belongs to `representatives[k]`).
     Sampled {
         representatives: Vec<IkSolution>,
-        samples: Vec<TracePoint>,
+        walks: Vec<Vec<TracePoint>>,
     },
 }
 
@@ -58,7 +59,7 @@ impl SelfMotion {
         match self {
             SelfMotion::Isolated(p) => Box::new(p.iter()),
             SelfMotion::Curves(c) => Box::new(c.iter().flat_map(|c| c.points.iter())),
-            SelfMotion::Sampled { samples, .. } => Box::new(samples.iter()),
+            SelfMotion::Sampled { walks, .. } => Box::new(walks.iter().flatten()),
         }
     }
 
@@ -178,17 +179,20 @@ pub fn find_components(
         ),
         1 => SelfMotion::Curves(curves),
         _ => {
-            let mut samples = Vec::new();
-            for (i, rep) in solutions.iter().enumerate() {
-                let o = SampleOptions {
-                    seed: opts.sample.seed.wrapping_add(i as u64),
-                    ..opts.sample.clone()
-                };
-                samples.extend(sample(robot, goal, &rep.q, &o, &opts.trace, &mut s.trace));
-            }
+            let walks = solutions
+                .iter()
+                .enumerate()
+                .map(|(i, rep)| {
+                    let o = SampleOptions {
+                        seed: opts.sample.seed.wrapping_add(i as u64),
+                        ..opts.sample.clone()
+                    };
+                    sample(robot, goal, &rep.q, &o, &opts.trace, &mut s.trace)
+                })
+                .collect();
             SelfMotion::Sampled {
                 representatives: solutions,
-                samples,
+                walks,
             }
         }
     }
