@@ -279,3 +279,28 @@ fn extreme_weights_and_tiny_links() {
         assert_eq!(code, 2, "{err}");
     }
 }
+
+/// Found by `fuzz/run` (path target): a cycle of 1e-320 s made every velocity overflow and
+/// the track JSON full of null. Durations below a millisecond are refused.
+#[test]
+fn vanishing_path_duration_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("designs/paths/line-3r.yaml"))
+        .unwrap()
+        .replace("duration: 1.0", "duration: 1e-320");
+    let f = write(d.path(), "p.yaml", &text);
+    let (code, _, err) = handled(&[
+        "track",
+        "designs/planar-3r.yaml",
+        "--path",
+        s(&f),
+        "--method",
+        "pinv",
+        "--json",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("duration is 1e-320 s: expected 0.001 s to 1e6 s"),
+        "{err}"
+    );
+}

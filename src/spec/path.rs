@@ -39,6 +39,8 @@ pub const MAX_POINTS: usize = 100_000;
 pub const MAX_CYCLES: usize = 100_000;
 /// Longest duration of one cycle, s.
 pub const MAX_DURATION: f64 = 1e6;
+/// Shortest duration of one cycle, s (shorter ones overflow velocities and accelerations).
+pub const MIN_DURATION: f64 = 1e-3;
 
 /// The start configuration: `home` or a joint vector.
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -375,11 +377,11 @@ impl PathDesc {
         }
         let t = &file.timing;
         let tloc = at(path, &t.referenced);
-        if !(t.value.duration > 0.0 && t.value.duration <= MAX_DURATION) {
+        if !(t.value.duration >= MIN_DURATION && t.value.duration <= MAX_DURATION) {
             return Err(SpecError::invalid(
                 tloc,
                 format!(
-                    "duration is {} s: expected more than 0 and at most {MAX_DURATION} s",
+                    "duration is {:e} s: expected {MIN_DURATION} s to {MAX_DURATION:e} s",
                     t.value.duration
                 ),
             ));
