@@ -304,3 +304,21 @@ fn vanishing_path_duration_is_refused() {
         "{err}"
     );
 }
+
+/// Links of 1e-12 m (eval reported up to 57 components per cell) are below the physical
+/// range of lengths and refused with their location.
+#[test]
+fn sub_micron_links_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(
+        d.path(),
+        "t.yaml",
+        "name: t\nplanar:\n  joints:\n    - { length: 1e-12 }\n    - { length: 1e-12 }\n    - { length: 1e-12 }\n",
+    );
+    let (code, _, err) = handled(&["eval", s(&f), "--resolution", "8", "--json"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("t.yaml:4:17") && err.contains("expected a length from 1e-6 m to 1e4 m"),
+        "{err}"
+    );
+}
