@@ -277,14 +277,17 @@ fn verdict(status: Option<i32>, stdout: &str, stderr: &str) -> Option<String> {
         }
         return None;
     }
+    // A NaN or inf standing where a number stands (names echo the input and may hold any
+    // text, so only a token between separators counts).
     let bytes = stdout.as_bytes();
-    let word =
-        |b: u8| b.is_ascii_alphanumeric() || b == b'_' || b == b'"' || b == b'<' || b == b'>';
+    let opens = |c: u8| matches!(c, b' ' | b'\t' | b'\n' | b'[' | b'(' | b',' | b'=' | b'+');
+    let closes = |c: u8| matches!(c, b' ' | b'\t' | b'\n' | b']' | b')' | b',');
     for bad in ["NaN", "nan", "inf"] {
         for (i, _) in stdout.match_indices(bad) {
             let before = i.checked_sub(1).map(|j| bytes[j]);
             let after = bytes.get(i + bad.len()).copied();
-            if !before.is_some_and(word) && !after.is_some_and(word) {
+            let signed = before == Some(b'-') && (i < 2 || opens(bytes[i - 2]));
+            if (before.is_none_or(opens) || signed) && after.is_none_or(closes) {
                 return Some(format!("`{bad}` on stdout"));
             }
         }
