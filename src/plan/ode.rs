@@ -26,7 +26,6 @@ use nalgebra::DMatrix;
 
 use super::PlanError;
 use crate::dynamics::integrate::{Control, IntegrateError, Integrator, OdeScratch, integrate};
-use crate::kinematics::drift_from_frames;
 use crate::model::Robot;
 use crate::resolve::pinv::{apply, certified_solve};
 use crate::task::path::{PathSample, TaskPath};
@@ -324,22 +323,15 @@ impl<'a> Kinematics<'a> {
                 let (goal, s) = goal_at(self.robot, self.path, t);
                 self.task.linearise(self.robot, &goal, q);
                 let m = goal.dim();
-                let inv_l = self.task.inv_l();
-                let d = &self.task.data;
-                let drift = drift_from_frames(&self.robot.chain, &d.frames, &d.tool, qdot);
                 let mut a = [0.0; MAX_TASK];
-                for (i, &row) in goal.rows.iter().enumerate() {
-                    let scale = Goal::row_scale(row, inv_l);
-                    let (acc, vel) = if row < 3 {
-                        (s.acceleration[row], s.velocity[row])
-                    } else {
-                        (s.alpha[row - 3], s.omega[row - 3])
-                    };
-                    let jq: f64 = (0..n).map(|k| self.task.scaled[(i, k)] * qdot[k]).sum();
-                    a[i] = scale * (acc - drift[row])
-                        + self.kd * (scale * vel - jq)
-                        + self.kp * self.task.residual[i];
-                }
+                self.task.reference_acceleration(
+                    self.robot,
+                    &goal,
+                    &s,
+                    qdot,
+                    (self.kp, self.kd),
+                    &mut a[..m],
+                );
                 let (_, rest) = dy.split_at_mut(n);
                 let (qddot, _) = rest.split_at_mut(n);
                 apply(

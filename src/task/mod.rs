@@ -62,6 +62,37 @@ impl TaskScratch {
     }
 
     /// 1 / L.
+    /// The commanded task acceleration with PD feedback at the current linearisation
+    /// (`linearise` at q first), scaled rows: out_i = s_i (a_ref - Jdot qdot)_row
+    /// + kv (s_i v_ref - (J qdot)_i) + kp residual_i.
+    pub fn reference_acceleration(
+        &self,
+        robot: &Robot,
+        goal: &Goal,
+        sample: &path::PathSample,
+        qdot: &[f64],
+        (kp, kv): (f64, f64),
+        out: &mut [f64],
+    ) {
+        let d = &self.data;
+        let drift = crate::kinematics::drift_from_frames(&robot.chain, &d.frames, &d.tool, qdot);
+        let inv_l = self.inv_l();
+        for (i, &row) in goal.rows.iter().enumerate() {
+            let scale = Goal::row_scale(row, inv_l);
+            let (acc, vel) = if row < 3 {
+                (sample.acceleration[row], sample.velocity[row])
+            } else {
+                (sample.alpha[row - 3], sample.omega[row - 3])
+            };
+            let jq: f64 = qdot
+                .iter()
+                .enumerate()
+                .map(|(k, v)| self.scaled[(i, k)] * v)
+                .sum();
+            out[i] = scale * (acc - drift[row]) + kv * (scale * vel - jq) + kp * self.residual[i];
+        }
+    }
+
     pub fn inv_l(&self) -> f64 {
         self.inv_l
     }

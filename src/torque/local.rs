@@ -8,7 +8,6 @@ use nalgebra::{DMatrix, Vector3};
 use super::{Event, Method, Status, TorqueOptions, TorqueResult, Trouble};
 use crate::dynamics::integrate::{Control, IntegrateError, Integrator, OdeScratch, integrate};
 use crate::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
-use crate::kinematics::drift_from_frames;
 use crate::model::Robot;
 use crate::resolve::pinv::apply;
 use crate::task::path::{PathSample, TaskPath};
@@ -96,22 +95,8 @@ impl<'a> Accel<'a> {
     pub fn prepare(&mut self, t: f64, q: &[f64], qdot: &[f64], b: &mut [f64]) -> (f64, f64) {
         let (goal, s) = goal_at(self.robot, self.path, t);
         let res = self.task.linearise(self.robot, &goal, q);
-        let n = q.len();
-        let inv_l = self.task.inv_l();
-        let d = &self.task.data;
-        let drift = drift_from_frames(&self.robot.chain, &d.frames, &d.tool, qdot);
-        for (i, &row) in goal.rows.iter().enumerate() {
-            let scale = Goal::row_scale(row, inv_l);
-            let (acc, vel) = if row < 3 {
-                (s.acceleration[row], s.velocity[row])
-            } else {
-                (s.alpha[row - 3], s.omega[row - 3])
-            };
-            let jq: f64 = (0..n).map(|k| self.task.scaled[(i, k)] * qdot[k]).sum();
-            b[i] = scale * (acc - drift[row])
-                + self.kv * (scale * vel - jq)
-                + self.kp * self.task.residual[i];
-        }
+        self.task
+            .reference_acceleration(self.robot, &goal, &s, qdot, (self.kp, self.kv), b);
         inertia_matrix(&self.robot.chain, q, &mut self.crba, &mut self.h);
         let zeros = std::mem::take(&mut self.zeros);
         rnea(
