@@ -70,7 +70,7 @@ task:
   rpy_deg: [180, 0, 0]
 requirements:
   scenes: [../obstacles/table.yaml]
-  resolution: 16
+  resolution: 17
   figures:
     - { figure: w_free, min: 1.2 }
     - { figure: excluded, max: 0.5 }

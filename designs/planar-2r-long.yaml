@@ -12,7 +12,6 @@ task: { type: position }
 # as deep behind the wall as the 3R, but over less area). `redarm check` exits 1 on it.
 requirements:
   scenes: [../obstacles/wall.yaml]
-  resolution: 160
   figures:
     - { figure: w_free, min: 25.0 }
     - { figure: reach_behind_area, obstacle: wall, min: 1.4 }

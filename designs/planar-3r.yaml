@@ -21,7 +21,6 @@ home_deg: [0, 90, -90]
 task: { type: position }
 requirements:
   scenes: [../obstacles/wall.yaml]
-  resolution: 160
   figures:
     - { figure: w_free, min: 25.0 }
     - { figure: reach_behind_area, obstacle: wall, min: 1.4 }

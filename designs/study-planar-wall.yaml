@@ -21,5 +21,5 @@ pareto:
   - { figure: w_free, sense: max }
 constraints: { reach: { max: 3.6 } }
 sampler: { type: sobol, count: 256, seed: 7 }
-evaluation: { resolution: 48 }
+evaluation: { resolution: 25, tolerance: 2% }
 optimiser: { particles: 4, iterations: 400 }

@@ -21,9 +21,8 @@ pub struct EvalArgs {
     /// Scene files (YAML); obstacle names must be unique across them.
     #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
     pub obstacles: Vec<PathBuf>,
-    /// Cells per axis (default 128 for planar arms, 24 for spatial ones).
-    #[arg(long, value_name = "N")]
-    pub resolution: Option<usize>,
+    #[command(flatten)]
+    pub accuracy: AccuracyArgs,
     /// Threshold on sigma_min of singular_interior (unit-free).
     #[arg(long, default_value_t = crate::fom::DEFAULT_EPS, value_name = "E")]
     pub eps: f64,
@@ -43,6 +42,42 @@ pub struct EvalArgs {
     /// Directory for the SVG workspace maps.
     #[arg(long, value_name = "DIR")]
     pub svg: Option<PathBuf>,
+}
+
+/// How finely to evaluate: the coarsest lattice, the tolerance to refine to, the budget.
+#[derive(Debug, Clone, clap::Args)]
+pub struct AccuracyArgs {
+    /// Nodes per axis of the coarsest level (default 33 for planar arms, 17 for spatial
+    /// ones; at least 5).
+    #[arg(long, value_name = "N")]
+    pub resolution: Option<usize>,
+    /// Refine (doubling the nodes per axis) until every error estimate is within this:
+    /// `0.01` in the figure's unit (m^2, m^3, m), `1%` of W0 (of the reach for depths),
+    /// or `none` to evaluate at --resolution only [default: 0.2%].
+    #[arg(long, value_name = "TOL", value_parser = tolerance_arg)]
+    pub tolerance: Option<ToleranceArg>,
+    /// Never refine beyond this many nodes.
+    #[arg(long, value_name = "N", default_value_t = fom::DEFAULT_MAX_NODES)]
+    pub max_nodes: usize,
+}
+
+/// A `--tolerance` value: a tolerance, or none (no refinement).
+#[derive(Debug, Clone, Copy)]
+pub struct ToleranceArg(pub Option<fom::Tolerance>);
+
+fn tolerance_arg(s: &str) -> Result<ToleranceArg, String> {
+    fom::parse_tolerance(s).map(ToleranceArg)
+}
+
+impl AccuracyArgs {
+    /// Apply to `opts` for `robot`, with `tolerance` the default.
+    pub fn apply(&self, opts: &mut EvalOptions, robot: &Robot, tolerance: Option<fom::Tolerance>) {
+        opts.resolution = self
+            .resolution
+            .unwrap_or_else(|| fom::default_resolution(robot.space));
+        opts.tolerance = self.tolerance.map_or(tolerance, |t| t.0);
+        opts.max_nodes = self.max_nodes;
+    }
 }
 
 /// Read the scene files and build the collision scene for `robot`.
@@ -104,9 +139,6 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.design.design, a.design.tip.as_deref())?;
     let (descs, scene) = scene(&robot, &a.obstacles)?;
     let mut opts = EvalOptions {
-        resolution: a
-            .resolution
-            .unwrap_or_else(|| fom::default_resolution(robot.space)),
         eps: a.eps,
         seed: a.seed,
         threads: a.threads,
@@ -117,13 +149,28 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
         ..EvalOptions::default()
     };
     opts.search.ik.seed = a.seed;
+    a.accuracy
+        .apply(&mut opts, &robot, Some(fom::DEFAULT_TOLERANCE));
     let progress = Progress::new("eval", 1);
     let started = std::time::Instant::now();
     let e = fom::evaluate(&robot, &scene, &opts, &|d, t| progress.update(d, t))?;
     progress.finish();
     eprintln!(
-        "eval: {} cells in {:.2} s",
-        e.grid.len(),
+        "eval: {} nodes per axis ({}), {} self-motion searches in {:.2} s",
+        e.levels
+            .iter()
+            .map(|n| n.to_string())
+            .collect::<Vec<_>>()
+            .join(" -> "),
+        match (opts.tolerance, e.converged) {
+            (None, _) => "no refinement".to_string(),
+            (Some(t), true) => format!("every error within {t}"),
+            (Some(t), false) => format!(
+                "NOT every error within {t}: the next level would pass --max-nodes {}",
+                opts.max_nodes
+            ),
+        },
+        e.searches,
         started.elapsed().as_secs_f64()
     );
     let doc = document(&robot, &descs, &opts, &e);
@@ -165,10 +212,14 @@ pub(super) fn document(
         "scenes": scenes.iter().map(|s| json!({"name": s.name, "file": s.path.display().to_string()})).collect::<Vec<_>>(),
         "grid": {
             "resolution": e.grid.resolution,
-            "cells": e.grid.len(),
+            "nodes": e.grid.len(),
             "cell": e.grid.cell,
             "lower": e.grid.lower.as_slice(),
             "unit": unit(e),
+            "levels": e.levels,
+            "searches": e.searches,
+            "tolerance": opts.tolerance.map_or("none".to_string(), |t| t.to_string()),
+            "converged": e.converged,
         },
         "seed": opts.seed,
         "figures": e.figures,
@@ -182,7 +233,7 @@ fn print_table(robot: &Robot, e: &Evaluation) {
         println!("  {name:<24} {:>12.5} ± {:<10.5} {u}", m.value, m.error)
     };
     println!(
-        "{}: {} cells of {:.4} m ({} per axis)",
+        "{}: {} nodes {:.4} m apart ({} per axis); errors from the two finest levels",
         robot.name,
         e.grid.len(),
         e.grid.cell,
@@ -196,8 +247,10 @@ fn print_table(robot: &Robot, e: &Evaluation) {
         &format!("singular_interior({})", f.eps),
         &f.singular_interior,
     );
+    row(&format!("singular_trap({})", f.eps), &f.singular_trap);
     for o in &f.obstacles {
         println!("  {}:", o.name);
+        row("  shadow (within reach)", &o.shadow);
         row("  reach_behind_area", &o.reach_behind_area);
         println!(
             "    {:<22} {:>12.5} ± {:<10.5} m",

@@ -96,9 +96,8 @@ pub struct CompareArgs {
     /// Scene files both designs are evaluated in.
     #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
     pub obstacles: Vec<PathBuf>,
-    /// Cells per axis (default 128 for planar arms, 24 for spatial ones).
-    #[arg(long, value_name = "N")]
-    pub resolution: Option<usize>,
+    #[command(flatten)]
+    pub accuracy: super::eval::AccuracyArgs,
     /// The comparison: .md for Markdown, .html for HTML.
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
@@ -313,11 +312,10 @@ pub fn study_report(study: &Study, dir: &Path) -> Result<(), CliError> {
 /// run directories) as one report, or two designs evaluated in the same scenes side by
 /// side (a table of their figures and their workspace maps).
 pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
-    let (a, b, obstacles, resolution, out) = (
+    let (a, b, obstacles, out) = (
         args.a.as_path(),
         args.b.as_path(),
         &args.obstacles,
-        args.resolution,
         args.out.as_path(),
     );
     let html = is_html(out)?;
@@ -341,11 +339,12 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
     for (k, path) in [a, b].iter().enumerate() {
         let robot = super::load(path, None)?;
         let (_, scene) = super::eval::scene(&robot, obstacles)?;
-        let opts = fom::EvalOptions {
-            resolution: resolution.unwrap_or_else(|| fom::default_resolution(robot.space)),
+        let mut opts = fom::EvalOptions {
             memory_limit: fom::available_memory(),
             ..fom::EvalOptions::default()
         };
+        args.accuracy
+            .apply(&mut opts, &robot, Some(fom::DEFAULT_TOLERANCE));
         let e = fom::evaluate(&robot, &scene, &opts, &|_, _| {})?;
         for (name, svg) in
             report::plot::workspace_maps(&robot, &scene, &e, std::slice::from_ref(&robot.home))?

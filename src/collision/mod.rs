@@ -320,7 +320,7 @@ impl Scene {
         best
     }
 
-    /// Whether the links are collision-free (clearance > 0); cheaper than
+    /// Whether the links are collision-free (clearance > [`CONTACT_TOLERANCE`]); cheaper than
     /// [`Scene::clearance`] since it stops at the first contact.
     pub fn is_free(&self, points: &[Vector3<f64>], radii: &[f64]) -> bool {
         self.is_free_with(points, |i| radii[i])
@@ -340,11 +340,11 @@ impl Scene {
             let rv = Vector3::repeat(r);
             let (lo, hi) = (a.inf(b) - rv, a.sup(b) + rv);
             for (k, o) in self.info.iter().enumerate() {
-                if box_gap(&lo, &hi, &o.lower, &o.upper) > 0.0 {
+                if box_gap(&lo, &hi, &o.lower, &o.upper) > CONTACT_TOLERANCE {
                     continue;
                 }
-                match g.capsule_proximity(k, a, b, r, o.margin + 1e-9) {
-                    Some(p) if p.distance - o.margin <= 0.0 => return false,
+                match g.capsule_proximity(k, a, b, r, o.margin + 2.0 * CONTACT_TOLERANCE) {
+                    Some(p) if p.distance - o.margin <= CONTACT_TOLERANCE => return false,
                     _ => {}
                 }
             }
@@ -352,6 +352,12 @@ impl Scene {
         true
     }
 }
+
+/// Clearance (m) a configuration must exceed to count as collision-free: ten times the
+/// IK's position tolerance, so that a posture that reaches its target only to within
+/// the solver's tolerance is never counted free while touching (or just inside) an
+/// obstacle.
+pub const CONTACT_TOLERANCE: f64 = 1e-8;
 
 fn inside_box(p: &Vector3<f64>, lo: &Vector3<f64>, hi: &Vector3<f64>) -> bool {
     (0..3).all(|i| p[i] >= lo[i] && p[i] <= hi[i])

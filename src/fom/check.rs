@@ -118,6 +118,9 @@ pub fn check_design(file: &Path) -> Result<DesignCheck, CheckError> {
         resolution: requirements
             .resolution
             .unwrap_or_else(|| super::default_resolution(robot.space)),
+        tolerance: requirements
+            .tolerance
+            .unwrap_or(Some(super::DEFAULT_TOLERANCE)),
         eps: requirements.eps.unwrap_or(super::DEFAULT_EPS),
         memory_limit: super::available_memory(),
         ..EvalOptions::default()

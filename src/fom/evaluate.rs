@@ -1,10 +1,11 @@
-//! Cell by cell: the self-motion set at each cell centre, tested against the scene.
+//! Point by point: the self-motion set at a task point, tested against the scene.
 //!
-//! Lines of cells along x are independent jobs (run in parallel); within a line each
-//! cell is seeded with the components found in the previous cell (warm start) plus the
-//! home configuration and a few random starts whose seed is derived from the cell index.
-//! A cell's result therefore depends only on its line, never on the thread that ran it
-//! or the order lines finished in: results are identical for any thread count.
+//! [`point`] is the one evaluation every node of the lattice and every bisection point
+//! on its edges goes through. [`line`] runs it along a line of nodes in x: each node is
+//! seeded with the postures found at the previous node (warm start) plus the home
+//! configuration and a few random starts whose seed is derived from the node index. A
+//! node's result therefore depends only on its line, never on the thread that ran it or
+//! the order lines finished in: results are identical for any thread count.
 
 use nalgebra::Vector3;
 
@@ -12,18 +13,25 @@ use super::grid::Grid;
 use crate::collision::{self, Scene};
 use crate::model::Robot;
 use crate::model::joint_space::stream_seed;
-use crate::selfmotion::{self, SearchOptions, SearchScratch};
+use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, TracePoint};
 use crate::task::Goal;
 
-/// What one cell's centre x is.
+/// Postures kept per node as warm starts (its components' representatives).
+pub const MAX_POSTURES: usize = 8;
+
+/// What one task point x is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell {
     /// In W0: some configuration within limits reaches x (obstacles ignored).
     pub reachable: bool,
-    /// In W_free: some reaching configuration is collision-free.
+    /// In W_free: some reaching configuration is collision-free, with a clearance above
+    /// [`collision::CONTACT_TOLERANCE`]; never inside an obstacle.
     pub free: bool,
     /// Inside an obstacle.
     pub occupied: bool,
+    /// Some self-motion component with a collision-free configuration has sigma_min
+    /// below eps at every configuration found on it (`singular_trap`).
+    pub trapped: bool,
     /// Self-motion components found (isolated solutions for r = 0).
     pub components: u16,
     /// Fraction of the configurations found that are collision-free.
@@ -39,80 +47,126 @@ impl Cell {
         reachable: false,
         free: false,
         occupied: false,
+        trapped: false,
         components: 0,
         free_fraction: 0.0,
         best_sigma_min: f64::NAN,
         best_manipulability: f64::NAN,
     };
+
+    /// In the singular set of `singular_interior(eps)`: free, and the best posture's
+    /// sigma_min is below eps.
+    pub fn singular(&self, eps: f64) -> bool {
+        self.free && !(self.best_sigma_min >= eps)
+    }
 }
 
-/// Evaluate one line of cells (index `line` of [`Grid::lines`]).
-pub(super) fn line(
-    robot: &Robot,
-    scene: &Scene,
-    grid: &Grid,
-    line: usize,
-    search: &SearchOptions,
-    seed: u64,
-) -> Vec<Cell> {
-    let n = grid.resolution;
-    let base = robot.chain.base_point();
-    let reach = robot.chain.reach().unwrap_or(f64::INFINITY);
-    // One goal for the line: only its position changes from cell to cell.
-    let mut goal = Goal::for_task(robot, Vector3::zeros(), None);
-    let mut scratch = SearchScratch::new(robot, &goal);
-    let mut warm: Vec<Vec<f64>> = Vec::new();
-    let mut out = Vec::with_capacity(n);
-    let mut opts = search.clone();
-    for ix in 0..n {
-        let i = line * n + ix;
-        let x = grid.centre(i);
-        let occupied = scene.contains_any(&x);
-        if (x - base).norm() > reach * (1.0 + 1e-12) {
-            warm.clear();
-            out.push(Cell {
+/// One reusable evaluator: the goal and the search scratch of a thread.
+pub(super) struct PointEval<'a> {
+    robot: &'a Robot,
+    scene: &'a Scene,
+    search: SearchOptions,
+    eps: f64,
+    goal: Goal,
+    scratch: SearchScratch,
+    base: Vector3<f64>,
+    reach: f64,
+}
+
+impl<'a> PointEval<'a> {
+    pub fn new(robot: &'a Robot, scene: &'a Scene, search: &SearchOptions, eps: f64) -> Self {
+        // One goal for all points: only its position changes.
+        let goal = Goal::for_task(robot, Vector3::zeros(), None);
+        let scratch = SearchScratch::new(robot, &goal);
+        Self {
+            robot,
+            scene,
+            search: search.clone(),
+            eps,
+            goal,
+            scratch,
+            base: robot.chain.base_point(),
+            reach: robot.chain.reach().unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// Evaluate x from the postures `warm` (plus home and random starts seeded by
+    /// `seed`); the postures found (up to [`MAX_POSTURES`]) are appended to `found`.
+    pub fn point(
+        &mut self,
+        x: &Vector3<f64>,
+        warm: &[&[f64]],
+        seed: u64,
+        found: &mut Vec<Vec<f64>>,
+    ) -> Cell {
+        let occupied = self.scene.contains_any(x);
+        if (x - self.base).norm() > self.reach * (1.0 + 1e-12) {
+            return Cell {
                 occupied,
                 ..Cell::OUTSIDE
-            });
-            continue;
+            };
         }
-        goal.position = x;
-        opts.ik.seed = stream_seed(seed, i as u64);
-        let mut seeds: Vec<&[f64]> = warm.iter().map(|q| q.as_slice()).collect();
+        let robot = self.robot;
+        self.goal.position = *x;
+        self.search.ik.seed = seed;
+        let mut seeds: Vec<&[f64]> = warm.to_vec();
         seeds.push(&robot.home);
-        let sm = selfmotion::find_components(robot, &goal, &seeds, &opts, &mut scratch);
+        let sm =
+            selfmotion::find_components(robot, &self.goal, &seeds, &self.search, &mut self.scratch);
         let (mut total, mut free) = (0usize, 0usize);
         let (mut best_s, mut best_m) = (f64::NAN, f64::NAN);
-        for p in sm.points() {
-            total += 1;
-            let ok = scene.is_empty() || {
-                let data = &mut scratch.trace.data;
-                data.forward(&robot.chain, &p.q);
-                collision::is_free(robot, scene, data)
-            };
-            if ok {
-                free += 1;
-                best_s = if best_s.is_nan() {
-                    p.sigma_min
-                } else {
-                    best_s.max(p.sigma_min)
-                };
-                best_m = if best_m.is_nan() {
-                    p.manipulability
-                } else {
-                    best_m.max(p.manipulability)
-                };
+        let data = &mut self.scratch.trace.data;
+        let scene = self.scene;
+        // A tool point inside an obstacle is in contact whatever the posture.
+        let mut is_free = |p: &TracePoint| {
+            !occupied
+                && (scene.is_empty() || {
+                    data.forward(&robot.chain, &p.q);
+                    collision::is_free(robot, scene, data)
+                })
+        };
+        let mut trapped = false;
+        let eps = self.eps;
+        let mut component = |points: &mut dyn Iterator<Item = &TracePoint>| {
+            let (mut any_free, mut escapes) = (false, false);
+            for p in points {
+                total += 1;
+                escapes |= p.sigma_min >= eps;
+                if is_free(p) {
+                    any_free = true;
+                    free += 1;
+                    best_s = if best_s.is_nan() {
+                        p.sigma_min
+                    } else {
+                        best_s.max(p.sigma_min)
+                    };
+                    best_m = if best_m.is_nan() {
+                        p.manipulability
+                    } else {
+                        best_m.max(p.manipulability)
+                    };
+                }
+            }
+            trapped |= any_free && !escapes;
+        };
+        match &sm {
+            SelfMotion::Isolated(p) => p.iter().for_each(|p| component(&mut std::iter::once(p))),
+            SelfMotion::Curves(c) => c.iter().for_each(|c| component(&mut c.points.iter())),
+            SelfMotion::Sampled { walks, .. } => {
+                walks.iter().for_each(|w| component(&mut w.iter()))
             }
         }
-        warm = sm
-            .representatives()
-            .into_iter()
-            .map(|q| q.to_vec())
-            .collect();
-        out.push(Cell {
+        found.extend(
+            sm.representatives()
+                .into_iter()
+                .take(MAX_POSTURES)
+                .map(|q| q.to_vec()),
+        );
+        Cell {
             reachable: !sm.is_empty(),
             free: free > 0,
             occupied,
+            trapped,
             components: sm.components().min(u16::MAX as usize) as u16,
             free_fraction: if total > 0 {
                 free as f32 / total as f32
@@ -121,7 +175,29 @@ pub(super) fn line(
             },
             best_sigma_min: best_s,
             best_manipulability: best_m,
-        });
+        }
+    }
+}
+
+/// Evaluate one line of nodes (index `line` of [`Grid::lines`]): each node's result and
+/// the postures found there.
+pub(super) fn line(
+    eval: &mut PointEval,
+    grid: &Grid,
+    line: usize,
+    seed: u64,
+) -> Vec<(Cell, Vec<Vec<f64>>)> {
+    let n = grid.resolution;
+    let mut warm: Vec<Vec<f64>> = Vec::new();
+    let mut out = Vec::with_capacity(n);
+    for ix in 0..n {
+        let i = line * n + ix;
+        let x = grid.centre(i);
+        let seeds: Vec<&[f64]> = warm.iter().map(|q| q.as_slice()).collect();
+        let mut found = Vec::new();
+        let cell = eval.point(&x, &seeds, stream_seed(seed, i as u64), &mut found);
+        warm.clone_from(&found);
+        out.push((cell, found));
     }
     out
 }

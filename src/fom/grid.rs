@@ -1,41 +1,51 @@
-//! The evaluation grid over task-position space: a square (planar) or cube (spatial) of
-//! `resolution` cells per axis centred on joint 1's origin, with half-width the arm's
-//! reach, so that every reachable point lies inside. A cell belongs to a set when its
-//! centre does (centre sampling); measures are cell counts times the cell's area or
-//! volume.
+//! The evaluation lattice over task-position space: `resolution` nodes per axis, a square
+//! (planar) or cube (spatial) centred on joint 1's origin. Its half-width is a little
+//! more than the arm's reach, so that the two outermost layers of nodes lie beyond
+//! reach: every reachable point lies strictly inside the lattice, at both refinement
+//! levels (every node, and every other node).
+//!
+//! Each node is drawn (and indexed) as the centre of a square or cube "cell" of edge
+//! `cell`; measures are not cell counts but integrals over the lattice's squares or
+//! cubes between nodes, with sub-cell boundary positions ([`super::march`]).
 
 use nalgebra::Vector3;
 
 use super::FomError;
+use super::evaluate::MAX_POSTURES;
 use crate::model::{Robot, Space};
 
 /// A regular grid of cells.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
     pub space: Space,
-    /// Cells per axis.
+    /// Nodes per axis.
     pub resolution: usize,
-    /// Lower corner, base frame, m.
+    /// Lower corner of node 0's cell (half a spacing below node 0), base frame, m.
     pub lower: Vector3<f64>,
-    /// Cell edge, m.
+    /// Node spacing (the edge of a node's cell), m.
     pub cell: f64,
 }
 
 impl Grid {
-    /// Bytes of result a cell needs (the figure the memory check uses).
-    pub const BYTES_PER_CELL: usize = 64;
+    /// Bytes of result a node needs besides its stored postures (the figure the memory
+    /// check uses).
+    pub const BYTES_PER_CELL: usize = 96;
 
-    /// The grid for `robot` at `resolution` cells per axis, refusing (before allocating
-    /// anything) a grid whose results would exceed `memory_limit` bytes.
+    /// Fewest nodes per axis (two layers beyond reach on each side, one inside).
+    pub const MIN_RESOLUTION: usize = 5;
+
+    /// The lattice for `robot` at `resolution` nodes per axis, refusing (before
+    /// allocating anything) one whose results would exceed `memory_limit` bytes.
     pub fn new(
         robot: &Robot,
         resolution: usize,
         obstacles: usize,
         memory_limit: u64,
     ) -> Result<Self, FomError> {
-        if resolution < 2 {
+        if resolution < Self::MIN_RESOLUTION {
             return Err(FomError::Options(format!(
-                "resolution must be at least 2 cells per axis, got {resolution}"
+                "resolution must be at least {} nodes per axis, got {resolution}",
+                Self::MIN_RESOLUTION
             )));
         }
         let space = robot.space;
@@ -44,7 +54,9 @@ impl Grid {
             Space::Spatial => 3,
         };
         let cells = (resolution as u128).checked_pow(dims).unwrap_or(u128::MAX);
-        let per_cell = (Self::BYTES_PER_CELL + obstacles) as u128;
+        // Each node keeps up to MAX_POSTURES postures as warm starts for the bisections.
+        let per_cell =
+            (Self::BYTES_PER_CELL + obstacles + 8 * MAX_POSTURES * robot.dof().max(1)) as u128;
         let bytes = cells.saturating_mul(per_cell);
         if bytes > memory_limit as u128 {
             return Err(FomError::TooLarge {
@@ -63,16 +75,20 @@ impl Grid {
             return Err(FomError::Options("the arm has no reach".to_string()));
         }
         let base = robot.chain.base_point();
-        let half = reach;
+        // Nodes 1 and n - 2 lie at (n - 3) / (n - 1) of the half-width: just beyond reach.
+        let n = resolution as f64;
+        let half = reach * (1.0 + 1e-6) * (n - 1.0) / (n - 3.0);
+        let cell = 2.0 * half / (n - 1.0);
+        let corner = half + 0.5 * cell;
         let lower = match space {
-            Space::Planar => Vector3::new(base.x - half, base.y - half, base.z),
-            Space::Spatial => base - Vector3::repeat(half),
+            Space::Planar => Vector3::new(base.x - corner, base.y - corner, base.z),
+            Space::Spatial => base - Vector3::repeat(corner),
         };
         Ok(Self {
             space,
             resolution,
             lower,
-            cell: 2.0 * half / resolution as f64,
+            cell,
         })
     }
 
@@ -91,7 +107,8 @@ impl Grid {
         self.len() == 0
     }
 
-    /// Area (planar, m^2) or volume (spatial, m^3) of one cell.
+    /// Area (planar, m^2) or volume (spatial, m^3) of one cell (a lattice square or
+    /// cube).
     pub fn cell_measure(&self) -> f64 {
         self.cell.powi(self.dims() as i32)
     }
@@ -112,7 +129,7 @@ impl Grid {
         [i % n, (i / n) % n, i / (n * n)]
     }
 
-    /// Centre of a cell, base frame.
+    /// Position of a node (the centre of its cell), base frame.
     pub fn centre(&self, i: usize) -> Vector3<f64> {
         let [ix, iy, iz] = self.coords(i);
         let h = self.cell;

@@ -22,11 +22,15 @@
 //!   they do not cover a configuration the search failed to find.
 
 pub mod check;
+mod edges;
 mod evaluate;
 pub mod grid;
+mod march;
+mod sets;
 
 pub use evaluate::Cell;
 pub use grid::{Grid, available_memory};
+pub use sets::Set;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -42,7 +46,7 @@ use crate::selfmotion::SearchOptions;
 #[non_exhaustive]
 pub enum FomError {
     #[error(
-        "a grid of {cells} cells needs about {bytes} bytes of results, more than the {limit} bytes allowed: lower --resolution (or raise --max-memory)"
+        "a grid of {cells} nodes needs about {bytes} bytes of results, more than the {limit} bytes allowed: lower --resolution (or raise --max-memory)"
     )]
     TooLarge {
         cells: u128,
@@ -56,27 +60,48 @@ pub enum FomError {
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
 
-/// Default cells per axis of a single evaluation (`eval`, `check`, `compare`).
+/// Default nodes per axis of the coarsest level of a single evaluation (`eval`,
+/// `check`, `compare`).
 pub fn default_resolution(space: crate::model::Space) -> usize {
     match space {
-        crate::model::Space::Planar => 128,
-        crate::model::Space::Spatial => 24,
+        crate::model::Space::Planar => 33,
+        crate::model::Space::Spatial => 17,
     }
 }
 
-/// Default cells per axis of each design of a study (many designs: coarser).
+/// Default tolerance of a single evaluation: 0.2 % of W0 (and of the reach, for
+/// depths).
+pub const DEFAULT_TOLERANCE: Tolerance = Tolerance::Relative(0.002);
+
+/// Default nodes per axis of each design of a study (many designs: coarser).
 pub fn study_resolution(space: crate::model::Space) -> usize {
     match space {
-        crate::model::Space::Planar => 48,
-        crate::model::Space::Spatial => 12,
+        crate::model::Space::Planar => 25,
+        crate::model::Space::Spatial => 13,
     }
 }
+
+/// Default tolerance of a study's designs: 2 % of W0 (and of the reach, for depths).
+pub const STUDY_TOLERANCE: Tolerance = Tolerance::Relative(0.02);
+
+/// Default cap on the nodes of the finest level.
+pub const DEFAULT_MAX_NODES: usize = 300_000;
+
+pub use crate::spec::tolerance::{Tolerance, parse_tolerance};
 
 /// Settings of an evaluation.
 #[derive(Debug, Clone)]
 pub struct EvalOptions {
-    /// Cells per axis.
+    /// Nodes per axis of the coarsest level.
     pub resolution: usize,
+    /// Refine (n -> 2n - 1 nodes per axis) until every error estimate is within this;
+    /// None: evaluate at `resolution` only.
+    pub tolerance: Option<Tolerance>,
+    /// Never refine beyond this many nodes.
+    pub max_nodes: usize,
+    /// Halvings of each edge bisection that needs the self-motion search (None: 10 in
+    /// the plane, 7 in space).
+    pub bisection: Option<usize>,
     /// Threshold of `singular_interior` on sigma_min (unit-free).
     pub eps: f64,
     /// Seed of the random IK starts (combined with each cell's index).
@@ -101,7 +126,10 @@ impl Default for EvalOptions {
         search.trace.same_component = 0.3;
         search.sample.samples = 60;
         Self {
-            resolution: 64,
+            resolution: 33,
+            tolerance: None,
+            max_nodes: DEFAULT_MAX_NODES,
+            bisection: None,
             eps: DEFAULT_EPS,
             seed: 0,
             search,
@@ -153,7 +181,8 @@ impl Stats {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ObstacleFom {
     pub name: String,
-    /// |shadow| (outside the obstacle, behind it as seen from joint 1).
+    /// |shadow| within reach (points within the reach of joint 1's origin, outside the
+    /// obstacle, behind it as seen from there).
     pub shadow: Measure,
     pub reach_behind_area: Measure,
     /// m; 0 when nothing behind the obstacle is reachable.
@@ -187,26 +216,36 @@ pub struct Figures {
     pub excluded: Measure,
     pub occupied: Measure,
     pub singular_interior: Measure,
+    pub singular_trap: Measure,
     pub eps: f64,
     pub obstacles: Vec<ObstacleFom>,
     pub dexterity: Dexterity,
     pub self_motion: SelfMotionSummary,
 }
 
-/// Everything an evaluation produced: the grid, each cell, the shadows and the figures.
+/// Everything an evaluation produced: the finest lattice, each node, the shadows and
+/// the figures.
 #[derive(Debug, Clone)]
 pub struct Evaluation {
     pub grid: Grid,
     pub cells: Vec<Cell>,
-    /// `shadow[k][i]`: cell i is in obstacle k's shadow.
+    /// `shadow[k][i]`: node i is in obstacle k's shadow (within reach).
     pub shadow: Vec<Vec<bool>>,
-    /// Interior cells of W_free.
+    /// Interior nodes of W_free.
     pub interior: Vec<bool>,
     pub figures: Figures,
+    /// Nodes per axis of each level evaluated, coarsest first (the last is `grid`'s).
+    pub levels: Vec<usize>,
+    /// Self-motion searches run, at nodes and on edges, over all levels.
+    pub searches: usize,
+    /// Whether every error estimate met the tolerance (true without one).
+    pub converged: bool,
 }
 
-/// Evaluate `robot` in `scene` on a grid. `progress(done, total)` is called as lines
-/// finish (from worker threads).
+/// Evaluate `robot` in `scene`: at `opts.resolution` nodes per axis, then refined
+/// (n -> 2n - 1) while an error estimate exceeds `opts.tolerance` and the next level
+/// fits `opts.max_nodes`. `progress(done, total)` is called as lines of nodes finish
+/// (from worker threads).
 pub fn evaluate(
     robot: &Robot,
     scene: &Scene,
@@ -226,61 +265,137 @@ pub fn evaluate(
             opts.eps
         )));
     }
-    let grid = Grid::new(robot, opts.resolution, scene.len(), opts.memory_limit)?;
-    let lines = grid.lines();
-    let done = AtomicUsize::new(0);
-    let run = || -> Vec<Cell> {
-        (0..lines)
-            .into_par_iter()
-            .flat_map_iter(|l| {
-                let cells = evaluate::line(robot, scene, &grid, l, &opts.search, opts.seed);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, lines);
-                cells
-            })
-            .collect()
+    let go = || -> Result<Evaluation, FomError> {
+        let mut n = opts.resolution;
+        let mut levels = Vec::new();
+        let mut searches = 0;
+        loop {
+            levels.push(n);
+            let mut e = level(robot, scene, opts, n, progress)?;
+            searches += e.searches;
+            let within = opts
+                .tolerance
+                .is_none_or(|t| e.figures.within(t, robot.chain.reach().unwrap_or(0.0)));
+            let next = 2 * n - 1;
+            let dims = match robot.space {
+                crate::model::Space::Planar => 2,
+                crate::model::Space::Spatial => 3,
+            };
+            let fits = (next as u128).pow(dims) <= opts.max_nodes as u128;
+            if within || !fits {
+                e.levels = levels;
+                e.searches = searches;
+                e.converged = within;
+                return Ok(e);
+            }
+            n = next;
+        }
     };
-    let cells = match opts.threads {
+    match opts.threads {
         Some(t) => rayon::ThreadPoolBuilder::new()
             .num_threads(t.max(1))
             .build()
             .map_err(|e| FomError::Options(format!("cannot start {t} threads: {e}")))?
-            .install(run),
-        None => run(),
-    };
+            .install(go),
+        None => go(),
+    }
+}
+
+/// One level: every node, then the crossings on every edge where a set changes.
+fn level(
+    robot: &Robot,
+    scene: &Scene,
+    opts: &EvalOptions,
+    resolution: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Evaluation, FomError> {
+    let grid = Grid::new(robot, resolution, scene.len(), opts.memory_limit)?;
+    let lines = grid.lines();
+    let done = AtomicUsize::new(0);
+    let make_eval = || evaluate::PointEval::new(robot, scene, &opts.search, opts.eps);
+    let nodes: Vec<(Cell, Vec<Vec<f64>>)> = (0..lines)
+        .into_par_iter()
+        .map_init(make_eval, |ev, l| {
+            let out = evaluate::line(ev, &grid, l, opts.seed);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, lines);
+            out
+        })
+        .flatten_iter()
+        .collect();
+    let (cells, postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) = nodes.into_iter().unzip();
     let base = robot.chain.base_point();
+    let reach = robot.chain.reach().unwrap_or(f64::INFINITY);
+    let lat0 = edges::Lattice {
+        grid: &grid,
+        scene,
+        cells: &cells,
+        postures: &postures,
+        interior: &[],
+        shadow: &[],
+        sets: &[],
+        member: &[],
+        eps: opts.eps,
+        base,
+        reach,
+    };
     let shadow: Vec<Vec<bool>> = (0..scene.len())
         .map(|k| {
             (0..grid.len())
                 .into_par_iter()
-                .map(|i| {
-                    let x = grid.centre(i);
-                    !scene.contains(k, &x) && scene.segment_meets(k, &base, &x)
-                })
+                .map(|i| lat0.shadow_at(k, &grid.centre(i)))
                 .collect()
         })
         .collect();
     let interior: Vec<bool> = (0..grid.len())
         .map(|i| cells[i].free && grid.neighbours(i).all(|j| j.is_some_and(|j| cells[j].free)))
         .collect();
-    let figures = figures(scene, &grid, &cells, &shadow, &interior, opts.eps);
+    let sets = Set::all(scene.len());
+    let mut lat = edges::Lattice {
+        interior: &interior,
+        shadow: &shadow,
+        sets: &sets,
+        ..lat0
+    };
+    let member: Vec<Vec<bool>> = sets
+        .iter()
+        .map(|&set| {
+            (0..grid.len())
+                .map(|i| set.holds(&lat.bits(i, set)))
+                .collect()
+        })
+        .collect();
+    lat.member = &member;
+    let depth = opts.bisection.unwrap_or(match robot.space {
+        crate::model::Space::Planar => 10,
+        crate::model::Space::Spatial => 7,
+    });
+    let (crossings, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
+    let figures = figures(&lat, &crossings, depth);
+    let searches = grid.len() + edge_searches;
     Ok(Evaluation {
         grid,
         cells,
         shadow,
         interior,
         figures,
+        levels: vec![resolution],
+        searches,
+        converged: true,
     })
 }
 
 impl Evaluation {
-    /// The cell behind obstacle k (in its shadow and in W_free) farthest from it, with
-    /// that distance (m): where `reach_behind_depth` is attained.
+    /// The node behind obstacle k (in its shadow and in W_free) farthest from it, with
+    /// that distance (m): near where `reach_behind_depth` is attained.
     pub fn deepest_behind(&self, scene: &Scene, k: usize) -> Option<(usize, f64)> {
-        deepest_behind(scene, &self.grid, &self.cells, &self.shadow, k)
+        (0..self.grid.len())
+            .filter(|&i| self.shadow[k][i] && self.cells[i].free)
+            .map(|i| (i, scene.point_distance(k, &self.grid.centre(i))))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 
-    /// The clearest collision-free configuration found at the centre of cell `i` (None
-    /// when none is free): what a map draws there.
+    /// The clearest collision-free configuration found at node `i` (None when none is
+    /// free): what a map draws there.
     pub fn clearest_posture(
         &self,
         robot: &Robot,
@@ -300,78 +415,101 @@ impl Evaluation {
                     crate::collision::clearance(robot, scene, &data, robot.characteristic_length);
                 (c.value, p)
             })
-            .filter(|(c, _)| *c > 0.0)
+            .filter(|(c, _)| *c > crate::collision::CONTACT_TOLERANCE)
             .max_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, p)| p.q.clone())
     }
 }
 
-fn deepest_behind(
-    scene: &Scene,
-    grid: &Grid,
-    cells: &[Cell],
-    shadow: &[Vec<bool>],
-    k: usize,
-) -> Option<(usize, f64)> {
-    (0..grid.len())
-        .filter(|&i| shadow[k][i] && cells[i].free)
-        .map(|i| (i, scene.point_distance(k, &grid.centre(i))))
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-}
+/// An error estimate is this times the larger of the difference between the fine and
+/// the 2h level and a quarter of that between the 2h and the 4h level (where the fine
+/// and 2h levels agree by chance). Where the boundary is smooth (error O(h^2)) the fine
+/// level's error is a third of the first difference: 0.6 leaves a margin for corners
+/// and sub-cell features, calibrated on closed-form annuli (tests/fom_accuracy.rs).
+const ERROR_FACTOR: f64 = 0.6;
 
-/// Measure of the cells where `f` holds, with the boundary error estimate.
-fn measure(grid: &Grid, f: impl Fn(usize) -> bool) -> Measure {
-    let mut count = 0usize;
-    let mut boundary = 0usize;
-    for i in 0..grid.len() {
-        let inside = f(i);
-        count += inside as usize;
-        // Cells beyond the grid are outside every set.
-        if grid.neighbours(i).any(|j| j.is_some_and(&f) != inside) {
-            boundary += 1;
+impl Figures {
+    /// Whether every error estimate is within `tol` (see [`Tolerance`]).
+    pub fn within(&self, tol: Tolerance, reach: f64) -> bool {
+        let (area, length) = match tol {
+            Tolerance::Absolute(t) => (t, t),
+            Tolerance::Relative(r) => (r * self.w0.value, r * reach),
+        };
+        let mut measures = vec![
+            &self.w0,
+            &self.w_free,
+            &self.excluded,
+            &self.occupied,
+            &self.singular_interior,
+            &self.singular_trap,
+        ];
+        for o in &self.obstacles {
+            measures.push(&o.shadow);
+            measures.push(&o.reach_behind_area);
         }
-    }
-    let c = grid.cell_measure();
-    Measure {
-        value: count as f64 * c,
-        error: 0.5 * boundary as f64 * c,
+        measures.iter().all(|m| m.error <= area)
+            && self
+                .obstacles
+                .iter()
+                .all(|o| o.reach_behind_depth.error <= length)
     }
 }
 
-fn figures(
-    scene: &Scene,
-    grid: &Grid,
-    cells: &[Cell],
-    shadow: &[Vec<bool>],
-    interior: &[bool],
-    eps: f64,
-) -> Figures {
-    let w0 = measure(grid, |i| cells[i].reachable);
-    let w_free = measure(grid, |i| cells[i].free);
-    let excluded = measure(grid, |i| {
-        cells[i].reachable && !cells[i].free && !cells[i].occupied
-    });
-    let occupied = measure(grid, |i| cells[i].reachable && cells[i].occupied);
-    let singular_interior = measure(grid, |i| interior[i] && !(cells[i].best_sigma_min >= eps));
-    let half_diagonal = 0.5 * grid.cell * (grid.dims() as f64).sqrt();
-    let obstacles = scene
+fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -> Figures {
+    let grid = lat.grid;
+    let field = |s: usize| march::Field {
+        grid,
+        member: &lat.member[s],
+        crossings: &crossings[s],
+    };
+    let index = |set: Set| lat.sets.iter().position(|&x| x == set).unwrap();
+    // Each crossing is known to within half a bracket of a cell edge.
+    let resolution = 0.5f64.powi(depth as i32 + 1);
+    let measure = |set: Set| {
+        let s = index(set);
+        let f = field(s);
+        let (fine, coarse, coarsest) = (f.measure(1), f.measure(2), f.measure(4));
+        Measure {
+            value: fine,
+            error: ERROR_FACTOR * (fine - coarse).abs().max(0.25 * (coarse - coarsest).abs())
+                + crossings[s].len() as f64 * grid.cell_measure() * resolution,
+        }
+    };
+    let depth_of = |k: usize| {
+        let s = index(Set::Behind(k));
+        let f = field(s);
+        let deepest = |stride: usize| {
+            let nodes = (0..grid.len())
+                .filter(|&i| lat.member[s][i] && grid.coords(i).iter().all(|c| c % stride == 0));
+            nodes
+                .map(|i| grid.centre(i))
+                .chain(f.boundary_points(stride))
+                .map(|x| lat.scene.point_distance(k, &x))
+                .fold(0.0f64, f64::max)
+        };
+        let (fine, coarse) = (deepest(1), deepest(2));
+        Measure {
+            value: fine,
+            error: if fine > 0.0 || coarse > 0.0 {
+                ERROR_FACTOR * (fine - coarse).abs() + grid.cell * resolution
+            } else {
+                0.0
+            },
+        }
+    };
+    let obstacles = lat
+        .scene
         .obstacles()
         .iter()
         .enumerate()
-        .map(|(k, o)| {
-            let behind = |i: usize| shadow[k][i] && cells[i].free;
-            let depth = deepest_behind(scene, grid, cells, shadow, k).map_or(0.0, |(_, d)| d);
-            ObstacleFom {
-                name: o.name.clone(),
-                shadow: measure(grid, |i| shadow[k][i]),
-                reach_behind_area: measure(grid, behind),
-                reach_behind_depth: Measure {
-                    value: depth,
-                    error: if depth > 0.0 { half_diagonal } else { 0.0 },
-                },
-            }
+        .map(|(k, o)| ObstacleFom {
+            name: o.name.clone(),
+            shadow: measure(Set::Shadow(k)),
+            reach_behind_area: measure(Set::Behind(k)),
+            reach_behind_depth: depth_of(k),
         })
         .collect();
+    let cells = lat.cells;
     let free: Vec<&Cell> = cells.iter().filter(|c| c.free).collect();
     let dexterity = Dexterity {
         sigma_min: Stats::of(free.iter().map(|c| c.best_sigma_min).collect()),
@@ -393,12 +531,13 @@ fn figures(
         reach.iter().map(|c| c.free_fraction as f64).sum::<f64>() / reach.len() as f64
     };
     Figures {
-        w0,
-        w_free,
-        excluded,
-        occupied,
-        singular_interior,
-        eps,
+        w0: measure(Set::W0),
+        w_free: measure(Set::Free),
+        excluded: measure(Set::Excluded),
+        occupied: measure(Set::Occupied),
+        singular_interior: measure(Set::Singular),
+        singular_trap: measure(Set::Trap),
+        eps: lat.eps,
         obstacles,
         dexterity,
         self_motion: SelfMotionSummary {

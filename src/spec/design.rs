@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use schemars::JsonSchema;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_saphyr::Spanned;
 
 use super::chain::{
@@ -21,56 +21,56 @@ use super::urdf;
 use super::yaml::{FileKind, expect_kind, parse_yaml};
 
 /// A design file: one arm, its task and (later) its requirements.
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DesignFile {
     /// Short name used in reports (default: the file stem).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
     /// A planar arm: revolute joints about the base z axis, links in the xy-plane.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<PlanarArm>")]
     pub planar: Option<Spanned<PlanarArm>>,
     /// A spatial arm: joints placed by origin and axis, or by Denavit-Hartenberg rows.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<SpatialArm>")]
     pub spatial: Option<Spanned<SpatialArm>>,
     /// A chain taken from a URDF file, with optional overrides.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<UrdfArm>")]
     pub urdf: Option<Spanned<UrdfArm>>,
     /// Home configuration in radians (revolute) and metres (prismatic).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<Vec<f64>>")]
     pub home: Option<Spanned<Vec<f64>>>,
     /// Home configuration in degrees (revolute) and metres (prismatic).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<Vec<f64>>")]
     pub home_deg: Option<Spanned<Vec<f64>>>,
     /// Gravity in the base frame, m/s^2 (default: (0, 0, -9.81) for spatial arms and
     /// URDFs; (0, 0, 0) for planar arms, which lie in a horizontal plane unless told).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<[f64; 3]>")]
     pub gravity: Option<Spanned<[f64; 3]>>,
     /// Which tool coordinates the task prescribes (default: position).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<TaskSpec>")]
     pub task: Option<Spanned<TaskSpec>>,
     /// Characteristic length L (m) that makes singularity measures unit-free (default:
     /// the sum of the link lengths).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<f64>")]
     pub characteristic_length: Option<Spanned<f64>>,
     /// Requirements on the figures of merit, checked by `redarm check`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<super::requirements::RequirementsSpec>")]
     pub requirements: Option<Spanned<super::requirements::RequirementsSpec>>,
 }
 
 /// Revolute or prismatic.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum JointType {
     #[default]
@@ -79,7 +79,7 @@ pub enum JointType {
 }
 
 /// Position, velocity and effort limits of one joint. Absent means unlimited.
-#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// Lower position limit, rad or m.
@@ -97,7 +97,7 @@ pub struct LimitsSpec {
 }
 
 /// Mass properties of the link a joint carries, in that joint's frame.
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InertialSpec {
     /// kg
@@ -112,7 +112,7 @@ pub struct InertialSpec {
 }
 
 /// The six independent entries of a symmetric inertia tensor.
-#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InertiaSpec {
     #[serde(default)]
@@ -140,17 +140,17 @@ impl InertiaSpec {
 
 /// A planar arm: joint i turns about z by (offset + q_i), then its link of `length` runs
 /// along the new x axis to the next joint (the last link ends at the tool point).
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanarArm {
     #[schemars(with = "Vec<PlanarJoint>")]
     pub joints: Vec<Spanned<PlanarJoint>>,
 }
 
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanarJoint {
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// revolute (about z) or prismatic (along the link direction).
     #[serde(default, rename = "type")]
@@ -159,23 +159,23 @@ pub struct PlanarJoint {
     #[schemars(with = "f64")]
     pub length: Spanned<f64>,
     /// Fixed angle added to the joint angle, rad.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset: Option<f64>,
     /// Fixed angle added to the joint angle, degrees.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset_deg: Option<f64>,
     #[serde(default)]
     pub limits: LimitsSpec,
     /// Capsule radius of the link, m (default 0: a line segment).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<f64>")]
     pub radius: Option<Spanned<f64>>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertial: Option<InertialSpec>,
 }
 
 /// Denavit-Hartenberg convention of a spatial arm's rows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum DhConvention {
     /// Row i: T = Rz(theta + q) Tz(d) Tx(a) Rx(alpha).
@@ -185,83 +185,83 @@ pub enum DhConvention {
     Modified,
 }
 
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialArm {
     /// Set when joints are given as `dh` rows; then every joint must have one.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dh: Option<DhConvention>,
     #[schemars(with = "Vec<SpatialJoint>")]
     pub joints: Vec<Spanned<SpatialJoint>>,
     /// Tool frame in the last joint frame (default: identity).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tool: Option<PoseSpec>,
 }
 
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialJoint {
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     #[serde(default, rename = "type")]
     pub kind: JointType,
     /// Joint frame in the previous joint frame at q = 0.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<PoseSpec>,
     /// Joint axis in its own frame (default z); normalised on load.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<[f64; 3]>")]
     pub axis: Option<Spanned<[f64; 3]>>,
     /// Denavit-Hartenberg row (instead of origin and axis).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dh: Option<DhRow>,
     #[serde(default)]
     pub limits: LimitsSpec,
     /// Capsule radius of the link after this joint, m.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<f64>")]
     pub radius: Option<Spanned<f64>>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertial: Option<InertialSpec>,
 }
 
 /// A pose: translation (m) and roll-pitch-yaw (URDF order: R = Rz(y) Ry(p) Rx(r)).
-#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     #[serde(default)]
     pub xyz: [f64; 3],
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rpy: Option<[f64; 3]>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rpy_deg: Option<[f64; 3]>,
 }
 
-#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DhRow {
     #[serde(default)]
     pub a: f64,
     #[serde(default)]
     pub d: f64,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha: Option<f64>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha_deg: Option<f64>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theta: Option<f64>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theta_deg: Option<f64>,
 }
 
 /// A chain read from a URDF file, from its root link to `tip`.
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UrdfArm {
     /// Path of the URDF, relative to the design file.
     pub file: String,
     /// Tool link (default: the only leaf link).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip: Option<String>,
     /// Treat the chain as planar (all axes along base z, origins in the xy-plane).
     #[serde(default)]
@@ -272,17 +272,17 @@ pub struct UrdfArm {
     pub joints: BTreeMap<String, Spanned<JointOverride>>,
 }
 
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointOverride {
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits: Option<LimitsSpec>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
 }
 
 /// The tool coordinates a task prescribes.
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TaskSpec {
     /// Tool position only (planar: x, y; spatial: x, y, z).
@@ -290,16 +290,16 @@ pub enum TaskSpec {
     /// Planar: x, y and the tool angle about z. `angle`/`angle_deg` fixes the angle
     /// for workspace maps (default 0).
     PositionAngle {
-        #[serde(default)]
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         angle: Option<f64>,
-        #[serde(default)]
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         angle_deg: Option<f64>,
     },
     /// Spatial: position with the tool orientation held at a fixed value.
     PositionOrientation {
-        #[serde(default)]
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         rpy: Option<[f64; 3]>,
-        #[serde(default)]
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         rpy_deg: Option<[f64; 3]>,
     },
     /// Spatial: full pose (position and orientation both prescribed along a path).

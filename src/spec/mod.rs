@@ -12,6 +12,7 @@ pub mod requirements;
 pub mod samples;
 pub mod scene;
 pub mod study;
+pub mod tolerance;
 pub mod urdf;
 pub mod yaml;
 

@@ -4,7 +4,8 @@
 //! ```yaml
 //! requirements:
 //!   scenes: [../obstacles/wall.yaml]     # relative to the design file
-//!   resolution: 64                       # cells per axis (optional)
+//!   resolution: 33                       # nodes per axis of the coarsest level (optional)
+//!   tolerance: 0.2%                      # refine until every error is within (optional)
 //!   figures:
 //!     - { figure: w_free, min: 25.0 }
 //!     - { figure: reach_behind_depth, obstacle: wall, min: 0.8 }
@@ -14,31 +15,35 @@
 use std::path::{Path, PathBuf};
 
 use schemars::JsonSchema;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_saphyr::Spanned;
 
 use super::design::at;
 use super::error::{Location, SpecError};
 
 /// The requirements block as written.
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RequirementsSpec {
     /// Scene files, relative to the design file.
     #[serde(default)]
     pub scenes: Vec<String>,
-    /// Grid cells per axis (default: the `eval` default for the arm).
-    #[serde(default)]
+    /// Nodes per axis of the coarsest level (default: the `eval` default for the arm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution: Option<usize>,
+    /// Refine until every error estimate is within this: `0.01` (the figure's unit),
+    /// `1%` (of W0, or of the reach for depths) or `none` (default: the `eval` default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<String>,
     /// Threshold of singular_interior (default 0.02).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eps: Option<f64>,
     #[schemars(with = "Vec<RequirementSpec>")]
     pub figures: Vec<Spanned<RequirementSpec>>,
 }
 
 /// A figure of merit a requirement can bound.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Figure {
     W0,
@@ -122,16 +127,16 @@ pub enum Quantity {
 }
 
 /// One bound as written.
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RequirementSpec {
     pub figure: Figure,
     /// The obstacle, for per-obstacle figures.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obstacle: Option<String>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min: Option<f64>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
 }
 
@@ -174,6 +179,8 @@ impl Requirement {
 pub struct Requirements {
     pub scenes: Vec<PathBuf>,
     pub resolution: Option<usize>,
+    /// None: the default; Some(None): no refinement.
+    pub tolerance: Option<Option<super::tolerance::Tolerance>>,
     pub eps: Option<f64>,
     pub items: Vec<Requirement>,
     pub location: Location,
@@ -183,12 +190,20 @@ impl RequirementsSpec {
     /// Validate against the design file at `path` (scene paths become relative to it).
     pub fn resolve(&self, path: &Path, location: &Location) -> Result<Requirements, SpecError> {
         let dir = path.parent().unwrap_or(Path::new("."));
-        if self.resolution.is_some_and(|r| r < 2) {
+        if self.resolution.is_some_and(|r| r < 5) {
             return Err(SpecError::invalid(
                 location.clone(),
-                "requirements.resolution must be at least 2 cells per axis",
+                "requirements.resolution must be at least 5 nodes per axis",
             ));
         }
+        let tolerance = self
+            .tolerance
+            .as_deref()
+            .map(super::tolerance::parse_tolerance)
+            .transpose()
+            .map_err(|e| {
+                SpecError::invalid(location.clone(), format!("requirements.tolerance: {e}"))
+            })?;
         if self.eps.is_some_and(|e| !(e > 0.0)) {
             return Err(SpecError::invalid(
                 location.clone(),
@@ -251,6 +266,7 @@ impl RequirementsSpec {
         Ok(Requirements {
             scenes: self.scenes.iter().map(|s| dir.join(s)).collect(),
             resolution: self.resolution,
+            tolerance,
             eps: self.eps,
             items,
             location: location.clone(),

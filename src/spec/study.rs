@@ -243,8 +243,12 @@ pub struct SamplerSpec {
 #[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EvaluationSpec {
+    /// Nodes per axis of the coarsest level.
     #[serde(default)]
     pub resolution: Option<usize>,
+    /// Refine each design until every error is within this (`0.01`, `1%` or `none`).
+    #[serde(default)]
+    pub tolerance: Option<String>,
     #[serde(default)]
     pub eps: Option<f64>,
 }
@@ -436,11 +440,16 @@ impl StudyDesc {
                 ));
             }
         }
-        if file.evaluation.resolution.is_some_and(|r| r < 2) {
+        if file.evaluation.resolution.is_some_and(|r| r < 5) {
             return Err(SpecError::invalid(
                 Location::start(path),
-                "evaluation.resolution must be at least 2",
+                "evaluation.resolution must be at least 5 nodes per axis",
             ));
+        }
+        if let Some(t) = &file.evaluation.tolerance {
+            super::tolerance::parse_tolerance(t).map_err(|e| {
+                SpecError::invalid(Location::start(path), format!("evaluation.tolerance: {e}"))
+            })?;
         }
         let name = file.name.clone().unwrap_or_else(|| {
             path.file_stem()

@@ -10,7 +10,8 @@
 //!    and costs its score less `penalty` times its relative violation, so that the search
 //!    can follow an optimum that lies on a constraint (it usually does: a longer arm
 //!    reaches more).
-//! 4. The best sample and the optimum are evaluated again at twice the resolution; the
+//! 4. The best sample and the optimum are evaluated again on a finer lattice at half the
+//!    tolerance; the
 //!    optimum counts as an improvement only when it beats the best sample there by more
 //!    than their combined error estimate.
 //!
@@ -45,7 +46,7 @@ pub struct Optimum {
     /// The optimum: the best search result, or the best sample when nothing scored
     /// higher, at the verification resolution.
     pub optimum: Row,
-    /// The resolution of the verification runs (cells per axis).
+    /// The coarsest level of the verification runs (nodes per axis).
     pub verification_resolution: usize,
     /// Every candidate, in evaluation order.
     pub history: Vec<Row>,
@@ -258,9 +259,14 @@ pub fn optimise(study: &Study, sampled: &[Row], o: &OptimiserSpec) -> Result<Opt
         }
     }
     let st = state.into_inner().unwrap_or_else(|e| e.into_inner());
-    // Verify at twice the resolution: the best sample and the best candidate.
+    // Verify on a finer lattice at half the tolerance: the best sample and the best
+    // candidate.
     let fine = EvalOptions {
-        resolution: study.eval.resolution * 2,
+        resolution: study.eval.resolution * 2 - 1,
+        tolerance: study.eval.tolerance.map(|t| match t {
+            crate::fom::Tolerance::Absolute(a) => crate::fom::Tolerance::Absolute(a / 2.0),
+            crate::fom::Tolerance::Relative(r) => crate::fom::Tolerance::Relative(r / 2.0),
+        }),
         ..study.eval.clone()
     };
     let best_sample = study.evaluate_values(

@@ -1,0 +1,247 @@
+//! Measures from node membership and edge crossings: marching squares in the plane (the
+//! polygon cut from each square by the crossings on its four edges), marching
+//! tetrahedra in space (each cube split into six Kuhn tetrahedra along its main
+//! diagonal). The boundary is piecewise linear through the crossings, so a smooth
+//! boundary's measure is off by O(h^2), and it moves continuously with the crossings.
+//!
+//! `stride` 1 measures on the lattice, 2 on every other node, 4 on every fourth (the
+//! coarse levels of the error estimate), whose crossings come from the fine ones: a
+//! coarse edge is two edges of the next finer level, and the set changes on exactly
+//! one of them.
+
+use super::edges::{Crossings, offset_index, offsets, step};
+use super::grid::Grid;
+
+/// Membership and crossings of one set.
+pub(super) struct Field<'a> {
+    pub grid: &'a Grid,
+    pub member: &'a [bool],
+    pub crossings: &'a Crossings,
+}
+
+impl Field<'_> {
+    /// Crossing parameter on the edge from node `a` along offset `oi`, `stride` fine
+    /// edges long, from `a`. Only asked where the ends differ.
+    fn t(&self, a: usize, oi: usize, stride: usize) -> f64 {
+        let o = offsets(self.grid)[oi];
+        let n_off = offsets(self.grid).len();
+        let fine = |i: usize| self.crossings.get(&(i * n_off + oi)).copied();
+        if stride == 1 {
+            return fine(a).unwrap_or(0.5);
+        }
+        let half = stride / 2;
+        let m = step(self.grid, a, o, half).expect("a coarse edge's middle node");
+        if self.member[a] == self.member[m] {
+            0.5 + 0.5 * self.t(m, oi, half)
+        } else {
+            0.5 * self.t(a, oi, half)
+        }
+    }
+
+    /// The measure of the set (m^2 or m^3), from nodes `stride` apart.
+    pub fn measure(&self, stride: usize) -> f64 {
+        let g = self.grid;
+        let n = g.resolution;
+        let last = (n - 1) / stride * stride; // last node index used per axis
+        let cell = g.cell * stride as f64;
+        let mut total = 0.0;
+        match g.dims() {
+            2 => {
+                for iy in (0..last).step_by(stride) {
+                    for ix in (0..last).step_by(stride) {
+                        total += self.square(g.index(ix, iy, 0), stride);
+                    }
+                }
+                total * cell * cell
+            }
+            _ => {
+                for iz in (0..last).step_by(stride) {
+                    for iy in (0..last).step_by(stride) {
+                        for ix in (0..last).step_by(stride) {
+                            total += self.cube(g.index(ix, iy, iz), stride);
+                        }
+                    }
+                }
+                total * cell * cell * cell
+            }
+        }
+    }
+
+    /// Points where the set's boundary crosses edges (base frame), from nodes `stride`
+    /// apart: with the member nodes, where an extreme over the set is sought.
+    pub fn boundary_points(&self, stride: usize) -> Vec<nalgebra::Vector3<f64>> {
+        let g = self.grid;
+        let offs = offsets(g);
+        let mut out = Vec::new();
+        for a in 0..g.len() {
+            let c = g.coords(a);
+            if c[..g.dims()].iter().any(|v| v % stride != 0) {
+                continue;
+            }
+            for (oi, &o) in offs.iter().enumerate() {
+                let Some(b) = step(g, a, o, stride) else {
+                    continue;
+                };
+                if self.member[a] != self.member[b] {
+                    let t = self.t(a, oi, stride);
+                    let (xa, xb) = (g.centre(a), g.centre(b));
+                    out.push(xa + t * (xb - xa));
+                }
+            }
+        }
+        out
+    }
+
+    /// Fraction of the square with lower corner `a` inside the set.
+    fn square(&self, a: usize, stride: usize) -> f64 {
+        let g = self.grid;
+        let c = [
+            a,
+            step(g, a, [1, 0, 0], stride).unwrap(),
+            step(g, a, [1, 1, 0], stride).unwrap(),
+            step(g, a, [0, 1, 0], stride).unwrap(),
+        ];
+        let inside = c.map(|i| self.member[i]);
+        if inside.iter().all(|&b| b) {
+            return 1.0;
+        }
+        if !inside.iter().any(|&b| b) {
+            return 0.0;
+        }
+        const P: [[f64; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        // Edge k runs from corner k to corner k+1: (its first node, offset, reversed).
+        let edges = [
+            (c[0], 0, false),
+            (c[1], 1, false),
+            (c[3], 0, true),
+            (c[0], 1, true),
+        ];
+        let mut poly: Vec<[f64; 2]> = Vec::with_capacity(8);
+        for k in 0..4 {
+            let k1 = (k + 1) % 4;
+            if inside[k] {
+                poly.push(P[k]);
+            }
+            if inside[k] != inside[k1] {
+                let (from, oi, rev) = edges[k];
+                let t = self.t(from, oi, stride);
+                let s = if rev { 1.0 - t } else { t };
+                poly.push([
+                    P[k][0] + s * (P[k1][0] - P[k][0]),
+                    P[k][1] + s * (P[k1][1] - P[k][1]),
+                ]);
+            }
+        }
+        let mut area = 0.0;
+        for k in 0..poly.len() {
+            let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+            area += p[0] * q[1] - q[0] * p[1];
+        }
+        0.5 * area.abs()
+    }
+
+    /// Fraction of the cube with lower corner `a` inside the set.
+    fn cube(&self, a: usize, stride: usize) -> f64 {
+        let g = self.grid;
+        let corner = |v: [usize; 3]| step(g, a, v, stride).unwrap();
+        let mut any = false;
+        let mut all = true;
+        for v in 0..8usize {
+            let b = self.member[corner([v & 1, (v >> 1) & 1, v >> 2])];
+            any |= b;
+            all &= b;
+        }
+        if all {
+            return 1.0;
+        }
+        if !any {
+            return 0.0;
+        }
+        const PERMS: [[usize; 3]; 6] = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 0, 1],
+            [2, 1, 0],
+        ];
+        let mut total = 0.0;
+        for p in PERMS {
+            let mut v = [[0usize; 3]; 4];
+            v[1][p[0]] = 1;
+            v[2] = v[1];
+            v[2][p[1]] = 1;
+            v[3] = [1, 1, 1];
+            total += self.tet(a, &v, stride) / 6.0;
+        }
+        total
+    }
+
+    /// Fraction of a Kuhn tetrahedron (vertices in cube coordinates, each vertex
+    /// componentwise at most the next) inside the set.
+    fn tet(&self, a: usize, v: &[[usize; 3]; 4], stride: usize) -> f64 {
+        let g = self.grid;
+        let node = |k: usize| step(g, a, v[k], stride).unwrap();
+        let inside: [bool; 4] = std::array::from_fn(|k| self.member[node(k)]);
+        let count = inside.iter().filter(|&&b| b).count();
+        if count == 0 {
+            return 0.0;
+        }
+        if count == 4 {
+            return 1.0;
+        }
+        // Fraction of edge (j, k) from vertex j at which the set changes.
+        let from = |j: usize, k: usize| -> f64 {
+            let (lo, hi) = if j < k { (j, k) } else { (k, j) };
+            let d = [0, 1, 2].map(|c| v[hi][c] - v[lo][c]);
+            let t = self.t(node(lo), offset_index(g, d), stride);
+            if j < k { t } else { 1.0 - t }
+        };
+        let lone = |want: bool| (0..4).find(|&k| inside[k] == want).unwrap();
+        match count {
+            1 => {
+                let j = lone(true);
+                (0..4).filter(|&k| k != j).map(|k| from(j, k)).product()
+            }
+            3 => {
+                let j = lone(false);
+                1.0 - (0..4)
+                    .filter(|&k| k != j)
+                    .map(|k| from(j, k))
+                    .product::<f64>()
+            }
+            _ => {
+                // Two in (i0, i1), two out (o0, o1): the prism between the triangles
+                // (i0, i0->o0, i0->o1) and (i1, i1->o0, i1->o1).
+                let ins: Vec<usize> = (0..4).filter(|&k| inside[k]).collect();
+                let outs: Vec<usize> = (0..4).filter(|&k| !inside[k]).collect();
+                let pos = |k: usize| v[k].map(|c| c as f64);
+                let cut = |j: usize, k: usize| {
+                    let (p, q, s) = (pos(j), pos(k), from(j, k));
+                    [0, 1, 2].map(|c| p[c] + s * (q[c] - p[c]))
+                };
+                let a0 = pos(ins[0]);
+                let a1 = cut(ins[0], outs[0]);
+                let a2 = cut(ins[0], outs[1]);
+                let b0 = pos(ins[1]);
+                let b1 = cut(ins[1], outs[0]);
+                let b2 = cut(ins[1], outs[1]);
+                let vol = tet_volume(&a0, &a1, &a2, &b0)
+                    + tet_volume(&a1, &a2, &b0, &b1)
+                    + tet_volume(&a2, &b0, &b1, &b2);
+                let whole = tet_volume(&pos(0), &pos(1), &pos(2), &pos(3));
+                vol / whole
+            }
+        }
+    }
+}
+
+fn tet_volume(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> f64 {
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+    let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+    (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+        + u[2] * (v[0] * w[1] - v[1] * w[0]))
+        .abs()
+        / 6.0
+}
