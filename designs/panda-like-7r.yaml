@@ -72,6 +72,6 @@ requirements:
   scenes: [../obstacles/table.yaml]
   resolution: 17
   figures:
-    - { figure: w_free, min: 1.2 }
+    - { figure: w_free, min: 1.6 }
     - { figure: excluded, max: 0.5 }
     - { figure: sigma_min_median, min: 0.1 }

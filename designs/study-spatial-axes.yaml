@@ -12,4 +12,4 @@ objective:
   - { figure: w_free, weight: 1.0 }
   - { figure: singular_interior, weight: -5.0 }
 sampler: { type: grid, levels: 2 }
-evaluation: { resolution: 13 }
+evaluation: { resolution: 13, tolerance: 5% }

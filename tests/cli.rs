@@ -33,7 +33,7 @@ fn schema_is_json_schema_of_the_design_file() {
 
 /// `check` over every shipped design: each loads, those with requirements are checked,
 /// and the verdicts are what the files and the error estimates say: planar-3r passes,
-/// planar-2r-long fails its reach-behind area (exit 1), and a requirement whose margin is
+/// planar-2r-long fails its reach-behind area and singular_interior (exit 1), and a requirement whose margin is
 /// inside its error estimate is uncertain (panda-like-7r's w_free), a failure under
 /// `--strict`. JUnit XML and SARIF agree with the table, and SARIF locates each
 /// finding at the requirement's line and column in the design file.
@@ -86,7 +86,7 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
     // One annotatable line per finding: file:line:column: warning|error: ...
     let finding = stderr
         .lines()
-        .find(|l| l.contains("warning: requirement w_free >= 1.2 uncertain"))
+        .find(|l| l.contains("warning: requirement w_free >= 1.6 uncertain"))
         .expect("a one-line message");
     assert!(finding.starts_with(&format!(
         "{}:",
@@ -108,7 +108,9 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
     let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
     let root = doc.root_element();
     assert_eq!(root.tag_name().name(), "testsuites");
-    assert_eq!(root.attribute("failures"), Some("1"));
+    // planar-2r-long fails two: its reach-behind area, and singular_interior (the
+    // disc around its base where the folded elbow is singular in both postures).
+    assert_eq!(root.attribute("failures"), Some("2"));
     assert_eq!(root.attribute("errors"), Some("0"));
     let suites: Vec<_> = root
         .children()
@@ -135,7 +137,7 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
         serde_json::from_str(&std::fs::read_to_string(&sarif).unwrap()).unwrap();
     assert_eq!(log["version"], "2.1.0");
     let results = log["runs"][0]["results"].as_array().unwrap();
-    assert_eq!(results.len(), table_uncertain + 1);
+    assert_eq!(results.len(), table_uncertain + 2);
     for r in results {
         let (level, rule) = (r["level"].as_str().unwrap(), r["ruleId"].as_str().unwrap());
         assert!(

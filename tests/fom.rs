@@ -259,3 +259,136 @@ fn results_are_identical_for_any_thread_count() {
             .all(|(x, y)| format!("{x:?}") == format!("{y:?}"))
     );
 }
+
+fn eval_fixed(robot: &Robot, scene: &Scene, resolution: usize) -> Evaluation {
+    let opts = EvalOptions {
+        resolution,
+        tolerance: None,
+        ..EvalOptions::default()
+    };
+    fom::evaluate(robot, scene, &opts, &|_, _| {}).unwrap()
+}
+
+/// The error estimate of W0 (from three refinement levels) holds against the annulus's
+/// closed form in at least 95 % of cases and does not overstate: the median of true
+/// error over estimate is at least 0.3 (SPEC "Accuracy").
+#[test]
+fn error_estimates_hold_and_do_not_overstate() {
+    let d = tempfile::tempdir().unwrap();
+    let sets: [&[f64]; 8] = [
+        &[1.011, 0.457],
+        &[1.051, 0.379, 0.316],
+        &[0.611, 0.581, 1.495],
+        &[0.949, 0.96, 0.777],
+        &[0.578, 0.482],
+        &[1.19, 1.106, 0.377],
+        &[0.867, 1.163, 1.355],
+        &[1.355, 0.417],
+    ];
+    let mut ratios = Vec::new();
+    for lengths in sets {
+        let robot = planar_design(d.path(), lengths);
+        let sum: f64 = lengths.iter().sum();
+        let max = lengths.iter().copied().fold(0.0, f64::max);
+        let inner = (2.0 * max - sum).max(0.0);
+        let exact = PI * (sum * sum - inner * inner);
+        for n in [17, 25, 33, 49] {
+            let w0 = eval_fixed(&robot, &Scene::empty(Space::Planar), n)
+                .figures
+                .w0;
+            assert!(w0.error > 0.0, "{lengths:?} at {n}: a zero estimate");
+            ratios.push((w0.value - exact).abs() / w0.error);
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    let held = ratios.iter().filter(|&&r| r <= 1.0).count() as f64 / ratios.len() as f64;
+    let median = ratios[ratios.len() / 2];
+    assert!(held >= 0.95, "held in {held} of cases: {ratios:?}");
+    assert!(median >= 0.3, "median true/estimate {median}: {ratios:?}");
+}
+
+/// Sub-cell boundaries: W0's error falls as h^2 (each doubling of the nodes per axis
+/// divides it by about four), not as h.
+#[test]
+fn w0_error_falls_as_h_squared() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = planar_design(d.path(), &[1.0, 1.0, 1.0]);
+    let exact = 9.0 * PI;
+    let err = |n| {
+        (eval_fixed(&robot, &Scene::empty(Space::Planar), n)
+            .figures
+            .w0
+            .value
+            - exact)
+            .abs()
+    };
+    let (e1, e2, e3) = (err(17), err(33), err(65));
+    assert!(e1 / e2 > 3.0 && e2 / e3 > 3.0, "errors {e1} {e2} {e3}");
+    assert!(e3 < 0.01, "W0 at 65 nodes off by {e3}");
+}
+
+/// A link length swept over +-1 % in 21 steps moves w_free and reach_behind_area
+/// smoothly: no value leaves the least-squares line through them by more than its
+/// own error estimate, and w_free by at most 0.3 % of its value.
+#[test]
+fn measures_are_continuous_in_a_link_length() {
+    let d = tempfile::tempdir().unwrap();
+    let wall = scene(
+        &planar_design(d.path(), &[1.0, 1.0, 1.0]),
+        &["obstacles/wall.yaml"],
+    );
+    let mut rows = Vec::new();
+    for i in -10..=10 {
+        let l = 1.0 + 0.001 * i as f64;
+        let robot = planar_design(d.path(), &[1.0, l, 1.0]);
+        let f = eval_fixed(&robot, &wall, 33).figures;
+        rows.push((l, f.w_free, f.obstacles[0].reach_behind_area));
+    }
+    let line = |ys: &[f64]| {
+        let xs: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let n = xs.len() as f64;
+        let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+        let sxy: f64 = xs.iter().zip(ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+        let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+        let b = sxy / sxx;
+        xs.iter()
+            .zip(ys)
+            .map(|(x, y)| (y - (my + b * (x - mx))).abs())
+            .collect::<Vec<f64>>()
+    };
+    let free: Vec<f64> = rows.iter().map(|r| r.1.value).collect();
+    let behind: Vec<f64> = rows.iter().map(|r| r.2.value).collect();
+    for (k, (dev_f, dev_b)) in line(&free).iter().zip(line(&behind)).enumerate() {
+        assert!(
+            *dev_f <= rows[k].1.error && *dev_f <= 0.003 * free[k],
+            "w_free at l2 = {}: {dev_f} off the line",
+            rows[k].0
+        );
+        assert!(
+            dev_b <= rows[k].2.error,
+            "reach_behind_area at l2 = {}: {dev_b} off the line (+- {})",
+            rows[k].0,
+            rows[k].2.error
+        );
+    }
+}
+
+/// singular_trap (SPEC): the non-redundant 2R of 3 m reach has a disc around its
+/// interior singular point (the folded elbow over the base) that neither posture
+/// escapes; the redundant 3R of the same reach, none.
+#[test]
+fn singular_trap_is_larger_for_the_non_redundant_arm() {
+    let d = tempfile::tempdir().unwrap();
+    let empty = Scene::empty(Space::Planar);
+    let two = eval_fixed(&planar_design(d.path(), &[1.5, 1.5]), &empty, 49).figures;
+    let three = eval_fixed(&planar_design(d.path(), &[1.0, 1.0, 1.0]), &empty, 49).figures;
+    assert!(
+        two.singular_trap.value > 0.002
+            && three.singular_trap.value < 0.1 * two.singular_trap.value,
+        "2R {:?} vs 3R {:?}",
+        two.singular_trap,
+        three.singular_trap
+    );
+    // Every trapped point is a singular-interior point of some posture.
+    assert!(two.singular_trap.value >= two.singular_interior.value - two.singular_interior.error);
+}

@@ -73,7 +73,10 @@ fn study(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
             &format!("[{root}/obstacles/wall.yaml]"),
         )
         .replace("count: 256", "count: 2")
-        .replace("resolution: 48", "resolution: 8");
+        .replace(
+            "resolution: 25, tolerance: 2%",
+            "resolution: 9, tolerance: none",
+        );
     for (from, to) in edits {
         assert!(text.contains(from), "the shipped study changed: {from}");
         text = text.replace(from, to);
@@ -188,8 +191,8 @@ fn unvalidated_fields_are_validated() {
             "expected a finite number in `max`",
         ),
         (
-            "resolution: 8 }",
-            "resolution: 8, eps: .nan }",
+            "tolerance: none }",
+            "tolerance: none, eps: .nan }",
             "expected a finite number in `eps`",
         ),
         (

@@ -310,7 +310,10 @@ fn axis_layouts_are_study_parameters() {
             "scenes: [../obstacles/table.yaml]",
             &format!("scenes: [{}]", repo("obstacles/table.yaml").display()),
         )
-        .replace("resolution: 12", "resolution: 8");
+        .replace(
+            "resolution: 13, tolerance: 5%",
+            "resolution: 9, tolerance: none",
+        );
     let s = d.path().join("axes.yaml");
     std::fs::write(&s, text).unwrap();
     let out = d.path().join("out");

@@ -150,7 +150,7 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     };
     opts.search.ik.seed = a.seed;
     a.accuracy
-        .apply(&mut opts, &robot, Some(fom::DEFAULT_TOLERANCE));
+        .apply(&mut opts, &robot, Some(fom::default_tolerance(robot.space)));
     let progress = Progress::new("eval", 1);
     let started = std::time::Instant::now();
     let e = fom::evaluate(&robot, &scene, &opts, &|d, t| progress.update(d, t))?;

@@ -62,6 +62,9 @@ pub enum Command {
     Report(study::ReportArgs),
     /// Two designs (evaluated in the same scenes) or two studies, side by side.
     Compare(study::CompareArgs),
+    /// Write one design of a study (by index, or its optimum) as a design YAML that
+    /// `eval` and `check` accept, with the study's scenes and accuracy as requirements.
+    Export(study::ExportArgs),
     /// Merge the shards of a study run (checks completeness and that they are one study).
     Merge(study::MergeArgs),
     /// Validate design files (and, where they state them, check their requirements).
@@ -105,6 +108,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Report(a) => study::report(&a),
         Command::Compare(a) => study::compare(&a),
         Command::Merge(a) => study::merge(&a),
+        Command::Export(a) => study::export(&a),
         Command::Check(a) => check::run(&a),
         Command::Schema => {
             output::print_json(&crate::spec::design_schema())?;

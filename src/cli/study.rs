@@ -104,6 +104,23 @@ pub struct CompareArgs {
 }
 
 #[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// Study YAML.
+    #[arg(value_name = "STUDY")]
+    pub study: PathBuf,
+    /// Design index (as in results.jsonl), or `optimum` (read from the run directory's
+    /// optimum.json).
+    #[arg(value_name = "DESIGN")]
+    pub design: String,
+    /// The study's run directory, for `optimum` (default: `studies/<name>`).
+    #[arg(long, value_name = "DIR")]
+    pub run: Option<PathBuf>,
+    /// The design YAML to write.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
 pub struct MergeArgs {
     /// The study output directory holding `shard-K-of-N/` parts.
     #[arg(value_name = "DIR")]
@@ -344,7 +361,7 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
             ..fom::EvalOptions::default()
         };
         args.accuracy
-            .apply(&mut opts, &robot, Some(fom::DEFAULT_TOLERANCE));
+            .apply(&mut opts, &robot, Some(fom::default_tolerance(robot.space)));
         let e = fom::evaluate(&robot, &scene, &opts, &|_, _| {})?;
         for (name, svg) in
             report::plot::workspace_maps(&robot, &scene, &e, std::slice::from_ref(&robot.home))?
@@ -434,4 +451,138 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
     output::write_atomic(out, text.as_bytes())?;
     print!("{md}");
     Ok(ExitCode::SUCCESS)
+}
+
+/// `redarm export STUDY DESIGN --out FILE`: the design as a standalone design file. Its
+/// requirements block names the study's scenes (relative to FILE) and its evaluation
+/// settings, so that `redarm check FILE` evaluates it exactly as the study did (and any
+/// requirement figures of the base design are kept).
+pub fn export(a: &ExportArgs) -> Result<ExitCode, CliError> {
+    let study = Study::load(&a.study)?;
+    let bad = |m: String| CliError::Usage(m);
+    let (label, values) = if a.design.trim() == "optimum" {
+        let dir = a
+            .run
+            .clone()
+            .unwrap_or_else(|| Path::new("studies").join(&study.desc.name));
+        let path = dir.join("optimum.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            bad(format!(
+                "cannot read {}: {e} (run the study with an optimiser first, or pass --run DIR)",
+                path.display()
+            ))
+        })?;
+        let doc: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| bad(format!("{}: not an optimum file: {e}", path.display())))?;
+        let row: crate::study::row::Row = serde_json::from_value(doc["optimum"].clone())
+            .map_err(|e| bad(format!("{}: no optimum row: {e}", path.display())))?;
+        let values = study
+            .params
+            .iter()
+            .map(|p| {
+                let name = crate::study::space::parameter_name(p);
+                row.parameters.get(name).cloned().ok_or_else(|| {
+                    bad(format!(
+                        "{}: the optimum has no parameter `{name}`: is it from this study?",
+                        path.display()
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        ("optimum".to_string(), values)
+    } else {
+        let k: usize = a.design.trim().parse().map_err(|_| {
+            bad(format!(
+                "DESIGN must be a design index or `optimum`, got `{}`",
+                a.design
+            ))
+        })?;
+        if k >= study.len() {
+            return Err(bad(format!(
+                "design {k} does not exist: the study has designs 0 to {}",
+                study.len().saturating_sub(1)
+            )));
+        }
+        (format!("design-{k}"), study.values(k))
+    };
+    let design = study
+        .design_of(&values)
+        .map_err(|e| bad(format!("{label}: {e}")))?;
+    let out_dir = a
+        .out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut file = design.file;
+    let base_dir = study.base.path.parent().unwrap_or(Path::new("."));
+    file.name = Some(format!("{}-{label}", study.desc.name));
+    file.description = Some(format!(
+        "Design {label} of study {} ({}): {}.",
+        study.desc.name,
+        study.desc.path.display(),
+        study
+            .params
+            .iter()
+            .zip(&values)
+            .map(|(p, v)| format!("{} = {v}", crate::study::space::parameter_name(p)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    if let Some(u) = file.urdf.as_mut() {
+        u.value.file = relative_to(&base_dir.join(&u.value.file), out_dir);
+    }
+    let scenes: Vec<String> = study
+        .desc
+        .scenes
+        .iter()
+        .map(|p| relative_to(p, out_dir))
+        .collect();
+    let eval = &study.eval;
+    let tolerance = Some(eval.tolerance.map_or("none".to_string(), |t| t.to_string()));
+    match file.requirements.as_mut() {
+        Some(r) => {
+            r.value.scenes = scenes;
+            r.value.resolution = Some(eval.resolution);
+            r.value.tolerance = tolerance;
+            r.value.eps = Some(eval.eps);
+        }
+        None => {
+            file.requirements = Some(serde_saphyr::Spanned::new(
+                crate::spec::requirements::RequirementsSpec {
+                    scenes,
+                    resolution: Some(eval.resolution),
+                    tolerance,
+                    eps: Some(eval.eps),
+                    figures: Vec::new(),
+                },
+                serde_saphyr::Location::UNKNOWN,
+                serde_saphyr::Location::UNKNOWN,
+            ))
+        }
+    }
+    let text =
+        serde_saphyr::to_string(&file).map_err(|e| bad(format!("cannot write the design: {e}")))?;
+    let header = format!(
+        "# Exported by `redarm export` from study {}; `redarm check` evaluates it as the study did.\n",
+        study.desc.name
+    );
+    output::write_atomic(&a.out, format!("{header}{text}").as_bytes())?;
+    eprintln!("wrote {}", a.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `path` relative to directory `dir` (both made absolute), with `/` separators.
+fn relative_to(path: &Path, dir: &Path) -> String {
+    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let (p, d) = (abs(path), abs(dir));
+    let pc: Vec<_> = p.components().collect();
+    let dc: Vec<_> = d.components().collect();
+    let common = pc.iter().zip(&dc).take_while(|(a, b)| a == b).count();
+    let mut parts: Vec<String> = vec!["..".to_string(); dc.len() - common];
+    parts.extend(
+        pc[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    parts.join("/")
 }

@@ -120,7 +120,7 @@ pub fn check_design(file: &Path) -> Result<DesignCheck, CheckError> {
             .unwrap_or_else(|| super::default_resolution(robot.space)),
         tolerance: requirements
             .tolerance
-            .unwrap_or(Some(super::DEFAULT_TOLERANCE)),
+            .unwrap_or(Some(super::default_tolerance(robot.space))),
         eps: requirements.eps.unwrap_or(super::DEFAULT_EPS),
         memory_limit: super::available_memory(),
         ..EvalOptions::default()

@@ -128,7 +128,9 @@ pub(super) fn crossings<'r>(
                 .collect::<Vec<_>>()
         })
         .collect();
-    let results: Vec<(usize, Vec<(usize, f64)>, usize)> = jobs
+    // Per edge: its key, (set, crossing) pairs, the searches it ran.
+    type EdgeResult = (usize, Vec<(usize, f64)>, usize);
+    let results: Vec<EdgeResult> = jobs
         .par_iter()
         .map_init(make_eval, |eval, (key, sets)| {
             let (a, oi) = (key / offs.len(), key % offs.len());

@@ -6,7 +6,7 @@
 //!
 //! Each node is drawn (and indexed) as the centre of a square or cube "cell" of edge
 //! `cell`; measures are not cell counts but integrals over the lattice's squares or
-//! cubes between nodes, with sub-cell boundary positions ([`super::march`]).
+//! cubes between nodes, with sub-cell boundary positions (`march`).
 
 use nalgebra::Vector3;
 

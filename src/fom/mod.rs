@@ -3,23 +3,36 @@
 //!
 //! Definitions as implemented (planar measures are areas in m^2, spatial ones volumes in
 //! m^3; the tool orientation is the task's fixed one):
-//! - A cell is in a set when its centre is ([`grid`]). W0: some configuration within
-//!   limits reaches the centre; W_free: some such configuration is collision-free
-//!   (clearance > margin for every link and obstacle); O: the centre is inside an
-//!   obstacle.
+//! - The lattice ([`grid`]) has `resolution` nodes per axis, the two outer layers beyond
+//!   reach. Each node is evaluated (`evaluate`): W0, some configuration within limits
+//!   reaches it; W_free, some such configuration is collision-free with clearance above
+//!   [`crate::collision::CONTACT_TOLERANCE`] (and the node is outside every obstacle); O,
+//!   the node is inside an obstacle.
+//! - Sub-cell boundaries (`edges`): on every lattice edge whose nodes disagree on a
+//!   set, the crossing is found by bisection (the self-motion search, warm-started, where
+//!   it decides; geometry alone where it does). Measures integrate the piecewise-linear
+//!   boundary through the crossings (`march`: marching squares, Kuhn tetrahedra), so
+//!   they are continuous in the design and their error falls as h^2.
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|.
-//! - Shadow of obstacle k: centres outside it whose segment to joint 1's origin meets it.
-//!   `reach_behind_area` = |W_free n shadow|; `reach_behind_depth` = the largest distance
-//!   from such a centre to the obstacle.
-//! - Interior of W_free: cells in W_free whose face neighbours (4 in the plane, 6 in
-//!   space) are all in W_free; cells on the grid's border are never interior.
-//!   `singular_interior(eps)` = |interior cells whose best sigma_min < eps|, best over
-//!   the collision-free configurations found.
-//! - Error estimates: a set's measure is off by at most the cells its boundary passes
-//!   through; we report half the number of cells on either side of the set's boundary
-//!   (cells in the set with a face neighbour outside it, and vice versa) times the cell
-//!   measure. Depths carry half a cell diagonal. These bound the discretisation error;
-//!   they do not cover a configuration the search failed to find.
+//! - Shadow of obstacle k: points within reach of joint 1's origin, outside the
+//!   obstacle, whose segment to that origin meets it. `reach_behind_area` = |W_free n
+//!   shadow|; `reach_behind_depth` = the largest distance from such a point (node or
+//!   crossing) to the obstacle.
+//! - Interior of W_free: nodes in W_free whose face neighbours (4 in the plane, 6 in
+//!   space) are all in W_free. `singular_interior(eps)` = the interior where the best
+//!   sigma_min over the collision-free configurations found is below eps (is there a
+//!   posture that escapes?); `singular_trap(eps)` = the interior where some component
+//!   with a collision-free configuration stays below eps all along (can an arm in that
+//!   posture get out without changing posture? the seed's section 2 question).
+//! - Error estimates: each measure is also integrated from every other node (2h) and
+//!   every fourth (4h), from the same crossings; the estimate is 0.6 x max(|M_h - M_2h|,
+//!   |M_2h - M_4h| / 4) plus the bisection's resolution (depths: the full difference,
+//!   since the deepest point is often a corner). On closed-form annuli it holds in at
+//!   least 95 % of cases with a median true/estimate above 0.3 (tests/fom.rs). It does
+//!   not cover a feature smaller than a cell (a board thinner than the node spacing) or
+//!   a configuration the search failed to find.
+//! - `tolerance`: refine n -> 2n - 1 nodes per axis (the coarse nodes are kept) until
+//!   every estimate is within it or the next level would pass `max_nodes`.
 
 pub mod check;
 mod edges;
@@ -69,9 +82,14 @@ pub fn default_resolution(space: crate::model::Space) -> usize {
     }
 }
 
-/// Default tolerance of a single evaluation: 0.2 % of W0 (and of the reach, for
-/// depths).
-pub const DEFAULT_TOLERANCE: Tolerance = Tolerance::Relative(0.002);
+/// Default tolerance of a single evaluation (`eval`, `check`, `compare`): 0.2 % of W0
+/// for planar arms, 5 % for spatial ones (and of the reach, for depths).
+pub fn default_tolerance(space: crate::model::Space) -> Tolerance {
+    match space {
+        crate::model::Space::Planar => Tolerance::Relative(0.002),
+        crate::model::Space::Spatial => Tolerance::Relative(0.05),
+    }
+}
 
 /// Default nodes per axis of each design of a study (many designs: coarser).
 pub fn study_resolution(space: crate::model::Space) -> usize {
@@ -117,7 +135,7 @@ pub struct EvalOptions {
 impl Default for EvalOptions {
     fn default() -> Self {
         let mut search = SearchOptions::default();
-        search.ik.starts = 4;
+        search.ik.starts = 3;
         // Coarser curves than a single self-motion analysis: the best sigma_min over a
         // curve sampled every 0.3 rad is within a few per mille of the finely traced one.
         search.trace.max_step = 0.3;
@@ -487,11 +505,13 @@ fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -
                 .map(|x| lat.scene.point_distance(k, &x))
                 .fold(0.0f64, f64::max)
         };
-        let (fine, coarse) = (deepest(1), deepest(2));
+        // The deepest point is often a corner of the set, where the boundary points
+        // approach it as h (not h^2): the full difference between levels.
+        let (fine, coarse, coarsest) = (deepest(1), deepest(2), deepest(4));
         Measure {
             value: fine,
             error: if fine > 0.0 || coarse > 0.0 {
-                ERROR_FACTOR * (fine - coarse).abs() + grid.cell * resolution
+                (fine - coarse).abs().max(0.5 * (coarse - coarsest).abs()) + grid.cell * resolution
             } else {
                 0.0
             },

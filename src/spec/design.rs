@@ -83,16 +83,22 @@ pub enum JointType {
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
     /// Lower position limit, rad or m.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lower: Option<f64>,
     /// Upper position limit, rad or m.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub upper: Option<f64>,
     /// Lower position limit of a revolute joint, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lower_deg: Option<f64>,
     /// Upper position limit of a revolute joint, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub upper_deg: Option<f64>,
     /// Speed limit, rad/s or m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub velocity: Option<f64>,
     /// Torque or force limit, N m or N.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub effort: Option<f64>,
 }
 

@@ -138,7 +138,7 @@ impl Study {
         let points = sampler::points(&desc.file.sampler.value, &params).map_err(|e| {
             crate::spec::SpecError::invalid(desc.location_of(&desc.file.sampler.referenced), e)
         })?;
-        let mut eval = EvalOptions {
+        let eval = EvalOptions {
             resolution: desc
                 .file
                 .evaluation
@@ -156,7 +156,6 @@ impl Study {
             memory_limit: fom::available_memory(),
             ..EvalOptions::default()
         };
-        eval.search.ik.starts = 3;
         let base_text = std::fs::read_to_string(&desc.base).unwrap_or_default();
         let scene_texts: Vec<String> = desc
             .scenes

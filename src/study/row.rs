@@ -65,6 +65,16 @@ pub enum Value {
     Choice(String),
 }
 
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Count(n) => write!(f, "{n}"),
+            Value::Real(x) => write!(f, "{x} m"),
+            Value::Choice(c) => write!(f, "{c}"),
+        }
+    }
+}
+
 /// One design's results.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
