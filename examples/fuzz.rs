@@ -204,27 +204,13 @@ fn mutate(rng: &mut ChaCha8Rng, text: &[u8]) -> Vec<u8> {
             }
             4 => {
                 // Duplicate a line.
-                let ls = t[..at]
-                    .iter()
-                    .rposition(|&b| b == b'\n')
-                    .map_or(0, |i| i + 1);
-                let le = t[at..]
-                    .iter()
-                    .position(|&b| b == b'\n')
-                    .map_or(t.len(), |i| at + i + 1);
+                let (ls, le) = line_span(&t, at);
                 let line = t[ls..le].to_vec();
                 t.splice(le..le, line);
             }
             5 => {
                 // Delete a line.
-                let ls = t[..at]
-                    .iter()
-                    .rposition(|&b| b == b'\n')
-                    .map_or(0, |i| i + 1);
-                let le = t[at..]
-                    .iter()
-                    .position(|&b| b == b'\n')
-                    .map_or(t.len(), |i| at + i + 1);
+                let (ls, le) = line_span(&t, at);
                 t.drain(ls..le);
             }
             6 => {
@@ -408,4 +394,17 @@ fn main() {
     }
     let _ = std::fs::remove_dir_all(&work);
     std::process::exit(if total_findings > 0 { 1 } else { 0 });
+}
+
+/// The byte range of the line of `t` holding offset `at`, its newline included.
+fn line_span(t: &[u8], at: usize) -> (usize, usize) {
+    let start = t[..at]
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    let end = t[at..]
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(t.len(), |i| at + i + 1);
+    (start, end)
 }

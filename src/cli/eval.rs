@@ -13,6 +13,7 @@ use crate::collision::Scene;
 use crate::fom::{self, EvalOptions, Evaluation, Measure};
 use crate::model::{Robot, Space};
 use crate::spec::scene::SceneDesc;
+use crate::spec::tolerance::ToleranceSetting;
 
 #[derive(Debug, clap::Args)]
 pub struct EvalArgs {
@@ -54,19 +55,11 @@ pub struct AccuracyArgs {
     /// Refine (doubling the nodes per axis) until every error estimate is within this:
     /// `0.01` in the figure's unit (m^2, m^3, m), `1%` of W0 (of the reach for depths),
     /// or `none` to evaluate at --resolution only [default: 0.2%].
-    #[arg(long, value_name = "TOL", value_parser = tolerance_arg)]
-    pub tolerance: Option<ToleranceArg>,
+    #[arg(long, value_name = "TOL")]
+    pub tolerance: Option<ToleranceSetting>,
     /// Never refine beyond this many nodes.
     #[arg(long, value_name = "N", default_value_t = fom::DEFAULT_MAX_NODES)]
     pub max_nodes: usize,
-}
-
-/// A `--tolerance` value: a tolerance, or none (no refinement).
-#[derive(Debug, Clone, Copy)]
-pub struct ToleranceArg(pub Option<fom::Tolerance>);
-
-fn tolerance_arg(s: &str) -> Result<ToleranceArg, String> {
-    fom::parse_tolerance(s).map(ToleranceArg)
 }
 
 impl AccuracyArgs {
@@ -218,7 +211,7 @@ pub(super) fn document(
             "unit": unit(e),
             "levels": e.levels,
             "searches": e.searches,
-            "tolerance": opts.tolerance.map_or("none".to_string(), |t| t.to_string()),
+            "tolerance": ToleranceSetting(opts.tolerance).to_string(),
             "converged": e.converged,
         },
         "seed": opts.seed,

@@ -538,7 +538,7 @@ pub fn export(a: &ExportArgs) -> Result<ExitCode, CliError> {
         .map(|p| relative_to(p, out_dir))
         .collect();
     let eval = &study.eval;
-    let tolerance = Some(eval.tolerance.map_or("none".to_string(), |t| t.to_string()));
+    let tolerance = Some(crate::spec::tolerance::ToleranceSetting(eval.tolerance));
     match file.requirements.as_mut() {
         Some(r) => {
             r.value.scenes = scenes;

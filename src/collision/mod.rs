@@ -64,8 +64,9 @@ pub struct Clearance {
 }
 
 impl Clearance {
+    /// Collision-free: the clearance exceeds [`CONTACT_TOLERANCE`] (as [`Scene::is_free`]).
     pub fn is_free(&self) -> bool {
-        self.value > 0.0
+        self.value > CONTACT_TOLERANCE
     }
 }
 

@@ -89,14 +89,18 @@ impl Lattice<'_> {
         let shadow = set.obstacle().is_some_and(|k| self.shadow[k][i]);
         Bits::of(&self.cells[i], self.eps, self.interior[i], shadow)
     }
+}
 
-    /// Shadow of obstacle k at x: within reach, outside it, and its segment to the base
-    /// meets it.
-    pub fn shadow_at(&self, k: usize, x: &Vector3<f64>) -> bool {
-        (x - self.base).norm() <= self.reach
-            && !self.scene.contains(k, x)
-            && self.scene.segment_meets(k, &self.base, x)
-    }
+/// Shadow of obstacle k at x: within `reach` of `base`, outside the obstacle, and its
+/// segment to `base` meets it.
+pub fn shadow_at(
+    scene: &Scene,
+    base: &Vector3<f64>,
+    reach: f64,
+    k: usize,
+    x: &Vector3<f64>,
+) -> bool {
+    (x - base).norm() <= reach && !scene.contains(k, x) && scene.segment_meets(k, base, x)
 }
 
 /// Crossings of one set: edge key -> parameter t in (0, 1) from the edge's first node.
@@ -210,7 +214,10 @@ impl Edge<'_, '_> {
         let near = if t < 0.5 { ba } else { bb };
         let mut bits = Bits {
             occupied: self.lat.scene.contains_any(&x),
-            shadow: set.obstacle().is_some_and(|k| self.lat.shadow_at(k, &x)),
+            shadow: set.obstacle().is_some_and(|k| {
+                let lat = self.lat;
+                shadow_at(lat.scene, &lat.base, lat.reach, k, &x)
+            }),
             interior: near.interior,
             ..*near
         };
@@ -230,21 +237,18 @@ impl Edge<'_, '_> {
             return *c;
         }
         // Warm: both nodes' postures and those of the nearest point already searched.
-        let nearest = self
-            .memo
-            .iter()
-            .min_by_key(|m| m.0.abs_diff(at))
-            .map(|m| m.2.clone())
-            .unwrap_or_default();
         let lat = self.lat;
+        let nearest = self.memo.iter().min_by_key(|m| m.0.abs_diff(at));
         let warm: Vec<&[f64]> = nearest
-            .iter()
+            .into_iter()
+            .flat_map(|m| &m.2)
             .chain(&lat.postures[self.a])
             .chain(&lat.postures[self.b])
             .map(|q| q.as_slice())
             .collect();
         let mut found = Vec::new();
         let c = eval.point(x, &warm, stream_seed(self.seed, at), &mut found);
+        drop(warm);
         self.memo.push((at, c, found));
         c
     }

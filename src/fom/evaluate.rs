@@ -188,15 +188,18 @@ pub(super) fn line(
     seed: u64,
 ) -> Vec<(Cell, Vec<Vec<f64>>)> {
     let n = grid.resolution;
-    let mut warm: Vec<Vec<f64>> = Vec::new();
-    let mut out = Vec::with_capacity(n);
+    let mut out: Vec<(Cell, Vec<Vec<f64>>)> = Vec::with_capacity(n);
     for ix in 0..n {
         let i = line * n + ix;
         let x = grid.centre(i);
-        let seeds: Vec<&[f64]> = warm.iter().map(|q| q.as_slice()).collect();
+        // Warm: the postures found at the previous node of the line.
+        let seeds: Vec<&[f64]> = out
+            .last()
+            .into_iter()
+            .flat_map(|(_, found)| found.iter().map(|q| q.as_slice()))
+            .collect();
         let mut found = Vec::new();
         let cell = eval.point(&x, &seeds, stream_seed(seed, i as u64), &mut found);
-        warm.clone_from(&found);
         out.push((cell, found));
     }
     out

@@ -343,24 +343,11 @@ fn level(
     let (cells, postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) = nodes.into_iter().unzip();
     let base = robot.chain.base_point();
     let reach = robot.chain.reach().unwrap_or(f64::INFINITY);
-    let lat0 = edges::Lattice {
-        grid: &grid,
-        scene,
-        cells: &cells,
-        postures: &postures,
-        interior: &[],
-        shadow: &[],
-        sets: &[],
-        member: &[],
-        eps: opts.eps,
-        base,
-        reach,
-    };
     let shadow: Vec<Vec<bool>> = (0..scene.len())
         .map(|k| {
             (0..grid.len())
                 .into_par_iter()
-                .map(|i| lat0.shadow_at(k, &grid.centre(i)))
+                .map(|i| edges::shadow_at(scene, &base, reach, k, &grid.centre(i)))
                 .collect()
         })
         .collect();
@@ -369,10 +356,17 @@ fn level(
         .collect();
     let sets = Set::all(scene.len());
     let mut lat = edges::Lattice {
+        grid: &grid,
+        scene,
+        cells: &cells,
+        postures: &postures,
         interior: &interior,
         shadow: &shadow,
         sets: &sets,
-        ..lat0
+        member: &[],
+        eps: opts.eps,
+        base,
+        reach,
     };
     let member: Vec<Vec<bool>> = sets
         .iter()
@@ -431,10 +425,10 @@ impl Evaluation {
                 data.forward(&robot.chain, &p.q);
                 let c =
                     crate::collision::clearance(robot, scene, &data, robot.characteristic_length);
-                (c.value, p)
+                (c, p)
             })
-            .filter(|(c, _)| *c > crate::collision::CONTACT_TOLERANCE)
-            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .filter(|(c, _)| c.is_free())
+            .max_by(|a, b| a.0.value.total_cmp(&b.0.value))
             .map(|(_, p)| p.q.clone())
     }
 }

@@ -34,7 +34,8 @@ pub struct RequirementsSpec {
     /// Refine until every error estimate is within this: `0.01` (the figure's unit),
     /// `1%` (of W0, or of the reach for depths) or `none` (default: the `eval` default).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tolerance: Option<String>,
+    #[schemars(with = "Option<String>")]
+    pub tolerance: Option<super::tolerance::ToleranceSetting>,
     /// Threshold of singular_interior (default 0.02).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eps: Option<f64>,
@@ -196,14 +197,7 @@ impl RequirementsSpec {
                 "requirements.resolution must be at least 5 nodes per axis",
             ));
         }
-        let tolerance = self
-            .tolerance
-            .as_deref()
-            .map(super::tolerance::parse_tolerance)
-            .transpose()
-            .map_err(|e| {
-                SpecError::invalid(location.clone(), format!("requirements.tolerance: {e}"))
-            })?;
+        let tolerance = self.tolerance.map(|t| t.0);
         if self.eps.is_some_and(|e| !(e > 0.0)) {
             return Err(SpecError::invalid(
                 location.clone(),

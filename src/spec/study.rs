@@ -248,7 +248,8 @@ pub struct EvaluationSpec {
     pub resolution: Option<usize>,
     /// Refine each design until every error is within this (`0.01`, `1%` or `none`).
     #[serde(default)]
-    pub tolerance: Option<String>,
+    #[schemars(with = "Option<String>")]
+    pub tolerance: Option<super::tolerance::ToleranceSetting>,
     #[serde(default)]
     pub eps: Option<f64>,
 }
@@ -445,11 +446,6 @@ impl StudyDesc {
                 Location::start(path),
                 "evaluation.resolution must be at least 5 nodes per axis",
             ));
-        }
-        if let Some(t) = &file.evaluation.tolerance {
-            super::tolerance::parse_tolerance(t).map_err(|e| {
-                SpecError::invalid(Location::start(path), format!("evaluation.tolerance: {e}"))
-            })?;
         }
         let name = file.name.clone().unwrap_or_else(|| {
             path.file_stem()

@@ -144,11 +144,11 @@ impl Study {
                 .evaluation
                 .resolution
                 .unwrap_or_else(|| fom::study_resolution(robot.space)),
-            tolerance: match &desc.file.evaluation.tolerance {
-                // Validated when the study file was read.
-                Some(t) => fom::parse_tolerance(t).unwrap_or(Some(fom::STUDY_TOLERANCE)),
-                None => Some(fom::STUDY_TOLERANCE),
-            },
+            tolerance: desc
+                .file
+                .evaluation
+                .tolerance
+                .map_or(Some(fom::STUDY_TOLERANCE), |t| t.0),
             eps: desc.file.evaluation.eps.unwrap_or(fom::DEFAULT_EPS),
             // Designs and their grid lines share the study's thread pool (results do
             // not depend on how rayon spreads them).
