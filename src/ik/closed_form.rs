@@ -11,6 +11,8 @@
 //!   reversal). The components along the common axis give two equations separable in
 //!   q1 and q5 ([`separable_pair`]), then q6, q2 + q3 + q4, and a planar two-link
 //!   problem. Up to 8 postures.
+//! - **general** (any other six-revolute chain): the algebraic elimination of
+//!   [`super::general`]. Up to 16 postures.
 //!
 //! Frames: everything in the base frame at q = 0, as a product of exponentials: joint i
 //! turns about the line through `o[i]` along unit `h[i]`, and the tool pose is
@@ -19,6 +21,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::general::General;
 use super::subproblems::{self, Degenerate, TrigPoly, rot, separable_pair, sp1, sp3, sp4};
 use crate::kinematics::{aligned_frames, tool_pose};
 use crate::model::joint_space::wrap_angle;
@@ -35,6 +38,9 @@ pub enum Family {
     ThreeParallel,
     /// Axes 3, 4, 5 parallel.
     ThreeParallelReversed,
+    /// No special geometry: the algebraic elimination of [`super::general`] (up to 16
+    /// postures).
+    General,
 }
 
 impl Family {
@@ -44,7 +50,13 @@ impl Family {
             Family::SphericalShoulder => "closed form (spherical shoulder)",
             Family::ThreeParallel => "closed form (axes 2-4 parallel)",
             Family::ThreeParallelReversed => "closed form (axes 3-5 parallel)",
+            Family::General => "algebraic elimination (general 6R)",
         }
+    }
+
+    /// Whether the family is a geometric special case (not the general elimination).
+    pub fn is_special(self) -> bool {
+        self != Family::General
     }
 }
 
@@ -154,16 +166,31 @@ pub struct ClosedForm {
     poe: Poe,
     /// The centre of the spherical wrist (spherical families).
     centre: Vector3<f64>,
+    /// The elimination (general family).
+    general: Option<General>,
 }
 
 impl ClosedForm {
-    /// The closed form for `robot`, if its geometry has one: six revolute joints with
-    /// three concurrent or three parallel consecutive axes (to 1e-9 of the arm's size).
+    /// The solver for a six-revolute `robot`: a geometric closed form when three
+    /// consecutive axes are concurrent or parallel (to 1e-9 of the arm's size), else the
+    /// general elimination. None for other arms.
     pub fn detect(robot: &Robot) -> Option<ClosedForm> {
         Self::from_poe(Poe::of(robot)?, robot.characteristic_length)
     }
 
     fn from_poe(poe: Poe, length: f64) -> Option<ClosedForm> {
+        Self::special(poe.clone(), length).or_else(|| {
+            Some(ClosedForm {
+                family: Family::General,
+                general: Some(General::new(&poe.h, &poe.o, &poe.m, length)),
+                poe,
+                centre: Vector3::zeros(),
+            })
+        })
+    }
+
+    /// The geometric closed form, if the chain has one.
+    fn special(poe: Poe, length: f64) -> Option<ClosedForm> {
         let tol = 1e-9 * length.max(1e-3);
         let concurrent = |p: &Poe, i: usize| -> Option<Vector3<f64>> {
             let (c, d) = meet(&p.o[i], &p.h[i], &p.o[i + 1], &p.h[i + 1])?;
@@ -177,6 +204,7 @@ impl ClosedForm {
                 family: Family::SphericalWrist,
                 poe,
                 centre: c,
+                general: None,
             });
         }
         if let Some(c) = concurrent(&rev, 3) {
@@ -184,6 +212,7 @@ impl ClosedForm {
                 family: Family::SphericalShoulder,
                 poe: rev,
                 centre: c,
+                general: None,
             });
         }
         if parallel(&poe, 1) {
@@ -191,6 +220,7 @@ impl ClosedForm {
                 family: Family::ThreeParallel,
                 poe,
                 centre: Vector3::zeros(),
+                general: None,
             });
         }
         if parallel(&rev, 1) {
@@ -198,6 +228,7 @@ impl ClosedForm {
                 family: Family::ThreeParallelReversed,
                 poe: rev,
                 centre: Vector3::zeros(),
+                general: None,
             });
         }
         None
@@ -230,6 +261,10 @@ impl ClosedForm {
             Family::SphericalWrist | Family::SphericalShoulder => self.spherical(&r, &p, out)?,
             Family::ThreeParallel | Family::ThreeParallelReversed => {
                 self.three_parallel(&r, &p, out)?
+            }
+            Family::General => {
+                let general = self.general.as_ref().expect("the general family has one");
+                general.solve(&r, &p, out)?;
             }
         }
         if self.reversed() {
@@ -429,27 +464,32 @@ pub struct HeldJoint {
 
 impl HeldJoint {
     /// The first joint, from the last one back, whose holding leaves a six-joint chain
-    /// with a closed form at every held value (checked at two values).
+    /// with a geometric closed form at every held value (checked at two values); else
+    /// the last joint, the other six by the general elimination.
     pub fn detect(robot: &Robot) -> Option<HeldJoint> {
         let (h, o, m) = axes(robot)?;
         if h.len() != 7 {
             return None;
         }
-        (0..7).rev().find_map(|joint| {
-            // The family is fixed from the first held value.
-            let held = HeldJoint {
-                joint,
-                family: Family::SphericalWrist,
-                h: h.clone(),
-                o: o.clone(),
-                m,
-                length: robot.characteristic_length,
-            };
-            let a = held.at(0.0)?;
-            let b = held.at(1.0)?;
-            (a.family == b.family).then_some(HeldJoint {
-                family: a.family,
-                ..held
+        // A geometric closed form first (from the last joint back), else the general
+        // elimination with the last joint held.
+        [true, false].into_iter().find_map(|special| {
+            (0..7).rev().find_map(|joint| {
+                // The family is fixed from the first held value.
+                let held = HeldJoint {
+                    joint,
+                    family: Family::General,
+                    h: h.clone(),
+                    o: o.clone(),
+                    m,
+                    length: robot.characteristic_length,
+                };
+                let a = held.at(0.0)?;
+                let b = held.at(1.0)?;
+                (a.family == b.family && a.family.is_special() == special).then_some(HeldJoint {
+                    family: a.family,
+                    ..held
+                })
             })
         })
     }

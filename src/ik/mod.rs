@@ -9,6 +9,7 @@
 //! that does not (then the step is retried from the same point).
 
 pub mod closed_form;
+pub mod general;
 pub mod subproblems;
 
 use rand_chacha::ChaCha8Rng;

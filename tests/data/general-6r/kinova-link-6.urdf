@@ -1,0 +1,59 @@
+<?xml version="1.0"?>
+<!-- kinova-link-6: written by generate.py from robotkinematicscatalogue (SaltworkerMLU), Kinova_Link_6 (modified DH). -->
+<robot name="kinova-link-6">
+  <link name="base"/>
+  <link name="link1"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="link1"/>
+    <origin xyz="0 0 0" rpy="0 -0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-6.28318531" upper="6.28318531" effort="100" velocity="3"/>
+  </joint>
+  <link name="link2"/>
+  <joint name="j2" type="revolute">
+    <parent link="link1"/>
+    <child link="link2"/>
+    <origin xyz="0.11024 0 0.1905" rpy="-1.5707963267948966 -1.5707963267948966 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-6.28318531" upper="6.28318531" effort="100" velocity="3"/>
+  </joint>
+  <link name="link3"/>
+  <joint name="j3" type="revolute">
+    <parent link="link2"/>
+    <child link="link3"/>
+    <origin xyz="0.485 0 -0.022447" rpy="0 -0 -1.5707963267948966"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-6.28318531" upper="6.28318531" effort="100" velocity="3"/>
+  </joint>
+  <link name="link4"/>
+  <joint name="j4" type="revolute">
+    <parent link="link3"/>
+    <child link="link4"/>
+    <origin xyz="0 0 0" rpy="-1.5707963267948966 -0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-6.28318531" upper="6.28318531" effort="100" velocity="3"/>
+  </joint>
+  <link name="link5"/>
+  <joint name="j5" type="revolute">
+    <parent link="link4"/>
+    <child link="link5"/>
+    <origin xyz="0 0 0.37491" rpy="1.5707963267948966 -1.5707963267948966 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-6.28318531" upper="6.28318531" effort="100" velocity="3"/>
+  </joint>
+  <link name="link6"/>
+  <joint name="j6" type="revolute">
+    <parent link="link5"/>
+    <child link="link6"/>
+    <origin xyz="0.086 0 0.139879" rpy="-1.5707963267948966 1.5707963267948966 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-6.28318531" upper="6.28318531" effort="100" velocity="3"/>
+  </joint>
+  <link name="tool"/>
+  <joint name="tool_joint" type="fixed">
+    <parent link="link6"/>
+    <child link="tool"/>
+    <origin xyz="0 0 0.179028" rpy="0 0 0"/>
+  </joint>
+</robot>
