@@ -1,6 +1,7 @@
 //! Inverse kinematics: all postures of a UR5 pose in closed form (the bare closed form,
 //! and with the Newton polish and limit mapping that `ik` and `eval` use), a spherical
-//! wrist (PUMA 560), against the multi-start search they replace (the baseline of the
+//! wrist (PUMA 560), two general 6R arms (FANUC CRX-10iA, Kinova JACO2 curved wrist: the
+//! algebraic elimination), against the multi-start search they replace (the baseline of the
 //! same run), and one multi-start Panda solve.
 //!
 //! `cargo bench --bench ik`.
@@ -35,6 +36,18 @@ fn closed_forms(c: &mut Criterion) {
     for (name, path, tip) in [
         ("ur5", repo("tests/data/robots/ur5.urdf"), Some("tool0")),
         ("puma560", repo("tests/data/arms/puma-560.yaml"), None),
+        // General 6R (the algebraic elimination): a non-spherical wrist with two
+        // parallel axes, and a curved wrist.
+        (
+            "crx10ia",
+            repo("tests/data/general-6r/fanuc-crx-10ia.urdf"),
+            None,
+        ),
+        (
+            "jaco2",
+            repo("tests/data/general-6r/kinova-jaco2-6dof-curved.urdf"),
+            None,
+        ),
     ] {
         let robot = load_robot(&path, tip).unwrap();
         let cf = ClosedForm::detect(&robot).unwrap();

@@ -24,12 +24,17 @@ fn main() {
     let t0 = std::time::Instant::now();
     let chains: Vec<Tally> = (0..200u64)
         .into_par_iter()
-        .map(|seed| compare(&random_chain(seed, &dir), 1, starts, seed))
+        .map(|seed| compare(&random_chain(seed, 6, &dir), 1, starts, seed))
         .collect();
     let mut total = Tally::default();
     let mut random = Tally::default();
     chains.iter().for_each(|t| random.add(t));
-    report("200 random chains", &random, starts, t0.elapsed().as_secs_f64());
+    report(
+        "200 random chains",
+        &random,
+        starts,
+        t0.elapsed().as_secs_f64(),
+    );
     total.add(&random);
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/general-6r");
     for name in REAL_ARMS {

@@ -464,32 +464,30 @@ pub struct HeldJoint {
 
 impl HeldJoint {
     /// The first joint, from the last one back, whose holding leaves a six-joint chain
-    /// with a geometric closed form at every held value (checked at two values); else
-    /// the last joint, the other six by the general elimination.
+    /// with a geometric closed form at every held value (checked at two values).
     pub fn detect(robot: &Robot) -> Option<HeldJoint> {
         let (h, o, m) = axes(robot)?;
         if h.len() != 7 {
             return None;
         }
-        // A geometric closed form first (from the last joint back), else the general
-        // elimination with the last joint held.
-        [true, false].into_iter().find_map(|special| {
-            (0..7).rev().find_map(|joint| {
-                // The family is fixed from the first held value.
-                let held = HeldJoint {
-                    joint,
-                    family: Family::General,
-                    h: h.clone(),
-                    o: o.clone(),
-                    m,
-                    length: robot.characteristic_length,
-                };
-                let a = held.at(0.0)?;
-                let b = held.at(1.0)?;
-                (a.family == b.family && a.family.is_special() == special).then_some(HeldJoint {
-                    family: a.family,
-                    ..held
-                })
+        // Geometric closed forms only: on general chains the sweep's linking is not
+        // reliable yet (a component can stay within a hair of one held value while the
+        // other joints move far), so those keep the tracer.
+        (0..7).rev().find_map(|joint| {
+            // The family is fixed from the first held value.
+            let held = HeldJoint {
+                joint,
+                family: Family::General,
+                h: h.clone(),
+                o: o.clone(),
+                m,
+                length: robot.characteristic_length,
+            };
+            let a = held.at(0.0)?;
+            let b = held.at(1.0)?;
+            (a.family == b.family && a.family.is_special()).then_some(HeldJoint {
+                family: a.family,
+                ..held
             })
         })
     }

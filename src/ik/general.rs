@@ -293,7 +293,10 @@ impl General {
     fn solve_cut(&self, cut: Cut, g: &Frame, out: &mut Vec<[f64; 6]>) -> Result<(), Degenerate> {
         let (seq, free) = self.loop_for(cut, g);
         let Link::Joint {
-            h: hf, o: of, j: jf, ..
+            h: hf,
+            o: of,
+            j: jf,
+            ..
         } = free
         else {
             unreachable!("the free link is a joint")
@@ -314,7 +317,10 @@ impl General {
         let product = |links: &[Link], angles: &[(usize, f64)]| {
             let mut f = Frame::IDENTITY;
             for (k, l) in links.iter().enumerate() {
-                let a = angles.iter().find(|(i, _)| *i == k).map_or(0.0, |(_, v)| *v);
+                let a = angles
+                    .iter()
+                    .find(|(i, _)| *i == k)
+                    .map_or(0.0, |(_, v)| *v);
                 f = f.compose(&l.at(a));
             }
             f
@@ -607,7 +613,9 @@ fn monomial_points(null: &[SVector<f64, 12>], out: &mut Vec<(f64, f64)>) {
         let Some(vt) = svd.v_t else { continue };
         let i = svd.singular_values.imin();
         let w = vt.row(i).transpose();
-        out.push(point(&SVector::<f64, 12>::from_iterator((&n * w).iter().copied())));
+        out.push(point(&SVector::<f64, 12>::from_iterator(
+            (&n * w).iter().copied(),
+        )));
     }
 }
 
@@ -643,12 +651,11 @@ mod tests {
     fn random_chain(seed: u64) -> General {
         let mut g = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mut unit = || {
-            let v = Vector3::new(
+            Vector3::new(
                 g.random::<f64>() - 0.5,
                 g.random::<f64>() - 0.5,
                 g.random::<f64>() - 0.5,
-            );
-            v
+            )
         };
         let h: [Vector3<f64>; 6] = std::array::from_fn(|_| unit().normalize());
         let o: [Vector3<f64>; 6] = std::array::from_fn(|_| unit() * 2.0);
@@ -711,10 +718,6 @@ mod tests {
             let chain = random_chain(seed);
             let q: [f64; 6] = std::array::from_fn(|_| (g.random::<f64>() - 0.5) * TAU);
             let t = pose(&chain, &q);
-            let t = Frame {
-                rot: t.rot,
-                pos: t.pos,
-            };
             chain.solve(&t.rot, &t.pos, &mut out).unwrap();
             let best = out
                 .iter()
@@ -725,10 +728,19 @@ mod tests {
                         .fold(0.0, f64::max)
                 })
                 .fold(f64::INFINITY, f64::min);
-            assert!(best < 1e-5, "chain {seed}: {q:?} not among {out:?} (best {best})");
+            assert!(
+                best < 1e-5,
+                "chain {seed}: {q:?} not among {out:?} (best {best})"
+            );
             counts.push(out.len());
-            let worst = out.iter().map(|s| { let ts = pose(&chain, s); (ts.pos - t.pos).norm() + (ts.rot - t.rot).norm() }).fold(0.0, f64::max);
-            eprintln!("chain {seed}: {} candidates, worst residual {worst:.1e}", out.len());
+            for s in &out {
+                let ts = pose(&chain, s);
+                let residual = (ts.pos - t.pos).norm() + (ts.rot - t.rot).norm();
+                assert!(
+                    residual < 1e-5,
+                    "chain {seed}: {s:?} misses by {residual:.1e}"
+                );
+            }
         }
         assert!(counts.iter().all(|&n| n <= 16), "{counts:?}");
     }

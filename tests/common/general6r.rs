@@ -1,3 +1,4 @@
+#![allow(dead_code)]
 //! The general 6R solver against exhaustive multi-start, shared by `tests/general_6r.rs`
 //! (a budget that fits CI) and `examples/general_6r_check.rs` (the full 20000 starts).
 
@@ -24,18 +25,20 @@ pub const REAL_ARMS: [&str; 10] = [
     "automata-eva",
 ];
 
-/// A random six-revolute chain as URDF: every joint origin a random offset (up to 0.4 m
-/// per axis) and a random orientation, limits one full turn.
-pub fn random_chain_urdf(seed: u64) -> String {
+/// A random chain of `joints` revolute joints as URDF: every joint origin a random
+/// offset (up to 0.4 m per axis) and a random orientation, limits one full turn.
+pub fn random_chain_urdf(seed: u64, joints: usize) -> String {
     use rand::Rng;
     let mut g = rng(seed);
-    let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"random-6r\">\n  <link name=\"l0\"/>\n");
-    for i in 0..7 {
+    let mut s = format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"random-{joints}r\">\n  <link name=\"l0\"/>\n"
+    );
+    for i in 0..=joints {
         let xyz: Vec<f64> = (0..3).map(|_| 0.8 * (g.random::<f64>() - 0.5)).collect();
         let rpy: Vec<f64> = (0..3)
             .map(|_| std::f64::consts::PI * (2.0 * g.random::<f64>() - 1.0))
             .collect();
-        let kind = if i < 6 { "revolute" } else { "fixed" };
+        let kind = if i < joints { "revolute" } else { "fixed" };
         s += &format!(
             "  <link name=\"l{}\"/>\n  <joint name=\"j{}\" type=\"{kind}\">\n    <parent link=\"l{i}\"/>\n    <child link=\"l{}\"/>\n    <origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit lower=\"-3.141592653589793\" upper=\"3.141592653589793\" effort=\"1\" velocity=\"1\"/>\n  </joint>\n",
             i + 1,
@@ -52,10 +55,11 @@ pub fn random_chain_urdf(seed: u64) -> String {
     s + "</robot>\n"
 }
 
-/// A random chain loaded as a robot (through a temporary URDF).
-pub fn random_chain(seed: u64, dir: &Path) -> Robot {
-    let path = dir.join(format!("random-6r-{seed}.urdf"));
-    std::fs::write(&path, random_chain_urdf(seed)).unwrap();
+/// A random chain of `joints` revolute joints loaded as a robot (through a temporary
+/// URDF in `dir`).
+pub fn random_chain(seed: u64, joints: usize, dir: &Path) -> Robot {
+    let path = dir.join(format!("random-{joints}r-{seed}.urdf"));
+    std::fs::write(&path, random_chain_urdf(seed, joints)).unwrap();
     load_robot(&path, None).unwrap()
 }
 
@@ -180,12 +184,20 @@ pub fn compare(robot: &Robot, poses: usize, starts: usize, seed: u64) -> Tally {
                 .all(|a| posture_distance(robot, &a.q, m) > 1e-4)
         }) {
             t.missed += 1;
-            eprintln!("{} case {case}: multi-start {found:?} vs algebraic {:?}", robot.name, algebraic.iter().map(|a| &a.q).collect::<Vec<_>>());
+            eprintln!(
+                "{} case {case}: multi-start {found:?} vs algebraic {:?}",
+                robot.name,
+                algebraic.iter().map(|a| &a.q).collect::<Vec<_>>()
+            );
         }
         t.postures += algebraic.len();
         t.algebraic_only += algebraic
             .iter()
-            .filter(|a| found.iter().all(|m| posture_distance(robot, &a.q, m) > 1e-4))
+            .filter(|a| {
+                found
+                    .iter()
+                    .all(|m| posture_distance(robot, &a.q, m) > 1e-4)
+            })
             .count();
     }
     t
