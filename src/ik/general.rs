@@ -212,12 +212,15 @@ pub struct General {
     /// Tool pose at q = 0, position scaled.
     m: Frame,
     length: f64,
+    /// Every (cut, hidden joint), those that were well conditioned at a probe pose
+    /// first (the geometry decides most failures, so most poses take the first).
+    order: Vec<Cut>,
 }
 
 impl General {
     pub fn new(h: &[Vector3<f64>; 6], o: &[Vector3<f64>; 6], m: &Frame, length: f64) -> Self {
         let length = length.max(1e-9);
-        Self {
+        let mut general = Self {
             h: *h,
             o: o.map(|v| v / length),
             m: Frame {
@@ -225,6 +228,32 @@ impl General {
                 pos: m.pos / length,
             },
             length,
+            order: Vec::new(),
+        };
+        let all: Vec<Cut> = (0..3)
+            .flat_map(|hide| CUTS.iter().map(move |c| Cut { hide, ..*c }))
+            .collect();
+        // The probe pose: a configuration with no special angle.
+        const PROBE_Q: [f64; 6] = [0.31, -0.73, 1.13, 0.41, -1.29, 0.87];
+        let mut g = Frame::IDENTITY;
+        for (j, q) in PROBE_Q.iter().enumerate() {
+            g = g.compose(&general.joint(j).at(*q));
+        }
+        let mut out = Vec::with_capacity(16);
+        let (mut good, mut bad): (Vec<Cut>, Vec<Cut>) = all
+            .into_iter()
+            .partition(|&c| general.solve_cut(c, &g, &mut out).is_ok());
+        good.append(&mut bad);
+        general.order = good;
+        general
+    }
+
+    /// Joint `j` as a link of the forward loop.
+    fn joint(&self, j: usize) -> Link {
+        Link::Joint {
+            j,
+            h: self.h[j],
+            o: self.o[j],
         }
     }
 
@@ -243,13 +272,10 @@ impl General {
         };
         // e1 ... e6 = G = T M^-1.
         let g = goal.compose(&self.m.inverse());
-        for hide in 0..3 {
-            for cut in CUTS {
-                let cut = Cut { hide, ..cut };
-                out.clear();
-                if self.solve_cut(cut, &g, out).is_ok() {
-                    return Ok(cut);
-                }
+        for &cut in &self.order {
+            out.clear();
+            if self.solve_cut(cut, &g, out).is_ok() {
+                return Ok(cut);
             }
         }
         out.clear();
@@ -459,9 +485,8 @@ impl General {
         }
         // A regular pencil: M(x) has full rank away from its roots (special geometry can
         // make every M(x) singular; another cut or hidden joint avoids that).
-        let probe = m[0] + m[1] * PROBE + m[2] * (PROBE * PROBE);
-        let sv = probe.singular_values();
-        if !(sv.min() > 1e-10 * sv.max()) {
+        let mut probe = m[0] + m[1] * PROBE + m[2] * (PROBE * PROBE);
+        if eliminate(&mut probe, 1e-10).1 < 12 {
             return Err(Degenerate);
         }
         let lu = m[2].lu();
@@ -489,21 +514,10 @@ impl General {
         xs.sort_by(f64::total_cmp);
         let mut pairs = Vec::with_capacity(4);
         for &xc in &xs {
-            let mx = m[0] + m[1] * xc + m[2] * (xc * xc);
-            let svd = mx.svd(false, true);
-            let vt = svd.v_t.ok_or(Degenerate)?;
-            let sv = &svd.singular_values;
-            let smax = sv.max();
-            // The null space: the smallest singular value and any close to zero with it
-            // (solutions that share the hidden angle, as in the FANUC CRX).
-            let mut order: [usize; 12] = std::array::from_fn(|i| i);
-            order.sort_by(|&a, &b| sv[a].total_cmp(&sv[b]));
-            let k = 1 + order[1..4]
-                .iter()
-                .take_while(|&&i| sv[i] < 1e-7 * smax)
-                .count();
-            let null: Vec<SVector<f64, 12>> =
-                order[..k].iter().map(|&i| vt.row(i).transpose()).collect();
+            let mut mx = m[0] + m[1] * xc + m[2] * (xc * xc);
+            // The null space: every pivot near zero (several where solutions share
+            // the hidden angle, as in the FANUC CRX).
+            let null = null_space(&mut mx);
             monomial_points(&null, &mut pairs);
             for &(xd, xe) in &pairs {
                 let (tc, td, te) = (
@@ -542,14 +556,7 @@ impl General {
 
     /// Joint `f`'s angle from the others: e_f = (e_1 ... e_{f-1})^-1 G (e_{f+1} ... e_6)^-1.
     fn free_angle(&self, f: usize, q: &[f64; 6], g: &Frame) -> f64 {
-        let e = |j: usize| {
-            Link::Joint {
-                j,
-                h: self.h[j],
-                o: self.o[j],
-            }
-            .at(q[j])
-        };
+        let e = |j: usize| self.joint(j).at(q[j]);
         let mut before = Frame::IDENTITY;
         for j in 0..f {
             before = before.compose(&e(j));
@@ -561,6 +568,65 @@ impl General {
         let ef = before.inverse().compose(g).compose(&after.inverse());
         angle_about(&ef.rot, &self.h[f])
     }
+}
+
+/// Gaussian elimination of `a` in place with full pivoting: `a` becomes upper
+/// triangular in the permuted order; returns the column order and the numerical rank
+/// (the pivots above `tol` times the largest entry).
+fn eliminate(a: &mut SMatrix<f64, 12, 12>, tol: f64) -> ([usize; 12], usize) {
+    let mut cols: [usize; 12] = std::array::from_fn(|i| i);
+    let scale = a.amax();
+    let mut rank = 12;
+    for k in 0..12 {
+        let (mut pi, mut pj, mut best) = (k, k, -1.0);
+        for i in k..12 {
+            for j in k..12 {
+                let v = a[(i, cols[j])].abs();
+                if v > best {
+                    (pi, pj, best) = (i, j, v);
+                }
+            }
+        }
+        if !(best > tol * scale) {
+            rank = k;
+            break;
+        }
+        a.swap_rows(k, pi);
+        cols.swap(k, pj);
+        let p = a[(k, cols[k])];
+        for i in k + 1..12 {
+            let f = a[(i, cols[k])] / p;
+            if f != 0.0 {
+                for j in k..12 {
+                    let c = cols[j];
+                    a[(i, c)] -= f * a[(k, c)];
+                }
+            }
+        }
+    }
+    (cols, rank)
+}
+
+/// A basis of the numerical null space of `a` (destroyed), at least one vector (the
+/// last pivot's direction when `a` is of full rank), at most four.
+fn null_space(a: &mut SMatrix<f64, 12, 12>) -> Vec<SVector<f64, 12>> {
+    let (cols, rank) = eliminate(a, 1e-7);
+    let rank = rank.clamp(8, 11);
+    (rank..12)
+        .map(|free| {
+            // x[cols[free]] = 1, the other free ones 0, back-substitute the pivots.
+            let mut x = SVector::<f64, 12>::zeros();
+            x[cols[free]] = 1.0;
+            for k in (0..rank).rev() {
+                let mut s = 0.0;
+                for j in k + 1..12 {
+                    s += a[(k, cols[j])] * x[cols[j]];
+                }
+                x[cols[k]] = -s / a[(k, cols[k])];
+            }
+            x.normalize()
+        })
+        .collect()
 }
 
 /// The points (x_d, x_e) whose monomial vectors m[3 i + j] = x_d^i x_e^j (i < 4,
