@@ -221,7 +221,13 @@ fn read_results(path: &Path) -> Result<StudyResults, CliError> {
         path.to_path_buf()
     };
     let (header, rows) = run::read_results(&file)?;
-    Ok(StudyResults { header, rows })
+    let dir = file.parent().unwrap_or(Path::new("."));
+    let optimum = crate::study::optimise::read(dir)?;
+    Ok(StudyResults {
+        header,
+        rows,
+        optimum,
+    })
 }
 
 /// Whether a report file is HTML (.html, .htm) or Markdown (.md, .markdown); any other
@@ -283,7 +289,49 @@ pub fn report(a: &ReportArgs) -> Result<ExitCode, CliError> {
         .iter()
         .map(|p| read_results(p))
         .collect::<Result<Vec<_>, _>>()?;
-    write_report(&studies, out, &[])?;
+    // The maps of the best designs that the study run left (`study --report`), copied
+    // beside the report when it goes elsewhere.
+    let mut extra = Vec::new();
+    if let Some(first) = results.first() {
+        let run_dir = if first.is_dir() {
+            first.clone()
+        } else {
+            first.parent().unwrap_or(Path::new(".")).to_path_buf()
+        };
+        let out_dir = out
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let mut maps: Vec<String> = std::fs::read_dir(&run_dir)
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .filter(|n| {
+                        n.starts_with("best-") && n.contains("-design-") && n.ends_with(".svg")
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        maps.sort();
+        let same = std::fs::canonicalize(&run_dir).ok() == std::fs::canonicalize(out_dir).ok();
+        for name in maps {
+            let parts: Vec<&str> = name.splitn(5, '-').collect();
+            let caption = match parts.as_slice() {
+                ["best", k, "design", n, rest] => {
+                    format!("best design {k} (#{n}): {rest}")
+                }
+                _ => name.clone(),
+            };
+            if !same {
+                let svg = std::fs::read(run_dir.join(&name)).map_err(|e| {
+                    CliError::Usage(format!("{}: {e}", run_dir.join(&name).display()))
+                })?;
+                output::write_atomic(&out_dir.join(&name), &svg)?;
+            }
+            extra.push((name, caption));
+        }
+    }
+    write_report(&studies, out, &extra)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -597,8 +597,7 @@ fn eliminate(a: &mut SMatrix<f64, 12, 12>, tol: f64) -> ([usize; 12], usize) {
         for i in k + 1..12 {
             let f = a[(i, cols[k])] / p;
             if f != 0.0 {
-                for j in k..12 {
-                    let c = cols[j];
+                for &c in &cols[k..] {
                     a[(i, c)] -= f * a[(k, c)];
                 }
             }
@@ -734,15 +733,8 @@ mod tests {
 
     fn pose(chain: &General, q: &[f64; 6]) -> Frame {
         let mut f = Frame::IDENTITY;
-        for j in 0..6 {
-            f = f.compose(
-                &Link::Joint {
-                    j,
-                    h: chain.h[j],
-                    o: chain.o[j],
-                }
-                .at(q[j]),
-            );
+        for (j, qj) in q.iter().enumerate() {
+            f = f.compose(&chain.joint(j).at(*qj));
         }
         f.compose(&chain.m)
     }

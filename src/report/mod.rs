@@ -5,4 +5,5 @@ pub mod junit;
 pub mod motion;
 pub mod plot;
 pub mod sarif;
+pub mod scatter;
 pub mod study;

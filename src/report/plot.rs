@@ -5,7 +5,7 @@
 //! curves). Colours: W_free green, reach-behind (W_free inside a shadow) blue, shadow
 //! out of reach lavender, singular interior red, excluded orange, obstacles grey.
 
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 use crate::collision::Scene;
@@ -24,12 +24,94 @@ pub(crate) fn err<E: std::fmt::Debug>(e: E) -> PlotError {
 }
 
 const FREE: RGBColor = RGBColor(166, 219, 160);
-const BEHIND: RGBColor = RGBColor(67, 147, 195);
+pub(crate) const BEHIND: RGBColor = RGBColor(67, 147, 195);
 const SHADOW: RGBColor = RGBColor(214, 204, 235);
-const SINGULAR: RGBColor = RGBColor(215, 48, 39);
+pub(crate) const SINGULAR: RGBColor = RGBColor(215, 48, 39);
 const EXCLUDED: RGBColor = RGBColor(253, 174, 97);
 const OBSTACLE: RGBColor = RGBColor(120, 120, 120);
 const ARM: RGBColor = RGBColor(30, 30, 30);
+
+/// A legend entry's marker.
+#[derive(Clone, Copy)]
+pub(crate) enum Marker {
+    Square(RGBAColor),
+    Dot(RGBAColor),
+    Line(RGBAColor, u32),
+    Cross(RGBAColor),
+}
+
+/// Legend entries, drawn to the right of a chart's data (outside it) by [`Legend::draw`]
+/// (plotters' own series labels need font metrics this build does not have).
+#[derive(Default)]
+pub(crate) struct Legend(Vec<(Marker, String)>);
+
+impl Legend {
+    pub(crate) fn push(&mut self, marker: Marker, label: impl Into<String>) {
+        self.0.push((marker, label.into()));
+    }
+
+    /// Pixels the legend needs (about 6.5 per character of the longest label).
+    pub(crate) fn width(&self) -> u32 {
+        self.0
+            .iter()
+            .map(|(_, l)| (6.5 * l.chars().count() as f64) as u32 + 34)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Draw the legend on `area` (which holds `chart` and its right margin), right of
+    /// the chart's plotting area, at its top.
+    pub(crate) fn draw<DB: DrawingBackend, CT: CoordTranslate>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        chart: &ChartContext<'_, DB, CT>,
+    ) -> Result<(), PlotError> {
+        if self.0.is_empty() {
+            return Ok(());
+        }
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        let base = area.get_base_pixel();
+        let (x, y0) = (xs.end - base.0 + 10, ys.start - base.1);
+        let (w, h) = (self.width() as i32, 16 * self.0.len() as i32 + 8);
+        area.draw(&Rectangle::new([(x, y0), (x + w, y0 + h)], WHITE.filled()))
+            .map_err(err)?;
+        area.draw(&Rectangle::new(
+            [(x, y0), (x + w, y0 + h)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(err)?;
+        for (k, (m, label)) in self.0.iter().enumerate() {
+            let y = y0 + 12 + 16 * k as i32;
+            let (mx, my) = (x + 12, y);
+            match *m {
+                Marker::Square(c) => area.draw(&Rectangle::new(
+                    [(mx - 6, my - 5), (mx + 6, my + 5)],
+                    c.filled(),
+                )),
+                Marker::Dot(c) => area.draw(&Circle::new((mx, my), 4, c.filled())),
+                Marker::Line(c, width) => area.draw(&PathElement::new(
+                    vec![(mx - 7, my), (mx + 7, my)],
+                    c.stroke_width(width),
+                )),
+                Marker::Cross(c) => area.draw(&Cross::new((mx, my), 4, c.stroke_width(2))),
+            }
+            .map_err(err)?;
+            area.draw(&Text::new(
+                label.clone(),
+                (x + 26, y - 6),
+                ("sans-serif", 12).into_font(),
+            ))
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+/// Pixels right of a map's data for its legend (outside the data), and of the
+/// self-motion plot's two panels.
+const MAP_LEGEND: u32 = 330;
+const CURVES_LEGEND: u32 = 90;
+const ARMS_LEGEND: u32 = 280;
 
 /// Cell categories in drawing order, with their colour and legend label.
 const CATEGORIES: [(RGBColor, &str); 6] = [
@@ -135,11 +217,12 @@ fn map(
     let (x1, y1) = (x0 + n as f64 * g.cell, y0 + n as f64 * g.cell);
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (820, 760)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (820 + MAP_LEGEND, 760)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
             .margin(12)
+            .margin_right(12 + MAP_LEGEND)
             .x_label_area_size(40)
             .y_label_area_size(50)
             .build_cartesian_2d(x0..x1, y0..y1)
@@ -170,15 +253,13 @@ fn map(
                 ix = end;
             }
         }
+        let mut legend = Legend::default();
         for (k, (colour, label)) in CATEGORIES.iter().enumerate() {
             let colour = *colour;
             chart
                 .draw_series(runs[k].iter().map(|r| Rectangle::new(*r, colour.filled())))
-                .map_err(err)?
-                .label(*label)
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
-                });
+                .map_err(err)?;
+            legend.push(Marker::Square(colour.to_rgba()), *label);
         }
         for outline in scene.outlines() {
             let pts: Vec<(f64, f64)> = outline.iter().map(|p| (p[0], p[1])).collect();
@@ -206,30 +287,23 @@ fn map(
                 }
                 let (a, b) = (o.lower, o.upper);
                 let outline = vec![(a.x, a.y), (b.x, a.y), (b.x, b.y), (a.x, b.y), (a.x, a.y)];
-                let series = chart
+                chart
                     .draw_series(std::iter::once(PathElement::new(
                         outline,
                         BLACK.stroke_width(2),
                     )))
                     .map_err(err)?;
                 if first {
-                    series
-                        .label("obstacle bounds at this height")
-                        .legend(|(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 12, y)], BLACK.stroke_width(2))
-                        });
+                    legend.push(
+                        Marker::Line(BLACK.to_rgba(), 2),
+                        "obstacle bounds at this height",
+                    );
                     first = false;
                 }
             }
         }
-        draw_arms(&mut chart, robot, scene, arms, Projection::Xy)?;
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        draw_arms(&mut chart, robot, scene, arms, Projection::Xy, &mut legend)?;
+        legend.draw(&root, &chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -251,6 +325,7 @@ fn draw_arms<DB: DrawingBackend>(
     scene: &Scene,
     arms: &[Vec<f64>],
     projection: Projection,
+    legend: &mut Legend,
 ) -> Result<(), PlotError> {
     let mut data = Data::new(&robot.chain);
     let mut skipped = 0;
@@ -273,20 +348,18 @@ fn draw_arms<DB: DrawingBackend>(
         let colour = ARM.mix(alpha);
         let label = match (k, arms.len()) {
             (0, 1 | 2) => Some("arm, home posture"),
-            (1, 2) => Some("arm, clearest posture at the deepest reach behind"),
+            (1, 2) => Some("arm, clearest posture, deepest reach behind"),
             _ if k == skipped => Some("arm at samples along the self-motion"),
             _ => None,
         };
-        let series = chart
+        chart
             .draw_series(std::iter::once(PathElement::new(
                 pts.clone(),
                 colour.stroke_width(3),
             )))
             .map_err(|e| err(e.to_string()))?;
         if let Some(label) = label {
-            series.label(label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 12, y)], colour.stroke_width(3))
-            });
+            legend.push(Marker::Line(colour, 3), label);
         }
         chart
             .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
@@ -303,11 +376,7 @@ fn draw_arms<DB: DrawingBackend>(
         } else {
             format!("{skipped} colliding posture(s) not drawn")
         };
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(|e| err(e.to_string()))?
-            .label(text)
-            .legend(|(x, y)| Cross::new((x + 6, y), 4, SINGULAR.stroke_width(2)));
+        legend.push(Marker::Cross(SINGULAR.to_rgba()), text);
     }
     Ok(())
 }
@@ -322,10 +391,11 @@ pub fn self_motion(
 ) -> Result<String, PlotError> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (1300, 620)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (1300 + CURVES_LEGEND + ARMS_LEGEND, 620))
+            .into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
-        let (left, right) = root.split_horizontally(640);
+        let (left, right) = root.split_horizontally(640 + CURVES_LEGEND);
         curves(robot, sm, &left)?;
         arms_panel(robot, scene, sm, &right)?;
         root.present().map_err(err)?;
@@ -371,6 +441,7 @@ fn curves<DB: DrawingBackend>(
     };
     let mut chart = ChartBuilder::on(area)
         .margin(12)
+        .margin_right(12 + CURVES_LEGEND)
         .x_label_area_size(40)
         .y_label_area_size(50)
         .caption(
@@ -385,11 +456,12 @@ fn curves<DB: DrawingBackend>(
         .y_desc("q (rad or m)")
         .draw()
         .map_err(err)?;
+    let mut legend = Legend::default();
     for j in 0..robot.dof() {
         let colour = Palette99::pick(j).to_rgba();
-        for (c, g) in groups.iter().enumerate() {
+        for g in &groups {
             let pts: Vec<(f64, f64)> = g.iter().map(|(s, q)| (*s, q[j])).collect();
-            let series = chart
+            chart
                 .draw_series(PointSeries::of_element(
                     pts.clone(),
                     2,
@@ -397,19 +469,10 @@ fn curves<DB: DrawingBackend>(
                     &|p, s, st| EmptyElement::at(p) + Circle::new((0, 0), s, st),
                 ))
                 .map_err(err)?;
-            if c == 0 {
-                series
-                    .label(robot.chain.joints()[j].name.clone())
-                    .legend(move |(x, y)| Circle::new((x + 6, y), 4, colour.filled()));
-            }
         }
+        legend.push(Marker::Dot(colour), robot.chain.joints()[j].name.clone());
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
+    legend.draw(area, &chart)?;
     Ok(())
 }
 
@@ -427,6 +490,7 @@ fn arms_panel<DB: DrawingBackend>(
     };
     let mut chart = ChartBuilder::on(area)
         .margin(12)
+        .margin_right(12 + ARMS_LEGEND)
         .x_label_area_size(40)
         .y_label_area_size(50)
         .caption(
@@ -471,7 +535,8 @@ fn arms_panel<DB: DrawingBackend>(
             }
         }
     }
-    draw_arms(&mut chart, robot, scene, &arms, projection)?;
+    let mut legend = Legend::default();
+    draw_arms(&mut chart, robot, scene, &arms, projection, &mut legend)?;
     // The task point every configuration reaches.
     if let Some(q) = arms.first() {
         let t = crate::kinematics::tool_pose(&robot.chain, q).pos;
@@ -481,87 +546,9 @@ fn arms_panel<DB: DrawingBackend>(
         };
         chart
             .draw_series(std::iter::once(Cross::new(at, 8, SINGULAR.stroke_width(3))))
-            .map_err(err)?
-            .label("target point")
-            .legend(|(x, y)| Cross::new((x + 6, y), 5, SINGULAR.stroke_width(2)));
+            .map_err(err)?;
+        legend.push(Marker::Cross(SINGULAR.to_rgba()), "target point");
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(err)?;
+    legend.draw(area, &chart)?;
     Ok(())
-}
-
-/// A scatter plot: `points` in grey-blue, `highlight` (e.g. a Pareto front) in red and
-/// joined in x order. Axis labels carry their units.
-pub fn scatter(
-    title: &str,
-    xlabel: &str,
-    ylabel: &str,
-    points: &[(f64, f64)],
-    highlight: &[(f64, f64)],
-) -> Result<String, PlotError> {
-    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    let all: Vec<(f64, f64)> = points
-        .iter()
-        .chain(highlight)
-        .filter(finite)
-        .copied()
-        .collect();
-    let range = |f: fn(&(f64, f64)) -> f64| {
-        let lo = all.iter().map(f).fold(f64::INFINITY, f64::min);
-        let hi = all.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
-        if !lo.is_finite() {
-            (0.0, 1.0)
-        } else {
-            let pad = 0.05 * (hi - lo).max(1e-9);
-            (lo - pad, hi + pad)
-        }
-    };
-    let (x0, x1) = range(|p| p.0);
-    let (y0, y1) = range(|p| p.1);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (520, 380)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 16))
-            .margin(10)
-            .x_label_area_size(36)
-            .y_label_area_size(56)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(xlabel)
-            .y_desc(ylabel)
-            .draw()
-            .map_err(err)?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .filter(finite)
-                    .map(|&p| Circle::new(p, 3, BEHIND.mix(0.7).filled())),
-            )
-            .map_err(err)?;
-        if !highlight.is_empty() {
-            let mut front: Vec<(f64, f64)> = highlight.iter().filter(finite).copied().collect();
-            front.sort_by(|a, b| a.0.total_cmp(&b.0));
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    front.clone(),
-                    SINGULAR.stroke_width(1),
-                )))
-                .map_err(err)?;
-            chart
-                .draw_series(front.iter().map(|&p| Circle::new(p, 4, SINGULAR.filled())))
-                .map_err(err)?;
-        }
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
 }

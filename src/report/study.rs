@@ -5,7 +5,9 @@
 use minijinja::{Environment, context};
 use serde::Serialize;
 
-use super::plot::{self, PlotError};
+use super::plot::PlotError;
+use super::scatter::{Groups, PointInfo, Scatter, XAxis, scatter};
+use crate::study::optimise::Optimum;
 use crate::study::pareto;
 use crate::study::row::{Header, Row, Value};
 
@@ -14,6 +16,8 @@ use crate::study::row::{Header, Row, Value};
 pub struct StudyResults {
     pub header: Header,
     pub rows: Vec<Row>,
+    /// The optimiser's record, when the run has one.
+    pub optimum: Option<Optimum>,
 }
 
 impl StudyResults {
@@ -69,22 +73,6 @@ impl StudyResults {
     }
 }
 
-/// A number as a parameter axis value (choices by their position).
-fn numeric(v: Option<&Value>, choices: &mut Vec<String>) -> f64 {
-    match v {
-        Some(Value::Real(x)) => *x,
-        Some(Value::Count(n)) => *n as f64,
-        Some(Value::Choice(s)) => {
-            let i = choices.iter().position(|c| c == s).unwrap_or_else(|| {
-                choices.push(s.clone());
-                choices.len() - 1
-            });
-            i as f64
-        }
-        None => f64::NAN,
-    }
-}
-
 fn fmt_num(v: Option<f64>) -> String {
     v.map_or_else(|| "-".into(), |x| format!("{x:.4}"))
 }
@@ -110,7 +98,92 @@ struct Section {
     front: Vec<Vec<String>>,
     /// Every evaluated design, each cell as (shown text, sort key), errors as `± e`.
     table: Vec<Vec<(String, String)>>,
-    images: Vec<(String, String)>,
+    images: Vec<Image>,
+    /// What the optimiser found (sentences), when the run has a record.
+    optimiser: Vec<String>,
+}
+
+/// A plot in a report: its file, caption, and an anchor (a design's map).
+#[derive(Serialize)]
+struct Image {
+    file: String,
+    caption: String,
+    anchor: Option<String>,
+}
+
+impl Image {
+    fn new(file: String, caption: String) -> Self {
+        Self {
+            file,
+            caption,
+            anchor: None,
+        }
+    }
+}
+
+/// The design of a best-design map file (`best-K-design-N-...svg`).
+fn map_design(file: &str) -> Option<usize> {
+    let rest = file.split("-design-").nth(1)?;
+    rest.split('-').next()?.parse().ok()
+}
+
+/// Whether a parameter's values are discrete (choices or counts).
+fn is_discrete<'a>(mut values: impl Iterator<Item = Option<&'a Value>>) -> bool {
+    values.any(|v| matches!(v, Some(Value::Choice(_) | Value::Count(_))))
+}
+
+/// The axis positions of parameter `p` over `ranked`, and for a discrete parameter its
+/// ticks: choices at 0, 1, ... in the header's order (`choices`), counts at their value.
+fn axis_values(
+    ranked: &[&Row],
+    p: &str,
+    choices: Option<&[String]>,
+) -> (Vec<f64>, Option<Vec<(f64, String)>>) {
+    let values: Vec<Option<&Value>> = ranked.iter().map(|r| r.parameters.get(p)).collect();
+    if !is_discrete(values.iter().copied()) {
+        let xs = values
+            .iter()
+            .map(|v| match v {
+                Some(Value::Real(x)) => *x,
+                _ => f64::NAN,
+            })
+            .collect();
+        return (xs, None);
+    }
+    let mut names: Vec<String> = choices.map(|c| c.to_vec()).unwrap_or_default();
+    let mut counts: Vec<i64> = Vec::new();
+    let xs = values
+        .iter()
+        .map(|v| match v {
+            Some(Value::Choice(c)) => {
+                let i = names.iter().position(|n| n == c).unwrap_or_else(|| {
+                    names.push(c.clone());
+                    names.len() - 1
+                });
+                i as f64
+            }
+            Some(Value::Count(n)) => {
+                let n = *n as i64;
+                if !counts.contains(&n) {
+                    counts.push(n);
+                }
+                n as f64
+            }
+            _ => f64::NAN,
+        })
+        .collect();
+    counts.sort_unstable();
+    // A count sits at its own value; a choice at its position among the choices.
+    let ticks: Vec<(f64, String)> = if counts.is_empty() {
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (i as f64, n.clone()))
+            .collect()
+    } else {
+        counts.iter().map(|n| (*n as f64, n.to_string())).collect()
+    };
+    (xs, Some(ticks))
 }
 
 /// A rendered report: the Markdown or HTML text and the SVG files it links.
@@ -135,17 +208,66 @@ pub fn render(
         let figures = s.figures();
         let mut images = Vec::new();
         let tag = format!("{prefix}{si}");
-        for p in &params {
-            let mut choices = Vec::new();
-            let xs: Vec<f64> = ranked
+        // Column titles carry their units (none for counts, choices and ratios).
+        let titled = |name: &str, unit: &str| match unit {
+            "" | "1" => name.to_string(),
+            u => format!("{name} ({u})"),
+        };
+        let column = |p: &str| s.header.parameters.iter().find(|c| c.name == p);
+        // Designs with a map in this report (their figures get an anchor).
+        let mapped: Vec<usize> = if si == 0 {
+            extra_images
                 .iter()
-                .map(|r| numeric(r.parameters.get(p), &mut choices))
-                .collect();
-            let xlabel = if choices.is_empty() {
-                p.clone()
-            } else {
-                format!("{p} ({})", choices.join(" = 0, "))
+                .filter_map(|(f, _)| map_design(f))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let info: Vec<PointInfo> = ranked
+            .iter()
+            .map(|r| {
+                let values: Vec<String> = params
+                    .iter()
+                    .map(|p| format!("{p} = {}", fmt_value(r.parameters.get(p))))
+                    .collect();
+                PointInfo {
+                    hover: format!(
+                        "design {}: {}; score {}",
+                        r.index,
+                        values.join(", "),
+                        fmt_num(r.score)
+                    ),
+                    link: r
+                        .design()
+                        .filter(|d| mapped.contains(d))
+                        .map(|d| format!("#design-{d}")),
+                }
+            })
+            .collect();
+        // Colour by the first discrete parameter (other than the one on the axis).
+        let discrete: Vec<&String> = params
+            .iter()
+            .filter(|p| is_discrete(ranked.iter().map(|r| r.parameters.get(p.as_str()))))
+            .collect();
+        for p in &params {
+            let (xs, ticks) = axis_values(&ranked, p, column(p).map(|c| c.choices.as_slice()));
+            let x = XAxis {
+                label: titled(p, column(p).map_or("", |c| c.unit.as_str())),
+                ticks,
             };
+            let groups = discrete.iter().find(|d| **d != p).map(|d| {
+                let (vals, ticks) =
+                    axis_values(&ranked, d, column(d).map(|c| c.choices.as_slice()));
+                let ticks = ticks.unwrap_or_default();
+                Groups {
+                    title: d.to_string(),
+                    names: ticks.iter().map(|t| t.1.clone()).collect(),
+                    of: vals
+                        .iter()
+                        .map(|v| ticks.iter().position(|t| t.0 == *v).unwrap_or(0))
+                        .collect(),
+                }
+            });
             let score: Vec<(f64, f64)> = xs
                 .iter()
                 .zip(&ranked)
@@ -154,9 +276,17 @@ pub fn render(
             let name = format!("{tag}-score-vs-{p}.svg");
             svgs.push((
                 name.clone(),
-                plot::scatter(&format!("score against {p}"), &xlabel, "score", &score, &[])?,
+                scatter(&Scatter {
+                    title: &format!("score against {p}"),
+                    x: x.clone(),
+                    ylabel: "score",
+                    points: &score,
+                    groups: groups.as_ref(),
+                    info: &info,
+                    ..Scatter::default()
+                })?,
             ));
-            images.push((name, format!("score against {p}")));
+            images.push(Image::new(name, format!("score against {p}")));
             for f in &figures {
                 let pts: Vec<(f64, f64)> = xs
                     .iter()
@@ -166,9 +296,17 @@ pub fn render(
                 let name = format!("{tag}-{}-vs-{p}.svg", f.replace(['[', ']'], "_"));
                 svgs.push((
                     name.clone(),
-                    plot::scatter(&format!("{f} against {p}"), &xlabel, f, &pts, &[])?,
+                    scatter(&Scatter {
+                        title: &format!("{f} against {p}"),
+                        x: x.clone(),
+                        ylabel: &titled(f, s.header.unit_of(f)),
+                        points: &pts,
+                        groups: groups.as_ref(),
+                        info: &info,
+                        ..Scatter::default()
+                    })?,
                 ));
-                images.push((name, format!("{f} against {p}")));
+                images.push(Image::new(name, format!("{f} against {p}")));
             }
         }
         let front = s.front();
@@ -181,11 +319,24 @@ pub fn render(
                 .collect();
             let hi: Vec<(f64, f64)> = front.iter().map(|&i| all[i]).collect();
             let name = format!("{tag}-pareto.svg");
+            let x = XAxis {
+                label: titled(&pareto_cols[0], s.header.unit_of(&pareto_cols[0])),
+                ticks: None,
+            };
             svgs.push((
                 name.clone(),
-                plot::scatter("Pareto front", &pareto_cols[0], &pareto_cols[1], &all, &hi)?,
+                scatter(&Scatter {
+                    title: "Pareto front",
+                    x,
+                    ylabel: &titled(&pareto_cols[1], s.header.unit_of(&pareto_cols[1])),
+                    points: &all,
+                    highlight: &hi,
+                    highlight_dots: true,
+                    info: &info,
+                    ..Scatter::default()
+                })?,
             ));
-            images.insert(0, (name, "Pareto front (red)".into()));
+            images.insert(0, Image::new(name, "Pareto front (red)".into()));
         }
         // Column titles carry their units (none for counts, choices and ratios).
         let titled = |name: &str, unit: &str| match unit {
@@ -207,7 +358,10 @@ pub fn render(
             s.rows.iter().filter(|r| r.status == status).count()
         };
         if si == 0 {
-            images.extend(extra_images.iter().cloned());
+            images.extend(extra_images.iter().map(|(f, c)| Image {
+                anchor: map_design(f).map(|d| format!("design-{d}")),
+                ..Image::new(f.clone(), c.clone())
+            }));
         }
         let key = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
         let table: Vec<Vec<(String, String)>> = ranked
@@ -239,7 +393,95 @@ pub fn render(
                 c
             })
             .collect();
+        let mut optimiser = Vec::new();
+        if let Some(o) = &s.optimum {
+            let score = |r: &Row| match (r.score, r.score_error) {
+                (Some(v), Some(e)) => format!("{v:.4} ± {e:.4}"),
+                (Some(v), None) => format!("{v:.4}"),
+                _ => r.status.name().to_string(),
+            };
+            let values = |r: &Row| {
+                params
+                    .iter()
+                    .map(|p| {
+                        let unit = column(p).map_or("", |c| c.unit.as_str());
+                        let unit = if unit == "1" { "" } else { unit };
+                        format!("{p} = {} {unit}", fmt_value(r.parameters.get(p)))
+                            .trim_end()
+                            .to_string()
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            optimiser.push(format!(
+                "Started from the best sampled designs (the best search from design {}); {} \
+                 evaluations. Re-evaluated at {} nodes per axis: the best sample scores {}, \
+                 the optimum {}.",
+                o.from_design,
+                o.evaluations,
+                o.verification_resolution,
+                score(&o.best_sample),
+                score(&o.optimum)
+            ));
+            optimiser.push(if o.improved {
+                "Verdict: improved (the optimum beats the best sample by more than their errors)."
+                    .into()
+            } else {
+                "Verdict: tied (the optimum is within the errors of the best sample).".into()
+            });
+            optimiser.push(format!("Optimum: {}.", values(&o.optimum)));
+            optimiser.push(
+                "The plot shows each candidate's score at the study's evaluation settings \
+                 (the best so far in red); the verdict compares the two re-evaluated ones."
+                    .into(),
+            );
+            // Its path: every evaluation's score, and the best so far.
+            let path: Vec<(f64, f64)> = o
+                .history
+                .iter()
+                .enumerate()
+                .map(|(k, r)| ((k + 1) as f64, r.score.unwrap_or(f64::NAN)))
+                .collect();
+            let mut best = f64::NEG_INFINITY;
+            let so_far: Vec<(f64, f64)> = path
+                .iter()
+                .filter(|p| p.1.is_finite())
+                .map(|&(k, v)| {
+                    best = best.max(v);
+                    (k, best)
+                })
+                .collect();
+            if !path.is_empty() {
+                let hover: Vec<PointInfo> = o
+                    .history
+                    .iter()
+                    .enumerate()
+                    .map(|(k, r)| PointInfo {
+                        hover: format!("evaluation {}: {}; score {}", k + 1, values(r), score(r)),
+                        link: None,
+                    })
+                    .collect();
+                let name = format!("{tag}-optimiser.svg");
+                svgs.push((
+                    name.clone(),
+                    scatter(&Scatter {
+                        title: "optimiser: score of each evaluation, best so far (red)",
+                        x: XAxis {
+                            label: "evaluation".into(),
+                            ticks: None,
+                        },
+                        ylabel: "score",
+                        points: &path,
+                        highlight: &so_far,
+                        info: &hover,
+                        ..Scatter::default()
+                    })?,
+                ));
+                images.insert(0, Image::new(name, "the optimiser's path".into()));
+            }
+        }
         sections.push(Section {
+            optimiser,
             name: s.name().to_string(),
             designs: s.rows.len(),
             ok: ranked.len(),
@@ -313,9 +555,13 @@ const MARKDOWN: &str = r#"{% for s in sections %}# Study `{{ s.name }}`
 |{% for c in s.columns %} --- |{% endfor %}
 {% for r in s.front %}| {{ r | join(" | ") }} |
 {% endfor %}{% endif %}
+{% if s.optimiser %}## Optimiser
+
+{% for line in s.optimiser %}{{ line }}
+{% endfor %}{% endif %}
 ## Plots
 {% for img in s.images %}
-![{{ img[1] }}]({{ img[0] }})
+![{{ img.caption }}]({{ img.file }})
 {% endfor %}
 {% endfor %}"#;
 
@@ -346,8 +592,10 @@ input{margin:6px 0;padding:3px;width:20em}
 <div class="scroll"><table><thead><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
 <tbody>{% for r in s.front %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
 {% endfor %}</tbody></table></div>{% endif %}
-<h2>Plots</h2>
-{% for img in s.images %}<figure><img src="{{ img[0] }}" alt="{{ img[1] }}"><figcaption>{{ img[1] }}</figcaption></figure>
+{% if s.optimiser %}<h2>Optimiser</h2>
+{% for line in s.optimiser %}<p>{{ line }}</p>
+{% endfor %}{% endif %}<h2>Plots</h2>
+{% for img in s.images %}<figure{% if img.anchor %} id="{{ img.anchor }}"{% endif %}><img src="{{ img.file }}" alt="{{ img.caption }}"><figcaption>{{ img.caption }}</figcaption></figure>
 {% endfor %}{% endfor %}
 <script>
 function sortTable(t, i, dir) {

@@ -160,6 +160,56 @@ pub fn write(dir: &std::path::Path, o: &Optimum) -> Result<(), StudyError> {
     crate::spec::error::write_atomic(&p, text.as_bytes()).map_err(io(p.clone()))
 }
 
+/// The optimiser's record in a run directory (`optimum.json` and `optimiser.jsonl`, as
+/// [`write`] leaves them); None when the run has none.
+pub fn read(dir: &std::path::Path) -> Result<Option<Optimum>, StudyError> {
+    let p = dir.join("optimum.json");
+    let text = match std::fs::read_to_string(&p) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => return Err(StudyError::Io { path: p, source }),
+    };
+    let bad = |what: String| StudyError::Run(format!("{}: {what}", p.display()));
+    let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let row = |k: &str| -> Result<Row, StudyError> {
+        serde_json::from_value(doc[k].clone()).map_err(|e| bad(format!("{k}: {e}")))
+    };
+    let count = |k: &str| doc[k].as_u64().map(|v| v as usize);
+    let (Some(from_design), Some(evaluations), Some(verification_resolution), Some(improved)) = (
+        count("from_design"),
+        count("evaluations"),
+        count("verification_resolution"),
+        doc["improved"].as_bool(),
+    ) else {
+        return Err(bad(
+            "expected from_design, evaluations, verification_resolution and improved".into(),
+        ));
+    };
+    let h = dir.join("optimiser.jsonl");
+    let mut history = Vec::new();
+    if let Ok(lines) = std::fs::read_to_string(&h) {
+        for (k, line) in lines
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+        {
+            history.push(
+                serde_json::from_str(line)
+                    .map_err(|e| StudyError::Run(format!("{}:{}: {e}", h.display(), k + 1)))?,
+            );
+        }
+    }
+    Ok(Some(Optimum {
+        from_design,
+        evaluations,
+        improved,
+        best_sample: row("best_sample")?,
+        optimum: row("optimum")?,
+        verification_resolution,
+        history,
+    }))
+}
+
 /// Optimise from the sampled rows `sampled` (the study's results).
 pub fn optimise(study: &Study, sampled: &[Row], o: &OptimiserSpec) -> Result<Optimum, StudyError> {
     let continuous: Vec<usize> = study
