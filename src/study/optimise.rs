@@ -161,7 +161,7 @@ pub fn write(dir: &std::path::Path, o: &Optimum) -> Result<(), StudyError> {
 }
 
 /// The optimiser's record in a run directory (`optimum.json` and `optimiser.jsonl`, as
-/// [`write`] leaves them); None when the run has none.
+/// [`write()`] leaves them); None when the run has none.
 pub fn read(dir: &std::path::Path) -> Result<Option<Optimum>, StudyError> {
     let p = dir.join("optimum.json");
     let text = match std::fs::read_to_string(&p) {
