@@ -252,6 +252,17 @@ fn write_report(
     out: &Path,
     extra: &[(String, String)],
 ) -> Result<(), CliError> {
+    write_report_with(studies, out, extra, &[])
+}
+
+/// [`write_report`], also writing `copies` (file name beside the report, bytes) as part
+/// of the same set of files.
+fn write_report_with(
+    studies: &[StudyResults],
+    out: &Path,
+    extra: &[(String, String)],
+    copies: &[(String, Vec<u8>)],
+) -> Result<(), CliError> {
     let html = is_html(out)?;
     let stem = out
         .file_stem()
@@ -262,6 +273,9 @@ fn write_report(
         .unwrap_or(Path::new("."));
     let r = report::study::render(studies, &format!("{stem}-"), html, extra)?;
     let mut files = output::FileSet::default();
+    for (name, bytes) in copies {
+        files.write(&dir.join(name), bytes)?;
+    }
     for (name, svg) in &r.svgs {
         files.write(&dir.join(name), svg.as_bytes())?;
     }
@@ -291,7 +305,7 @@ pub fn report(a: &ReportArgs) -> Result<ExitCode, CliError> {
         .collect::<Result<Vec<_>, _>>()?;
     // The maps of the best designs that the study run left (`study --report`), copied
     // beside the report when it goes elsewhere.
-    let mut extra = Vec::new();
+    let (mut extra, mut copies) = (Vec::new(), Vec::new());
     if let Some(first) = results.first() {
         let run_dir = if first.is_dir() {
             first.clone()
@@ -302,6 +316,7 @@ pub fn report(a: &ReportArgs) -> Result<ExitCode, CliError> {
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
+        is_html(out)?;
         let mut maps: Vec<String> = std::fs::read_dir(&run_dir)
             .map(|d| {
                 d.filter_map(|e| e.ok())
@@ -326,12 +341,12 @@ pub fn report(a: &ReportArgs) -> Result<ExitCode, CliError> {
                 let svg = std::fs::read(run_dir.join(&name)).map_err(|e| {
                     CliError::Usage(format!("{}: {e}", run_dir.join(&name).display()))
                 })?;
-                output::write_atomic(&out_dir.join(&name), &svg)?;
+                copies.push((name.clone(), svg));
             }
             extra.push((name, caption));
         }
     }
-    write_report(&studies, out, &extra)?;
+    write_report_with(&studies, out, &extra, &copies)?;
     Ok(ExitCode::SUCCESS)
 }
 
