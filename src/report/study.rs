@@ -347,10 +347,32 @@ pub fn render(
         columns.extend(s.header.parameters.iter().map(|p| titled(&p.name, &p.unit)));
         columns.push("score".into());
         columns.extend(figures.iter().map(|f| titled(f, s.header.unit_of(f))));
+        // Ties: a score within the errors of a better-ranked one (the best such rank).
+        let ties: Vec<Option<usize>> = ranked
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let (v, e) = (r.score?, r.score_error.unwrap_or(0.0));
+                ranked[..k].iter().position(|b| {
+                    b.score
+                        .is_some_and(|bv| (bv - v).abs() <= e + b.score_error.unwrap_or(0.0))
+                })
+            })
+            .collect();
+        let score_text = |k: usize, r: &Row| {
+            let base = match (r.score, r.score_error) {
+                (Some(v), Some(e)) if e > 0.0 => format!("{v:.4} ± {e:.4}"),
+                _ => fmt_num(r.score),
+            };
+            match ties.get(k).copied().flatten() {
+                Some(j) => format!("{base} (tied with rank {})", j + 1),
+                None => base,
+            }
+        };
         let row_cells = |k: usize, r: &Row| {
             let mut c = vec![(k + 1).to_string(), r.index.to_string()];
             c.extend(params.iter().map(|p| fmt_value(r.parameters.get(p))));
-            c.push(fmt_num(r.score));
+            c.push(score_text(k, r));
             c.extend(figures.iter().map(|f| fmt_num(r.figures.get(f).copied())));
             c
         };
@@ -381,7 +403,7 @@ pub fn render(
                     };
                     c.push((fmt_value(v), sort));
                 }
-                c.push((fmt_num(r.score), key(r.score)));
+                c.push((score_text(k, r), key(r.score)));
                 for f in &figures {
                     let v = r.figures.get(f).copied();
                     let shown = match (v, r.errors.get(f)) {
