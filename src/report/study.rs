@@ -580,8 +580,8 @@ const MARKDOWN: &str = r#"{% for s in sections %}# Study `{{ s.name }}`
 {% if s.optimiser %}## Optimiser
 
 {% for line in s.optimiser %}{{ line }}
-{% endfor %}{% endif %}
-## Plots
+
+{% endfor %}{% endif %}## Plots
 {% for img in s.images %}
 ![{{ img.caption }}]({{ img.file }})
 {% endfor %}
