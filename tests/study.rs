@@ -339,3 +339,48 @@ fn axis_layouts_are_study_parameters() {
     };
     assert!(w0("x", "x") < w0("y", "y"));
 }
+
+/// `redarm report` of the committed run directory, written elsewhere: the optimiser's
+/// verdict and path, ties marked, every scatter point with its design on hover, points
+/// of mapped designs linked to their map, and the maps copied beside the report.
+#[test]
+fn report_of_a_run_shows_the_optimiser_ties_and_linked_points() {
+    let run = concat!(env!("CARGO_MANIFEST_DIR"), "/reports/study-planar-wall");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{run}/optimum.json")).unwrap())
+            .unwrap();
+    let verdict = if doc["improved"].as_bool().unwrap() {
+        "Verdict: improved"
+    } else {
+        "Verdict: tied"
+    };
+    let best = std::fs::read_dir(run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .find(|n| n.starts_with("best-1-design-"))
+        .expect("the run has maps");
+    let design: usize = best.split('-').nth(3).unwrap().parse().unwrap();
+    let d = tempfile::tempdir().unwrap();
+    for name in ["r.html", "r.md"] {
+        let out = d.path().join(name);
+        run_ok(Command::cargo_bin("redarm").unwrap().args([
+            "report",
+            run,
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(
+            text.contains("Optimiser") && text.contains(verdict),
+            "{name}"
+        );
+        assert!(text.contains("(tied with rank "), "{name}: no ties marked");
+        assert!(d.path().join(&best).exists(), "the map is copied");
+        if name.ends_with(".html") {
+            assert!(text.contains(&format!("<title>design {design}: ")));
+            assert!(text.contains(&format!("id=\"design-{design}\"")));
+            assert!(text.contains(&format!("<a href=\"#design-{design}\">")));
+            assert!(text.contains("optimiser: score of each evaluation"));
+        }
+    }
+}
