@@ -268,6 +268,9 @@ fn walk(
         if corrected.is_some_and(|it| it <= 2) && turn > 0.98 {
             h = (h * 1.5).min(opts.max_step);
         }
+        // Near a singular point another branch of the set passes close by: steps no
+        // longer than 4 sigma_min keep the predictor on this one.
+        h = h.min((4.0 * sigma).max(opts.min_step * 16.0));
     }
 }
 
