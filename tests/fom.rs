@@ -392,3 +392,35 @@ fn singular_trap_is_larger_for_the_non_redundant_arm() {
     // Every trapped point is a singular-interior point of some posture.
     assert!(two.singular_trap.value >= two.singular_interior.value - two.singular_interior.error);
 }
+
+/// Every node of the unit 3R's grid has the closed form's number of self-motion
+/// components (2 inside radius 1, 1 outside, up to nodes within a hair of radius 1 or
+/// 3): none has 3. The tracer once jumped between the two branches where they pass close
+/// at near-singular points by radius 1.
+#[test]
+fn unit_3r_component_counts_match_the_closed_form_at_every_node() {
+    let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
+    let e = eval(&robot, &Scene::empty(Space::Planar), 300);
+    let g = &e.grid;
+    let (mut one, mut two) = (0i64, 0i64);
+    for j in 0..g.resolution {
+        for i in 0..g.resolution {
+            let x = g.lower.x + (i as f64 + 0.5) * g.cell;
+            let y = g.lower.y + (j as f64 + 0.5) * g.cell;
+            let r = x.hypot(y);
+            if r <= 3.0 {
+                if r < 1.0 {
+                    two += 1;
+                } else {
+                    one += 1;
+                }
+            }
+        }
+    }
+    let h = &e.figures.self_motion.components_histogram;
+    assert!(h.len() <= 3, "a node with more than 2 components: {h:?}");
+    assert!(
+        (h[1] as i64 - one).abs() <= 8 && (h[2] as i64 - two).abs() <= 8,
+        "{h:?} against the closed form's [0, {one}, {two}]"
+    );
+}
