@@ -151,9 +151,9 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
         eprintln!(
             "optimiser: from design {} (score {} at {} cells per axis) to {} in {} evaluations{}",
             optimum.from_design,
-            fmt_score(&optimum.best_sample),
+            report::study::fmt_score(&optimum.best_sample),
             optimum.verification_resolution,
-            fmt_score(&optimum.optimum),
+            report::study::fmt_score(&optimum.optimum),
             optimum.evaluations,
             if optimum.improved {
                 ": improved beyond the error estimates"
@@ -203,14 +203,6 @@ pub fn merge(a: &MergeArgs) -> Result<ExitCode, CliError> {
         dir.join("results.jsonl").display()
     );
     Ok(ExitCode::SUCCESS)
-}
-
-fn fmt_score(r: &crate::study::row::Row) -> String {
-    match (r.score, r.score_error) {
-        (Some(s), Some(e)) => format!("{s:.4} ± {e:.4}"),
-        (Some(s), None) => format!("{s:.4}"),
-        _ => r.status.name().to_string(),
-    }
 }
 
 /// Read a results file (or the results.jsonl in a directory).

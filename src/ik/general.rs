@@ -512,6 +512,7 @@ impl General {
             .map(|z| z.re)
             .collect();
         xs.sort_by(f64::total_cmp);
+        let r8 = r.fixed_view::<8, 8>(0, 0).into_owned();
         let mut pairs = Vec::with_capacity(4);
         for &xc in &xs {
             let mut mx = m[0] + m[1] * xc + m[2] * (xc * xc);
@@ -535,7 +536,6 @@ impl General {
                     }
                 }
                 let ax = qa[0] * x * bc[0] + qa[1] * x * bc[1] + qa[2] * x * bc[2];
-                let r8 = r.fixed_view::<8, 8>(0, 0).into_owned();
                 let rhs8: SVector<f64, 8> = ax.fixed_rows::<8>(0).into_owned();
                 let y = r8.solve_upper_triangular(&rhs8).ok_or(Degenerate)?;
                 // Y index (a, b) -> 3 a + b - 1: (1, 0) cos a, (2, 0) sin a, (0, 1) cos b, (0, 2) sin b.

@@ -73,6 +73,16 @@ impl StudyResults {
     }
 }
 
+/// A row's score with its error (`v ± e`, or `v` without one), or its status when it
+/// has no score.
+pub fn fmt_score(r: &Row) -> String {
+    match (r.score, r.score_error) {
+        (Some(v), Some(e)) if e > 0.0 => format!("{v:.4} ± {e:.4}"),
+        (Some(v), _) => format!("{v:.4}"),
+        _ => r.status.name().to_string(),
+    }
+}
+
 fn fmt_num(v: Option<f64>) -> String {
     v.map_or_else(|| "-".into(), |x| format!("{x:.4}"))
 }
@@ -360,10 +370,7 @@ pub fn render(
             })
             .collect();
         let score_text = |k: usize, r: &Row| {
-            let base = match (r.score, r.score_error) {
-                (Some(v), Some(e)) if e > 0.0 => format!("{v:.4} ± {e:.4}"),
-                _ => fmt_num(r.score),
-            };
+            let base = fmt_score(r);
             match ties.get(k).copied().flatten() {
                 Some(j) => format!("{base} (tied with rank {})", j + 1),
                 None => base,
@@ -417,11 +424,7 @@ pub fn render(
             .collect();
         let mut optimiser = Vec::new();
         if let Some(o) = &s.optimum {
-            let score = |r: &Row| match (r.score, r.score_error) {
-                (Some(v), Some(e)) => format!("{v:.4} ± {e:.4}"),
-                (Some(v), None) => format!("{v:.4}"),
-                _ => r.status.name().to_string(),
-            };
+            let score = fmt_score;
             let values = |r: &Row| {
                 params
                     .iter()
