@@ -338,6 +338,27 @@ fn selfmotion_reports_components_and_plots() {
     assert!(text.contains("joint-space arc length") && text.contains("j1"));
 }
 
+/// `selfmotion` at a point on the wall's face (issue 10's "touching counted as free"):
+/// the tool touches the wall along the whole curve, so no point is free, and the reported
+/// largest clearance is the touching link's (about 0), not a farther link's.
+#[test]
+fn selfmotion_on_an_obstacle_face_is_never_free() {
+    let v = json_of(run_ok(redarm().args([
+        "selfmotion",
+        repo("designs/planar-3r.yaml").to_str().unwrap(),
+        "--point",
+        "1.5,0.3",
+        "--obstacles",
+        repo("obstacles/wall.yaml").to_str().unwrap(),
+        "--json",
+    ])));
+    for c in v["self_motion"].as_array().unwrap() {
+        assert_eq!(c["free_fraction"].as_f64().unwrap(), 0.0, "{c}");
+        let max = c["clearance"]["max"].as_f64().unwrap();
+        assert!(max.abs() < 1e-8, "largest clearance {max}");
+    }
+}
+
 /// `compare` lays two designs side by side: the redundant 3R reaches more area behind the
 /// wall than the 2R of the same reach.
 #[test]

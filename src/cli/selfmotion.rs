@@ -81,14 +81,16 @@ pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
     let mut data = Data::new(&robot.chain);
     let horizon = robot.characteristic_length;
     let mut summarise = |points: &[TracePoint]| {
-        let clear: Vec<f64> = points
+        let clearances: Vec<crate::collision::Clearance> = points
             .iter()
             .map(|p| {
                 data.forward(&robot.chain, &p.q);
-                crate::collision::clearance(&robot, &scene, &data, horizon).value
+                crate::collision::clearance(&robot, &scene, &data, horizon)
             })
             .collect();
-        let free = clear.iter().filter(|c| **c > 0.0).count();
+        // Free as the figures of merit count it: clearance above the contact tolerance.
+        let free = clearances.iter().filter(|c| c.is_free()).count();
+        let clear: Vec<f64> = clearances.iter().map(|c| c.value).collect();
         let smin = points
             .iter()
             .map(|p| p.sigma_min)
