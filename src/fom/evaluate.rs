@@ -10,6 +10,7 @@
 use nalgebra::Vector3;
 
 use super::grid::Grid;
+use super::window::{self, WindowOptions};
 use crate::collision::{self, Scene};
 use crate::model::Robot;
 use crate::model::joint_space::stream_seed;
@@ -71,6 +72,7 @@ pub(super) struct PointEval<'a> {
     scratch: SearchScratch,
     base: Vector3<f64>,
     reach: f64,
+    window: WindowOptions,
 }
 
 impl<'a> PointEval<'a> {
@@ -87,6 +89,7 @@ impl<'a> PointEval<'a> {
             scratch,
             base: robot.chain.base_point(),
             reach: robot.chain.reach().unwrap_or(f64::INFINITY),
+            window: WindowOptions::default(),
         }
     }
 
@@ -125,8 +128,10 @@ impl<'a> PointEval<'a> {
                     collision::is_free(robot, scene, data)
                 })
         };
-        let mut trapped = false;
         let eps = self.eps;
+        // Per component: whether some configuration found on it is free, and whether
+        // one escapes (sigma_min >= eps).
+        let mut verdicts: Vec<(bool, bool)> = Vec::new();
         let mut component = |points: &mut dyn Iterator<Item = &TracePoint>| {
             let (mut any_free, mut escapes) = (false, false);
             for p in points {
@@ -135,19 +140,11 @@ impl<'a> PointEval<'a> {
                 if is_free(p) {
                     any_free = true;
                     free += 1;
-                    best_s = if best_s.is_nan() {
-                        p.sigma_min
-                    } else {
-                        best_s.max(p.sigma_min)
-                    };
-                    best_m = if best_m.is_nan() {
-                        p.manipulability
-                    } else {
-                        best_m.max(p.manipulability)
-                    };
+                    best_s = nan_max(best_s, p.sigma_min);
+                    best_m = nan_max(best_m, p.manipulability);
                 }
             }
-            trapped |= any_free && !escapes;
+            verdicts.push((any_free, escapes));
         };
         match &sm {
             SelfMotion::Isolated(p) => p.iter().for_each(|p| component(&mut std::iter::once(p))),
@@ -156,6 +153,45 @@ impl<'a> PointEval<'a> {
                 walks.iter().for_each(|w| component(&mut w.iter()))
             }
         }
+        // Nothing free among the samples: look for a window between them (`window`).
+        if free == 0
+            && !occupied
+            && !scene.is_empty()
+            && let SelfMotion::Curves(curves) = &sm
+        {
+            'curves: for (c, verdict) in curves.iter().zip(verdicts.iter_mut()) {
+                let closing = c.closed().then(|| (c.points.last(), c.points.first()));
+                let pairs = c
+                    .points
+                    .windows(2)
+                    .map(|w| (Some(&w[0]), Some(&w[1])))
+                    .chain(closing);
+                for (a, b) in pairs {
+                    let (Some(a), Some(b)) = (a, b) else { continue };
+                    let hit = window::find_free(
+                        robot,
+                        scene,
+                        &self.goal,
+                        a,
+                        b,
+                        &self.window,
+                        &mut self.scratch.trace,
+                    );
+                    if let Some(p) = hit {
+                        total += 1;
+                        free += 1;
+                        best_s = nan_max(best_s, p.sigma_min);
+                        best_m = nan_max(best_m, p.manipulability);
+                        verdict.0 = true;
+                        verdict.1 |= p.sigma_min >= eps;
+                        break 'curves;
+                    }
+                }
+            }
+        }
+        let trapped = verdicts
+            .iter()
+            .any(|&(any_free, escapes)| any_free && !escapes);
         found.extend(
             sm.representatives()
                 .into_iter()
@@ -177,6 +213,11 @@ impl<'a> PointEval<'a> {
             best_manipulability: best_m,
         }
     }
+}
+
+/// The larger of two values, NaN standing for none yet.
+fn nan_max(best: f64, v: f64) -> f64 {
+    if best.is_nan() { v } else { best.max(v) }
 }
 
 /// Evaluate one line of nodes (index `line` of [`Grid::lines`]): each node's result and

@@ -13,6 +13,8 @@
 //!   it decides; geometry alone where it does). Measures integrate the piecewise-linear
 //!   boundary through the crossings (`march`: marching squares, Kuhn tetrahedra), so
 //!   they are continuous in the design and their error falls as h^2.
+//! - Self-motion curves are sampled every 0.3 rad or less; where no sample is free, the
+//!   stretches between samples are searched for a narrow free window (`window`).
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|.
 //! - Shadow of obstacle k: points within reach of joint 1's origin, outside the
 //!   obstacle, whose segment to that origin meets it. `reach_behind_area` = |W_free n
@@ -40,6 +42,7 @@ mod evaluate;
 pub mod grid;
 mod march;
 mod sets;
+mod window;
 
 pub use evaluate::Cell;
 pub use grid::{Grid, available_memory};
