@@ -486,3 +486,38 @@ fn narrow_free_windows_along_a_curve_are_found() {
         );
     }
 }
+
+/// singular_trap on spatial arms (issue 10): at a fixed downward tool orientation the
+/// UR5-like arm (r = 0) has postures that stay near its shoulder and wrist singularities
+/// wherever they reach, while its eight postures cover for each other in
+/// singular_interior; the Panda-like arm (r = 1) leaves them by self-motion. At eps 0.1
+/// and 17 nodes per axis the UR5 shows about ten times the Panda's trap (0.045 against
+/// 0.0045 m^3; both grow as the lattice resolves the thin bands: 0.19 against 0.045 at
+/// 33 nodes).
+#[test]
+fn singular_trap_is_larger_for_the_ur5_than_for_the_panda() {
+    let trap = |design: &str| {
+        let robot = load_robot(&common::repo(design), None).unwrap();
+        let opts = EvalOptions {
+            resolution: 17,
+            tolerance: None,
+            eps: 0.1,
+            ..EvalOptions::default()
+        };
+        let scene = Scene::empty(robot.space);
+        fom::evaluate(&robot, &scene, &opts, &|_, _| {})
+            .unwrap()
+            .figures
+    };
+    let ur5 = trap("designs/ur5-like-6r.yaml");
+    let panda = trap("designs/panda-like-7r.yaml");
+    assert!(
+        ur5.singular_trap.value > 0.02
+            && panda.singular_trap.value < 0.25 * ur5.singular_trap.value,
+        "UR5 {:?}, Panda {:?}",
+        ur5.singular_trap,
+        panda.singular_trap
+    );
+    // The best of the UR5's postures escapes: singular_interior alone would miss the trap.
+    assert!(ur5.singular_interior.value < 0.1 * ur5.singular_trap.value);
+}
