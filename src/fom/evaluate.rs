@@ -221,27 +221,37 @@ fn nan_max(best: f64, v: f64) -> f64 {
 }
 
 /// Evaluate one line of nodes (index `line` of [`Grid::lines`]): each node's result and
-/// the postures found there.
-pub(super) fn line(
+/// the postures found there, and whether it was searched. A node `decided` already (by the coarser level, `inherit`)
+/// is taken as it is, with no postures; the others are seeded with the postures of the
+/// last node searched on the line and with `hint`'s for their position.
+pub(super) fn line<'h>(
     eval: &mut PointEval,
     grid: &Grid,
     line: usize,
     seed: u64,
-) -> Vec<(Cell, Vec<Vec<f64>>)> {
+    decided: &(dyn Fn(usize, &Vector3<f64>) -> Option<Cell> + Sync),
+    hint: &(dyn Fn(&Vector3<f64>) -> &'h [Vec<f64>] + Sync),
+) -> Vec<(Cell, Vec<Vec<f64>>, bool)> {
     let n = grid.resolution;
-    let mut out: Vec<(Cell, Vec<Vec<f64>>)> = Vec::with_capacity(n);
+    let mut out: Vec<(Cell, Vec<Vec<f64>>, bool)> = Vec::with_capacity(n);
+    let mut last: Option<usize> = None;
     for ix in 0..n {
         let i = line * n + ix;
         let x = grid.centre(i);
-        // Warm: the postures found at the previous node of the line.
-        let seeds: Vec<&[f64]> = out
-            .last()
+        if let Some(cell) = decided(i, &x) {
+            out.push((cell, Vec::new(), false));
+            continue;
+        }
+        // Warm: the postures found at the last node searched, then the hint's.
+        let seeds: Vec<&[f64]> = last
             .into_iter()
-            .flat_map(|(_, found)| found.iter().map(|q| q.as_slice()))
+            .flat_map(|k| out[k].1.iter().map(|q| q.as_slice()))
+            .chain(hint(&x).iter().map(|q| q.as_slice()))
             .collect();
         let mut found = Vec::new();
         let cell = eval.point(&x, &seeds, stream_seed(seed, i as u64), &mut found);
-        out.push((cell, found));
+        last = Some(out.len());
+        out.push((cell, found, true));
     }
     out
 }

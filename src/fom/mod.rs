@@ -40,6 +40,7 @@ pub mod check;
 mod edges;
 mod evaluate;
 pub mod grid;
+mod inherit;
 mod march;
 mod sets;
 mod window;
@@ -290,9 +291,17 @@ pub fn evaluate(
         let mut n = opts.resolution;
         let mut levels = Vec::new();
         let mut searches = 0;
+        let mut coarse: Option<(Evaluation, Vec<Vec<Vec<f64>>>)> = None;
         loop {
             levels.push(n);
-            let mut e = level(robot, scene, opts, n, progress)?;
+            let prior = coarse.as_ref().map(|(e, postures)| inherit::Coarse {
+                grid: &e.grid,
+                cells: &e.cells,
+                shadow: &e.shadow,
+                postures,
+                eps: opts.eps,
+            });
+            let (mut e, postures) = level(robot, scene, opts, n, prior.as_ref(), progress)?;
             searches += e.searches;
             let within = opts
                 .tolerance
@@ -309,6 +318,7 @@ pub fn evaluate(
                 e.converged = within;
                 return Ok(e);
             }
+            coarse = Some((e, postures));
             n = next;
         }
     };
@@ -322,30 +332,39 @@ pub fn evaluate(
     }
 }
 
-/// One level: every node, then the crossings on every edge where a set changes.
+/// One level: every node (those in uniform cells of the `coarse` level take its
+/// verdicts, `inherit`), then the crossings on every edge where a set changes. Also
+/// returns the postures found at each node.
 fn level(
     robot: &Robot,
     scene: &Scene,
     opts: &EvalOptions,
     resolution: usize,
+    coarse: Option<&inherit::Coarse>,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Evaluation, FomError> {
+) -> Result<(Evaluation, Vec<Vec<Vec<f64>>>), FomError> {
     let grid = Grid::new(robot, resolution, scene.len(), opts.memory_limit)?;
     let lines = grid.lines();
     let done = AtomicUsize::new(0);
     let make_eval = || evaluate::PointEval::new(robot, scene, &opts.search, opts.eps);
-    let nodes: Vec<(Cell, Vec<Vec<f64>>)> = (0..lines)
+    let base = robot.chain.base_point();
+    let reach = robot.chain.reach().unwrap_or(f64::INFINITY);
+    let decided = |_: usize, x: &nalgebra::Vector3<f64>| -> Option<Cell> {
+        coarse.and_then(|c| c.decide(scene, &base, reach, x))
+    };
+    let hint = |x: &nalgebra::Vector3<f64>| -> &[Vec<f64>] { coarse.map_or(&[], |c| c.seeds(x)) };
+    let nodes: Vec<(Cell, Vec<Vec<f64>>, bool)> = (0..lines)
         .into_par_iter()
         .map_init(make_eval, |ev, l| {
-            let out = evaluate::line(ev, &grid, l, opts.seed);
+            let out = evaluate::line(ev, &grid, l, opts.seed, &decided, &hint);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, lines);
             out
         })
         .flatten_iter()
         .collect();
-    let (cells, postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) = nodes.into_iter().unzip();
-    let base = robot.chain.base_point();
-    let reach = robot.chain.reach().unwrap_or(f64::INFINITY);
+    let searched = nodes.iter().filter(|n| n.2).count();
+    let (cells, postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) =
+        nodes.into_iter().map(|(c, p, _)| (c, p)).unzip();
     let shadow: Vec<Vec<bool>> = (0..scene.len())
         .map(|k| {
             (0..grid.len())
@@ -386,8 +405,8 @@ fn level(
     });
     let (crossings, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
     let figures = figures(&lat, &crossings, depth);
-    let searches = grid.len() + edge_searches;
-    Ok(Evaluation {
+    let searches = searched + edge_searches;
+    let e = Evaluation {
         grid,
         cells,
         shadow,
@@ -396,7 +415,8 @@ fn level(
         levels: vec![resolution],
         searches,
         converged: true,
-    })
+    };
+    Ok((e, postures))
 }
 
 impl Evaluation {
