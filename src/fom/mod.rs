@@ -291,7 +291,7 @@ pub fn evaluate(
         let mut n = opts.resolution;
         let mut levels = Vec::new();
         let mut searches = 0;
-        let mut coarse: Option<(Evaluation, Vec<Vec<Vec<f64>>>)> = None;
+        let mut coarse: Option<(Evaluation, Postures)> = None;
         loop {
             levels.push(n);
             let prior = coarse.as_ref().map(|(e, postures)| inherit::Coarse {
@@ -332,6 +332,9 @@ pub fn evaluate(
     }
 }
 
+/// The postures found at each node of a level (empty where none was searched).
+type Postures = Vec<Vec<Vec<f64>>>;
+
 /// One level: every node (those in uniform cells of the `coarse` level take its
 /// verdicts, `inherit`), then the crossings on every edge where a set changes. Also
 /// returns the postures found at each node.
@@ -342,7 +345,7 @@ fn level(
     resolution: usize,
     coarse: Option<&inherit::Coarse>,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(Evaluation, Vec<Vec<Vec<f64>>>), FomError> {
+) -> Result<(Evaluation, Postures), FomError> {
     let grid = Grid::new(robot, resolution, scene.len(), opts.memory_limit)?;
     let lines = grid.lines();
     let done = AtomicUsize::new(0);
