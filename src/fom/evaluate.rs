@@ -159,33 +159,24 @@ impl<'a> PointEval<'a> {
             && !scene.is_empty()
             && let SelfMotion::Curves(curves) = &sm
         {
-            'curves: for (c, verdict) in curves.iter().zip(verdicts.iter_mut()) {
-                let closing = c.closed().then(|| (c.points.last(), c.points.first()));
-                let pairs = c
-                    .points
-                    .windows(2)
-                    .map(|w| (Some(&w[0]), Some(&w[1])))
-                    .chain(closing);
-                for (a, b) in pairs {
-                    let (Some(a), Some(b)) = (a, b) else { continue };
-                    let hit = window::find_free(
-                        robot,
-                        scene,
-                        &self.goal,
-                        a,
-                        b,
-                        &self.window,
-                        &mut self.scratch.trace,
-                    );
-                    if let Some(p) = hit {
-                        total += 1;
-                        free += 1;
-                        best_s = nan_max(best_s, p.sigma_min);
-                        best_m = nan_max(best_m, p.manipulability);
-                        verdict.0 = true;
-                        verdict.1 |= p.sigma_min >= eps;
-                        break 'curves;
-                    }
+            for (c, verdict) in curves.iter().zip(verdicts.iter_mut()) {
+                let hit = window::find_free(
+                    robot,
+                    scene,
+                    &self.goal,
+                    &c.points,
+                    c.closed(),
+                    &self.window,
+                    &mut self.scratch.trace,
+                );
+                if let Some(p) = hit {
+                    total += 1;
+                    free += 1;
+                    best_s = nan_max(best_s, p.sigma_min);
+                    best_m = nan_max(best_m, p.manipulability);
+                    verdict.0 = true;
+                    verdict.1 |= p.sigma_min >= eps;
+                    break;
                 }
             }
         }

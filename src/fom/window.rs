@@ -59,21 +59,46 @@ fn probe(robot: &Robot, scene: &Scene, q: &[f64], s: &mut TaskScratch) -> Probe 
     }
 }
 
-/// Some collision-free configuration on the curve between samples `a` and `b` (both in
-/// collision, consecutive on one self-motion curve of `goal`), if the search finds one:
-/// the point, with its sigma_min and manipulability; its `arc` is interpolated.
+/// Some collision-free configuration on a self-motion curve of `goal` whose samples
+/// `points` (closed: the last joins the first) are all in collision, if the search finds
+/// one between two consecutive samples: the point, with its sigma_min and
+/// manipulability; its `arc` is interpolated. Each sample is probed once.
 pub(super) fn find_free(
     robot: &Robot,
     scene: &Scene,
     goal: &Goal,
-    a: &TracePoint,
-    b: &TracePoint,
+    points: &[TracePoint],
+    closed: bool,
     opts: &WindowOptions,
     s: &mut TaskScratch,
 ) -> Option<TracePoint> {
-    let pa = probe(robot, scene, &a.q, s);
-    let pb = probe(robot, scene, &b.q, s);
-    split(robot, scene, goal, (a, &pa), (b, &pb), opts, s, 0)
+    let first = points.first()?;
+    let p0 = probe(robot, scene, &first.q, s);
+    let mut prev = (first, p0);
+    let mut head: Option<Probe> = None;
+    for b in &points[1..] {
+        let pb = probe(robot, scene, &b.q, s);
+        if let Some(hit) = split(robot, scene, goal, (prev.0, &prev.1), (b, &pb), opts, s, 0) {
+            return Some(hit);
+        }
+        let old = std::mem::replace(&mut prev, (b, pb));
+        if head.is_none() {
+            head = Some(old.1);
+        }
+    }
+    match (closed && points.len() > 2, head) {
+        (true, Some(h)) => split(
+            robot,
+            scene,
+            goal,
+            (prev.0, &prev.1),
+            (first, &h),
+            opts,
+            s,
+            0,
+        ),
+        _ => None,
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
