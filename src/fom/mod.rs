@@ -28,8 +28,12 @@
 //!   posture get out without changing posture? the seed's section 2 question).
 //! - Error estimates: each measure is also integrated from every other node (2h) and
 //!   every fourth (4h), from the same crossings; the estimate is 0.6 x max(|M_h - M_2h|,
-//!   |M_2h - M_4h| / 4) plus the bisection's resolution (depths: the full difference,
-//!   since the deepest point is often a corner). On closed-form annuli it holds in at
+//!   |M_2h - M_4h| / 4) plus the bisection's share (depths: the full difference,
+//!   since the deepest point is often a corner). Each crossing is the middle of its
+//!   last bracket, off the true one by an error spread evenly over +-b (b = 2^-(depth
+//!   + 1) of a cell edge) and independent between crossings, so the N crossings of a
+//!   set contribute 2 b sqrt(N / 3) cell measures, two standard deviations of the sum
+//!   (the worst case, N b, overstates it by sqrt(N) for a boundary of N crossings). On closed-form annuli it holds in at
 //!   least 95 % of cases with a median true/estimate above 0.3 (tests/fom.rs). It does
 //!   not cover a feature smaller than a cell (a board thinner than the node spacing) or
 //!   a configuration the search failed to find.
@@ -121,7 +125,7 @@ pub struct EvalOptions {
     pub tolerance: Option<Tolerance>,
     /// Never refine beyond this many nodes.
     pub max_nodes: usize,
-    /// Halvings of each edge bisection that needs the self-motion search (None: 10 in
+    /// Halvings of each edge bisection that needs the self-motion search (None: 8 in
     /// the plane, 7 in space).
     pub bisection: Option<usize>,
     /// Threshold of `singular_interior` on sigma_min (unit-free).
@@ -403,7 +407,7 @@ fn level(
         .collect();
     lat.member = &member;
     let depth = opts.bisection.unwrap_or(match robot.space {
-        crate::model::Space::Planar => 10,
+        crate::model::Space::Planar => 8,
         crate::model::Space::Spatial => 7,
     });
     let (crossings, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
@@ -501,8 +505,11 @@ fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -
         crossings: &crossings[s],
     };
     let index = |set: Set| lat.sets.iter().position(|&x| x == set).unwrap();
-    // Each crossing is known to within half a bracket of a cell edge.
+    // Each crossing is known to within half a bracket of a cell edge: b.
     let resolution = 0.5f64.powi(depth as i32 + 1);
+    // Two standard deviations of the sum of N independent errors, each uniform on
+    // +-b cell measures (module docs).
+    let bisection_share = |n: usize| 2.0 * (n as f64 / 3.0).sqrt() * resolution;
     let measure = |set: Set| {
         let s = index(set);
         let f = field(s);
@@ -510,7 +517,7 @@ fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -
         Measure {
             value: fine,
             error: ERROR_FACTOR * (fine - coarse).abs().max(0.25 * (coarse - coarsest).abs())
-                + crossings[s].len() as f64 * grid.cell_measure() * resolution,
+                + bisection_share(crossings[s].len()) * grid.cell_measure(),
         }
     };
     let depth_of = |k: usize| {

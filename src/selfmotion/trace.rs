@@ -135,8 +135,8 @@ pub fn trace(
     let mut start = q0.to_vec();
     let _ = s.correct(robot, goal, &mut start, opts.tolerance, 8, None);
     s.linearise(robot, goal, &start);
-    let (sigma, manip) = s.decompose(false);
-    let t0: Vec<f64> = s.null_vector().iter().copied().collect();
+    let (sigma, manip) = s.decompose_corank_one(false);
+    let t0 = s.null().to_vec();
     let first = TracePoint {
         q: start.clone(),
         arc: 0.0,
@@ -198,7 +198,7 @@ fn walk(
     let mut t_new = vec![0.0; n];
     // Re-decompose from the start point (the caller's decomposition may be of another).
     s.linearise(robot, goal, &q);
-    s.decompose(false);
+    s.decompose_corank_one(false);
     loop {
         if points.len() + 1 >= budget {
             return (points, End::Truncated, 0.0);
@@ -216,12 +216,14 @@ fn walk(
             .sum::<f64>()
             .sqrt();
         let ok = corrected.is_some() && drift <= 0.5 * h;
-        let (sigma, manip) = if ok { s.decompose(true) } else { (0.0, 0.0) };
+        let (sigma, manip) = if ok {
+            s.decompose_corank_one(true)
+        } else {
+            (0.0, 0.0)
+        };
         let mut turn = 0.0;
         if ok {
-            for (i, v) in s.null_vector().iter().enumerate() {
-                t_new[i] = *v;
-            }
+            t_new.copy_from_slice(s.null());
             turn = t_new.iter().zip(&t).map(|(a, b)| a * b).sum::<f64>();
             if turn < 0.0 {
                 t_new.iter_mut().for_each(|v| *v = -*v);

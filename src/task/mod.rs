@@ -34,6 +34,8 @@ pub struct TaskScratch {
     pub svd: SvdScratch,
     /// Unit-free residual of the last linearise (first m entries).
     pub residual: [f64; 6],
+    /// Unit null vector of `scaled` after [`TaskScratch::decompose_corank_one`].
+    null: Vec<f64>,
     dq: Vec<f64>,
     inv_l: f64,
 }
@@ -51,6 +53,7 @@ impl TaskScratch {
             scaled: DMatrix::zeros(m, n),
             svd: SvdScratch::new(m, n),
             residual: [0.0; 6],
+            null: vec![0.0; n],
             dq: vec![0.0; n],
             inv_l: 1.0 / robot.characteristic_length,
         }
@@ -120,6 +123,48 @@ impl TaskScratch {
         let sigma_min = if m == 0 { 0.0 } else { self.svd.sigma(m - 1) };
         let manip = (0..m).map(|k| self.svd.sigma(k)).product();
         (sigma_min, manip)
+    }
+
+    /// [`TaskScratch::decompose`] for a task with one more joint than rows (r = 1,
+    /// the tracer's case): (sigma_min, manipulability), and the unit null vector into
+    /// [`TaskScratch::null`] (its sign is arbitrary). A 2 x 3 Jacobian (planar
+    /// position, three joints) is done in closed form: the null vector is the cross
+    /// product c of the two rows, manipulability |c| (Lagrange's identity: det J J^T =
+    /// |c|^2, free of cancellation) and sigma_min = |c| / sigma_max. Other shapes, and a
+    /// 2 x 3 Jacobian with c = 0, go through the SVD; `svd` is then current, otherwise
+    /// it is left as it was.
+    pub fn decompose_corank_one(&mut self, warm: bool) -> (f64, f64) {
+        let (m, n) = self.scaled.shape();
+        if (m, n) == (2, 3) {
+            let j = &self.scaled;
+            let (a, b) = (
+                nalgebra::Vector3::new(j[(0, 0)], j[(0, 1)], j[(0, 2)]),
+                nalgebra::Vector3::new(j[(1, 0)], j[(1, 1)], j[(1, 2)]),
+            );
+            let c = a.cross(&b);
+            let manip = c.norm();
+            if manip > 0.0 && manip.is_finite() {
+                let (aa, bb, ab) = (a.norm_squared(), b.norm_squared(), a.dot(&b));
+                // lambda_max of J J^T = [[aa, ab], [ab, bb]].
+                let half = 0.5 * (aa - bb);
+                let lambda_max = 0.5 * (aa + bb) + (half * half + ab * ab).sqrt();
+                for (k, v) in self.null.iter_mut().enumerate() {
+                    *v = c[k] / manip;
+                }
+                return (manip / lambda_max.sqrt(), manip);
+            }
+        }
+        let out = self.decompose(warm);
+        let k = self.svd.v.nrows() - 1;
+        for (d, v) in self.null.iter_mut().zip(self.svd.right(k).iter()) {
+            *d = *v;
+        }
+        out
+    }
+
+    /// The unit null vector of the last [`TaskScratch::decompose_corank_one`].
+    pub fn null(&self) -> &[f64] {
+        &self.null
     }
 
     /// Decompose (cold) and summarise into `out`.
@@ -197,6 +242,7 @@ pub fn measures(robot: &Robot, q: &[f64], s: &mut TaskScratch) -> Measures {
 mod tests {
     use super::*;
     use crate::model::RobotBuilder;
+    use nalgebra::DVector;
 
     #[test]
     fn null_space_is_annihilated_by_the_task_jacobian() {
@@ -210,5 +256,31 @@ mod tests {
         assert_eq!(basis.shape(), (3, 1));
         assert!((&s.scaled * &basis).norm() < 1e-14);
         assert!((basis.norm() - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn corank_one_closed_form_matches_the_svd() {
+        let robot = RobotBuilder::planar(&[1.0, 0.8, 0.5]).build().unwrap();
+        let goal = Goal::for_task(&robot, nalgebra::Vector3::new(1.2, 0.4, 0.0), None);
+        let mut s = TaskScratch::new(&robot, &goal);
+        // Generic postures, one close to stretched out (sigma_min ~ 1e-7) and one
+        // exactly stretched out (c = 0: the SVD fallback).
+        for q in [
+            [0.3, 0.9, -0.4],
+            [-2.0, 0.1, 2.5],
+            [0.7, 1e-7, -1e-7],
+            [0.0, 0.0, 0.0],
+        ] {
+            s.linearise(&robot, &goal, &q);
+            let (sigma, manip) = s.decompose_corank_one(false);
+            let null = DVector::from_column_slice(s.null());
+            let (sigma_svd, manip_svd) = s.decompose(false);
+            assert!((sigma - sigma_svd).abs() <= 1e-15 + 1e-12 * sigma_svd, "{q:?}");
+            assert!((manip - manip_svd).abs() <= 1e-15 + 1e-12 * manip_svd, "{q:?}");
+            assert!((&s.scaled * &null).norm() < 1e-15, "{q:?}");
+            assert!((null.norm() - 1.0).abs() < 1e-15, "{q:?}");
+            let along = null.dot(&s.null_vector()).abs();
+            assert!((along - 1.0).abs() < 1e-12, "{q:?}");
+        }
     }
 }
