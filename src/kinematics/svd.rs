@@ -74,23 +74,29 @@ impl SvdScratch {
             frob2 * eps * eps
         };
         self.sweeps = 0;
+        // Column-major storage: column j of W is w[j m..(j + 1) m], of V v[j n..].
+        let w = self.w.as_mut_slice();
+        let v = self.v.as_mut_slice();
+        // Squared column norms, taken afresh at each sweep and updated exactly by each
+        // rotation in between (alpha' = alpha - t gamma, beta' = beta + t gamma), so a
+        // pair costs one dot product instead of three.
+        let norm2 = self.norms.as_mut_slice();
         for _ in 0..MAX_SWEEPS {
             self.sweeps += 1;
+            for (j, n2) in norm2.iter_mut().enumerate() {
+                *n2 = w[j * m..(j + 1) * m].iter().map(|x| x * x).sum();
+            }
             let mut rotated = false;
             for p in 0..n {
                 for q in p + 1..n {
-                    let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
-                    for k in 0..m {
-                        let (x, y) = (self.w[(k, p)], self.w[(k, q)]);
-                        alpha += x * x;
-                        beta += y * y;
-                        gamma += x * y;
+                    let (alpha, beta) = (norm2[p], norm2[q]);
+                    if alpha <= tiny || beta <= tiny {
+                        continue;
                     }
-                    if gamma == 0.0
-                        || gamma.abs() <= eps * (alpha * beta).sqrt()
-                        || alpha <= tiny
-                        || beta <= tiny
-                    {
+                    let (head, tail) = w.split_at_mut(q * m);
+                    let (wp, wq) = (&mut head[p * m..(p + 1) * m], &mut tail[..m]);
+                    let gamma: f64 = wp.iter().zip(wq.iter()).map(|(x, y)| x * y).sum();
+                    if gamma == 0.0 || gamma.abs() <= eps * (alpha * beta).sqrt() {
                         continue;
                     }
                     rotated = true;
@@ -98,16 +104,11 @@ impl SvdScratch {
                     let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
                     let c = 1.0 / (1.0 + t * t).sqrt();
                     let s = c * t;
-                    for k in 0..m {
-                        let (x, y) = (self.w[(k, p)], self.w[(k, q)]);
-                        self.w[(k, p)] = c * x - s * y;
-                        self.w[(k, q)] = s * x + c * y;
-                    }
-                    for k in 0..n {
-                        let (x, y) = (self.v[(k, p)], self.v[(k, q)]);
-                        self.v[(k, p)] = c * x - s * y;
-                        self.v[(k, q)] = s * x + c * y;
-                    }
+                    rotate(wp, wq, c, s);
+                    let (head, tail) = v.split_at_mut(q * n);
+                    rotate(&mut head[p * n..(p + 1) * n], &mut tail[..n], c, s);
+                    norm2[p] = alpha - t * gamma;
+                    norm2[q] = beta + t * gamma;
                 }
             }
             if !rotated {
@@ -149,6 +150,15 @@ impl SvdScratch {
     }
 }
 
+/// The plane rotation (x, y) <- (c x - s y, s x + c y) of two columns.
+fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    for (a, b) in x.iter_mut().zip(y.iter_mut()) {
+        let (xa, yb) = (*a, *b);
+        *a = c * xa - s * yb;
+        *b = s * xa + c * yb;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -174,5 +184,36 @@ mod tests {
         // the last right vector spans the null space
         assert!((&a * s.right(2)).norm() < 1e-14);
         assert_eq!(s.rank(1e-10), 2);
+    }
+
+    #[test]
+    fn wide_matrices_cold_and_warm() {
+        // A 6 x 7 matrix (a 7-joint arm's pose Jacobian), then a nearby one warm.
+        let mut a = DMatrix::from_fn(6, 7, |i, j| {
+            ((i * 7 + j) as f64 * 0.37).sin() + if i == j { 0.1 } else { 0.0 }
+        });
+        let mut s = SvdScratch::new(6, 7);
+        for warm in [false, true] {
+            if warm {
+                a[(2, 3)] += 1e-3;
+                s.decompose_warm(&a);
+            } else {
+                s.decompose(&a);
+            }
+            let vtv = s.v.transpose() * &s.v;
+            assert!((vtv - DMatrix::identity(7, 7)).norm() < 1e-13);
+            assert!((&a * &s.v - &s.w).norm() < 1e-13);
+            let e = (&a * a.transpose()).symmetric_eigenvalues();
+            let mut e: Vec<f64> = e.iter().map(|x| x.max(0.0).sqrt()).collect();
+            e.sort_by(|x, y| y.total_cmp(x));
+            for (k, ek) in e.iter().enumerate() {
+                assert!(
+                    (s.sigma(k) - ek).abs() < 1e-12 * e[0],
+                    "{k}: {} {ek}",
+                    s.sigma(k)
+                );
+            }
+            assert!((&a * s.right(6)).norm() < 1e-13);
+        }
     }
 }

@@ -275,9 +275,19 @@ mod tests {
             let (sigma, manip) = s.decompose_corank_one(false);
             let null = DVector::from_column_slice(s.null());
             let (sigma_svd, manip_svd) = s.decompose(false);
-            assert!((sigma - sigma_svd).abs() <= 1e-15 + 1e-12 * sigma_svd, "{q:?}");
-            assert!((manip - manip_svd).abs() <= 1e-15 + 1e-12 * manip_svd, "{q:?}");
-            assert!((&s.scaled * &null).norm() < 1e-15, "{q:?}");
+            assert!(
+                (sigma - sigma_svd).abs() <= 1e-15 + 1e-12 * sigma_svd,
+                "{q:?}"
+            );
+            assert!(
+                (manip - manip_svd).abs() <= 1e-15 + 1e-12 * manip_svd,
+                "{q:?}"
+            );
+            // The cross product's components carry rounding of eps |a| |b| each, so
+            // |J n| is eps sigma_max / sigma_min (the SVD's is eps sigma_max); the null
+            // direction itself is that ill-conditioned either way.
+            let residual = (&s.scaled * &null).norm();
+            assert!(residual < 4e-16 * (1.0 + 2.0 / sigma), "{q:?}: {residual}");
             assert!((null.norm() - 1.0).abs() < 1e-15, "{q:?}");
             let along = null.dot(&s.null_vector()).abs();
             assert!((along - 1.0).abs() < 1e-12, "{q:?}");
