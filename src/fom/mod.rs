@@ -30,13 +30,13 @@
 //!   every fourth (4h), from the same crossings; the estimate is 0.6 x max(|M_h - M_2h|,
 //!   |M_2h - M_4h| / 4) plus the bisection's share (depths: the full difference,
 //!   since the deepest point is often a corner). Each crossing is the middle of its
-//!   last bracket, off the true one by an error spread evenly over +-b (b = 2^-(depth
-//!   + 1) of a cell edge) and independent between crossings, so the N crossings of a
-//!   set contribute 2 b sqrt(N / 3) cell measures, two standard deviations of the sum
-//!   (the worst case, N b, overstates it by sqrt(N) for a boundary of N crossings). On closed-form annuli it holds in at
-//!   least 95 % of cases with a median true/estimate above 0.3 (tests/fom.rs). It does
-//!   not cover a feature smaller than a cell (a board thinner than the node spacing) or
-//!   a configuration the search failed to find.
+//!   last bracket, off the true one by an error spread evenly over +-b, where b is
+//!   2^-(depth+1) of a cell edge, and independent between crossings: the N crossings
+//!   of a set contribute 2 b sqrt(N / 3) cell measures, two standard deviations of the
+//!   sum (the worst case, N b, overstates it by sqrt(N)). On closed-form annuli the
+//!   estimate holds in at least 95 % of cases with a median true/estimate above 0.3
+//!   (tests/fom.rs). It does not cover a feature smaller than a cell (a board thinner
+//!   than the node spacing) or a configuration the search failed to find.
 //! - `tolerance`: refine n -> 2n - 1 nodes per axis (the coarse nodes are kept) until
 //!   every estimate is within it or the next level would pass `max_nodes`.
 
