@@ -211,10 +211,11 @@ fn nan_max(best: f64, v: f64) -> f64 {
     if best.is_nan() { v } else { best.max(v) }
 }
 
-/// Evaluate one line of nodes (index `line` of [`Grid::lines`]): each node's result and
-/// the postures found there, and whether it was searched. A node `decided` already (by the coarser level, `inherit`)
-/// is taken as it is, with no postures; the others are seeded with the postures of the
-/// last node searched on the line and with `hint`'s for their position.
+/// Evaluate one line of nodes (index `line` of [`Grid::lines`]): each node's result, the
+/// postures found there, and whether it was searched. A node `decided` already (by the
+/// coarser level, `inherit`) is taken as it is, with no postures; the others are seeded
+/// with the postures of the last node searched on the line and with `hint`'s for their
+/// position.
 pub(super) fn line<'h>(
     eval: &mut PointEval,
     grid: &Grid,
