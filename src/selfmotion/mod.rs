@@ -20,7 +20,9 @@ pub use trace::{End, Trace, TraceOptions, TracePoint, trace};
 use crate::ik::closed_form::{ClosedForm, HeldJoint};
 use crate::ik::{self, IkOptions, IkScratch, IkSolution, Solver};
 use crate::model::Robot;
-use crate::model::joint_space::{posture_distance, random_configuration, rng, wrap_unlimited};
+use crate::model::joint_space::{
+    joint_distance, posture_distance, random_configuration, rng, wrap_unlimited,
+};
 use crate::task::{Goal, TaskScratch};
 
 /// What [`find_components`] found at one point.
@@ -211,6 +213,8 @@ pub fn search(
     let total = seeds.len() + opts.ik.starts;
     let mut solutions: Vec<IkSolution> = Vec::new();
     let mut curves: Vec<Trace> = Vec::new();
+    // r > 1: each component's random walk, made when its representative is found.
+    let mut walks: Vec<Vec<TracePoint>> = Vec::new();
     // Starts that found each component, and the start that found the last new one.
     let mut hits: Vec<usize> = Vec::new();
     let mut last_new: usize = 0;
@@ -241,9 +245,20 @@ pub fn search(
             1 => curves
                 .iter()
                 .position(|c| c.distance_to(robot, &sol.q) <= opts.trace.same_component),
-            _ => solutions.iter().position(|f| {
-                trace::connected(robot, goal, &f.q, &sol.q, &opts.trace, &mut s.trace)
-            }),
+            // Near a sample of a known component's walk: that component (as a curve's
+            // points are for r = 1); otherwise joined to a representative by a
+            // projected straight path.
+            _ => walks
+                .iter()
+                .position(|w| {
+                    w.iter()
+                        .any(|p| joint_distance(robot, &p.q, &sol.q) <= opts.trace.same_component)
+                })
+                .or_else(|| {
+                    solutions.iter().position(|f| {
+                        trace::connected(robot, goal, &f.q, &sol.q, &opts.trace, &mut s.trace)
+                    })
+                }),
         };
         match known {
             Some(i) => hits[i] += 1,
@@ -253,6 +268,11 @@ pub fn search(
                 if r == 1 {
                     curves.push(trace(robot, goal, &sol.q, &opts.trace, &mut s.trace));
                 } else {
+                    let o = SampleOptions {
+                        seed: opts.sample.seed.wrapping_add(solutions.len() as u64),
+                        ..opts.sample.clone()
+                    };
+                    walks.push(sample(robot, goal, &sol.q, &o, &opts.trace, &mut s.trace));
                     solutions.push(sol);
                 }
             }
@@ -267,23 +287,10 @@ pub fn search(
     let motion = match r {
         ..=0 => isolated(robot, goal, solutions, s),
         1 => SelfMotion::Curves(curves),
-        _ => {
-            let walks = solutions
-                .iter()
-                .enumerate()
-                .map(|(i, rep)| {
-                    let o = SampleOptions {
-                        seed: opts.sample.seed.wrapping_add(i as u64),
-                        ..opts.sample.clone()
-                    };
-                    sample(robot, goal, &rep.q, &o, &opts.trace, &mut s.trace)
-                })
-                .collect();
-            SelfMotion::Sampled {
-                representatives: solutions,
-                walks,
-            }
-        }
+        _ => SelfMotion::Sampled {
+            representatives: solutions,
+            walks,
+        },
     };
     (motion, report)
 }

@@ -47,7 +47,7 @@ pub fn sample(
     let mut out = Vec::with_capacity(opts.samples);
     let mut arc = 0.0;
     s.linearise(robot, goal, &q);
-    let (mut sigma, mut manip) = s.decompose(false);
+    let (mut sigma, mut manip) = measures(s);
     out.push(TracePoint {
         q: q.clone(),
         arc,
@@ -55,28 +55,38 @@ pub fn sample(
         manipulability: manip,
     });
     while out.len() < opts.samples {
-        // A random unit direction in the null space at q (last decomposition).
-        dir.fill(0.0);
-        for k in m..n {
-            let c: f64 = rng.random::<f64>() * 2.0 - 1.0;
-            for (i, v) in s.svd.right(k).iter().enumerate() {
-                dir[i] += c * v;
+        // A random direction in the null space at q (`scaled` is linearised there):
+        // a random vector of the joint cube projected onto it, or, near a singularity,
+        // random coefficients on the SVD's null basis.
+        for d in dir.iter_mut() {
+            *d = rng.random::<f64>() * 2.0 - 1.0;
+        }
+        if !s.project_null(&mut dir) {
+            s.decompose(false);
+            dir.fill(0.0);
+            for k in m..n {
+                let c: f64 = rng.random::<f64>() * 2.0 - 1.0;
+                for (i, v) in s.svd.right(k).iter().enumerate() {
+                    dir[i] += c * v;
+                }
             }
         }
         let norm = dir.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
         for i in 0..n {
             trial[i] = q[i] + opts.step * dir[i] / norm;
         }
-        let ok = s
+        // A successful correction ends linearised at the trial point.
+        let corrected = s
             .correct(robot, goal, &mut trial, trace.tolerance, 8, None)
-            .is_some()
-            && out_of_limits(robot, &trial).is_none();
-        if ok {
+            .is_some();
+        if corrected && out_of_limits(robot, &trial).is_none() {
             arc += joint_distance(robot, &q, &trial);
             q.copy_from_slice(&trial);
+            (sigma, manip) = measures(s);
+        } else {
+            // Rejected: the walk stays at q, whose measures are those already found.
+            s.linearise(robot, goal, &q);
         }
-        s.linearise(robot, goal, &q);
-        (sigma, manip) = s.decompose(false);
         out.push(TracePoint {
             q: q.clone(),
             arc,
@@ -85,4 +95,10 @@ pub fn sample(
         });
     }
     out
+}
+
+/// (sigma_min, manipulability) at the last linearise: in closed form for two task rows,
+/// by the SVD otherwise.
+fn measures(s: &mut TaskScratch) -> (f64, f64) {
+    s.two_row_measures().unwrap_or_else(|| s.decompose(false))
 }

@@ -142,16 +142,11 @@ impl TaskScratch {
                 nalgebra::Vector3::new(j[(1, 0)], j[(1, 1)], j[(1, 2)]),
             );
             let c = a.cross(&b);
-            let manip = c.norm();
-            if manip > 0.0 && manip.is_finite() {
-                let (aa, bb, ab) = (a.norm_squared(), b.norm_squared(), a.dot(&b));
-                // lambda_max of J J^T = [[aa, ab], [ab, bb]].
-                let half = 0.5 * (aa - bb);
-                let lambda_max = 0.5 * (aa + bb) + (half * half + ab * ab).sqrt();
+            if let Some(out) = self.two_row_measures() {
                 for (k, v) in self.null.iter_mut().enumerate() {
-                    *v = c[k] / manip;
+                    *v = c[k] / out.1;
                 }
-                return (manip / lambda_max.sqrt(), manip);
+                return out;
             }
         }
         let out = self.decompose(warm);
@@ -160,6 +155,67 @@ impl TaskScratch {
             *d = *v;
         }
         out
+    }
+
+    /// (sigma_min, manipulability) of a two-row task Jacobian (planar position) in
+    /// closed form, without the SVD: with rows a and b, manipulability^2 = det J J^T =
+    /// |a|^2 |b|^2 - (a.b)^2 = the sum of the squared 2 x 2 minors (Lagrange's identity,
+    /// free of cancellation), lambda_max of J J^T from its 2 x 2 eigenproblem and
+    /// sigma_min = manipulability / sigma_max. None for other shapes, and when the rows
+    /// are parallel (rank < 2) or not finite: the SVD decides those. `svd` is untouched.
+    pub fn two_row_measures(&self) -> Option<(f64, f64)> {
+        let (m, n) = self.scaled.shape();
+        if m != 2 || n < 2 {
+            return None;
+        }
+        let j = &self.scaled;
+        let (mut aa, mut bb, mut ab, mut minors) = (0.0, 0.0, 0.0, 0.0);
+        for i in 0..n {
+            let (ai, bi) = (j[(0, i)], j[(1, i)]);
+            aa += ai * ai;
+            bb += bi * bi;
+            ab += ai * bi;
+            for k in i + 1..n {
+                let d = ai * j[(1, k)] - j[(0, k)] * bi;
+                minors += d * d;
+            }
+        }
+        let manip = minors.sqrt();
+        if !(manip > 0.0 && manip.is_finite()) {
+            return None;
+        }
+        let half = 0.5 * (aa - bb);
+        let lambda_max = 0.5 * (aa + bb) + (half * half + ab * ab).sqrt();
+        Some((manip / lambda_max.sqrt(), manip))
+    }
+
+    /// Remove from `v` its component in the row space of the task Jacobian of the last
+    /// linearise: v <- v - J^T (J J^T)^-1 J v, the orthogonal projection onto the null
+    /// space, by a Cholesky solve of the m x m Gram matrix (no SVD). False, with `v`
+    /// untouched, when J J^T is not positive definite to 1e-10 of its scale (near a
+    /// singularity, where the SVD's basis is the better one).
+    pub fn project_null(&self, v: &mut [f64]) -> bool {
+        let (m, n) = self.scaled.shape();
+        debug_assert_eq!(v.len(), n);
+        if m == 0 || m > n || m > 6 {
+            return m == 0;
+        }
+        let j = &self.scaled;
+        let mut gram = [0.0; 36];
+        let mut y = [0.0; 6];
+        for r in 0..m {
+            y[r] = (0..n).map(|k| j[(r, k)] * v[k]).sum();
+            for c in 0..=r {
+                gram[r * m + c] = (0..n).map(|k| j[(r, k)] * j[(c, k)]).sum();
+            }
+        }
+        if !cholesky::spd_solve(&mut gram[..m * m], m, 1e-10, &mut y[..m]) {
+            return false;
+        }
+        for (k, vk) in v.iter_mut().enumerate() {
+            *vk -= (0..m).map(|r| j[(r, k)] * y[r]).sum::<f64>();
+        }
+        true
     }
 
     /// The unit null vector of the last [`TaskScratch::decompose_corank_one`].
@@ -292,5 +348,53 @@ mod tests {
             let along = null.dot(&s.null_vector()).abs();
             assert!((along - 1.0).abs() < 1e-12, "{q:?}");
         }
+    }
+
+    /// The two-row closed form agrees with the SVD on a planar 4R (r = 2), generic and
+    /// near-stretched; the Gram projection leaves a vector the Jacobian annihilates and
+    /// is idempotent.
+    #[test]
+    fn two_row_measures_and_null_projection_match_the_svd() {
+        let robot = RobotBuilder::planar(&[1.0, 0.8, 0.5, 0.3]).build().unwrap();
+        let goal = Goal::for_task(&robot, nalgebra::Vector3::new(1.2, 0.4, 0.0), None);
+        let mut s = TaskScratch::new(&robot, &goal);
+        for q in [
+            [0.3, 0.9, -0.4, 1.1],
+            [-2.0, 0.2, 2.5, -0.7],
+            [0.1, 1e-7, -1e-7, 2e-7],
+        ] {
+            s.linearise(&robot, &goal, &q);
+            let (sigma, manip) = s.two_row_measures().expect("rank 2");
+            let (sigma_svd, manip_svd) = s.decompose(false);
+            assert!(
+                (sigma - sigma_svd).abs() <= 1e-14 * s.svd.sigma(0),
+                "{q:?}: {sigma} vs {sigma_svd}"
+            );
+            assert!(
+                (manip - manip_svd).abs() <= 1e-15 + 1e-12 * manip_svd,
+                "{q:?}: {manip} vs {manip_svd}"
+            );
+            let mut v = vec![0.7, -0.2, 0.4, 0.9];
+            if s.project_null(&mut v) {
+                let jv = &s.scaled * DVector::from_column_slice(&v);
+                assert!(
+                    jv.norm() < 1e-13 / sigma.max(1e-3),
+                    "{q:?}: |J v| {}",
+                    jv.norm()
+                );
+                let mut w = v.clone();
+                assert!(s.project_null(&mut w));
+                let moved: f64 = v.iter().zip(&w).map(|(a, b)| (a - b).abs()).sum();
+                assert!(
+                    moved < 1e-13,
+                    "{q:?}: a second projection moved it by {moved}"
+                );
+            } else {
+                assert!(sigma < 1e-4, "{q:?}: refused at sigma_min {sigma}");
+            }
+        }
+        // Stretched out along x: the x row is zero, no closed form, the SVD decides.
+        s.linearise(&robot, &goal, &[0.0, 0.0, 0.0, 0.0]);
+        assert!(s.two_row_measures().is_none());
     }
 }
