@@ -165,9 +165,11 @@ pub fn find_components(
 /// of them or fewer when [`IkOptions::adaptive`] stops early:
 /// r = 0: distinct IK solutions (distinct postures: revolute joints modulo 2 pi). r = 1: a
 /// new solution that lies within `opts.trace.same_component` of an already traced curve
-/// belongs to it, any other is traced. r > 1: solutions joined by a straight joint-space
-/// path projected onto the self-motion set are one component; samples come from random
-/// walks from each.
+/// belongs to it, any other is traced. r > 1: each new component is sampled at once by
+/// a random walk from its solution; a later solution within `opts.trace.same_component`
+/// of a walk's sample belongs to that component, one joined to a component's solution
+/// by a straight joint-space path projected onto the self-motion set too, any other is
+/// a new component.
 pub fn search(
     robot: &Robot,
     goal: &Goal,
