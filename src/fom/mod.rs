@@ -41,6 +41,7 @@
 //!   every estimate is within it or the next level would pass `max_nodes`.
 
 pub mod check;
+mod depth;
 mod edges;
 mod evaluate;
 pub mod grid;
@@ -60,6 +61,7 @@ use serde::Serialize;
 
 use crate::collision::Scene;
 use crate::model::Robot;
+use crate::model::joint_space::stream_seed;
 use crate::selfmotion::SearchOptions;
 
 /// Why an evaluation cannot run.
@@ -411,8 +413,36 @@ fn level(
         crate::model::Space::Spatial => 7,
     });
     let (crossings, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
-    let figures = figures(&lat, &crossings, depth);
-    let searches = searched + edge_searches;
+    let mut figures = figures(&lat, &crossings, depth);
+    let mut searches = searched + edge_searches;
+    // Depths are refined where they are attained (`depth`), on the level that will be
+    // reported: not on one that an area's error refines anyway.
+    let target = opts
+        .tolerance
+        .map(|t| t.length(robot.chain.reach().unwrap_or(0.0)));
+    let dims = grid.dims() as u32;
+    let last = ((2 * resolution - 1) as u128).pow(dims) > opts.max_nodes as u128;
+    let refined_anyway = opts
+        .tolerance
+        .is_some_and(|t| !figures.areas_within(t) && !last);
+    if !refined_anyway {
+        for (k, o) in figures.obstacles.iter_mut().enumerate() {
+            let s = sets.iter().position(|&x| x == Set::Behind(k)).unwrap();
+            let field = march::Field {
+                grid: &grid,
+                member: &lat.member[s],
+                crossings: &crossings[s],
+            };
+            let seed = stream_seed(opts.seed, u64::MAX - k as u64);
+            if let Some(d) = depth::refine(&lat, &field, k, &make_eval, depth, seed, target) {
+                o.reach_behind_depth = Measure {
+                    value: d.value,
+                    error: d.error,
+                };
+                searches += d.searches;
+            }
+        }
+    }
     let e = Evaluation {
         grid,
         cells,
@@ -473,9 +503,19 @@ const ERROR_FACTOR: f64 = 0.6;
 impl Figures {
     /// Whether every error estimate is within `tol` (see [`Tolerance`]).
     pub fn within(&self, tol: Tolerance, reach: f64) -> bool {
-        let (area, length) = match tol {
-            Tolerance::Absolute(t) => (t, t),
-            Tolerance::Relative(r) => (r * self.w0.value, r * reach),
+        let length = tol.length(reach);
+        self.areas_within(tol)
+            && self
+                .obstacles
+                .iter()
+                .all(|o| o.reach_behind_depth.error <= length)
+    }
+
+    /// Whether every area's (volume's) error estimate is within `tol`, depths aside.
+    pub fn areas_within(&self, tol: Tolerance) -> bool {
+        let area = match tol {
+            Tolerance::Absolute(t) => t,
+            Tolerance::Relative(r) => r * self.w0.value,
         };
         let mut measures = vec![
             &self.w0,
@@ -490,10 +530,6 @@ impl Figures {
             measures.push(&o.reach_behind_area);
         }
         measures.iter().all(|m| m.error <= area)
-            && self
-                .obstacles
-                .iter()
-                .all(|o| o.reach_behind_depth.error <= length)
     }
 }
 

@@ -12,6 +12,14 @@ pub enum Tolerance {
 }
 
 impl Tolerance {
+    /// The tolerance of a length (m) for an arm of `reach` (m).
+    pub fn length(self, reach: f64) -> f64 {
+        match self {
+            Tolerance::Absolute(t) => t,
+            Tolerance::Relative(r) => r * reach,
+        }
+    }
+
     /// Parse `0.01` (absolute) or `1%` (relative).
     pub fn parse(s: &str) -> Result<Tolerance, String> {
         let t = s.trim();

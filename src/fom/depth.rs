@@ -1,0 +1,365 @@
+//! `reach_behind_depth` refined where it is attained: zooming windows around the
+//! deepest points of the lattice.
+//!
+//! The depth is a maximum, over the set W_free n shadow(k), of the distance to obstacle
+//! k (m). It is attained at a point of the set's boundary, usually a corner where a
+//! shadow ray meets the edge of the free workspace, and a lattice of spacing h finds it
+//! only to O(h): refining the whole lattice for one point is what made depths the
+//! costliest figure. Here the lattice only says where to look. Its member nodes and
+//! crossings within `sqrt(dims) h` of the deepest (distance is 1-Lipschitz, so no
+//! point of a set without sub-cell features can be deeper than that above them) are
+//! the candidates, merged when closer than 2 h, the deepest [`MAX_CANDIDATES`] kept.
+//! Around each, a window of `(2 M + 1)^dims` points of spacing s = h / 2, h / 4, ...
+//! is evaluated: each point in the shadow by the self-motion search (warm from the
+//! nearest points already searched), and every axis edge whose ends disagree by
+//! bisection. A window whose deepest point lies on its border moves there (the
+//! deepest region runs out of it) before it shrinks.
+//!
+//! Every point counted is a member that was evaluated (a crossing counts as the member
+//! end of its last bracket), so the value is the deepest point found and can only
+//! grow. The error estimate is [`ERROR_FACTOR`] times the larger of the last growth and
+//! half the one before (corners converge as s, so the growth of the last halving is
+//! about the error left), plus the last bracket, s 2^-depth. Zooming stops when the
+//! estimate is within the target, or after [`MAX_ZOOMS`] halvings.
+
+use std::collections::HashMap;
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use super::edges::{Lattice, shadow_at};
+use super::evaluate::PointEval;
+use super::march::Field;
+use crate::model::joint_space::stream_seed;
+
+/// Candidate regions zoomed into, per obstacle.
+pub const MAX_CANDIDATES: usize = 3;
+/// Halvings of the window's spacing at most.
+pub const MAX_ZOOMS: usize = 10;
+/// Halvings without a target (an evaluation at a fixed resolution).
+pub const FIXED_ZOOMS: usize = 3;
+/// Window half-width in points.
+const M: i64 = 2;
+/// Moves of a window per zoom level at most.
+const MAX_MOVES: usize = 4;
+/// See the module docs.
+pub const ERROR_FACTOR: f64 = 1.0;
+/// See the module docs.
+pub const FLOOR: f64 = 0.25;
+
+/// The refined depth of one obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Depth {
+    pub value: f64,
+    pub error: f64,
+    /// Self-motion searches the windows ran.
+    pub searches: usize,
+}
+
+/// Refine obstacle k's depth from the lattice's set `field` (that of `Behind(k)`):
+/// zoom until the estimate is within `target` (m), or [`FIXED_ZOOMS`] times without
+/// one. None when the lattice has no member of the set (nothing behind is reachable).
+pub(super) fn refine<'r>(
+    lat: &Lattice,
+    field: &Field,
+    k: usize,
+    make_eval: &(dyn Fn() -> PointEval<'r> + Sync),
+    bisection: usize,
+    seed: u64,
+    target: Option<f64>,
+) -> Option<Depth> {
+    let grid = lat.grid;
+    let h = grid.cell;
+    let dims = grid.dims();
+    let depth_at = |x: &Vector3<f64>| lat.scene.point_distance(k, x);
+    let mut points: Vec<(f64, Vector3<f64>)> = (0..grid.len())
+        .filter(|&i| field.member[i])
+        .map(|i| grid.centre(i))
+        .chain(field.boundary_points(1))
+        .map(|x| (depth_at(&x), x))
+        .collect();
+    if points.is_empty() {
+        return None;
+    }
+    points.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1[0].total_cmp(&b.1[0])));
+    let deepest = points[0].0;
+    let reach = (dims as f64).sqrt() * h;
+    let mut candidates: Vec<Vector3<f64>> = Vec::new();
+    for (d, x) in &points {
+        if *d < deepest - reach || candidates.len() == MAX_CANDIDATES {
+            break;
+        }
+        if candidates.iter().all(|c| (c - x).norm() > 2.0 * h) {
+            candidates.push(*x);
+        }
+    }
+    let zooms: Vec<Zoomed> = candidates
+        .par_iter()
+        .enumerate()
+        .map_init(make_eval, |eval, (c, x)| {
+            let mut w = Window {
+                lat,
+                k,
+                eval,
+                known: Vec::new(),
+                memo: HashMap::new(),
+                bisection,
+                seed: stream_seed(seed, (c as u64) << 32 | k as u64),
+                counter: 0,
+                searches: 0,
+            };
+            w.warm_from_lattice(x);
+            w.zoom(*x, depth_at(x).min(deepest), target)
+        })
+        .collect();
+    // The deepest window's value; the error covers every window's value plus its error.
+    let value = zooms.iter().map(|z| z.value).fold(deepest, f64::max);
+    let bound = zooms
+        .iter()
+        .map(|z| z.value + z.error)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Some(Depth {
+        value,
+        error: (bound - value).max(0.0),
+        searches: zooms.iter().map(|z| z.searches).sum(),
+    })
+}
+
+struct Zoomed {
+    value: f64,
+    error: f64,
+    searches: usize,
+}
+
+/// One candidate's windows: the points searched so far and their postures.
+struct Window<'a, 'b, 'r> {
+    lat: &'a Lattice<'b>,
+    k: usize,
+    eval: &'a mut PointEval<'r>,
+    /// Points searched: position and the postures found there.
+    known: Vec<(Vector3<f64>, Vec<Vec<f64>>)>,
+    /// Membership of the window lattices' points, by finest-lattice coordinates.
+    memo: HashMap<[i64; 3], bool>,
+    bisection: usize,
+    seed: u64,
+    counter: u64,
+    searches: usize,
+}
+
+impl Window<'_, '_, '_> {
+    /// Seed the warm starts with the postures of the lattice nodes around x.
+    fn warm_from_lattice(&mut self, x: &Vector3<f64>) {
+        let g = self.lat.grid;
+        let n = g.resolution;
+        let dims = g.dims();
+        let mut lo = [0usize; 3];
+        for (a, l) in lo.iter_mut().enumerate().take(dims) {
+            let u = ((x[a] - g.lower[a]) / g.cell - 0.5).floor();
+            *l = (u.max(0.0) as usize).min(n - 2);
+        }
+        for c in 0..(1usize << dims) {
+            let [ox, oy, oz] = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
+            let i = g.index(
+                lo[0] + ox,
+                lo[1] + oy,
+                if dims == 3 { lo[2] + oz } else { 0 },
+            );
+            let p = &self.lat.postures[i];
+            if !p.is_empty() {
+                self.known.push((g.centre(i), p.clone()));
+            }
+        }
+    }
+
+    /// Membership of x in W_free n shadow(k): geometry first, the search only in the
+    /// shadow.
+    fn member(&mut self, x: &Vector3<f64>) -> bool {
+        let lat = self.lat;
+        if !shadow_at(lat.scene, &lat.base, lat.reach, self.k, x) {
+            return false;
+        }
+        // Warm: the postures of the two nearest points searched.
+        let mut near: Vec<(f64, usize)> = self
+            .known
+            .iter()
+            .enumerate()
+            .map(|(i, (y, _))| ((y - x).norm_squared(), i))
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let warm: Vec<&[f64]> = near
+            .iter()
+            .take(2)
+            .flat_map(|&(_, i)| self.known[i].1.iter().map(|q| q.as_slice()))
+            .collect();
+        let mut found = Vec::new();
+        self.counter += 1;
+        let c = self
+            .eval
+            .point(x, &warm, stream_seed(self.seed, self.counter), &mut found);
+        drop(warm);
+        self.searches += 1;
+        if !found.is_empty() {
+            self.known.push((*x, found));
+        }
+        c.free
+    }
+
+    /// Zoom from `centre` (depth `start`, a lattice point of spacing h).
+    fn zoom(&mut self, mut centre: Vector3<f64>, start: f64, target: Option<f64>) -> Zoomed {
+        let h = self.lat.grid.cell;
+        let mut history = vec![start];
+        let mut best = start;
+        let mut error = f64::INFINITY;
+        let zooms = if target.is_some() {
+            MAX_ZOOMS
+        } else {
+            FIXED_ZOOMS
+        };
+        for z in 1..=zooms {
+            let s = h * 0.5f64.powi(z as i32);
+            for moves in 0.. {
+                let (value, at, border) = self.window(&centre, z);
+                if value > best {
+                    best = value;
+                    centre = at;
+                }
+                if !(border && value >= best) || moves == MAX_MOVES {
+                    break;
+                }
+            }
+            history.push(best);
+            let n = history.len();
+            let growth = history[n - 1] - history[n - 2];
+            let before = if n >= 3 {
+                history[n - 2] - history[n - 3]
+            } else {
+                0.0
+            };
+            error = ERROR_FACTOR * growth.max(0.5 * before) + FLOOR * s;
+            if z >= FIXED_ZOOMS && target.is_some_and(|t| error <= t) {
+                break;
+            }
+        }
+        Zoomed {
+            value: best,
+            error,
+            searches: self.searches,
+        }
+    }
+
+    /// Position of a point of the finest window lattice (units of h 2^-MAX_ZOOMS from
+    /// the lattice's first node).
+    fn position(&self, c: [i64; 3]) -> Vector3<f64> {
+        let g = self.lat.grid;
+        let u = g.cell * 0.5f64.powi(MAX_ZOOMS as i32);
+        let first = g.centre(0);
+        let mut x = first;
+        for a in 0..g.dims() {
+            x[a] += c[a] as f64 * u;
+        }
+        x
+    }
+
+    /// Membership at a point of the finest window lattice, remembered.
+    fn member_at(&mut self, c: [i64; 3]) -> bool {
+        if let Some(&m) = self.memo.get(&c) {
+            return m;
+        }
+        let x = self.position(c);
+        let m = self.member(&x);
+        self.memo.insert(c, m);
+        m
+    }
+
+    /// Evaluate the window of zoom level z (spacing h 2^-z, aligned with the lattice and
+    /// every finer window) nearest to `centre`: the deepest member point (node or
+    /// crossing), where it is, and whether that is on the window's border.
+    fn window(&mut self, centre: &Vector3<f64>, z: usize) -> (f64, Vector3<f64>, bool) {
+        let g = self.lat.grid;
+        let dims = g.dims();
+        let unit = 1i64 << (MAX_ZOOMS - z);
+        let s = g.cell * 0.5f64.powi(z as i32);
+        let first = g.centre(0);
+        let mut mid = [0i64; 3];
+        for a in 0..dims {
+            mid[a] = ((centre[a] - first[a]) / s).round() as i64 * unit;
+        }
+        let side = (2 * M + 1) as usize;
+        let count = side.pow(dims as u32);
+        let offset = |i: usize| -> [i64; 3] {
+            let mut o = [0i64; 3];
+            let mut r = i;
+            for v in o.iter_mut().take(dims) {
+                *v = (r % side) as i64 - M;
+                r /= side;
+            }
+            o
+        };
+        let coords = |o: [i64; 3]| {
+            [
+                mid[0] + o[0] * unit,
+                mid[1] + o[1] * unit,
+                mid[2] + o[2] * unit,
+            ]
+        };
+        let nodes: Vec<(Vector3<f64>, bool)> = (0..count)
+            .map(|i| {
+                let c = coords(offset(i));
+                (self.position(c), self.member_at(c))
+            })
+            .collect();
+        let (lat, k) = (self.lat, self.k);
+        let depth_at = |x: &Vector3<f64>| lat.scene.point_distance(k, x);
+        type Best = Option<(f64, Vector3<f64>, [i64; 3])>;
+        let mut best: Best = None;
+        let consider = |d: f64, x: Vector3<f64>, o: [i64; 3], best: &mut Best| {
+            if best.as_ref().is_none_or(|b| d > b.0) {
+                *best = Some((d, x, o));
+            }
+        };
+        for (i, p) in nodes.iter().enumerate() {
+            if p.1 {
+                consider(depth_at(&p.0), p.0, offset(i), &mut best);
+            }
+        }
+        // Axis edges whose ends disagree: the member end of the last bracket.
+        for (i, p) in nodes.iter().enumerate() {
+            let o = offset(i);
+            for axis in 0..dims {
+                if o[axis] == M {
+                    continue;
+                }
+                let stride = side.pow(axis as u32);
+                let q = nodes[i + stride];
+                if p.1 == q.1 {
+                    continue;
+                }
+                let (inside, outside) = if p.1 { (p.0, q.0) } else { (q.0, p.0) };
+                let x = self.bisect(inside, outside);
+                // The edge's border-most node stands for where it is.
+                let mut oe = o;
+                if !p.1 {
+                    oe[axis] += 1;
+                }
+                consider(depth_at(&x), x, oe, &mut best);
+            }
+        }
+        match best {
+            Some((d, x, o)) => (d, x, o.iter().take(dims).any(|v| v.abs() == M)),
+            None => (0.0, *centre, false),
+        }
+    }
+
+    /// The member end of the last bracket between a member and a non-member point.
+    fn bisect(&mut self, mut inside: Vector3<f64>, mut outside: Vector3<f64>) -> Vector3<f64> {
+        for _ in 0..self.bisection {
+            let mid = 0.5 * (inside + outside);
+            if self.member(&mid) {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        inside
+    }
+}
