@@ -206,6 +206,34 @@ fn reach_behind_a_wall_is_bounded_by_the_geometry() {
     );
 }
 
+/// The depth behind a small box has a closed form: a 2R (1, 1) with thin links reaches
+/// behind the box (x in [0.9, 1.1], |y| <= 0.1) right up to where the shadow's
+/// boundary ray (through the corner (0.9, 0.1)) meets the reach circle, with the elbow
+/// on the far side of the ray; there the distance to the box is that to its corner
+/// (1.1, 0.1). The zoomed depth lies within its error estimate of it, and the estimate
+/// is within a cell.
+#[test]
+fn reach_behind_depth_matches_the_closed_form_behind_a_box() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = planar_design(d.path(), &[1.0, 1.0]);
+    let scene = scene_text(
+        &robot,
+        d.path(),
+        "name: box\nplanar:\n  - name: box\n    shape: { type: box, size: [0.2, 0.2] }\n    pose: { xy: [1.0, 0.0] }\n",
+    );
+    let phi = 0.1f64.atan2(0.9);
+    let exact = (2.0 * phi.cos() - 1.1).hypot(2.0 * phi.sin() - 0.1);
+    for n in [17, 25, 33] {
+        let e = eval_fixed(&robot, &scene, n);
+        let depth = e.figures.obstacles[0].reach_behind_depth;
+        assert!(
+            (depth.value - exact).abs() <= depth.error,
+            "at {n}: {depth:?}, exact {exact}"
+        );
+        assert!(depth.error < e.grid.cell, "at {n}: {depth:?}");
+    }
+}
+
 /// The seed's claim: a redundant arm escapes the interior singularities that trap a
 /// non-redundant one of the same reach.
 #[test]

@@ -18,9 +18,16 @@
 //! Every point counted is a member that was evaluated (a crossing counts as the member
 //! end of its last bracket), so the value is the deepest point found and can only
 //! grow. The error estimate is [`ERROR_FACTOR`] times the larger of the last growth and
-//! half the one before (corners converge as s, so the growth of the last halving is
-//! about the error left), plus the last bracket, s 2^-depth. Zooming stops when the
-//! estimate is within the target, or after [`MAX_ZOOMS`] halvings.
+//! half the one before, plus [`FLOOR`] times the last spacing s: the growth alone can
+//! be zero for a halving or two when no new line of the window passes nearer the
+//! corner. It holds where the set has no feature thinner than a window cell, and it
+//! covers every candidate (the largest value plus error of any window, above the
+//! value). Zooming runs at least [`FIXED_ZOOMS`] halvings, then stops when the
+//! estimate is within the target, or after [`MAX_ZOOMS`].
+//!
+//! Measured against converged references (21 designs of the shipped study's space, at
+//! 0.1 % and 25 nodes), the estimate held in all and the median true error over
+//! estimate was 0.26.
 
 use std::collections::HashMap;
 

@@ -18,8 +18,9 @@
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|.
 //! - Shadow of obstacle k: points within reach of joint 1's origin, outside the
 //!   obstacle, whose segment to that origin meets it. `reach_behind_area` = |W_free n
-//!   shadow|; `reach_behind_depth` = the largest distance from such a point (node or
-//!   crossing) to the obstacle.
+//!   shadow|; `reach_behind_depth` = the largest distance from such a point to the
+//!   obstacle, refined around the lattice's deepest points by zooming windows
+//!   (`depth`, which states its own error estimate).
 //! - Interior of W_free: nodes in W_free whose face neighbours (4 in the plane, 6 in
 //!   space) are all in W_free. `singular_interior(eps)` = the interior where the best
 //!   sigma_min over the collision-free configurations found is below eps (is there a
@@ -28,8 +29,7 @@
 //!   posture get out without changing posture? the seed's section 2 question).
 //! - Error estimates: each measure is also integrated from every other node (2h) and
 //!   every fourth (4h), from the same crossings; the estimate is 0.6 x max(|M_h - M_2h|,
-//!   |M_2h - M_4h| / 4) plus the bisection's share (depths: the full difference,
-//!   since the deepest point is often a corner). Each crossing is the middle of its
+//!   |M_2h - M_4h| / 4) plus the bisection's share. Each crossing is the middle of its
 //!   last bracket, off the true one by an error spread evenly over +-b, where b is
 //!   2^-(depth+1) of a cell edge, and independent between crossings: the N crossings
 //!   of a set contribute 2 b sqrt(N / 3) cell measures, two standard deviations of the
@@ -38,7 +38,9 @@
 //!   (tests/fom.rs). It does not cover a feature smaller than a cell (a board thinner
 //!   than the node spacing) or a configuration the search failed to find.
 //! - `tolerance`: refine n -> 2n - 1 nodes per axis (the coarse nodes are kept) until
-//!   every estimate is within it or the next level would pass `max_nodes`.
+//!   every estimate is within it or the next level would pass `max_nodes`. Depths are
+//!   zoomed on a level whose areas are within it (or the last level): they never
+//!   refine the lattice unless their windows stop short of the tolerance.
 
 pub mod check;
 mod depth;
