@@ -15,9 +15,9 @@
 //! bisection. A window whose deepest point lies on its border moves there (the
 //! deepest region runs out of it) before it shrinks.
 //!
-//! Every point counted is a member that was evaluated (a crossing counts as the member
-//! end of its last bracket), so the value is the deepest point found and can only
-//! grow. The error estimate is [`ERROR_FACTOR`] times the larger of the last growth and
+//! Every window point counted is a member that was evaluated (a crossing counts as the
+//! member end of its last bracket), so the value, which starts from the lattice's
+//! deepest point, is the deepest point found and can only grow. The error estimate is [`ERROR_FACTOR`] times the larger of the last growth and
 //! half the one before, plus [`FLOOR`] times the last spacing s: the growth alone can
 //! be zero for a halving or two when no new line of the window passes nearer the
 //! corner. It holds where the set has no feature thinner than a window cell, and it
@@ -116,11 +116,15 @@ pub(super) fn refine<'r>(
                 searches: 0,
             };
             w.warm_from_lattice(x);
-            w.zoom(*x, depth_at(x).min(deepest), target)
+            w.zoom(*x, depth_at(x), target)
         })
         .collect();
-    // The deepest window's value; the error covers every window's value plus its error.
-    let value = zooms.iter().map(|z| z.value).fold(deepest, f64::max);
+    // The deepest window's value (each starts from its candidate, the first from the
+    // lattice's deepest); the error covers every window's value plus its error.
+    let value = zooms
+        .iter()
+        .map(|z| z.value)
+        .fold(f64::NEG_INFINITY, f64::max);
     let bound = zooms
         .iter()
         .map(|z| z.value + z.error)
@@ -157,20 +161,10 @@ impl Window<'_, '_, '_> {
     /// Seed the warm starts with the postures of the lattice nodes around x.
     fn warm_from_lattice(&mut self, x: &Vector3<f64>) {
         let g = self.lat.grid;
-        let n = g.resolution;
-        let dims = g.dims();
-        let mut lo = [0usize; 3];
-        for (a, l) in lo.iter_mut().enumerate().take(dims) {
-            let u = ((x[a] - g.lower[a]) / g.cell - 0.5).floor();
-            *l = (u.max(0.0) as usize).min(n - 2);
-        }
-        for c in 0..(1usize << dims) {
-            let [ox, oy, oz] = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
-            let i = g.index(
-                lo[0] + ox,
-                lo[1] + oy,
-                if dims == 3 { lo[2] + oz } else { 0 },
-            );
+        let Some((corners, count)) = g.cell_corners(x) else {
+            return;
+        };
+        for &i in &corners[..count] {
             let p = &self.lat.postures[i];
             if !p.is_empty() {
                 self.known.push((g.centre(i), p.clone()));
@@ -226,7 +220,9 @@ impl Window<'_, '_, '_> {
             let s = h * 0.5f64.powi(z as i32);
             for moves in 0.. {
                 let (value, at, border) = self.window(&centre, z);
-                if value > best {
+                // This window holds the deepest point so far: the next one (if it moves)
+                // is centred there.
+                if value >= best {
                     best = value;
                     centre = at;
                 }

@@ -144,6 +144,29 @@ impl Grid {
         )
     }
 
+    /// Indices of the nodes at the corners of the lattice cell that holds x (4 in the
+    /// plane, 8 in space: the first `count`), or None when x is outside the span of
+    /// nodes.
+    pub fn cell_corners(&self, x: &Vector3<f64>) -> Option<([usize; 8], usize)> {
+        let n = self.resolution;
+        let dims = self.dims();
+        let mut lo = [0usize; 3];
+        for (a, l) in lo.iter_mut().enumerate().take(dims) {
+            let u = (x[a] - self.lower[a]) / self.cell - 0.5;
+            if !(u >= 0.0) || u >= (n - 1) as f64 {
+                return None;
+            }
+            *l = u.floor() as usize;
+        }
+        let mut out = [0usize; 8];
+        let count = 1usize << dims;
+        for (c, o) in out.iter_mut().enumerate().take(count) {
+            let [x, y, z] = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
+            *o = self.index(lo[0] + x, lo[1] + y, if dims == 3 { lo[2] + z } else { 0 });
+        }
+        Some((out, count))
+    }
+
     /// Face neighbours of a cell (4 in the plane, 6 in space); `None` for those outside
     /// the grid.
     pub fn neighbours(&self, i: usize) -> impl Iterator<Item = Option<usize>> + '_ {

@@ -31,29 +31,6 @@ pub(super) struct Coarse<'a> {
 }
 
 impl Coarse<'_> {
-    /// Coarse node indices at the corners of the cell that holds x (None when x is
-    /// outside the coarse lattice's span of nodes).
-    fn corners(&self, x: &Vector3<f64>) -> Option<([usize; 8], usize)> {
-        let g = self.grid;
-        let n = g.resolution;
-        let dims = g.dims();
-        let mut lo = [0usize; 3];
-        for (a, l) in lo.iter_mut().enumerate().take(dims) {
-            let u = (x[a] - g.lower[a]) / g.cell - 0.5;
-            if !(u >= 0.0) || u >= (n - 1) as f64 {
-                return None;
-            }
-            *l = u.floor() as usize;
-        }
-        let mut out = [0usize; 8];
-        let count = 1usize << dims;
-        for (c, o) in out.iter_mut().enumerate().take(count) {
-            let [x, y, z] = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
-            *o = g.index(lo[0] + x, lo[1] + y, if dims == 3 { lo[2] + z } else { 0 });
-        }
-        Some((out, count))
-    }
-
     /// The postures found at the coarse node nearest to x.
     pub fn seeds(&self, x: &Vector3<f64>) -> &[Vec<f64>] {
         let g = self.grid;
@@ -78,7 +55,7 @@ impl Coarse<'_> {
         reach: f64,
         x: &Vector3<f64>,
     ) -> Option<Cell> {
-        let (corners, count) = self.corners(x)?;
+        let (corners, count) = self.grid.cell_corners(x)?;
         let corners = &corners[..count];
         let first = &self.cells[corners[0]];
         let key = |c: &Cell| {

@@ -314,12 +314,7 @@ pub fn evaluate(
             let within = opts
                 .tolerance
                 .is_none_or(|t| e.figures.within(t, robot.chain.reach().unwrap_or(0.0)));
-            let next = 2 * n - 1;
-            let dims = match robot.space {
-                crate::model::Space::Planar => 2,
-                crate::model::Space::Spatial => 3,
-            };
-            let fits = (next as u128).pow(dims) <= opts.max_nodes as u128;
+            let fits = next_fits(robot.space, n, opts.max_nodes);
             if within || !fits {
                 e.levels = levels;
                 e.searches = searches;
@@ -327,7 +322,7 @@ pub fn evaluate(
                 return Ok(e);
             }
             coarse = Some((e, postures));
-            n = next;
+            n = 2 * n - 1;
         }
     };
     match opts.threads {
@@ -338,6 +333,15 @@ pub fn evaluate(
             .install(go),
         None => go(),
     }
+}
+
+/// Whether the level after one of `n` nodes per axis (2n - 1) fits `max_nodes`.
+fn next_fits(space: crate::model::Space, n: usize, max_nodes: usize) -> bool {
+    let dims = match space {
+        crate::model::Space::Planar => 2,
+        crate::model::Space::Spatial => 3,
+    };
+    ((2 * n - 1) as u128).pow(dims) <= max_nodes as u128
 }
 
 /// The postures found at each node of a level (empty where none was searched).
@@ -422,11 +426,9 @@ fn level(
     let target = opts
         .tolerance
         .map(|t| t.length(robot.chain.reach().unwrap_or(0.0)));
-    let dims = grid.dims() as u32;
-    let last = ((2 * resolution - 1) as u128).pow(dims) > opts.max_nodes as u128;
-    let refined_anyway = opts
-        .tolerance
-        .is_some_and(|t| !figures.areas_within(t) && !last);
+    let refined_anyway = opts.tolerance.is_some_and(|t| {
+        !figures.areas_within(t) && next_fits(robot.space, resolution, opts.max_nodes)
+    });
     if !refined_anyway {
         for (k, o) in figures.obstacles.iter_mut().enumerate() {
             let s = sets.iter().position(|&x| x == Set::Behind(k)).unwrap();
