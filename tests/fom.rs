@@ -234,6 +234,59 @@ fn reach_behind_depth_matches_the_closed_form_behind_a_box() {
     }
 }
 
+/// A board thinner than the node spacing (0.02 m, with nodes about 0.3 m apart) lies
+/// between the nodes. `occupied` still counts its area (0.02 x 0.6, all within W0), its
+/// shadow is the closed form (the sector between the rays through its near corners,
+/// less the polygon from the base to its far side), and W0 = W_free + excluded +
+/// occupied within the estimates.
+#[test]
+fn a_board_thinner_than_a_cell_is_occupied_and_casts_its_shadow() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = planar_design(d.path(), &[1.0, 1.0]);
+    let (x0, x1, y0, y1) = (1.003f64, 1.023f64, -0.25f64, 0.35f64);
+    let scene = scene_text(
+        &robot,
+        d.path(),
+        &format!(
+            "name: board\nplanar:\n  - name: board\n    shape: {{ type: box, size: [{}, {}] }}\n    pose: {{ xy: [{}, {}] }}\n",
+            x1 - x0,
+            y1 - y0,
+            0.5 * (x0 + x1),
+            0.5 * (y0 + y1)
+        ),
+    );
+    let e = eval_fixed(&robot, &scene, 17);
+    assert!(e.grid.cell > 10.0 * (x1 - x0), "cell {}", e.grid.cell);
+    let f = &e.figures;
+    let area = (x1 - x0) * (y1 - y0);
+    assert!(
+        (f.occupied.value - area).abs() <= f.occupied.error && f.occupied.error < 0.5 * area,
+        "{:?} against {area}",
+        f.occupied
+    );
+    let polygon = [(0.0, 0.0), (x0, y0), (x1, y0), (x1, y1), (x0, y1)];
+    let twice: f64 = (0..5)
+        .map(|i| {
+            let (a, b) = (polygon[i], polygon[(i + 1) % 5]);
+            a.0 * b.1 - b.0 * a.1
+        })
+        .sum();
+    let r = 2.0f64;
+    let shadow = 0.5 * r * r * (y1.atan2(x0) - y0.atan2(x0)) - 0.5 * twice;
+    let s = f.obstacles[0].shadow;
+    assert!(
+        (s.value - shadow).abs() <= s.error.max(1e-9) && s.error < 1e-5,
+        "{s:?} against {shadow}"
+    );
+    let parts = f.w_free.value + f.excluded.value + f.occupied.value;
+    let slack = f.w0.error + f.w_free.error + f.excluded.error + f.occupied.error;
+    assert!(
+        (f.w0.value - parts).abs() <= slack,
+        "{} against {parts}",
+        f.w0.value
+    );
+}
+
 /// The seed's claim: a redundant arm escapes the interior singularities that trap a
 /// non-redundant one of the same reach.
 #[test]

@@ -48,7 +48,7 @@ pub struct EvalArgs {
 /// How finely to evaluate: the coarsest lattice, the tolerance to refine to, the budget.
 #[derive(Debug, Clone, clap::Args)]
 pub struct AccuracyArgs {
-    /// Nodes per axis of the coarsest level (default 33 for planar arms, 17 for spatial
+    /// Nodes per axis of the coarsest level (default 33 for planar arms, 25 for spatial
     /// ones; at least 5).
     #[arg(long, value_name = "N")]
     pub resolution: Option<usize>,

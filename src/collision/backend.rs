@@ -83,6 +83,56 @@ macro_rules! parry_obstacles {
                 })
             }
 
+            fn ray_interval(
+                &self,
+                k: usize,
+                origin: &nalgebra::Vector3<f64>,
+                dir: &nalgebra::Vector3<f64>,
+            ) -> Option<(f64, f64)> {
+                use $parry::query::Ray;
+                let (pose, shape) = &self.shapes[k];
+                let (o, d) = (to_parry(origin), to_parry(dir));
+                let entry = shape.cast_ray(pose, &Ray::new(o, d), f64::MAX, true)?;
+                // The exit is the entry of the reversed ray from beyond the far side.
+                let aabb = shape.compute_aabb(pose);
+                let far = entry + (aabb.maxs - aabb.mins).length() + 1.0;
+                let back = shape.cast_ray(pose, &Ray::new(o + d * far, -d), f64::MAX, true)?;
+                Some((entry, (far - back).max(entry)))
+            }
+
+            fn interior_point(&self, k: usize) -> nalgebra::Vector3<f64> {
+                let (pose, shape) = &self.shapes[k];
+                from_parry(pose * shape.mass_properties(1.0).local_com)
+            }
+
+            fn capsule_within(
+                &self,
+                k: usize,
+                a: &nalgebra::Vector3<f64>,
+                b: &nalgebra::Vector3<f64>,
+                radius: f64,
+            ) -> bool {
+                use $parry::math::Pose;
+                use $parry::query;
+                use $parry::shape::{Ball, Capsule};
+                let (pose, shape) = &self.shapes[k];
+                let (pa, pb) = (to_parry(a), to_parry(b));
+                let hit = if (pb - pa).length() > 1e-12 {
+                    let link = Capsule::new(pa, pb, radius);
+                    query::intersection_test(&Pose::IDENTITY, &link, pose, shape.as_ref())
+                } else {
+                    let link = Ball::new(radius.max(1e-12));
+                    query::intersection_test(
+                        &Pose::from_translation(pa),
+                        &link,
+                        pose,
+                        shape.as_ref(),
+                    )
+                };
+                // A pair parry cannot test is taken as touching (never counted free).
+                hit.map_or(true, |h| h.intersecting)
+            }
+
             fn bounds(&self, k: usize) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
                 let (pose, shape) = &self.shapes[k];
                 let aabb = shape.compute_aabb(pose);

@@ -87,6 +87,20 @@ trait Geometry {
         radius: f64,
         prediction: f64,
     ) -> Option<Proximity>;
+    /// Where the ray from `origin` along the unit `dir` is inside the obstacle: (entry,
+    /// exit) distances, entry 0 when `origin` is inside; None when it misses.
+    fn ray_interval(
+        &self,
+        k: usize,
+        origin: &Vector3<f64>,
+        dir: &Vector3<f64>,
+    ) -> Option<(f64, f64)>;
+    /// A point inside the obstacle (its centre of mass).
+    fn interior_point(&self, k: usize) -> Vector3<f64>;
+    /// Whether the capsule (a, b, radius) meets the obstacle (distance <= 0): a
+    /// boolean query, cheaper than [`Geometry::capsule_proximity`] since it needs no
+    /// penetration depth.
+    fn capsule_within(&self, k: usize, a: &Vector3<f64>, b: &Vector3<f64>, radius: f64) -> bool;
     /// Axis-aligned bounds (min, max).
     fn bounds(&self, k: usize) -> (Vector3<f64>, Vector3<f64>);
 }
@@ -236,6 +250,23 @@ impl Scene {
         self.backend.geometry().point_distance(k, p)
     }
 
+    /// Where the ray from `origin` along the unit vector `dir` is inside obstacle k's
+    /// geometry (convex, so one stretch): (entry, exit) distances in m, entry 0 when
+    /// `origin` is inside; None when the ray misses. In the plane z is ignored.
+    pub fn ray_interval(
+        &self,
+        k: usize,
+        origin: &Vector3<f64>,
+        dir: &Vector3<f64>,
+    ) -> Option<(f64, f64)> {
+        self.backend.geometry().ray_interval(k, origin, dir)
+    }
+
+    /// A point inside obstacle k's geometry (its centre of mass; the shapes are convex).
+    pub fn interior_point(&self, k: usize) -> Vector3<f64> {
+        self.backend.geometry().interior_point(k)
+    }
+
     /// Whether the segment a-b meets obstacle k's geometry.
     pub fn segment_meets(&self, k: usize, a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
         let i = &self.info[k];
@@ -344,9 +375,10 @@ impl Scene {
                 if box_gap(&lo, &hi, &o.lower, &o.upper) > CONTACT_TOLERANCE {
                     continue;
                 }
-                match g.capsule_proximity(k, a, b, r, o.margin + 2.0 * CONTACT_TOLERANCE) {
-                    Some(p) if p.distance - o.margin <= CONTACT_TOLERANCE => return false,
-                    _ => {}
+                // distance - margin <= CONTACT_TOLERANCE exactly when the capsule grown
+                // by margin + CONTACT_TOLERANCE meets the obstacle.
+                if g.capsule_within(k, a, b, r + o.margin + CONTACT_TOLERANCE) {
+                    return false;
                 }
             }
         }

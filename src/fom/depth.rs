@@ -25,6 +25,15 @@
 //! value). Zooming runs at least [`FIXED_ZOOMS`] halvings, then stops when the
 //! estimate is within the target, or after [`MAX_ZOOMS`].
 //!
+//! When no node is behind the obstacle, the shadow may still pass between the nodes
+//! (a board seen nearly edge-on casts a wedge thinner than a cell). Then every cell
+//! with a corner in W_free that the shadow crosses (at a 4^dims sub-lattice of the
+//! cell) and no corner of which is in it is probed once, at its shadow point nearest a
+//! free corner ([`frontier`]). The members found are the candidates, and the shadow's
+//! measure in their cells is added to `reach_behind_area`'s error (the lattice, which
+//! saw none of it, may have missed that much). The Panda's lower shelf board: 0 at
+//! 25^3 without probing; 0.1583 +- 0.0152 m with it, against 0.1596 at 65^3.
+//!
 //! Measured against converged references (21 designs of the shipped study's space, at
 //! 0.1 % and 25 nodes), the estimate held in all and the median true error over
 //! estimate was 0.26.
@@ -45,6 +54,8 @@ pub const MAX_CANDIDATES: usize = 3;
 pub const MAX_ZOOMS: usize = 10;
 /// Halvings without a target (an evaluation at a fixed resolution).
 pub const FIXED_ZOOMS: usize = 3;
+/// Cells probed between the nodes at most, when no node is behind.
+const MAX_PROBES: usize = 4096;
 /// Window half-width in points.
 const M: i64 = 2;
 /// Moves of a window per zoom level at most.
@@ -59,6 +70,9 @@ pub const FLOOR: f64 = 0.25;
 pub(super) struct Depth {
     pub value: f64,
     pub error: f64,
+    /// To add to `reach_behind_area`'s error: the shadow's measure in the cells where
+    /// members were found between the nodes ([`frontier`]).
+    pub area_error: f64,
     /// Self-motion searches the windows ran.
     pub searches: usize,
 }
@@ -79,14 +93,29 @@ pub(super) fn refine<'r>(
     let h = grid.cell;
     let dims = grid.dims();
     let depth_at = |x: &Vector3<f64>| lat.scene.point_distance(k, x);
+    let mut frontier_searches = 0;
     let mut points: Vec<(f64, Vector3<f64>)> = (0..grid.len())
         .filter(|&i| field.member[i])
         .map(|i| grid.centre(i))
         .chain(field.boundary_points(1))
         .map(|x| (depth_at(&x), x))
         .collect();
+    let mut area_error = 0.0;
     if points.is_empty() {
-        return None;
+        // No node is behind: look where the shadow passes between nodes (a shadow
+        // thinner than a cell, cast by a board seen edge-on).
+        let found = frontier(lat, k, make_eval, seed);
+        if found.points.is_empty() {
+            return (found.searches > 0).then_some(Depth {
+                value: 0.0,
+                error: 0.0,
+                area_error: 0.0,
+                searches: found.searches,
+            });
+        }
+        points = found.points;
+        area_error = found.area;
+        frontier_searches = found.searches;
     }
     points.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1[0].total_cmp(&b.1[0])));
     let deepest = points[0].0;
@@ -132,8 +161,105 @@ pub(super) fn refine<'r>(
     Some(Depth {
         value,
         error: (bound - value).max(0.0),
-        searches: zooms.iter().map(|z| z.searches).sum(),
+        area_error,
+        searches: frontier_searches + zooms.iter().map(|z| z.searches).sum::<usize>(),
     })
+}
+
+/// Members of W_free n shadow(k) found between the lattice's nodes.
+struct Frontier {
+    /// (depth, point) of each member found.
+    points: Vec<(f64, Vector3<f64>)>,
+    /// The shadow's measure in the cells where a member was found (m^2 or m^3): what
+    /// the lattice's `reach_behind_area` may have missed there.
+    area: f64,
+    searches: usize,
+}
+
+/// Probe the cells with a corner in W_free that the shadow of obstacle k passes
+/// through although no corner is in it: in each, the point of a 4^dims sub-lattice in
+/// the shadow nearest to a free corner is searched (warm from the corners' postures).
+/// At most [`MAX_PROBES`] cells, in lattice order.
+fn frontier<'r>(
+    lat: &Lattice,
+    k: usize,
+    make_eval: &(dyn Fn() -> PointEval<'r> + Sync),
+    seed: u64,
+) -> Frontier {
+    let grid = lat.grid;
+    let dims = grid.dims();
+    let n = grid.resolution;
+    let h = grid.cell;
+    const SUB: usize = 4;
+    let subs = SUB.pow(dims as u32);
+    // (cell corner, probe point, shadow fraction of the cell).
+    let probes: Vec<(usize, Vector3<f64>, f64)> = (0..grid.len())
+        .into_par_iter()
+        .filter_map(|a| {
+            let c = grid.coords(a);
+            if c[..dims].iter().any(|&v| v + 1 >= n) {
+                return None;
+            }
+            let corners: Vec<usize> = (0..1usize << dims)
+                .map(|b| grid.index(c[0] + (b & 1), c[1] + (b >> 1 & 1), c[2] + (b >> 2 & 1)))
+                .collect();
+            if corners.iter().any(|&i| lat.shadow[k][i])
+                || !corners.iter().any(|&i| lat.cells[i].free)
+            {
+                return None;
+            }
+            let lo = grid.centre(a);
+            let mut best: Option<(f64, Vector3<f64>)> = None;
+            let mut inside = 0usize;
+            for s in 0..subs {
+                let mut x = lo;
+                let mut r = s;
+                for d in 0..dims {
+                    x[d] += ((r % SUB) as f64 + 0.5) * h / SUB as f64;
+                    r /= SUB;
+                }
+                if !shadow_at(lat.scene, &lat.base, lat.reach, k, &x) {
+                    continue;
+                }
+                inside += 1;
+                let gap = corners
+                    .iter()
+                    .filter(|&&i| lat.cells[i].free)
+                    .map(|&i| (grid.centre(i) - x).norm())
+                    .fold(f64::INFINITY, f64::min);
+                if best.as_ref().is_none_or(|b| gap < b.0) {
+                    best = Some((gap, x));
+                }
+            }
+            best.map(|(_, x)| (a, x, inside as f64 / subs as f64))
+        })
+        .collect();
+    let probes = &probes[..probes.len().min(MAX_PROBES)];
+    let results: Vec<Option<(f64, Vector3<f64>, f64)>> = probes
+        .par_iter()
+        .map_init(make_eval, |eval, &(a, x, fraction)| {
+            let mut w = Window {
+                lat,
+                k,
+                eval,
+                known: Vec::new(),
+                memo: HashMap::new(),
+                bisection: 0,
+                seed: stream_seed(seed, (1u64 << 40) + a as u64),
+                counter: 0,
+                searches: 0,
+            };
+            w.warm_from_lattice(&x);
+            w.member(&x)
+                .then(|| (lat.scene.point_distance(k, &x), x, fraction))
+        })
+        .collect();
+    let found: Vec<(f64, Vector3<f64>, f64)> = results.into_iter().flatten().collect();
+    Frontier {
+        area: found.iter().map(|f| f.2).sum::<f64>() * grid.cell_measure(),
+        points: found.iter().map(|f| (f.0, f.1)).collect(),
+        searches: probes.len(),
+    }
 }
 
 struct Zoomed {

@@ -92,6 +92,15 @@ impl Field<'_> {
         out
     }
 
+    /// Fraction of the lattice cell (square or cube) with lower corner `a` inside the
+    /// set.
+    pub fn cell_fraction(&self, a: usize) -> f64 {
+        match self.grid.dims() {
+            2 => self.square(a, 1),
+            _ => self.cube(a, 1),
+        }
+    }
+
     /// Fraction of the square with lower corner `a` inside the set.
     fn square(&self, a: usize, stride: usize) -> f64 {
         let g = self.grid;

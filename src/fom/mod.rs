@@ -15,9 +15,15 @@
 //!   they are continuous in the design and their error falls as h^2.
 //! - Self-motion curves are sampled every 0.3 rad or less; where no sample is free, the
 //!   stretches between samples are searched for a narrow free window (`window`).
-//! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|.
+//! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. Obstacle volume inside
+//!   a cell none of whose corners is in an obstacle (a board thinner than the node
+//!   spacing) is counted by containment tests on a sub-lattice of the cell (`hidden`)
+//!   and moved from the sets within W0 \ O into `occupied`.
 //! - Shadow of obstacle k: points within reach of joint 1's origin, outside the
-//!   obstacle, whose segment to that origin meets it. `reach_behind_area` = |W_free n
+//!   obstacle, whose segment to that origin meets it. Its measure comes from the
+//!   geometry alone, by quadrature over the directions seen from that origin (`shadow`,
+//!   with its own error estimate), so an obstacle thinner than a cell still casts its
+//!   whole shadow; its nodes and crossings serve `reach_behind_area` = |W_free n
 //!   shadow|; `reach_behind_depth` = the largest distance from such a point to the
 //!   obstacle, refined around the lattice's deepest points by zooming windows
 //!   (`depth`, which states its own error estimate).
@@ -47,9 +53,11 @@ mod depth;
 mod edges;
 mod evaluate;
 pub mod grid;
+mod hidden;
 mod inherit;
 mod march;
 mod sets;
+mod shadow;
 mod window;
 
 pub use evaluate::Cell;
@@ -86,11 +94,14 @@ pub enum FomError {
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
 
 /// Default nodes per axis of the coarsest level of a single evaluation (`eval`,
-/// `check`, `compare`).
+/// `check`, `compare`). In space 25, not 17: the error estimate compares the lattice
+/// with its every-other and every-fourth nodes, and 5 nodes per axis (17's fourth) are
+/// too few to say anything, so 17 nearly always refined to 33^3 (the Panda at the
+/// shelf: 88 s), where 25 is within 2 % of W0 in about 20 s.
 pub fn default_resolution(space: crate::model::Space) -> usize {
     match space {
         crate::model::Space::Planar => 33,
-        crate::model::Space::Spatial => 17,
+        crate::model::Space::Spatial => 25,
     }
 }
 
@@ -130,7 +141,7 @@ pub struct EvalOptions {
     /// Never refine beyond this many nodes.
     pub max_nodes: usize,
     /// Halvings of each edge bisection that needs the self-motion search (None: 8 in
-    /// the plane, 7 in space).
+    /// the plane, 5 in space).
     pub bisection: Option<usize>,
     /// Threshold of `singular_interior` on sigma_min (unit-free).
     pub eps: f64,
@@ -414,9 +425,12 @@ fn level(
         })
         .collect();
     lat.member = &member;
+    // Each halving is a search. In space a crossing to 1/64 of a cell edge puts the
+    // bisection's share (module docs) at a few cells' volume, a small part of the
+    // tolerance, while each further halving would add a search on every boundary edge.
     let depth = opts.bisection.unwrap_or(match robot.space {
         crate::model::Space::Planar => 8,
-        crate::model::Space::Spatial => 7,
+        crate::model::Space::Spatial => 5,
     });
     let (crossings, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
     let mut figures = figures(&lat, &crossings, depth);
@@ -443,6 +457,7 @@ fn level(
                     value: d.value,
                     error: d.error,
                 };
+                o.reach_behind_area.error += d.area_error;
                 searches += d.searches;
             }
         }
@@ -550,14 +565,32 @@ fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -
     // Two standard deviations of the sum of N independent errors, each uniform on
     // +-b cell measures (module docs).
     let bisection_share = |n: usize| 2.0 * (n as f64 / 3.0).sqrt() * resolution;
+    // Obstacle volume inside cells whose corners are all outside (`hidden`): moved from
+    // the sets within W0 \ O into `occupied`, (value, error) in m^2 or m^3.
+    let hidden = hidden::cells(lat);
+    let hidden_shift = |set: Set| -> (f64, f64) {
+        let (sign, of) = match set {
+            Set::W0 | Set::Shadow(_) => return (0.0, 0.0),
+            Set::Occupied => (1.0, Set::W0),
+            _ => (-1.0, set),
+        };
+        let f = field(index(of));
+        let v = grid.cell_measure();
+        hidden.iter().fold((0.0, 0.0), |(value, error), c| {
+            let part = f.cell_fraction(c.corner) * v;
+            (value + sign * c.fraction * part, error + c.error * part)
+        })
+    };
     let measure = |set: Set| {
         let s = index(set);
         let f = field(s);
         let (fine, coarse, coarsest) = (f.measure(1), f.measure(2), f.measure(4));
+        let (shift, shift_error) = hidden_shift(set);
         Measure {
-            value: fine,
+            value: (fine + shift).max(0.0),
             error: ERROR_FACTOR * (fine - coarse).abs().max(0.25 * (coarse - coarsest).abs())
-                + bisection_share(crossings[s].len()) * grid.cell_measure(),
+                + bisection_share(crossings[s].len()) * grid.cell_measure()
+                + shift_error,
         }
     };
     let depth_of = |k: usize| {
@@ -591,7 +624,10 @@ fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -
         .enumerate()
         .map(|(k, o)| ObstacleFom {
             name: o.name.clone(),
-            shadow: measure(Set::Shadow(k)),
+            // From the geometry, by quadrature (`shadow`); from the lattice only when
+            // the reach is not finite.
+            shadow: shadow::measure(lat.scene, k, &lat.base, lat.reach, grid.dims())
+                .unwrap_or_else(|| measure(Set::Shadow(k))),
             reach_behind_area: measure(Set::Behind(k)),
             reach_behind_depth: depth_of(k),
         })

@@ -1,0 +1,164 @@
+//! Obstacle volume the lattice cannot see: a board thinner than the node spacing can
+//! pass through a cell whose corners are all outside every obstacle. Marching then
+//! counts that volume as whatever the corners are (W_free, excluded), and `occupied`
+//! misses it.
+//!
+//! For every cell whose corners are all outside the obstacles but whose box meets an
+//! obstacle's bounds, the fraction of the cell inside some obstacle is measured along
+//! lines across the cell, in the axis where the obstacles are thinnest: each line's part
+//! inside is exact (where the ray enters and leaves each convex obstacle), and the lines
+//! pass through the centres of 8 (8 x 8 in space) sub-cells of the cell's face, then of
+//! 4 (4 x 4); the difference is the fraction's error estimate. `figures` moves that fraction of the
+//! cell's W0 part into `occupied`, out of each set within W0 \ O in proportion to the
+//! cell's fraction of it, so W0 = W_free + excluded + occupied still holds.
+
+use nalgebra::Vector3;
+
+use super::edges::Lattice;
+
+/// Lines per axis of the cell's face in the fine count (the coarse one has half as many).
+const SUB: usize = 8;
+
+/// A cell with obstacle volume inside but none at its corners.
+pub(super) struct HiddenCell {
+    /// Lower corner node of the cell.
+    pub corner: usize,
+    /// Fraction of the cell inside some obstacle.
+    pub fraction: f64,
+    /// Estimated error of `fraction`.
+    pub error: f64,
+}
+
+/// The cells of `lat` holding obstacle volume that no corner is in.
+pub(super) fn cells(lat: &Lattice) -> Vec<HiddenCell> {
+    let grid = lat.grid;
+    let scene = lat.scene;
+    if scene.is_empty() {
+        return Vec::new();
+    }
+    let dims = grid.dims();
+    let n = grid.resolution;
+    let corner_offsets: &[[usize; 3]] = if dims == 2 {
+        &[[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
+    } else {
+        &[
+            [0, 0, 0],
+            [1, 0, 0],
+            [0, 1, 0],
+            [1, 1, 0],
+            [0, 0, 1],
+            [1, 0, 1],
+            [0, 1, 1],
+            [1, 1, 1],
+        ]
+    };
+    let h = grid.cell;
+    let mut out = Vec::new();
+    for a in 0..grid.len() {
+        let c = grid.coords(a);
+        if c[..dims].iter().any(|&v| v + 1 >= n) {
+            continue;
+        }
+        let corners = corner_offsets
+            .iter()
+            .map(|o| grid.index(c[0] + o[0], c[1] + o[1], c[2] + o[2]));
+        let mut any_reach = false;
+        let mut any_inside = false;
+        for i in corners {
+            any_reach |= lat.cells[i].reachable;
+            any_inside |= lat.cells[i].occupied;
+        }
+        // Cells with a corner inside are marched; cells wholly beyond reach hold no W0.
+        if any_inside || !any_reach {
+            continue;
+        }
+        let lo = grid.centre(a);
+        let mut hi = lo + Vector3::repeat(h);
+        if dims == 2 {
+            hi.z = lo.z;
+        }
+        let near: Vec<usize> = (0..scene.len())
+            .filter(|&k| {
+                let o = &scene.obstacles()[k];
+                (0..dims).all(|d| o.upper[d] >= lo[d] && o.lower[d] <= hi[d])
+            })
+            .collect();
+        if near.is_empty() {
+            continue;
+        }
+        // Lines along the axis in which the obstacles' bounds, clipped to the cell, are
+        // thinnest: a board across that axis is then measured exactly along each line.
+        let extent = |d: usize| {
+            near.iter()
+                .map(|&k| {
+                    let o = &scene.obstacles()[k];
+                    o.upper[d].min(hi[d]) - o.lower[d].max(lo[d])
+                })
+                .fold(0.0f64, f64::max)
+        };
+        let axis = (0..dims)
+            .min_by(|&a, &b| extent(a).total_cmp(&extent(b)))
+            .unwrap_or(0);
+        let fine = covered_fraction(lat, &near, &lo, h, axis, SUB, dims);
+        if fine == 0.0 {
+            continue;
+        }
+        let coarse = covered_fraction(lat, &near, &lo, h, axis, SUB / 2, dims);
+        out.push(HiddenCell {
+            corner: a,
+            fraction: fine,
+            error: (fine - coarse).abs(),
+        });
+    }
+    out
+}
+
+/// Fraction of the cell with lower corner `lo` and edge `h` inside the obstacles
+/// `near`: the mean, over `m` (m^2 in space) lines along `axis` through the centres of
+/// a sub-lattice of the cell's face, of the part of each line inside their union (from
+/// where each ray enters and leaves an obstacle, exact along the line).
+fn covered_fraction(
+    lat: &Lattice,
+    near: &[usize],
+    lo: &Vector3<f64>,
+    h: f64,
+    axis: usize,
+    m: usize,
+    dims: usize,
+) -> f64 {
+    let others: Vec<usize> = (0..dims).filter(|&d| d != axis).collect();
+    let mut dir = Vector3::zeros();
+    dir[axis] = 1.0;
+    let lines = m.pow(others.len() as u32);
+    let mut stretches: Vec<(f64, f64)> = Vec::with_capacity(near.len());
+    let mut total = 0.0;
+    for l in 0..lines {
+        let mut origin = *lo;
+        let mut rest = l;
+        for &d in &others {
+            origin[d] += ((rest % m) as f64 + 0.5) * h / m as f64;
+            rest /= m;
+        }
+        stretches.clear();
+        for &k in near {
+            if let Some((a, b)) = lat.scene.ray_interval(k, &origin, &dir) {
+                let (a, b) = (a.clamp(0.0, h), b.clamp(0.0, h));
+                if b > a {
+                    stretches.push((a, b));
+                }
+            }
+        }
+        // The union's length (obstacles may overlap).
+        stretches.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let (mut covered, mut end) = (0.0, 0.0f64);
+        for &(a, b) in &stretches {
+            let a = a.max(end);
+            if b > a {
+                covered += b - a;
+                end = b;
+            }
+        }
+        total += covered / h;
+    }
+    total / lines as f64
+}
