@@ -8,9 +8,12 @@
 //! lines across the cell, in the axis where the obstacles are thinnest: each line's part
 //! inside is exact (where the ray enters and leaves each convex obstacle), and the lines
 //! pass through the centres of 8 (8 x 8 in space) sub-cells of the cell's face, then of
-//! 4 (4 x 4); the difference is the fraction's error estimate. `figures` moves that fraction of the
-//! cell's W0 part into `occupied`, out of each set within W0 \ O in proportion to the
-//! cell's fraction of it, so W0 = W_free + excluded + occupied still holds.
+//! 4 (4 x 4); the difference is the fraction's error estimate. Each stretch inside
+//! counts as in W0 where the trilinear interpolation of the corners' W0 membership is
+//! at least a half. `figures` moves that part into `occupied`, out of each set within
+//! W0 \ O in proportion to its share of the cell's W0 part, so W0 = W_free + excluded
+//! + occupied still holds; how far that part differs from the obstacle fraction times
+//! the cell's W0 fraction is added to the error.
 
 use nalgebra::Vector3;
 
@@ -25,6 +28,10 @@ pub(super) struct HiddenCell {
     pub corner: usize,
     /// Fraction of the cell inside some obstacle.
     pub fraction: f64,
+    /// Fraction of the cell inside some obstacle and in W0, W0 taken within the cell
+    /// as where the trilinear interpolation of its corners' W0 membership (1 or 0) is
+    /// at least a half.
+    pub in_w0: f64,
     /// Estimated error of `fraction`.
     pub error: f64,
 }
@@ -99,14 +106,21 @@ pub(super) fn cells(lat: &Lattice) -> Vec<HiddenCell> {
         let axis = (0..dims)
             .min_by(|&a, &b| extent(a).total_cmp(&extent(b)))
             .unwrap_or(0);
-        let fine = covered_fraction(lat, &near, &lo, h, axis, SUB, dims);
+        let corner_reach: Vec<f64> = (0..1usize << dims)
+            .map(|b| {
+                let i = grid.index(c[0] + (b & 1), c[1] + (b >> 1 & 1), c[2] + (b >> 2 & 1));
+                f64::from(u8::from(lat.cells[i].reachable))
+            })
+            .collect();
+        let (fine, in_w0) = covered_fraction(lat, &near, &lo, h, axis, SUB, dims, &corner_reach);
         if fine == 0.0 {
             continue;
         }
-        let coarse = covered_fraction(lat, &near, &lo, h, axis, SUB / 2, dims);
+        let (coarse, _) = covered_fraction(lat, &near, &lo, h, axis, SUB / 2, dims, &corner_reach);
         out.push(HiddenCell {
             corner: a,
             fraction: fine,
+            in_w0,
             error: (fine - coarse).abs(),
         });
     }
@@ -117,6 +131,7 @@ pub(super) fn cells(lat: &Lattice) -> Vec<HiddenCell> {
 /// `near`: the mean, over `m` (m^2 in space) lines along `axis` through the centres of
 /// a sub-lattice of the cell's face, of the part of each line inside their union (from
 /// where each ray enters and leaves an obstacle, exact along the line).
+#[allow(clippy::too_many_arguments)]
 fn covered_fraction(
     lat: &Lattice,
     near: &[usize],
@@ -125,7 +140,26 @@ fn covered_fraction(
     axis: usize,
     m: usize,
     dims: usize,
-) -> f64 {
+    corner_reach: &[f64],
+) -> (f64, f64) {
+    // Trilinear interpolation of the corners' W0 membership at x (in the cell).
+    let reach_at = |x: &Vector3<f64>| -> bool {
+        let u: Vec<f64> = (0..dims)
+            .map(|d| ((x[d] - lo[d]) / h).clamp(0.0, 1.0))
+            .collect();
+        let v: f64 = corner_reach
+            .iter()
+            .enumerate()
+            .map(|(b, r)| {
+                (0..dims)
+                    .map(|d| if b >> d & 1 == 1 { u[d] } else { 1.0 - u[d] })
+                    .product::<f64>()
+                    * r
+            })
+            .sum();
+        v >= 0.5
+    };
+    let mut total_w0 = 0.0;
     let others: Vec<usize> = (0..dims).filter(|&d| d != axis).collect();
     let mut dir = Vector3::zeros();
     dir[axis] = 1.0;
@@ -150,15 +184,19 @@ fn covered_fraction(
         }
         // The union's length (obstacles may overlap).
         stretches.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let (mut covered, mut end) = (0.0, 0.0f64);
+        let (mut covered, mut covered_w0, mut end) = (0.0, 0.0, 0.0f64);
         for &(a, b) in &stretches {
             let a = a.max(end);
             if b > a {
                 covered += b - a;
+                if reach_at(&(origin + dir * (0.5 * (a + b)))) {
+                    covered_w0 += b - a;
+                }
                 end = b;
             }
         }
         total += covered / h;
+        total_w0 += covered_w0 / h;
     }
-    total / lines as f64
+    (total / lines as f64, total_w0 / lines as f64)
 }

@@ -575,10 +575,22 @@ fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -
             _ => (-1.0, set),
         };
         let f = field(index(of));
+        let w0 = field(index(Set::W0));
         let v = grid.cell_measure();
         hidden.iter().fold((0.0, 0.0), |(value, error), c| {
-            let part = f.cell_fraction(c.corner) * v;
-            (value + sign * c.fraction * part, error + c.error * part)
+            let reach = w0.cell_fraction(c.corner);
+            if reach <= 0.0 {
+                return (value, error);
+            }
+            // The set's share of the cell's W0 part.
+            let share = f.cell_fraction(c.corner) / reach;
+            // Where W0's boundary crosses the cell, the obstacle's part in W0 is taken
+            // two ways (module `hidden`): their difference is part of the error.
+            let spread = (c.in_w0 - c.fraction * reach).abs();
+            (
+                value + sign * c.in_w0 * share * v,
+                error + (c.error * reach + spread) * share * v,
+            )
         })
     };
     let measure = |set: Set| {
