@@ -11,9 +11,9 @@
 //! 4 (4 x 4); the difference is the fraction's error estimate. Each stretch inside
 //! counts as in W0 where the trilinear interpolation of the corners' W0 membership is
 //! at least a half. `figures` moves that part into `occupied`, out of each set within
-//! W0 \ O in proportion to its share of the cell's W0 part, so W0 = W_free + excluded
-//! + occupied still holds; how far that part differs from the obstacle fraction times
-//! the cell's W0 fraction is added to the error.
+//! W0 \ O in proportion to its share of the cell's W0 part, so the partition
+//! W0 = W_free + excluded + occupied still holds; how far that part differs from the
+//! obstacle fraction times the cell's W0 fraction is added to the error.
 
 use nalgebra::Vector3;
 
