@@ -76,7 +76,8 @@ pub struct Study {
     pub eval: EvalOptions,
     /// Per-obstacle figure columns use these names.
     pub obstacles: Vec<String>,
-    /// FNV-1a fingerprint of the study, base design and scene files.
+    /// FNV-1a fingerprint of the study, base design and scene files, and of the build
+    /// (crate version and [`fom::FIGURES_VERSION`]).
     pub fingerprint: String,
     /// Planar or spatial (fixes the figures' units).
     pub space: crate::model::Space,
@@ -162,7 +163,13 @@ impl Study {
             .iter()
             .map(|p| std::fs::read_to_string(p).unwrap_or_default())
             .collect();
-        let mut texts: Vec<&str> = vec![&desc.text, &base_text];
+        // The build's figures too: rows evaluated by another version never mix.
+        let build = format!(
+            "redarm {} figures {}",
+            env!("CARGO_PKG_VERSION"),
+            fom::FIGURES_VERSION
+        );
+        let mut texts: Vec<&str> = vec![&build, &desc.text, &base_text];
         texts.extend(scene_texts.iter().map(|s| s.as_str()));
         let fingerprint = fnv(&texts);
         Ok(Self {

@@ -164,7 +164,7 @@ fn read_journal(
         .ok_or_else(|| StudyError::Run(format!("{}:1: no study header line", path.display())))?;
     if &header != expected {
         return Err(StudyError::Run(format!(
-            "{} belongs to another study or shard (fingerprint {}, shard {}; this run: {}, {}): pass --force to replace it",
+            "{} belongs to another study or shard, or was written by another version of redarm (fingerprint {}, shard {}; this run: {}, {}): pass --force to replace it",
             path.display(),
             header.fingerprint,
             header.shard.as_deref().unwrap_or("none"),
