@@ -188,7 +188,6 @@ fn frontier<'r>(
 ) -> Frontier {
     let grid = lat.grid;
     let dims = grid.dims();
-    let n = grid.resolution;
     let h = grid.cell;
     const SUB: usize = 4;
     let subs = SUB.pow(dims as u32);
@@ -196,13 +195,8 @@ fn frontier<'r>(
     let probes: Vec<(usize, Vector3<f64>, f64)> = (0..grid.len())
         .into_par_iter()
         .filter_map(|a| {
-            let c = grid.coords(a);
-            if c[..dims].iter().any(|&v| v + 1 >= n) {
-                return None;
-            }
-            let corners: Vec<usize> = (0..1usize << dims)
-                .map(|b| grid.index(c[0] + (b & 1), c[1] + (b >> 1 & 1), c[2] + (b >> 2 & 1)))
-                .collect();
+            let (corners, count) = grid.corners_of(a)?;
+            let corners = &corners[..count];
             if corners.iter().any(|&i| lat.shadow[k][i])
                 || !corners.iter().any(|&i| lat.cells[i].free)
             {

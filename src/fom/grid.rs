@@ -158,6 +158,18 @@ impl Grid {
             }
             *l = u.floor() as usize;
         }
+        self.corners_of(self.index(lo[0], lo[1], lo[2]))
+    }
+
+    /// Indices of the corners of the lattice cell whose lowest corner is node `a` (4 in
+    /// the plane, 8 in space: the first `count`; bit d of a corner's position in the
+    /// list is its step along axis d), or None when `a` is on some axis's last layer.
+    pub fn corners_of(&self, a: usize) -> Option<([usize; 8], usize)> {
+        let dims = self.dims();
+        let lo = self.coords(a);
+        if lo[..dims].iter().any(|&v| v + 1 >= self.resolution) {
+            return None;
+        }
         let mut out = [0usize; 8];
         let count = 1usize << dims;
         for (c, o) in out.iter_mut().enumerate().take(count) {

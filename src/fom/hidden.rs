@@ -44,34 +44,16 @@ pub(super) fn cells(lat: &Lattice) -> Vec<HiddenCell> {
         return Vec::new();
     }
     let dims = grid.dims();
-    let n = grid.resolution;
-    let corner_offsets: &[[usize; 3]] = if dims == 2 {
-        &[[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
-    } else {
-        &[
-            [0, 0, 0],
-            [1, 0, 0],
-            [0, 1, 0],
-            [1, 1, 0],
-            [0, 0, 1],
-            [1, 0, 1],
-            [0, 1, 1],
-            [1, 1, 1],
-        ]
-    };
     let h = grid.cell;
     let mut out = Vec::new();
     for a in 0..grid.len() {
-        let c = grid.coords(a);
-        if c[..dims].iter().any(|&v| v + 1 >= n) {
+        let Some((corners, count)) = grid.corners_of(a) else {
             continue;
-        }
-        let corners = corner_offsets
-            .iter()
-            .map(|o| grid.index(c[0] + o[0], c[1] + o[1], c[2] + o[2]));
+        };
+        let corners = &corners[..count];
         let mut any_reach = false;
         let mut any_inside = false;
-        for i in corners {
+        for &i in corners {
             any_reach |= lat.cells[i].reachable;
             any_inside |= lat.cells[i].occupied;
         }
@@ -106,11 +88,9 @@ pub(super) fn cells(lat: &Lattice) -> Vec<HiddenCell> {
         let axis = (0..dims)
             .min_by(|&a, &b| extent(a).total_cmp(&extent(b)))
             .unwrap_or(0);
-        let corner_reach: Vec<f64> = (0..1usize << dims)
-            .map(|b| {
-                let i = grid.index(c[0] + (b & 1), c[1] + (b >> 1 & 1), c[2] + (b >> 2 & 1));
-                f64::from(u8::from(lat.cells[i].reachable))
-            })
+        let corner_reach: Vec<f64> = corners
+            .iter()
+            .map(|&i| f64::from(u8::from(lat.cells[i].reachable)))
             .collect();
         let (fine, in_w0) = covered_fraction(lat, &near, &lo, h, axis, SUB, dims, &corner_reach);
         if fine == 0.0 {
