@@ -21,6 +21,24 @@ macro_rules! parry_obstacles {
             }
         }
 
+        /// Call `query` with link (a, b, radius) as a parry shape and its pose: the
+        /// capsule, or a ball for a zero-length link (a stack value, no allocation).
+        fn with_link<R>(
+            a: &nalgebra::Vector3<f64>,
+            b: &nalgebra::Vector3<f64>,
+            radius: f64,
+            query: impl FnOnce(&$parry::math::Pose, &dyn $parry::shape::Shape) -> R,
+        ) -> R {
+            use $parry::math::Pose;
+            use $parry::shape::{Ball, Capsule};
+            let (pa, pb) = (to_parry(a), to_parry(b));
+            if (pb - pa).length() > 1e-12 {
+                query(&Pose::IDENTITY, &Capsule::new(pa, pb, radius))
+            } else {
+                query(&Pose::from_translation(pa), &Ball::new(radius.max(1e-12)))
+            }
+        }
+
         impl super::Geometry for Obstacles {
             fn len(&self) -> usize {
                 self.shapes.len()
@@ -56,24 +74,10 @@ macro_rules! parry_obstacles {
                 radius: f64,
                 prediction: f64,
             ) -> Option<super::Proximity> {
-                use $parry::math::Pose;
-                use $parry::query;
-                use $parry::shape::{Ball, Capsule};
                 let (pose, shape) = &self.shapes[k];
-                let (pa, pb) = (to_parry(a), to_parry(b));
-                let c = if (pb - pa).length() > 1e-12 {
-                    let link = Capsule::new(pa, pb, radius);
-                    query::contact(&Pose::IDENTITY, &link, pose, shape.as_ref(), prediction)
-                } else {
-                    let link = Ball::new(radius.max(1e-12));
-                    query::contact(
-                        &Pose::from_translation(pa),
-                        &link,
-                        pose,
-                        shape.as_ref(),
-                        prediction,
-                    )
-                };
+                let c = with_link(a, b, radius, |at, link| {
+                    $parry::query::contact(at, link, pose, shape.as_ref(), prediction)
+                });
                 let c = c.ok().flatten()?;
                 Some(super::Proximity {
                     distance: c.dist,
@@ -112,23 +116,10 @@ macro_rules! parry_obstacles {
                 b: &nalgebra::Vector3<f64>,
                 radius: f64,
             ) -> bool {
-                use $parry::math::Pose;
-                use $parry::query;
-                use $parry::shape::{Ball, Capsule};
                 let (pose, shape) = &self.shapes[k];
-                let (pa, pb) = (to_parry(a), to_parry(b));
-                let hit = if (pb - pa).length() > 1e-12 {
-                    let link = Capsule::new(pa, pb, radius);
-                    query::intersection_test(&Pose::IDENTITY, &link, pose, shape.as_ref())
-                } else {
-                    let link = Ball::new(radius.max(1e-12));
-                    query::intersection_test(
-                        &Pose::from_translation(pa),
-                        &link,
-                        pose,
-                        shape.as_ref(),
-                    )
-                };
+                let hit = with_link(a, b, radius, |at, link| {
+                    $parry::query::intersection_test(at, link, pose, shape.as_ref())
+                });
                 // A pair parry cannot test is taken as touching (never counted free).
                 hit.map_or(true, |h| h.intersecting)
             }

@@ -133,17 +133,8 @@ pub(super) fn refine<'r>(
         .par_iter()
         .enumerate()
         .map_init(make_eval, |eval, (c, x)| {
-            let mut w = Window {
-                lat,
-                k,
-                eval,
-                known: Vec::new(),
-                memo: HashMap::new(),
-                bisection,
-                seed: stream_seed(seed, (c as u64) << 32 | k as u64),
-                counter: 0,
-                searches: 0,
-            };
+            let seed = stream_seed(seed, (c as u64) << 32 | k as u64);
+            let mut w = Window::new(lat, k, eval, bisection, seed);
             w.warm_from_lattice(x);
             w.zoom(*x, depth_at(x), target)
         })
@@ -232,17 +223,8 @@ fn frontier<'r>(
     let results: Vec<Option<(f64, Vector3<f64>, f64)>> = probes
         .par_iter()
         .map_init(make_eval, |eval, &(a, x, fraction)| {
-            let mut w = Window {
-                lat,
-                k,
-                eval,
-                known: Vec::new(),
-                memo: HashMap::new(),
-                bisection: 0,
-                seed: stream_seed(seed, (1u64 << 40) + a as u64),
-                counter: 0,
-                searches: 0,
-            };
+            let seed = stream_seed(seed, (1u64 << 40) + a as u64);
+            let mut w = Window::new(lat, k, eval, 0, seed);
             w.warm_from_lattice(&x);
             w.member(&x)
                 .then(|| (lat.scene.point_distance(k, &x), x, fraction))
@@ -277,7 +259,27 @@ struct Window<'a, 'b, 'r> {
     searches: usize,
 }
 
-impl Window<'_, '_, '_> {
+impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
+    fn new(
+        lat: &'a Lattice<'b>,
+        k: usize,
+        eval: &'a mut PointEval<'r>,
+        bisection: usize,
+        seed: u64,
+    ) -> Self {
+        Self {
+            lat,
+            k,
+            eval,
+            known: Vec::new(),
+            memo: HashMap::new(),
+            bisection,
+            seed,
+            counter: 0,
+            searches: 0,
+        }
+    }
+
     /// Seed the warm starts with the postures of the lattice nodes around x.
     fn warm_from_lattice(&mut self, x: &Vector3<f64>) {
         let g = self.lat.grid;

@@ -124,9 +124,10 @@ fn covered_fraction(
 ) -> (f64, f64) {
     // Trilinear interpolation of the corners' W0 membership at x (in the cell).
     let reach_at = |x: &Vector3<f64>| -> bool {
-        let u: Vec<f64> = (0..dims)
-            .map(|d| ((x[d] - lo[d]) / h).clamp(0.0, 1.0))
-            .collect();
+        let mut u = [0.0; 3];
+        for (d, ud) in u.iter_mut().enumerate().take(dims) {
+            *ud = ((x[d] - lo[d]) / h).clamp(0.0, 1.0);
+        }
         let v: f64 = corner_reach
             .iter()
             .enumerate()

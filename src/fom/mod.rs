@@ -17,7 +17,7 @@
 //!   stretches between samples are searched for a narrow free window (`window`).
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. Obstacle volume inside
 //!   a cell none of whose corners is in an obstacle (a board thinner than the node
-//!   spacing) is counted by containment tests on a sub-lattice of the cell (`hidden`)
+//!   spacing) is measured along lines across the cell, exactly along each (`hidden`),
 //!   and moved from the sets within W0 \ O into `occupied`.
 //! - Shadow of obstacle k: points within reach of joint 1's origin, outside the
 //!   obstacle, whose segment to that origin meets it. Its measure comes from the
@@ -102,7 +102,7 @@ pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
 /// `check`, `compare`). In space 25, not 17: the error estimate compares the lattice
 /// with its every-other and every-fourth nodes, and 5 nodes per axis (17's fourth) are
 /// too few to say anything, so 17 nearly always refined to 33^3 (the Panda at the
-/// shelf: 88 s), where 25 is within 2 % of W0 in about 20 s.
+/// shelf: 61 to 88 s), where 25 is within 2 % of W0 in about 17 s.
 pub fn default_resolution(space: crate::model::Space) -> usize {
     match space {
         crate::model::Space::Planar => 33,
