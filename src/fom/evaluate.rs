@@ -9,6 +9,7 @@
 
 use nalgebra::Vector3;
 
+use super::climb::{self, ClimbOptions};
 use super::grid::Grid;
 use super::window::{self, WindowOptions};
 use crate::collision::{self, Scene};
@@ -73,6 +74,7 @@ pub(super) struct PointEval<'a> {
     base: Vector3<f64>,
     reach: f64,
     window: WindowOptions,
+    climb: ClimbOptions,
 }
 
 impl<'a> PointEval<'a> {
@@ -90,6 +92,7 @@ impl<'a> PointEval<'a> {
             base: robot.chain.base_point(),
             reach: robot.chain.reach().unwrap_or(f64::INFINITY),
             window: WindowOptions::default(),
+            climb: ClimbOptions::default(),
         }
     }
 
@@ -130,14 +133,20 @@ impl<'a> PointEval<'a> {
         };
         let eps = self.eps;
         // Per component: whether some configuration found on it is free, and whether
-        // one escapes (sigma_min >= eps).
+        // one escapes (sigma_min >= eps); and its first free configuration, the warm
+        // start this node passes on for that component.
         let mut verdicts: Vec<(bool, bool)> = Vec::new();
+        let mut free_q: Vec<Option<Vec<f64>>> = Vec::new();
         let mut component = |points: &mut dyn Iterator<Item = &TracePoint>| {
             let (mut any_free, mut escapes) = (false, false);
+            let mut first: Option<Vec<f64>> = None;
             for p in points {
                 total += 1;
                 escapes |= p.sigma_min >= eps;
                 if is_free(p) {
+                    if !any_free {
+                        first = Some(p.q.clone());
+                    }
                     any_free = true;
                     free += 1;
                     best_s = nan_max(best_s, p.sigma_min);
@@ -145,6 +154,7 @@ impl<'a> PointEval<'a> {
                 }
             }
             verdicts.push((any_free, escapes));
+            free_q.push(first);
         };
         match &sm {
             SelfMotion::Isolated(p) => p.iter().for_each(|p| component(&mut std::iter::once(p))),
@@ -153,22 +163,30 @@ impl<'a> PointEval<'a> {
                 walks.iter().for_each(|w| component(&mut w.iter()))
             }
         }
-        // Nothing free among the samples: look for a window between them (`window`).
-        if free == 0
-            && !occupied
-            && !scene.is_empty()
-            && let SelfMotion::Curves(curves) = &sm
-        {
-            for (c, verdict) in curves.iter().zip(verdicts.iter_mut()) {
-                let hit = window::find_free(
-                    robot,
-                    scene,
-                    &self.goal,
-                    &c.points,
-                    c.closed(),
-                    &self.window,
-                    &mut self.scratch.trace,
-                );
+        // Nothing free among the samples: look for a free window between a curve's
+        // samples (`window`), or climb a sampled component's clearance from its
+        // clearest samples (`climb`).
+        if free == 0 && !occupied && !scene.is_empty() {
+            for (k, verdict) in verdicts.iter_mut().enumerate() {
+                let s = &mut self.scratch.trace;
+                let hit = match &sm {
+                    SelfMotion::Isolated(_) => None,
+                    SelfMotion::Curves(c) => {
+                        let c = &c[k];
+                        window::find_free(
+                            robot,
+                            scene,
+                            &self.goal,
+                            &c.points,
+                            c.closed(),
+                            &self.window,
+                            s,
+                        )
+                    }
+                    SelfMotion::Sampled { walks, .. } => {
+                        climb::climb_free(robot, scene, &self.goal, &walks[k], &self.climb, s)
+                    }
+                };
                 if let Some(p) = hit {
                     total += 1;
                     free += 1;
@@ -176,6 +194,7 @@ impl<'a> PointEval<'a> {
                     best_m = nan_max(best_m, p.manipulability);
                     verdict.0 = true;
                     verdict.1 |= p.sigma_min >= eps;
+                    free_q[k] = Some(p.q);
                     break;
                 }
             }
@@ -183,11 +202,17 @@ impl<'a> PointEval<'a> {
         let trapped = verdicts
             .iter()
             .any(|&(any_free, escapes)| any_free && !escapes);
+        // Each component's first free configuration where it has one (so that a
+        // neighbour searched from it starts free), else its representative.
         found.extend(
             sm.representatives()
                 .into_iter()
+                .enumerate()
                 .take(MAX_POSTURES)
-                .map(|q| q.to_vec()),
+                .map(|(k, q)| match free_q.get_mut(k).and_then(Option::take) {
+                    Some(f) => f,
+                    None => q.to_vec(),
+                }),
         );
         Cell {
             reachable: !sm.is_empty(),

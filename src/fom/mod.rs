@@ -15,6 +15,9 @@
 //!   they are continuous in the design and their error falls as h^2.
 //! - Self-motion curves are sampled every 0.3 rad or less; where no sample is free, the
 //!   stretches between samples are searched for a narrow free window (`window`).
+//!   Sampled self-motion sets (r > 1) with no free sample are climbed along, up the
+//!   clearance, from their clearest samples (`climb`). A node passes on to its
+//!   neighbours, as warm starts, each component's first free configuration.
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. Obstacle volume inside
 //!   a cell none of whose corners is in an obstacle (a board thinner than the node
 //!   spacing) is measured along lines across the cell, exactly along each (`hidden`),
@@ -49,6 +52,7 @@
 //!   refine the lattice unless their windows stop short of the tolerance.
 
 pub mod check;
+mod climb;
 mod depth;
 mod edges;
 mod evaluate;
@@ -93,7 +97,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 2;
+pub const FIGURES_VERSION: u32 = 3;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;

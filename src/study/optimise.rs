@@ -109,9 +109,12 @@ impl CostFunction for &Search<'_> {
         let id = RowId::Label(format!("opt-{}", st.history.len()));
         let row = self.study.evaluate_candidate(id, &values, &self.study.eval);
         let cost = cost_of(&row, self.penalty);
+        // The optimum is the best feasible candidate: an infeasible one whose penalty
+        // is smaller than its lead in score guides the search, but is no answer.
+        let feasible = row.status == Status::Ok;
         st.history.push(row);
         st.cache.insert(key, cost);
-        if st.best.as_ref().is_none_or(|(b, _)| cost < *b) {
+        if feasible && st.best.as_ref().is_none_or(|(b, _)| cost < *b) {
             st.best = Some((cost, values));
         }
         Ok(cost)
