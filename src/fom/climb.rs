@@ -14,6 +14,7 @@
 //! Units: clearances in m, steps in joint-space length (rad for revolute joints, m for
 //! prismatic ones). The climb is deterministic: it depends only on the samples.
 
+use super::window::{self, Probe};
 use crate::collision::{self, CONTACT_TOLERANCE, Scene};
 use crate::model::Robot;
 use crate::model::joint_space::{joint_distance, out_of_limits};
@@ -47,36 +48,24 @@ impl Default for ClimbOptions {
     }
 }
 
-/// A configuration's clearance and the null-space part of its active pair's gradient.
-struct Probe {
-    clearance: f64,
-    ascent: Vec<f64>,
-}
-
+/// The clearance at q and the part of its active pair's gradient in the null space of
+/// the task Jacobian at q (`s` is left linearised there).
 fn probe(robot: &Robot, scene: &Scene, goal: &Goal, q: &[f64], s: &mut TaskScratch) -> Probe {
-    s.data.forward(&robot.chain, q);
-    let c = collision::clearance(robot, scene, &s.data, robot.characteristic_length);
-    let mut ascent = vec![0.0; q.len()];
-    collision::clearance_gradient(robot, &c, &s.data, &mut ascent);
+    let mut p = window::probe(robot, scene, q, s);
     s.linearise(robot, goal, q);
-    if !s.project_null(&mut ascent) {
+    if !s.project_null(&mut p.gradient) {
         // Near a singularity: project on the SVD's null basis instead.
         s.decompose(false);
-        let m = goal.dim();
-        let g = ascent.clone();
-        ascent.fill(0.0);
-        for k in m..q.len() {
+        let g = std::mem::replace(&mut p.gradient, vec![0.0; q.len()]);
+        for k in goal.dim()..q.len() {
             let v = s.svd.right(k);
             let c: f64 = v.iter().zip(&g).map(|(a, b)| a * b).sum();
-            for (a, vi) in ascent.iter_mut().zip(v.iter()) {
+            for (a, vi) in p.gradient.iter_mut().zip(v.iter()) {
                 *a += c * vi;
             }
         }
     }
-    Probe {
-        clearance: c.value,
-        ascent,
-    }
+    p
 }
 
 /// A collision-free configuration on the self-motion component sampled by `samples`
@@ -136,13 +125,13 @@ fn climb(
     let mut trial = vec![0.0; q.len()];
     let mut step = opts.max_step;
     for _ in 0..opts.steps {
-        let slope = here.ascent.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let slope = here.gradient.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(slope > 1e-12) {
             return None;
         }
         let predicted = (target - here.clearance) / slope;
         let length = predicted.min(step).max(opts.min_step);
-        for ((t, x), d) in trial.iter_mut().zip(&q).zip(&here.ascent) {
+        for ((t, x), d) in trial.iter_mut().zip(&q).zip(&here.gradient) {
             *t = x + length * d / slope;
         }
         let corrected = s
@@ -176,4 +165,60 @@ fn climb(
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::load_robot;
+    use crate::spec::scene::SceneDesc;
+
+    /// The planar 4R (r = 2) with its first two links through a post: from that one
+    /// sample in collision the climb reaches a collision-free configuration that still
+    /// puts the tool on the target, within the joint limits.
+    #[test]
+    fn climbs_out_of_a_post_onto_a_free_configuration_of_the_same_point() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot = load_robot(&root.join("designs/planar-4r.yaml"), None).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("post.yaml");
+        std::fs::write(
+            &path,
+            "name: post\nplanar:\n  - name: post\n    shape: { type: box, size: [0.1, 0.1] }\n    pose: { xy: [0.65, 0.0] }\n",
+        )
+        .unwrap();
+        let scene = Scene::new(&[SceneDesc::read(&path).unwrap()], robot.space).unwrap();
+        let q0 = vec![0.0, 0.0, 0.6, 0.6];
+        let mut goal = Goal::for_task(&robot, nalgebra::Vector3::zeros(), None);
+        let mut s = TaskScratch::new(&robot, &goal);
+        s.data.forward(&robot.chain, &q0);
+        goal.position = *s.data.points.last().unwrap();
+        assert!(
+            !collision::is_free(&robot, &scene, &s.data),
+            "the start must collide"
+        );
+        let start = TracePoint {
+            q: q0,
+            arc: 0.0,
+            sigma_min: 1.0,
+            manipulability: 1.0,
+        };
+        let p = climb_free(
+            &robot,
+            &scene,
+            &goal,
+            &[start],
+            &ClimbOptions::default(),
+            &mut s,
+        )
+        .expect("a free configuration");
+        s.data.forward(&robot.chain, &p.q);
+        let c = collision::clearance(&robot, &scene, &s.data, 1.0);
+        assert!(c.value > CONTACT_TOLERANCE, "clearance {}", c.value);
+        assert!(collision::is_free(&robot, &scene, &s.data));
+        let off = (s.data.points.last().unwrap() - goal.position).norm();
+        assert!(off < 1e-8, "tool {off} m off the target");
+        assert!(out_of_limits(&robot, &p.q).is_none());
+        assert!(p.arc > 0.0);
+    }
 }

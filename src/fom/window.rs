@@ -43,12 +43,13 @@ impl Default for WindowOptions {
 }
 
 /// A sample's clearance and the gradient of its active pair.
-struct Probe {
-    clearance: f64,
-    gradient: Vec<f64>,
+pub(super) struct Probe {
+    pub clearance: f64,
+    pub gradient: Vec<f64>,
 }
 
-fn probe(robot: &Robot, scene: &Scene, q: &[f64], s: &mut TaskScratch) -> Probe {
+/// The clearance at q and its active pair's gradient with respect to q.
+pub(super) fn probe(robot: &Robot, scene: &Scene, q: &[f64], s: &mut TaskScratch) -> Probe {
     s.data.forward(&robot.chain, q);
     let c = collision::clearance(robot, scene, &s.data, robot.characteristic_length);
     let mut gradient = vec![0.0; q.len()];
