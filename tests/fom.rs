@@ -569,20 +569,21 @@ fn narrow_free_windows_along_a_curve_are_found() {
 }
 
 /// singular_trap on spatial arms (issue 10): at a fixed downward tool orientation the
-/// UR5-like arm (r = 0) has postures that stay near its shoulder and wrist singularities
-/// wherever they reach, while its eight postures cover for each other in
-/// singular_interior; the Panda-like arm (r = 1) leaves them by self-motion. At eps 0.1
-/// and 17 nodes per axis the UR5 shows about ten times the Panda's trap (0.045 against
-/// 0.0045 m^3; both grow as the lattice resolves the thin bands: 0.19 against 0.045 at
-/// 33 nodes).
+/// UR5-like arm (r = 0) has postures that fold into each other inside its workspace
+/// (where its posture count changes between 4 and 8) and that pass near its shoulder
+/// singularity, while its eight postures cover for each other in singular_interior; the
+/// Panda-like arm (r = 1) leaves them by self-motion. At eps 0.1 and 17 nodes per axis
+/// the UR5 shows 0.127 +- 0.069 m^3 against the Panda's 0.0044. At the default eps 0.02
+/// the UR5's bands are thinner than a cell (a fold's is about (eps / c)^2 thick), found
+/// between the nodes (`fom::dip`): 0.0081 +- 0.0022 m^3 at 25 nodes, the Panda's 0.
 #[test]
 fn singular_trap_is_larger_for_the_ur5_than_for_the_panda() {
-    let trap = |design: &str| {
+    let trap = |design: &str, resolution: usize, eps: f64| {
         let robot = load_robot(&common::repo(design), None).unwrap();
         let opts = EvalOptions {
-            resolution: 17,
+            resolution,
             tolerance: None,
-            eps: 0.1,
+            eps,
             ..EvalOptions::default()
         };
         let scene = Scene::empty(robot.space);
@@ -590,14 +591,24 @@ fn singular_trap_is_larger_for_the_ur5_than_for_the_panda() {
             .unwrap()
             .figures
     };
-    let ur5 = trap("designs/ur5-like-6r.yaml");
-    let panda = trap("designs/panda-like-7r.yaml");
+    let ur5 = trap("designs/ur5-like-6r.yaml", 17, 0.1);
+    let panda = trap("designs/panda-like-7r.yaml", 17, 0.1);
     assert!(
         ur5.singular_trap.value > 0.02
             && panda.singular_trap.value < 0.25 * ur5.singular_trap.value,
         "UR5 {:?}, Panda {:?}",
         ur5.singular_trap,
         panda.singular_trap
+    );
+    // At the default eps: clearly above its own error estimate, the Panda's far below.
+    let eps = fom::DEFAULT_EPS;
+    let thin = trap("designs/ur5-like-6r.yaml", 25, eps).singular_trap;
+    assert!(thin.value > 2.0 * thin.error, "UR5 at eps {eps}: {thin:?}");
+    assert!(
+        trap("designs/panda-like-7r.yaml", 17, eps)
+            .singular_trap
+            .value
+            < 0.1 * thin.value
     );
     // The best of the UR5's postures escapes: singular_interior alone would miss the trap.
     assert!(ur5.singular_interior.value < 0.1 * ur5.singular_trap.value);

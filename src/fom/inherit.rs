@@ -9,6 +9,9 @@
 //! geometry differs from the corners' (an obstacle corner inside the cell), are searched:
 //! the refinement follows the boundaries, as a quadtree or octree would, on one lattice.
 //!
+//! A cell with a corner beside a singular band thinner than a cell (`dip`) is searched
+//! too: its corners agree, but the band runs between them.
+//!
 //! What this assumes is what the error estimate already does not cover: a feature that
 //! lies inside one coarse cell without reaching any of its corners.
 
@@ -27,6 +30,8 @@ pub(super) struct Coarse<'a> {
     pub shadow: &'a [Vec<bool>],
     /// Postures found at each coarse node (seeds for the fine nodes near it).
     pub postures: &'a [Vec<Vec<f64>>],
+    /// Nodes beside a singular band thinner than a cell (`dip`).
+    pub dipped: &'a [bool],
     pub eps: f64,
 }
 
@@ -57,6 +62,9 @@ impl Coarse<'_> {
     ) -> Option<Cell> {
         let (corners, count) = self.grid.cell_corners(x)?;
         let corners = &corners[..count];
+        if corners.iter().any(|&k| self.dipped[k]) {
+            return None;
+        }
         let first = &self.cells[corners[0]];
         let key = |c: &Cell| {
             (

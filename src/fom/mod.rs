@@ -35,7 +35,12 @@
 //!   sigma_min over the collision-free configurations found is below eps (is there a
 //!   posture that escapes?); `singular_trap(eps)` = the interior where some component
 //!   with a collision-free configuration stays below eps all along (can an arm in that
-//!   posture get out without changing posture? the seed's section 2 question).
+//!   posture get out without changing posture? the seed's section 2 question). For an
+//!   arm without redundancy its bands are often thinner than a cell (where a posture
+//!   folds into another, below eps within about (eps / c)^2 of the fold): each posture
+//!   is followed along the edges between interior nodes outside the set, and the bands
+//!   found there are added by line quadrature, at every stride of the error estimate
+//!   (`dip`).
 //! - Error estimates: each measure is also integrated from every other node (2h) and
 //!   every fourth (4h), from the same crossings; the estimate is 0.6 x max(|M_h - M_2h|,
 //!   |M_2h - M_4h| / 4) plus the bisection's share. Each crossing is the middle of its
@@ -54,6 +59,7 @@
 pub mod check;
 mod climb;
 mod depth;
+mod dip;
 mod edges;
 mod evaluate;
 pub mod grid;
@@ -97,7 +103,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 3;
+pub const FIGURES_VERSION: u32 = 4;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -283,6 +289,9 @@ pub struct Evaluation {
     pub shadow: Vec<Vec<bool>>,
     /// Interior nodes of W_free.
     pub interior: Vec<bool>,
+    /// Nodes at an end of an edge crossed by a singular band thinner than a cell
+    /// (`dip`): a finer level searches the cells around them.
+    pub dipped: Vec<bool>,
     pub figures: Figures,
     /// Nodes per axis of each level evaluated, coarsest first (the last is `grid`'s).
     pub levels: Vec<usize>,
@@ -327,6 +336,7 @@ pub fn evaluate(
                 cells: &e.cells,
                 shadow: &e.shadow,
                 postures,
+                dipped: &e.dipped,
                 eps: opts.eps,
             });
             let (mut e, postures) = level(robot, scene, opts, n, prior.as_ref(), progress)?;
@@ -442,7 +452,9 @@ fn level(
         crate::model::Space::Spatial => 5,
     });
     let (crossings, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
-    let mut figures = figures(&lat, &crossings, depth);
+    let trap = sets.iter().position(|&x| x == Set::Trap).unwrap();
+    let dips = dip::measure(robot, &lat, &lat.member[trap]);
+    let mut figures = figures(&lat, &crossings, depth, &dips.measure);
     let mut searches = searched + edge_searches;
     // Depths are refined where they are attained (`depth`), on the level that will be
     // reported: not on one that an area's error refines anyway.
@@ -476,6 +488,7 @@ fn level(
         cells,
         shadow,
         interior,
+        dipped: dips.touched,
         figures,
         levels: vec![resolution],
         searches,
@@ -561,7 +574,14 @@ impl Figures {
     }
 }
 
-fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -> Figures {
+/// The figures of a level; `dips`: the thin singular bands' measure at strides 1, 2
+/// and 4 (`dip`), part of `singular_trap`.
+fn figures(
+    lat: &edges::Lattice,
+    crossings: &[edges::Crossings],
+    depth: usize,
+    dips: &[f64; 3],
+) -> Figures {
     let grid = lat.grid;
     let field = |s: usize| march::Field {
         grid,
@@ -605,7 +625,12 @@ fn figures(lat: &edges::Lattice, crossings: &[edges::Crossings], depth: usize) -
     let measure = |set: Set| {
         let s = index(set);
         let f = field(s);
-        let (fine, coarse, coarsest) = (f.measure(1), f.measure(2), f.measure(4));
+        let (mut fine, mut coarse, mut coarsest) = (f.measure(1), f.measure(2), f.measure(4));
+        if set == Set::Trap {
+            fine += dips[0];
+            coarse += dips[1];
+            coarsest += dips[2];
+        }
         let (shift, shift_error) = hidden_shift(set);
         Measure {
             value: (fine + shift).max(0.0),
