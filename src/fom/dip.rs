@@ -1,22 +1,27 @@
 //! Singular bands thinner than a cell, for arms without redundancy (r = 0).
 //!
 //! `singular_trap` of a non-redundant arm is where some collision-free posture has
-//! sigma_min below eps. Where a posture passes through a singular surface inside the
-//! workspace (the wrist of a 6R, where two postures cross), its sigma_min falls and rises
-//! as the distance to the surface, so the band below eps is about eps / |grad sigma_min|
-//! thick: at the default eps thinner than a cell. Such a band often lies between two
-//! nodes, neither of which is in it, and the lattice's measure cannot see it.
+//! sigma_min below eps. Where two postures fold into each other inside the workspace
+//! (the UR5-like arm at a fixed tool orientation, where its posture count changes
+//! between 8 and 4), sigma_min falls as the square root of the distance to the fold, so
+//! the band below eps is about (eps / c)^2 thick; where a posture passes near a
+//! singular surface, sigma_min dips as the distance, and the band is about
+//! eps / |grad sigma_min| thick. At the default eps both are thinner than a cell, so a
+//! band often lies between two nodes, neither of which is in it, and the lattice's
+//! measure cannot see it.
 //!
-//! [`measure`] follows each posture of a node along each axis edge to the next node
-//! (both interior, neither trapped), by the task corrector (warm-started, at most a
-//! quarter of the edge per step). From the node's sigma_min and its slope along the
-//! edge (a forward difference), the tangent line says whether the band can be reached
-//! before the far node: sigma_min is convex in the distance near a crossing, so where
-//! the tangent stays above eps the curve does too, and most edges cost one corrector
-//! step. Otherwise the band's two ends are found by Newton's method on sigma_min = eps
-//! from each side (one-sided, so it cannot pass the band), and the posture must be
-//! collision-free where it enters. The bands found on one edge by different postures
-//! are merged (a point is in the set if some posture is singular there).
+//! [`measure`] probes each posture of each interior node outside the trap once: its
+//! sigma_min and the gradient of sigma_min (forward differences). On each axis edge
+//! between two such nodes, each posture of either end is first tested against its
+//! tangent (sigma_min is convex near a crossing, and a fold's square root brings the
+//! tangent to eps within twice the fold's distance), which rules most edges out at no
+//! cost. Otherwise the posture is followed along the edge by the task corrector (at
+//! most a quarter of the edge per step): Newton's method on sigma_min = eps until a
+//! point is below eps or out of the posture's reach, then regula falsi or bisection
+//! inside that bracket; the far end of the band likewise from the edge's end, or by
+//! bisection onto the fold. The posture must be collision-free where the band starts.
+//! The bands found on one edge from both ends and by every posture are merged (a point
+//! is in the set if some posture is singular there).
 //!
 //! Each band on an edge along axis k stands for its length times the cross-section of
 //! the lines along k (line quadrature), weighted by n_k^2 where n is the unit gradient
@@ -214,25 +219,43 @@ impl<'a> Follower<'a> {
         }
     }
 
-    /// `q` corrected onto the task at x, with sigma_min and its gradient (forward
-    /// differences of [`DipOptions::delta`] cell edges along each axis).
+    /// `q` corrected onto the task at x, with sigma_min and its gradient.
     fn probe(&mut self, x: &Vector3<f64>, q: &[f64]) -> Option<Probe> {
-        let h = self.lat.grid.cell;
         self.from = *x;
         let mut q = q.to_vec();
         let sigma = self.sigma_at(0.0, &mut q)?;
         let at = Point { t: 0.0, q, sigma };
-        let mut gradient = [0.0; 3];
-        for (k, g) in gradient.iter_mut().enumerate().take(self.lat.grid.dims()) {
-            self.along = Vector3::zeros();
-            self.along[k] = h;
-            *g = self.slope(&at, 1.0)? / h;
-        }
+        let gradient = self.gradient(*x, &at)?;
         Some(Probe {
             q: at.q,
             sigma,
             gradient,
         })
+    }
+
+    /// The gradient of sigma_min in task position (per m) at x for `p`'s configuration
+    /// (on the task there): forward differences of [`DipOptions::delta`] cell edges
+    /// along each axis. The edge being followed is left as it was.
+    fn gradient(&mut self, x: Vector3<f64>, p: &Point) -> Option<[f64; 3]> {
+        let h = self.lat.grid.cell;
+        let (from, along) = (self.from, self.along);
+        self.from = x;
+        let here = Point {
+            t: 0.0,
+            ..p.clone()
+        };
+        let mut gradient = Some([0.0; 3]);
+        for k in 0..self.lat.grid.dims() {
+            self.along = Vector3::zeros();
+            self.along[k] = h;
+            match (self.slope(&here, 1.0), gradient.as_mut()) {
+                (Some(s), Some(g)) => g[k] = s / h,
+                _ => gradient = None,
+            }
+        }
+        self.from = from;
+        self.along = along;
+        gradient
     }
 
     /// The weighted band length (in edges) on the edge from node a to node b along
@@ -435,24 +458,7 @@ impl<'a> Follower<'a> {
 
     /// n_axis^2 of the unit gradient n of sigma_min (in task position) at p.
     fn weight(&mut self, p: &Point, axis: usize) -> Option<f64> {
-        let dims = self.lat.grid.dims();
-        let h = self.along.norm();
-        let mut grad = [0.0; 3];
-        let (from, along) = (self.from, self.along);
-        for (k, g) in grad.iter_mut().enumerate().take(dims) {
-            let mut e = Vector3::zeros();
-            e[k] = 1.0;
-            // Along the edge's own axis the edge itself; across it, the same step.
-            self.from = from + p.t * along;
-            self.along = e * h;
-            let here = Point {
-                t: 0.0,
-                ..p.clone()
-            };
-            *g = self.slope(&here, 1.0)? / h;
-        }
-        self.from = from;
-        self.along = along;
+        let grad = self.gradient(self.from + p.t * self.along, p)?;
         let norm2: f64 = grad.iter().map(|g| g * g).sum();
         (norm2 > 0.0).then(|| grad[axis] * grad[axis] / norm2)
     }
