@@ -103,8 +103,10 @@ fn measures_converge_with_resolution() {
                 b.value,
                 b.error
             );
+            // An exact measure (the wall's area, from its geometry) carries only its
+            // rounding floor, which need not shrink.
             assert!(
-                b.error <= 0.75 * a.error || a.error == 0.0,
+                b.error <= 0.75 * a.error || a.error <= 1e-9 * a.value.abs(),
                 "{name}: error {} then {}",
                 a.error,
                 b.error

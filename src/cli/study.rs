@@ -146,7 +146,12 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     progress.finish();
     if let (Some(o), None) = (&study.desc.file.optimiser, opts.shard) {
         let results = read_results(&summary.dir)?;
-        let optimum = crate::study::optimise::optimise(&study, &results.rows, &o.value)?;
+        let bar = Progress::new("optimiser", 1);
+        let optimum =
+            crate::study::optimise::optimise(&study, &results.rows, &o.value, &|d, t| {
+                bar.update(d, t)
+            })?;
+        bar.finish();
         crate::study::optimise::write(&summary.dir, &optimum)?;
         eprintln!(
             "optimiser: from design {} (score {} at {} cells per axis) to {} in {} evaluations{}",

@@ -165,15 +165,21 @@ impl Grid {
     /// the plane, 8 in space: the first `count`; bit d of a corner's position in the
     /// list is its step along axis d), or None when `a` is on some axis's last layer.
     pub fn corners_of(&self, a: usize) -> Option<([usize; 8], usize)> {
+        self.corners_at_stride(a, 1)
+    }
+
+    /// [`Grid::corners_of`] for the cell of the sub-lattice of every `stride`-th node
+    /// whose lowest node is `a` (its corners `stride` nodes apart).
+    pub fn corners_at_stride(&self, a: usize, stride: usize) -> Option<([usize; 8], usize)> {
         let dims = self.dims();
         let lo = self.coords(a);
-        if lo[..dims].iter().any(|&v| v + 1 >= self.resolution) {
+        if lo[..dims].iter().any(|&v| v + stride >= self.resolution) {
             return None;
         }
         let mut out = [0usize; 8];
         let count = 1usize << dims;
         for (c, o) in out.iter_mut().enumerate().take(count) {
-            let [x, y, z] = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
+            let [x, y, z] = [c & 1, (c >> 1) & 1, (c >> 2) & 1].map(|v| v * stride);
             *o = self.index(lo[0] + x, lo[1] + y, if dims == 3 { lo[2] + z } else { 0 });
         }
         Some((out, count))

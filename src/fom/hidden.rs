@@ -1,19 +1,24 @@
-//! Obstacle volume the lattice cannot see: a board thinner than the node spacing can
-//! pass through a cell whose corners are all outside every obstacle. Marching then
-//! counts that volume as whatever the corners are (W_free, excluded), and `occupied`
+//! Obstacle volume measured from the geometry, cell by cell. Marching takes an obstacle's
+//! boundary as piecewise linear through the crossings on the lattice's edges: a box's
+//! corner inside a cell is cut off along a diagonal, and a board thinner than the node
+//! spacing can pass through a cell whose corners are all outside every obstacle, where
+//! marching counts it as whatever the corners are (W_free, excluded) and `occupied`
 //! misses it.
 //!
-//! For every cell whose corners are all outside the obstacles but whose box meets an
-//! obstacle's bounds, the fraction of the cell inside some obstacle is measured along
+//! For every cell whose box meets an obstacle's bounds, some corner within reach and not
+//! every corner inside, the fraction of the cell inside some obstacle is measured along
 //! lines across the cell, in the axis where the obstacles are thinnest: each line's part
 //! inside is exact (where the ray enters and leaves each convex obstacle), and the lines
 //! pass through the centres of 8 (8 x 8 in space) sub-cells of the cell's face, then of
 //! 4 (4 x 4); the difference is the fraction's error estimate. Each stretch inside
 //! counts as in W0 where the trilinear interpolation of the corners' W0 membership is
-//! at least a half. `figures` moves that part into `occupied`, out of each set within
-//! W0 \ O in proportion to its share of the cell's W0 part, so the partition
-//! W0 = W_free + excluded + occupied still holds; how far that part differs from the
-//! obstacle fraction times the cell's W0 fraction is added to the error.
+//! at least a half. `figures` replaces the marched obstacle part of the cell's W0 with
+//! this one, moving the difference between `occupied` and each set within W0 \ O in
+//! proportion to its share of the cell's other W0 part, so the partition W0 = W_free +
+//! excluded + occupied still holds; how far the obstacle's part in W0 differs from the
+//! obstacle fraction times the cell's W0 fraction is added to the error. Cells are
+//! those of the lattice, or of its every-other and every-fourth-node sub-lattices for
+//! the error estimate.
 
 use nalgebra::Vector3;
 
@@ -22,7 +27,7 @@ use super::edges::Lattice;
 /// Lines per axis of the cell's face in the fine count (the coarse one has half as many).
 const SUB: usize = 8;
 
-/// A cell with obstacle volume inside but none at its corners.
+/// A cell whose obstacle part is measured from the geometry.
 pub(super) struct HiddenCell {
     /// Lower corner node of the cell.
     pub corner: usize,
@@ -36,29 +41,38 @@ pub(super) struct HiddenCell {
     pub error: f64,
 }
 
-/// The cells of `lat` holding obstacle volume that no corner is in.
-pub(super) fn cells(lat: &Lattice) -> Vec<HiddenCell> {
+/// The cells of `lat`'s sub-lattice of every `stride`-th node (cells `stride` node
+/// spacings wide, as `march` measures at that stride) whose obstacle part is measured
+/// from the geometry (module docs).
+pub(super) fn cells(lat: &Lattice, stride: usize) -> Vec<HiddenCell> {
     let grid = lat.grid;
     let scene = lat.scene;
     if scene.is_empty() {
         return Vec::new();
     }
     let dims = grid.dims();
-    let h = grid.cell;
+    let h = grid.cell * stride as f64;
+    // The last node index used per axis (as in `march`).
+    let last = (grid.resolution - 1) / stride * stride;
     let mut out = Vec::new();
     for a in 0..grid.len() {
-        let Some((corners, count)) = grid.corners_of(a) else {
+        let c = grid.coords(a);
+        if c[..dims].iter().any(|&v| v % stride != 0 || v >= last) {
+            continue;
+        }
+        let Some((corners, count)) = grid.corners_at_stride(a, stride) else {
             continue;
         };
         let corners = &corners[..count];
         let mut any_reach = false;
-        let mut any_inside = false;
+        let mut all_inside = true;
         for &i in corners {
             any_reach |= lat.cells[i].reachable;
-            any_inside |= lat.cells[i].occupied;
+            all_inside &= lat.cells[i].occupied;
         }
-        // Cells with a corner inside are marched; cells wholly beyond reach hold no W0.
-        if any_inside || !any_reach {
+        // A cell with every corner inside a convex obstacle is inside it (marching has it
+        // whole); a cell wholly beyond reach holds no W0.
+        if all_inside || !any_reach {
             continue;
         }
         let lo = grid.centre(a);
@@ -109,8 +123,9 @@ pub(super) fn cells(lat: &Lattice) -> Vec<HiddenCell> {
 
 /// Fraction of the cell with lower corner `lo` and edge `h` inside the obstacles
 /// `near`: the mean, over `m` (m^2 in space) lines along `axis` through the centres of
-/// a sub-lattice of the cell's face, of the part of each line inside their union (from
-/// where each ray enters and leaves an obstacle, exact along the line).
+/// a sub-lattice of the part of the cell's face within the obstacles' bounds, of the
+/// part of each line inside their union (from where each ray enters and leaves an
+/// obstacle, exact along the line), times that part's share of the face.
 #[allow(clippy::too_many_arguments)]
 fn covered_fraction(
     lat: &Lattice,
@@ -145,13 +160,30 @@ fn covered_fraction(
     let mut dir = Vector3::zeros();
     dir[axis] = 1.0;
     let lines = m.pow(others.len() as u32);
+    // Across the line axis, the lines cover only the part of the cell within the
+    // obstacles' bounds (outside it no line meets them): exact for a box, and
+    // continuous as a bound moves through the cell. `scale` is that part's share.
+    let mut span = [(0.0, h); 3];
+    let mut scale = 1.0;
+    for &d in &others {
+        let (a, b) = near
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &k| {
+                let o = &lat.scene.obstacles()[k];
+                (a.min(o.lower[d]), b.max(o.upper[d]))
+            });
+        let (a, b) = ((a - lo[d]).clamp(0.0, h), (b - lo[d]).clamp(0.0, h));
+        span[d] = (a, b);
+        scale *= (b - a) / h;
+    }
     let mut stretches: Vec<(f64, f64)> = Vec::with_capacity(near.len());
     let mut total = 0.0;
     for l in 0..lines {
         let mut origin = *lo;
         let mut rest = l;
         for &d in &others {
-            origin[d] += ((rest % m) as f64 + 0.5) * h / m as f64;
+            let (a, b) = span[d];
+            origin[d] += a + ((rest % m) as f64 + 0.5) * (b - a) / m as f64;
             rest /= m;
         }
         stretches.clear();
@@ -179,5 +211,8 @@ fn covered_fraction(
         total += covered / h;
         total_w0 += covered_w0 / h;
     }
-    (total / lines as f64, total_w0 / lines as f64)
+    (
+        scale * total / lines as f64,
+        scale * total_w0 / lines as f64,
+    )
 }

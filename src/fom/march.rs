@@ -92,12 +92,12 @@ impl Field<'_> {
         out
     }
 
-    /// Fraction of the lattice cell (square or cube) with lower corner `a` inside the
-    /// set.
-    pub fn cell_fraction(&self, a: usize) -> f64 {
+    /// Fraction of the cell with lower corner `a` inside the set: the lattice's cell at
+    /// `stride` 1, the every-`stride`-th-node sub-lattice's otherwise.
+    pub fn cell_fraction(&self, a: usize, stride: usize) -> f64 {
         match self.grid.dims() {
-            2 => self.square(a, 1),
-            _ => self.cube(a, 1),
+            2 => self.square(a, stride),
+            _ => self.cube(a, stride),
         }
     }
 

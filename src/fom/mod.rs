@@ -18,10 +18,14 @@
 //!   Sampled self-motion sets (r > 1) with no free sample are climbed along, up the
 //!   clearance, from their clearest samples (`climb`). A node passes on to its
 //!   neighbours, as warm starts, each component's first free configuration.
-//! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. Obstacle volume inside
-//!   a cell none of whose corners is in an obstacle (a board thinner than the node
-//!   spacing) is measured along lines across the cell, exactly along each (`hidden`),
-//!   and moved from the sets within W0 \ O into `occupied`.
+//! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. In each cell an
+//!   obstacle's boundary crosses, the obstacle's volume is measured along lines across
+//!   the cell, exactly along each (`hidden`), and replaces the marched part: the
+//!   difference moves between `occupied` and the sets within W0 \ O (a box's corner is
+//!   not cut along a diagonal, a board thinner than the node spacing is not missed).
+//!   `excluded` is the rest of W0, W0 - W_free - occupied at each stride (the partition
+//!   holds by construction; marched on its own nodes it misses slivers with no
+//!   excluded node, such as where the stretched arm grazes an obstacle).
 //! - Shadow of obstacle k: points within reach of joint 1's origin, outside the
 //!   obstacle, whose segment to that origin meets it. Its measure comes from the
 //!   geometry alone, by quadrature over the directions seen from that origin (`shadow`,
@@ -46,8 +50,10 @@
 //!   |M_2h - M_4h| / 4) plus the bisection's share. Each crossing is the middle of its
 //!   last bracket, off the true one by an error spread evenly over +-b, where b is
 //!   2^-(depth+1) of a cell edge, and independent between crossings: the N crossings
-//!   of a set contribute 2 b sqrt(N / 3) cell measures, two standard deviations of the
-//!   sum (the worst case, N b, overstates it by sqrt(N)). On closed-form annuli the
+//!   of a set that the search placed contribute 2 b sqrt(N / 3) cell measures, two
+//!   standard deviations of the sum (the worst case, N b, overstates it by sqrt(N));
+//!   those from the geometry alone are exact to 2^-40. The hidden shift is redone on
+//!   the 2h and 4h sub-lattices, so each level is the same partition. On closed-form annuli the
 //!   estimate holds in at least 95 % of cases with a median true/estimate above 0.3
 //!   (tests/fom.rs). It does not cover a feature smaller than a cell (a board thinner
 //!   than the node spacing) or a configuration the search failed to find.
@@ -103,7 +109,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 4;
+pub const FIGURES_VERSION: u32 = 5;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -594,49 +600,117 @@ fn figures(
     // Two standard deviations of the sum of N independent errors, each uniform on
     // +-b cell measures (module docs).
     let bisection_share = |n: usize| 2.0 * (n as f64 / 3.0).sqrt() * resolution;
-    // Obstacle volume inside cells whose corners are all outside (`hidden`): moved from
-    // the sets within W0 \ O into `occupied`, (value, error) in m^2 or m^3.
-    let hidden = hidden::cells(lat);
-    let hidden_shift = |set: Set| -> (f64, f64) {
-        let (sign, of) = match set {
-            Set::W0 | Set::Shadow(_) => return (0.0, 0.0),
-            Set::Occupied => (1.0, Set::W0),
-            _ => (-1.0, set),
-        };
-        let f = field(index(of));
+    // Obstacle volume from the geometry in the cells an obstacle's boundary crosses
+    // (`hidden`): the difference from the marched obstacle part moves between
+    // `occupied` and the sets within W0 \ O, (value, error) in m^2 or m^3, on the
+    // lattice and on its every-other and every-fourth-node sub-lattices (so that the
+    // error estimate compares the same partition at each stride, not marching alone: a
+    // board thinner than a cell lands on nodes at one stride and not at the next). The
+    // error of the line quadrature and of the W0 part is the lattice's.
+    let strides = [1usize, 2, 4];
+    let hidden: Vec<Vec<hidden::HiddenCell>> =
+        strides.iter().map(|&s| hidden::cells(lat, s)).collect();
+    let hidden_shift = |set: Set, level: usize| -> (f64, f64) {
+        if matches!(set, Set::W0 | Set::Shadow(_)) {
+            return (0.0, 0.0);
+        }
+        let stride = strides[level];
+        let f = field(index(set));
         let w0 = field(index(Set::W0));
-        let v = grid.cell_measure();
-        hidden.iter().fold((0.0, 0.0), |(value, error), c| {
-            let reach = w0.cell_fraction(c.corner);
+        let occupied = field(index(Set::Occupied));
+        let v = grid.cell_measure() * (stride as f64).powi(grid.dims() as i32);
+        hidden[level].iter().fold((0.0, 0.0), |(value, error), c| {
+            let reach = w0.cell_fraction(c.corner, stride);
             if reach <= 0.0 {
                 return (value, error);
             }
-            // The set's share of the cell's W0 part.
-            let share = f.cell_fraction(c.corner) / reach;
+            let marched = occupied.cell_fraction(c.corner, stride);
             // Where W0's boundary crosses the cell, the obstacle's part in W0 is taken
             // two ways (module `hidden`): their difference is part of the error.
             let spread = (c.in_w0 - c.fraction * reach).abs();
-            (
-                value + sign * c.in_w0 * share * v,
-                error + (c.error * reach + spread) * share * v,
-            )
+            let (moved, e) = ((c.in_w0 - marched) * v, (c.error * reach + spread) * v);
+            if set == Set::Occupied {
+                return (value + moved, error + e);
+            }
+            // The set's share of the cell's W0 part outside the marched obstacle.
+            let rest = reach - marched;
+            if rest <= 0.0 {
+                return (value, error);
+            }
+            let share = (f.cell_fraction(c.corner, stride) / rest).min(1.0);
+            (value - moved * share, error + e * share)
         })
     };
-    let measure = |set: Set| {
+    // The crossings of set s that the self-motion search placed (`depth` halvings);
+    // those of an obstacle face or a shadow ray are found from the geometry to 2^-40.
+    // Occupied's only come from W0's boundary: on an obstacle face the geometry
+    // (`hidden`) replaces the marched part.
+    let n_off = edges::offsets(grid).len();
+    let searched = |s: usize, set: Set| {
+        crossings[s]
+            .keys()
+            .filter(|&&key| {
+                let (a, o) = (key / n_off, edges::offsets(grid)[key % n_off]);
+                edges::step(grid, a, o, 1).is_some_and(|b| match set {
+                    Set::Occupied => lat.cells[a].reachable != lat.cells[b].reachable,
+                    _ => lat.bits(a, set).search_differs(&lat.bits(b, set)),
+                })
+            })
+            .count()
+    };
+    // A set's measure at strides 1, 2 and 4 (with the obstacle part from the geometry),
+    // its shift's error, its crossings placed by the search, and the size of the terms
+    // summed (for the rounding floor).
+    let levels = |set: Set| -> ([f64; 3], f64, usize, f64) {
         let s = index(set);
         let f = field(s);
-        let (mut fine, mut coarse, mut coarsest) = (f.measure(1), f.measure(2), f.measure(4));
+        let (shift, shift_error) = hidden_shift(set, 0);
+        let marched = f.measure(1);
+        let mut m = [
+            marched + shift,
+            f.measure(2) + hidden_shift(set, 1).0,
+            f.measure(4) + hidden_shift(set, 2).0,
+        ];
         if set == Set::Trap {
-            fine += dips[0];
-            coarse += dips[1];
-            coarsest += dips[2];
+            for (m, d) in m.iter_mut().zip(dips) {
+                *m += d;
+            }
         }
-        let (shift, shift_error) = hidden_shift(set);
+        (
+            m,
+            shift_error,
+            searched(s, set),
+            marched.abs() + shift.abs(),
+        )
+    };
+    let measure = |set: Set| {
+        let (m, shift_error, n, terms) = if set == Set::Excluded {
+            // The rest of W0 once W_free and the obstacles are taken out, cell by cell:
+            // the partition holds by construction. Marched on its own nodes, the set
+            // would miss a sliver between W_free's boundary and W0's (the stretched arm
+            // grazing an obstacle) or at a junction of three sets, where no node is
+            // excluded.
+            let parts = [Set::W0, Set::Free, Set::Occupied].map(levels);
+            let [w0, free, occupied] = &parts;
+            (
+                [0, 1, 2].map(|k| w0.0[k] - free.0[k] - occupied.0[k]),
+                free.1 + occupied.1,
+                parts.iter().map(|p| p.2).sum(),
+                parts.iter().map(|p| p.3).sum(),
+            )
+        } else {
+            levels(set)
+        };
+        let [fine, coarse, coarsest] = m;
         Measure {
-            value: (fine + shift).max(0.0),
+            value: fine.max(0.0),
             error: ERROR_FACTOR * (fine - coarse).abs().max(0.25 * (coarse - coarsest).abs())
-                + bisection_share(crossings[s].len()) * grid.cell_measure()
-                + shift_error,
+                + bisection_share(n) * grid.cell_measure()
+                + shift_error
+                // A measure sums a term per cell, and the shift is a difference: their
+                // rounding is far below 1e-12 of the terms, the floor of the estimate
+                // (an exact measure's error is not 0; a zero measure's is).
+                + 1e-12 * terms,
         }
     };
     let depth_of = |k: usize| {

@@ -441,12 +441,19 @@ pub fn render(
             optimiser.push(format!(
                 "Started from the best sampled designs (the best search from design {}); {} \
                  evaluations. Re-evaluated at {} nodes per axis: the best sample scores {}, \
-                 the optimum {}.",
+                 the optimum {}{}.",
                 o.from_design,
                 o.evaluations,
                 o.verification_resolution,
                 score(&o.best_sample),
-                score(&o.optimum)
+                score(&o.optimum),
+                match o.verified.len() {
+                    0 | 1 => String::new(),
+                    n => format!(
+                        " (the best of the {n} leading candidates there: {})",
+                        o.verified.iter().map(score).collect::<Vec<_>>().join(", ")
+                    ),
+                }
             ));
             optimiser.push(if o.improved {
                 "Verdict: improved (the optimum beats the best sample by more than their errors)."
@@ -457,7 +464,7 @@ pub fn render(
             optimiser.push(format!("Optimum: {}.", values(&o.optimum)));
             optimiser.push(
                 "The plot shows each candidate's score at the study's evaluation settings \
-                 (the best so far in red); the verdict compares the two re-evaluated ones."
+                 (the best so far in red); the verdict compares the re-evaluated ones."
                     .into(),
             );
             // Its path: every evaluation's score, and the best so far.

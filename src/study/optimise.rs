@@ -10,10 +10,10 @@
 //!    and costs its score less `penalty` times its relative violation, so that the search
 //!    can follow an optimum that lies on a constraint (it usually does: a longer arm
 //!    reaches more).
-//! 4. The best sample and the optimum are evaluated again on a finer lattice at half the
-//!    tolerance; the
-//!    optimum counts as an improvement only when it beats the best sample there by more
-//!    than their combined error estimate.
+//! 4. The best sample and the [`VERIFIED`] best candidates are evaluated again on a finer
+//!    lattice at half the tolerance. The best candidate there is the optimum; it counts as
+//!    an improvement only when it beats the best sample there by more than their combined
+//!    error estimate.
 //!
 //! Every step is seeded and evaluates one design at a time (each design's grid in
 //! parallel), so the result is the same for any thread count.
@@ -29,6 +29,10 @@ use super::space;
 use super::{Study, StudyError};
 use crate::fom::EvalOptions;
 use crate::spec::study::{OptimiserSpec, ParameterSpec};
+
+/// How many of the best candidates (by their score at the study's tolerance) are
+/// evaluated again at the verification resolution; the best of them there is the optimum.
+pub const VERIFIED: usize = 3;
 
 /// What the optimiser did.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +54,9 @@ pub struct Optimum {
     pub verification_resolution: usize,
     /// Every candidate, in evaluation order.
     pub history: Vec<Row>,
+    /// The best [`VERIFIED`] candidates at the verification resolution, in the order of
+    /// their scores at the study's tolerance (empty when no candidate was feasible).
+    pub verified: Vec<Row>,
 }
 
 struct Search<'a> {
@@ -61,6 +68,9 @@ struct Search<'a> {
     penalty: f64,
     budget: usize,
     state: &'a Mutex<State>,
+    /// Called with (candidates so far, total work).
+    progress: &'a (dyn Fn(usize, usize) + Sync),
+    total: usize,
 }
 
 #[derive(Default)]
@@ -68,8 +78,8 @@ struct State {
     history: Vec<Row>,
     /// Costs by (search, continuous coordinates' bits): a simplex revisits points.
     cache: HashMap<(usize, Vec<u64>), f64>,
-    /// (cost, values) of the best candidate so far.
-    best: Option<(f64, Vec<Value>)>,
+    /// (cost, values) of every feasible candidate, in evaluation order.
+    feasible: Vec<(f64, Vec<Value>)>,
 }
 
 impl Search<'_> {
@@ -114,8 +124,9 @@ impl CostFunction for &Search<'_> {
         let feasible = row.status == Status::Ok;
         st.history.push(row);
         st.cache.insert(key, cost);
-        if feasible && st.best.as_ref().is_none_or(|(b, _)| cost < *b) {
-            st.best = Some((cost, values));
+        (self.progress)(st.history.len(), self.total);
+        if feasible {
+            st.feasible.push((cost, values));
         }
         Ok(cost)
     }
@@ -154,6 +165,7 @@ pub fn write(dir: &std::path::Path, o: &Optimum) -> Result<(), StudyError> {
         "verification_resolution": o.verification_resolution,
         "best_sample": o.best_sample,
         "optimum": o.optimum,
+        "verified": o.verified,
     });
     let p = dir.join("optimum.json");
     let text = format!(
@@ -210,11 +222,22 @@ pub fn read(dir: &std::path::Path) -> Result<Option<Optimum>, StudyError> {
         optimum: row("optimum")?,
         verification_resolution,
         history,
+        verified: match &doc["verified"] {
+            serde_json::Value::Null => Vec::new(),
+            v => serde_json::from_value(v.clone()).map_err(|e| bad(format!("verified: {e}")))?,
+        },
     }))
 }
 
-/// Optimise from the sampled rows `sampled` (the study's results).
-pub fn optimise(study: &Study, sampled: &[Row], o: &OptimiserSpec) -> Result<Optimum, StudyError> {
+/// Optimise from the sampled rows `sampled` (the study's results). `progress(done,
+/// total)` is called as candidates and verifications finish (the total is the budget
+/// plus the verification runs: a search that converges early finishes below it).
+pub fn optimise(
+    study: &Study,
+    sampled: &[Row],
+    o: &OptimiserSpec,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Optimum, StudyError> {
     let continuous: Vec<usize> = study
         .params
         .iter()
@@ -284,6 +307,8 @@ pub fn optimise(study: &Study, sampled: &[Row], o: &OptimiserSpec) -> Result<Opt
             penalty,
             budget: limit,
             state: &state,
+            progress,
+            total: budget + 1 + VERIFIED,
         };
         let mut simplex = vec![u0.clone()];
         for j in 0..d {
@@ -322,15 +347,38 @@ pub fn optimise(study: &Study, sampled: &[Row], o: &OptimiserSpec) -> Result<Opt
         }),
         ..study.eval.clone()
     };
+    let total = st.history.len() + 1 + VERIFIED;
     let best_sample = study.evaluate_values(
         RowId::Design(from_design),
         &study.values(from_design),
         &fine,
     );
-    let candidate = st
-        .best
-        .as_ref()
-        .map(|(_, v)| study.evaluate_values(RowId::Label("optimum".into()), v, &fine));
+    progress(st.history.len() + 1, total);
+    // The leading candidates, not only the first: at the study's tolerance their scores
+    // are within each other's errors, and the finer evaluation ranks them.
+    let mut leading: Vec<&(f64, Vec<Value>)> = st.feasible.iter().collect();
+    leading.sort_by(|a, b| a.0.total_cmp(&b.0));
+    leading.dedup_by(|a, b| a.1 == b.1);
+    let verified: Vec<Row> = leading
+        .iter()
+        .take(VERIFIED)
+        .enumerate()
+        .map(|(k, (_, v))| {
+            let row = study.evaluate_values(RowId::Label(format!("verified-{k}")), v, &fine);
+            progress(st.history.len() + 2 + k, total);
+            row
+        })
+        .collect();
+    progress(total, total);
+    let candidate = verified
+        .iter()
+        .filter(|r| r.is_ok())
+        .max_by(|a, b| a.score_or_worst().total_cmp(&b.score_or_worst()))
+        .map(|r| {
+            let mut r = r.clone();
+            r.index = RowId::Label("optimum".into());
+            r
+        });
     let beats = |c: &Row| {
         c.is_ok()
             && best_sample.is_ok()
@@ -357,5 +405,6 @@ pub fn optimise(study: &Study, sampled: &[Row], o: &OptimiserSpec) -> Result<Opt
         optimum,
         verification_resolution: fine.resolution,
         history: st.history,
+        verified,
     })
 }
