@@ -8,6 +8,12 @@
 //! a crossing of an obstacle face inside W0 costs no search at all. The crossing is the
 //! middle of the last bracket: within `2^-(depth+1)` of a cell edge of the true one.
 //!
+//! In the plane, an edge whose nodes agree on W_free but which lies in a cell where
+//! W_free changes is probed at its quarter points: a tongue of the set (or of its
+//! complement) can cross it between two nodes that agree, as where the arm reaching
+//! behind an obstacle finds a narrow band of free positions (`Tongues`). Where a probe
+//! differs from the ends, both crossings are bisected.
+//!
 //! Edges are the lattice's axis edges, and in space also the face and body diagonals
 //! of the Kuhn split of each cube into six tetrahedra (all in the + direction, so
 //! neighbouring cubes share them). Crossings are keyed by `node * offsets + offset`.
@@ -106,14 +112,57 @@ pub fn shadow_at(
 /// Crossings of one set: edge key -> parameter t in (0, 1) from the edge's first node.
 pub type Crossings = HashMap<usize, f64>;
 
-/// Find the crossings of every set on every edge where its nodes disagree; also
-/// returns how many point evaluations the searches took.
+/// Where one set's membership changes twice along an edge whose nodes agree on it (a
+/// tongue of the set, or of its complement, narrower than the edge): edge key ->
+/// (t1, t2), 0 < t1 < t2 < 1 from the edge's first node.
+pub type Tongues = HashMap<usize, (f64, f64)>;
+
+/// The points an edge whose nodes agree is probed at: its quarters, in units of
+/// 2^-FINEST.
+const PROBES: [u64; 3] = [1 << (FINEST - 2), 1 << (FINEST - 1), 3 << (FINEST - 2)];
+
+/// Whether the planar edge a -> b (offset `o`) is probed for a tongue of W_free: both
+/// nodes in W0 and outside the obstacles, agreeing on W_free, and either both excluded
+/// (the excluded region is small, and a band of W_free can cross it anywhere) or in a
+/// cell where W_free changes (one of the two cells the edge bounds has a corner that
+/// differs).
+fn probed(lat: &Lattice, a: usize, b: usize, o: [usize; 3]) -> bool {
+    let (ca, cb) = (&lat.cells[a], &lat.cells[b]);
+    if !(ca.reachable && cb.reachable) || ca.occupied || cb.occupied || ca.free != cb.free {
+        return false;
+    }
+    // Both excluded: a band of W_free can cross the excluded region between them.
+    if !ca.free {
+        return true;
+    }
+    let grid = lat.grid;
+    let (x, y) = {
+        let c = grid.coords(a);
+        (c[0] as isize, c[1] as isize)
+    };
+    let n = grid.resolution as isize;
+    // The nodes across the edge on either side.
+    let across: [(isize, isize); 4] = if o[0] == 1 {
+        [(x, y - 1), (x + 1, y - 1), (x, y + 1), (x + 1, y + 1)]
+    } else {
+        [(x - 1, y), (x - 1, y + 1), (x + 1, y), (x + 1, y + 1)]
+    };
+    across.iter().any(|&(i, j)| {
+        (0..n).contains(&i)
+            && (0..n).contains(&j)
+            && lat.cells[grid.index(i as usize, j as usize, 0)].free != ca.free
+    })
+}
+
+/// Find the crossings of every set on every edge where its nodes disagree, and the
+/// tongues (module docs) on the probed edges where they agree; also returns how many
+/// point evaluations the searches took.
 pub(super) fn crossings<'r>(
     lat: &Lattice,
     make_eval: &(dyn Fn() -> PointEval<'r> + Sync),
     depth: usize,
     seed: u64,
-) -> (Vec<Crossings>, usize) {
+) -> (Vec<Crossings>, Vec<Tongues>, usize) {
     let grid = lat.grid;
     let offs = offsets(grid);
     // Jobs: (edge key, sets that change on it), in key order.
@@ -137,17 +186,7 @@ pub(super) fn crossings<'r>(
     let results: Vec<EdgeResult> = jobs
         .par_iter()
         .map_init(make_eval, |eval, (key, sets)| {
-            let (a, oi) = (key / offs.len(), key % offs.len());
-            let b = step(grid, a, offs[oi], 1).expect("an edge inside the lattice");
-            let mut edge = Edge {
-                lat,
-                a,
-                b,
-                xa: grid.centre(a),
-                xb: grid.centre(b),
-                memo: Vec::new(),
-                seed: stream_seed(seed, (grid.len() + key) as u64),
-            };
+            let mut edge = Edge::new(lat, *key, stream_seed(seed, (grid.len() + key) as u64));
             let found: Vec<(usize, f64)> = sets
                 .iter()
                 .map(|&s| (s, edge.bisect(eval, lat.sets[s], depth)))
@@ -163,7 +202,41 @@ pub(super) fn crossings<'r>(
             out[s].insert(key, t);
         }
     }
-    (out, evaluations)
+    // Tongues: planar lattices with obstacles (without, W_free is W0).
+    let probes: Vec<usize> = if grid.dims() == 2 && !lat.scene.is_empty() {
+        (0..grid.len())
+            .into_par_iter()
+            .flat_map_iter(|a| {
+                offs.iter()
+                    .enumerate()
+                    .filter_map(move |(oi, &o)| {
+                        let b = step(grid, a, o, 1)?;
+                        probed(lat, a, b, o).then_some(a * offs.len() + oi)
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    type TongueResult = (usize, Vec<(usize, (f64, f64))>, usize);
+    let found: Vec<TongueResult> = probes
+        .par_iter()
+        .map_init(make_eval, |eval, &key| {
+            let seed = stream_seed(seed, (2 * grid.len() + key) as u64);
+            let mut edge = Edge::new(lat, key, seed);
+            let t = edge.tongues(eval, depth);
+            (key, t, edge.memo.len())
+        })
+        .collect();
+    let mut tongues = vec![Tongues::new(); lat.sets.len()];
+    for (key, t, n) in found {
+        evaluations += n;
+        for (s, pair) in t {
+            tongues[s].insert(key, pair);
+        }
+    }
+    (out, tongues, evaluations)
 }
 
 /// One edge's bisections, sharing the search's results between sets.
@@ -180,7 +253,24 @@ struct Edge<'a, 'b> {
 
 const FINEST: u32 = 40;
 
-impl Edge<'_, '_> {
+impl<'a, 'b> Edge<'a, 'b> {
+    /// The edge with key `key` (node * offsets + offset), its searches seeded by `seed`.
+    fn new(lat: &'a Lattice<'b>, key: usize, seed: u64) -> Self {
+        let grid = lat.grid;
+        let offs = offsets(grid);
+        let (a, oi) = (key / offs.len(), key % offs.len());
+        let b = step(grid, a, offs[oi], 1).expect("an edge inside the lattice");
+        Edge {
+            lat,
+            a,
+            b,
+            xa: grid.centre(a),
+            xb: grid.centre(b),
+            memo: Vec::new(),
+            seed,
+        }
+    }
+
     fn bisect(&mut self, eval: &mut PointEval, set: Set, depth: usize) -> f64 {
         let (ba, bb) = (self.lat.bits(self.a, set), self.lat.bits(self.b, set));
         let start = set.holds(&ba);
@@ -192,6 +282,85 @@ impl Edge<'_, '_> {
             let mid = (lo + hi) / 2;
             let bits = self.bits_at(eval, set, mid, &ba, &bb, search);
             if set.holds(&bits) == start {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi) as f64 / (1u64 << FINEST) as f64
+    }
+
+    /// The tongues of W_free and of each reach-behind set on this edge, whose nodes
+    /// agree on them: (set, (t1, t2)) where a quarter point differs from the ends, each
+    /// crossing bisected `depth` times between that probe and the next one that agrees.
+    fn tongues(&mut self, eval: &mut PointEval, depth: usize) -> Vec<(usize, (f64, f64))> {
+        let lat = self.lat;
+        let mut out = Vec::new();
+        for (s, &set) in lat.sets.iter().enumerate() {
+            if !matches!(set, Set::Free | Set::Behind(_)) {
+                continue;
+            }
+            let (ba, bb) = (lat.bits(self.a, set), lat.bits(self.b, set));
+            if ba != bb {
+                continue;
+            }
+            let start = set.holds(&ba);
+            let mut flipped = Vec::new();
+            for p in PROBES {
+                if set.holds(&self.bits_at(eval, set, p, &ba, &bb, true)) != start {
+                    flipped.push(p);
+                }
+            }
+            let (Some(&first), Some(&last)) = (flipped.first(), flipped.last()) else {
+                continue;
+            };
+            let before = PROBES.iter().copied().filter(|&p| p < first).max();
+            let after = PROBES.iter().copied().filter(|&p| p > last).min();
+            let t1 = self.bracket(
+                eval,
+                set,
+                before.unwrap_or(0),
+                first,
+                start,
+                depth,
+                &ba,
+                &bb,
+            );
+            let t2 = self.bracket(
+                eval,
+                set,
+                last,
+                after.unwrap_or(1 << FINEST),
+                !start,
+                depth,
+                &ba,
+                &bb,
+            );
+            out.push((s, (t1, t2)));
+        }
+        out
+    }
+
+    /// Bisect `depth` times between `lo` (where membership is `at_lo`) and `hi` (in
+    /// units of 2^-FINEST); the middle of the last bracket.
+    #[allow(clippy::too_many_arguments)]
+    fn bracket(
+        &mut self,
+        eval: &mut PointEval,
+        set: Set,
+        mut lo: u64,
+        mut hi: u64,
+        at_lo: bool,
+        depth: usize,
+        ba: &Bits,
+        bb: &Bits,
+    ) -> f64 {
+        for _ in 0..depth {
+            let mid = (lo + hi) / 2;
+            if mid == lo {
+                break;
+            }
+            if set.holds(&self.bits_at(eval, set, mid, ba, bb, true)) == at_lo {
                 lo = mid;
             } else {
                 hi = mid;

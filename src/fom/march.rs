@@ -9,7 +9,7 @@
 //! coarse edge is two edges of the next finer level, and the set changes on exactly
 //! one of them.
 
-use super::edges::{Crossings, offset_index, offsets, step};
+use super::edges::{Crossings, Tongues, offset_index, offsets, step};
 use super::grid::Grid;
 
 /// Membership and crossings of one set.
@@ -17,6 +17,9 @@ pub(super) struct Field<'a> {
     pub grid: &'a Grid,
     pub member: &'a [bool],
     pub crossings: &'a Crossings,
+    /// Tongues on edges whose nodes agree (planar lattices; used at stride 1 only: a
+    /// coarse level does not see them, so the error estimate compares with and without).
+    pub tongues: Option<&'a Tongues>,
 }
 
 impl Field<'_> {
@@ -82,10 +85,13 @@ impl Field<'_> {
                 let Some(b) = step(g, a, o, stride) else {
                     continue;
                 };
+                let (xa, xb) = (g.centre(a), g.centre(b));
                 if self.member[a] != self.member[b] {
                     let t = self.t(a, oi, stride);
-                    let (xa, xb) = (g.centre(a), g.centre(b));
                     out.push(xa + t * (xb - xa));
+                } else if let Some(&(t1, t2)) = self.tongue(a, oi, stride) {
+                    out.push(xa + t1 * (xb - xa));
+                    out.push(xa + t2 * (xb - xa));
                 }
             }
         }
@@ -101,7 +107,17 @@ impl Field<'_> {
         }
     }
 
-    /// Fraction of the square with lower corner `a` inside the set.
+    /// The tongue on the edge from `a` along offset `oi`, at stride 1.
+    fn tongue(&self, a: usize, oi: usize, stride: usize) -> Option<&(f64, f64)> {
+        if stride != 1 {
+            return None;
+        }
+        self.tongues?.get(&(a * offsets(self.grid).len() + oi))
+    }
+
+    /// Fraction of the square with lower corner `a` inside the set: the polygon through
+    /// its corners inside and the crossings (a tongue's two among them) in order round
+    /// the square.
     fn square(&self, a: usize, stride: usize) -> f64 {
         let g = self.grid;
         let c = [
@@ -111,13 +127,6 @@ impl Field<'_> {
             step(g, a, [0, 1, 0], stride).unwrap(),
         ];
         let inside = c.map(|i| self.member[i]);
-        if inside.iter().all(|&b| b) {
-            return 1.0;
-        }
-        if !inside.iter().any(|&b| b) {
-            return 0.0;
-        }
-        const P: [[f64; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
         // Edge k runs from corner k to corner k+1: (its first node, offset, reversed).
         let edges = [
             (c[0], 0, false),
@@ -125,6 +134,18 @@ impl Field<'_> {
             (c[3], 0, true),
             (c[0], 1, true),
         ];
+        let tongue = |k: usize| {
+            let (from, oi, _) = edges[k];
+            self.tongue(from, oi, stride)
+        };
+        let tongued = (0..4).any(|k| tongue(k).is_some());
+        if !tongued && inside.iter().all(|&b| b) {
+            return 1.0;
+        }
+        if !tongued && !inside.iter().any(|&b| b) {
+            return 0.0;
+        }
+        const P: [[f64; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
         let mut poly: Vec<[f64; 2]> = Vec::with_capacity(8);
         for k in 0..4 {
             let k1 = (k + 1) % 4;
@@ -139,7 +160,19 @@ impl Field<'_> {
                     P[k][0] + s * (P[k1][0] - P[k][0]),
                     P[k][1] + s * (P[k1][1] - P[k][1]),
                 ]);
+            } else if let Some(&(t1, t2)) = tongue(k) {
+                let rev = edges[k].2;
+                let (s1, s2) = if rev { (1.0 - t2, 1.0 - t1) } else { (t1, t2) };
+                for s in [s1, s2] {
+                    poly.push([
+                        P[k][0] + s * (P[k1][0] - P[k][0]),
+                        P[k][1] + s * (P[k1][1] - P[k][1]),
+                    ]);
+                }
             }
+        }
+        if poly.len() < 3 {
+            return 0.0;
         }
         let mut area = 0.0;
         for k in 0..poly.len() {

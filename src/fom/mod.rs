@@ -109,7 +109,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 5;
+pub const FIGURES_VERSION: u32 = 6;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -457,10 +457,20 @@ fn level(
         crate::model::Space::Planar => 8,
         crate::model::Space::Spatial => 5,
     });
-    let (crossings, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
+    let (crossings, tongues, edge_searches) = edges::crossings(&lat, &make_eval, depth, opts.seed);
     let trap = sets.iter().position(|&x| x == Set::Trap).unwrap();
-    let dips = dip::measure(robot, &lat, &lat.member[trap]);
-    let mut figures = figures(&lat, &crossings, depth, &dips.measure);
+    let mut dips = dip::measure(robot, &lat, &lat.member[trap]);
+    // A finer level searches the cells beside a tongue: their corners agree, but the
+    // set crosses the edge between them.
+    let n_off = edges::offsets(&grid).len();
+    for &key in tongues.iter().flat_map(|t| t.keys()) {
+        let (a, o) = (key / n_off, edges::offsets(&grid)[key % n_off]);
+        dips.touched[a] = true;
+        if let Some(b) = edges::step(&grid, a, o, 1) {
+            dips.touched[b] = true;
+        }
+    }
+    let mut figures = figures(&lat, &crossings, &tongues, depth, &dips.measure);
     let mut searches = searched + edge_searches;
     // Depths are refined where they are attained (`depth`), on the level that will be
     // reported: not on one that an area's error refines anyway.
@@ -477,6 +487,7 @@ fn level(
                 grid: &grid,
                 member: &lat.member[s],
                 crossings: &crossings[s],
+                tongues: Some(&tongues[s]),
             };
             let seed = stream_seed(opts.seed, u64::MAX - k as u64);
             if let Some(d) = depth::refine(&lat, &field, k, &make_eval, depth, seed, target) {
@@ -585,6 +596,7 @@ impl Figures {
 fn figures(
     lat: &edges::Lattice,
     crossings: &[edges::Crossings],
+    tongues: &[edges::Tongues],
     depth: usize,
     dips: &[f64; 3],
 ) -> Figures {
@@ -593,6 +605,7 @@ fn figures(
         grid,
         member: &lat.member[s],
         crossings: &crossings[s],
+        tongues: Some(&tongues[s]),
     };
     let index = |set: Set| lat.sets.iter().position(|&x| x == set).unwrap();
     // Each crossing is known to within half a bracket of a cell edge: b.
@@ -657,7 +670,11 @@ fn figures(
                 })
             })
             .count()
+            + 2 * tongues[s].len()
     };
+    // A tongue's extent across its edge is not measured: half a cell each way, times its
+    // measured width along the edge, is the error taken for it (cell measures).
+    let tongue_share = |s: usize| tongues[s].values().map(|(a, b)| 0.5 * (b - a)).sum::<f64>();
     // A set's measure at strides 1, 2 and 4 (with the obstacle part from the geometry),
     // its shift's error, its crossings placed by the search, and the size of the terms
     // summed (for the rounding floor).
@@ -678,7 +695,7 @@ fn figures(
         }
         (
             m,
-            shift_error,
+            shift_error + tongue_share(s) * grid.cell_measure(),
             searched(s, set),
             marched.abs() + shift.abs(),
         )
