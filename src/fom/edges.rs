@@ -154,6 +154,27 @@ fn probed(lat: &Lattice, a: usize, b: usize, o: [usize; 3]) -> bool {
     })
 }
 
+/// Every edge a -> b (offset o) of the lattice for which `f(a, b, o)` is Some, with its
+/// key, in key order.
+fn edge_keys<T: Send>(
+    grid: &Grid,
+    f: impl Fn(usize, usize, [usize; 3]) -> Option<T> + Sync,
+) -> Vec<(usize, T)> {
+    let offs = offsets(grid);
+    (0..grid.len())
+        .into_par_iter()
+        .flat_map_iter(|a| {
+            offs.iter()
+                .enumerate()
+                .filter_map(|(oi, &o)| {
+                    let b = step(grid, a, o, 1)?;
+                    f(a, b, o).map(|t| (a * offs.len() + oi, t))
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
 /// Find the crossings of every set on every edge where its nodes disagree, and the
 /// tongues (module docs) on the probed edges where they agree; also returns how many
 /// point evaluations the searches took.
@@ -164,23 +185,13 @@ pub(super) fn crossings<'r>(
     seed: u64,
 ) -> (Vec<Crossings>, Vec<Tongues>, usize) {
     let grid = lat.grid;
-    let offs = offsets(grid);
     // Jobs: (edge key, sets that change on it), in key order.
-    let jobs: Vec<(usize, Vec<usize>)> = (0..grid.len())
-        .into_par_iter()
-        .flat_map_iter(|a| {
-            offs.iter()
-                .enumerate()
-                .filter_map(move |(oi, &o)| {
-                    let b = step(grid, a, o, 1)?;
-                    let sets: Vec<usize> = (0..lat.sets.len())
-                        .filter(|&s| lat.member[s][a] != lat.member[s][b])
-                        .collect();
-                    (!sets.is_empty()).then_some((a * offs.len() + oi, sets))
-                })
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    let jobs: Vec<(usize, Vec<usize>)> = edge_keys(grid, |a, b, _| {
+        let sets: Vec<usize> = (0..lat.sets.len())
+            .filter(|&s| lat.member[s][a] != lat.member[s][b])
+            .collect();
+        (!sets.is_empty()).then_some(sets)
+    });
     // Per edge: its key, (set, crossing) pairs, the searches it ran.
     type EdgeResult = (usize, Vec<(usize, f64)>, usize);
     let results: Vec<EdgeResult> = jobs
@@ -204,17 +215,9 @@ pub(super) fn crossings<'r>(
     }
     // Tongues: planar lattices with obstacles (without, W_free is W0).
     let probes: Vec<usize> = if grid.dims() == 2 && !lat.scene.is_empty() {
-        (0..grid.len())
-            .into_par_iter()
-            .flat_map_iter(|a| {
-                offs.iter()
-                    .enumerate()
-                    .filter_map(move |(oi, &o)| {
-                        let b = step(grid, a, o, 1)?;
-                        probed(lat, a, b, o).then_some(a * offs.len() + oi)
-                    })
-                    .collect::<Vec<_>>()
-            })
+        edge_keys(grid, |a, b, o| probed(lat, a, b, o).then_some(()))
+            .into_iter()
+            .map(|(key, ())| key)
             .collect()
     } else {
         Vec::new()
