@@ -567,6 +567,7 @@ mod tests {
             cells: &[],
             postures: &[],
             interior: &[],
+            searched: &[],
             shadow: &[],
             sets: &[],
             member: &[],

@@ -80,6 +80,9 @@ pub(super) struct Lattice<'a> {
     pub cells: &'a [Cell],
     pub postures: &'a [Vec<Vec<f64>>],
     pub interior: &'a [bool],
+    /// `searched[i]`: node i was searched at this level (every node of the first level;
+    /// on a finer one, those outside the coarse level's uniform cells, `inherit`).
+    pub searched: &'a [bool],
     /// `shadow[k][i]`.
     pub shadow: &'a [Vec<bool>],
     pub sets: &'a [Set],
@@ -129,6 +132,11 @@ const PROBES: [u64; 3] = [1 << (FINEST - 2), 1 << (FINEST - 1), 3 << (FINEST - 2
 fn probed(lat: &Lattice, a: usize, b: usize, o: [usize; 3]) -> bool {
     let (ca, cb) = (&lat.cells[a], &lat.cells[b]);
     if !(ca.reachable && cb.reachable) || ca.occupied || cb.occupied || ca.free != cb.free {
+        return false;
+    }
+    // Both nodes took their verdicts from a uniform coarse cell (`inherit`): the coarse
+    // level probed that cell's edges, and a tongue found there has its cells searched.
+    if !(lat.searched[a] || lat.searched[b]) {
         return false;
     }
     // Both excluded: a band of W_free can cross the excluded region between them.

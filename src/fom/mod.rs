@@ -74,6 +74,7 @@ mod inherit;
 mod march;
 mod sets;
 mod shadow;
+mod spread;
 mod window;
 
 pub use evaluate::Cell;
@@ -109,7 +110,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 6;
+pub const FIGURES_VERSION: u32 = 7;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -413,9 +414,26 @@ fn level(
         })
         .flatten_iter()
         .collect();
-    let searched = nodes.iter().filter(|n| n.2).count();
-    let (cells, postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) =
+    let searched_node: Vec<bool> = nodes.iter().map(|n| n.2).collect();
+    let (mut cells, mut postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) =
         nodes.into_iter().map(|(c, p, _)| (c, p)).unzip();
+    let spread_searches = if scene.is_empty() {
+        0
+    } else {
+        let seed = stream_seed(opts.seed, u64::MAX / 2);
+        let mut search = opts.search.clone();
+        search.ik.starts *= spread::STARTS_FACTOR;
+        let thorough = || evaluate::PointEval::new(robot, scene, &search, opts.eps);
+        spread::spread(
+            &grid,
+            &mut cells,
+            &mut postures,
+            &searched_node,
+            &thorough,
+            seed,
+        )
+    };
+    let searched = searched_node.iter().filter(|&&s| s).count() + spread_searches;
     let shadow: Vec<Vec<bool>> = (0..scene.len())
         .map(|k| {
             (0..grid.len())
@@ -434,6 +452,7 @@ fn level(
         cells: &cells,
         postures: &postures,
         interior: &interior,
+        searched: &searched_node,
         shadow: &shadow,
         sets: &sets,
         member: &[],

@@ -1,0 +1,156 @@
+//! Free postures carried across the lattice: a node found in W0 but not in W_free, beside
+//! a node found free, is searched again from that neighbour's postures and with
+//! [`STARTS_FACTOR`] times the random starts.
+//!
+//! The nodes of a line are searched in order, each warm-started from the last one
+//! (`evaluate::line`), so a free posture travels along the first axis only; random
+//! starts find the rest. Where the free configurations are a small part of the
+//! self-motion (an arm bent round an obstacle's end), a few random starts can miss them
+//! at a node whose neighbour on the next line found one. A free verdict is a
+//! certificate (a collision-free configuration that reaches the node), so it is kept; a
+//! search that finds none leaves the node as it was. The search is repeated from the
+//! nodes that turned free, until none does. Each round reads only the previous round's
+//! results, so the outcome does not depend on the thread count.
+//!
+//! Only nodes searched at this level take part: a node that took its verdict from a
+//! uniform coarse cell (`inherit`) has no postures to pass on and none is asked for.
+
+use rayon::prelude::*;
+
+use super::evaluate::{Cell, PointEval};
+use super::grid::Grid;
+use crate::model::joint_space::stream_seed;
+
+/// The second search at a node beside a free one tries this many times the random
+/// starts of the first: such nodes are few (W_free's boundary), and it is where a missed
+/// free configuration moves the boundary.
+pub const STARTS_FACTOR: usize = 4;
+
+/// Search again, from their free neighbours' postures, the nodes `searched` at this
+/// level that are reachable, not free and outside the obstacles; update `cells` and
+/// `postures` where a free configuration is found. Returns the searches run.
+pub(super) fn spread<'r>(
+    grid: &Grid,
+    cells: &mut [Cell],
+    postures: &mut [Vec<Vec<f64>>],
+    searched: &[bool],
+    make_eval: &(dyn Fn() -> PointEval<'r> + Sync),
+    seed: u64,
+) -> usize {
+    let n = grid.len();
+    // Nodes whose free postures have not yet been offered to their neighbours.
+    let mut fresh: Vec<bool> = (0..n)
+        .map(|i| searched[i] && cells[i].free && !postures[i].is_empty())
+        .collect();
+    let mut searches = 0;
+    for round in 0u64.. {
+        let cells_now: &[Cell] = cells;
+        let candidates: Vec<(usize, Vec<usize>)> = (0..n)
+            .filter(|&i| {
+                let c = &cells_now[i];
+                searched[i] && c.reachable && !c.free && !c.occupied
+            })
+            .filter_map(|i| {
+                let from: Vec<usize> = grid.neighbours(i).flatten().filter(|&j| fresh[j]).collect();
+                (!from.is_empty()).then_some((i, from))
+            })
+            .collect();
+        if candidates.is_empty() {
+            break;
+        }
+        searches += candidates.len();
+        let posture_now: &[Vec<Vec<f64>>] = postures;
+        let results: Vec<(usize, Cell, Vec<Vec<f64>>)> = candidates
+            .par_iter()
+            .map_init(make_eval, |eval, (i, from)| {
+                // The neighbours' postures first (free where they have one), then the
+                // node's own, so that no component found before is lost.
+                let warm: Vec<&[f64]> = from
+                    .iter()
+                    .flat_map(|&j| &posture_now[j])
+                    .chain(&posture_now[*i])
+                    .map(|q| q.as_slice())
+                    .collect();
+                let mut found = Vec::new();
+                let s = stream_seed(stream_seed(seed, round), *i as u64);
+                let cell = eval.point(&grid.centre(*i), &warm, s, &mut found);
+                (*i, cell, found)
+            })
+            .collect();
+        fresh.iter_mut().for_each(|f| *f = false);
+        for (i, cell, found) in results {
+            if cell.free {
+                cells[i] = cell;
+                postures[i] = found;
+                fresh[i] = true;
+            }
+        }
+        if !fresh.iter().any(|&f| f) {
+            break;
+        }
+    }
+    searches
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::{self, Scene};
+    use crate::model::load_robot;
+    use crate::selfmotion::SearchOptions;
+    use crate::spec::scene::SceneDesc;
+
+    /// The shipped planar 3R behind the shipped wall at 13 nodes per axis: a free node
+    /// beside free ones whose first search is taken to have missed (not free, no
+    /// postures) is free again after the spread, with a posture that reaches it and is
+    /// collision-free; no node loses its verdict, and a node the first search could not
+    /// make free (its own postures and its neighbours' are the warm starts) stays so.
+    #[test]
+    fn a_missed_free_node_beside_free_ones_is_found_from_their_postures() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot = load_robot(&root.join("designs/planar-3r.yaml"), None).unwrap();
+        let desc = SceneDesc::read(&root.join("obstacles/wall.yaml")).unwrap();
+        let scene = Scene::new(&[desc], robot.space).unwrap();
+        let grid = Grid::new(&robot, 13, scene.len(), u64::MAX).unwrap();
+        let search = SearchOptions::default();
+        let make_eval = || PointEval::new(&robot, &scene, &search, 0.02);
+        let mut eval = make_eval();
+        let mut postures = vec![Vec::new(); grid.len()];
+        let mut cells: Vec<Cell> = (0..grid.len())
+            .map(|i| eval.point(&grid.centre(i), &[], i as u64, &mut postures[i]))
+            .collect();
+        let before = cells.clone();
+        // A free node all of whose neighbours are free, nearest the wall.
+        let wall = nalgebra::Vector3::new(1.6, 0.0, 0.0);
+        let missed = (0..grid.len())
+            .filter(|&i| grid.neighbours(i).all(|j| j.is_some_and(|j| cells[j].free)))
+            .filter(|&i| cells[i].free)
+            .min_by(|&a, &b| {
+                let d = |i: usize| (grid.centre(i) - wall).norm();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        cells[missed].free = false;
+        postures[missed].clear();
+        let searched = vec![true; grid.len()];
+        let searches = spread(&grid, &mut cells, &mut postures, &searched, &make_eval, 7);
+        assert!(searches >= 1);
+        assert!(cells[missed].free, "the missed node is free again");
+        let x = grid.centre(missed);
+        let mut data = crate::kinematics::Data::new(&robot.chain);
+        let certified = postures[missed].iter().any(|q| {
+            data.forward(&robot.chain, q);
+            (data.points.last().unwrap() - x).norm() < 1e-6
+                && collision::is_free(&robot, &scene, &data)
+        });
+        assert!(
+            certified,
+            "a posture found reaches the node without collision"
+        );
+        for (i, (now, was)) in cells.iter().zip(&before).enumerate() {
+            assert!(!was.free || now.free, "node {i} lost its free verdict");
+            assert_eq!(now.reachable, was.reachable, "node {i}");
+            assert_eq!(now.occupied, was.occupied, "node {i}");
+        }
+    }
+}
