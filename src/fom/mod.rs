@@ -417,8 +417,8 @@ fn level(
     let searched_node: Vec<bool> = nodes.iter().map(|n| n.2).collect();
     let (mut cells, mut postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) =
         nodes.into_iter().map(|(c, p, _)| (c, p)).unzip();
-    let spread_searches = if scene.is_empty() {
-        0
+    let (spread_searches, turned) = if scene.is_empty() {
+        (0, Vec::new())
     } else {
         let seed = stream_seed(opts.seed, u64::MAX / 2);
         let mut search = opts.search.clone();
@@ -489,7 +489,11 @@ fn level(
             dips.touched[b] = true;
         }
     }
-    let mut figures = figures(&lat, &crossings, &tongues, depth, &dips.measure);
+    // Nodes the first search missed, per set they are now in (`spread`).
+    let missed: Vec<usize> = (0..sets.len())
+        .map(|s| turned.iter().filter(|&&i| lat.member[s][i]).count())
+        .collect();
+    let mut figures = figures(&lat, &crossings, &tongues, depth, &dips.measure, &missed);
     let mut searches = searched + edge_searches;
     // Depths are refined where they are attained (`depth`), on the level that will be
     // reported: not on one that an area's error refines anyway.
@@ -611,13 +615,15 @@ impl Figures {
 }
 
 /// The figures of a level; `dips`: the thin singular bands' measure at strides 1, 2
-/// and 4 (`dip`), part of `singular_trap`.
+/// and 4 (`dip`), part of `singular_trap`; `missed[s]`: the nodes of set s that the
+/// first search missed and the second found (`spread`).
 fn figures(
     lat: &edges::Lattice,
     crossings: &[edges::Crossings],
     tongues: &[edges::Tongues],
     depth: usize,
     dips: &[f64; 3],
+    missed: &[usize],
 ) -> Figures {
     let grid = lat.grid;
     let field = |s: usize| march::Field {
@@ -712,9 +718,14 @@ fn figures(
                 *m += d;
             }
         }
+        // Where the first search missed nodes of the set, the second (`spread`) need not
+        // have found them all, and nodes beside no free one are not searched again: as
+        // many again are taken to remain, a cell measure each. A search miss is the same
+        // at every stride, so no level difference shows it.
+        let misses = missed[s] as f64;
         (
             m,
-            shift_error + tongue_share(s) * grid.cell_measure(),
+            shift_error + (tongue_share(s) + misses) * grid.cell_measure(),
             searched(s, set),
             marched.abs() + shift.abs(),
         )

@@ -28,7 +28,8 @@ pub const STARTS_FACTOR: usize = 4;
 
 /// Search again, from their free neighbours' postures, the nodes `searched` at this
 /// level that are reachable, not free and outside the obstacles; update `cells` and
-/// `postures` where a free configuration is found. Returns the searches run.
+/// `postures` where a free configuration is found. Returns the searches run and the
+/// nodes that turned free, in index order.
 pub(super) fn spread<'r>(
     grid: &Grid,
     cells: &mut [Cell],
@@ -36,13 +37,14 @@ pub(super) fn spread<'r>(
     searched: &[bool],
     make_eval: &(dyn Fn() -> PointEval<'r> + Sync),
     seed: u64,
-) -> usize {
+) -> (usize, Vec<usize>) {
     let n = grid.len();
     // Nodes whose free postures have not yet been offered to their neighbours.
     let mut fresh: Vec<bool> = (0..n)
         .map(|i| searched[i] && cells[i].free && !postures[i].is_empty())
         .collect();
     let mut searches = 0;
+    let mut turned = Vec::new();
     for round in 0u64.. {
         let cells_now: &[Cell] = cells;
         let candidates: Vec<(usize, Vec<usize>)> = (0..n)
@@ -83,13 +85,15 @@ pub(super) fn spread<'r>(
                 cells[i] = cell;
                 postures[i] = found;
                 fresh[i] = true;
+                turned.push(i);
             }
         }
         if !fresh.iter().any(|&f| f) {
             break;
         }
     }
-    searches
+    turned.sort_unstable();
+    (searches, turned)
 }
 
 #[cfg(test)]
@@ -133,8 +137,9 @@ mod tests {
         cells[missed].free = false;
         postures[missed].clear();
         let searched = vec![true; grid.len()];
-        let searches = spread(&grid, &mut cells, &mut postures, &searched, &make_eval, 7);
+        let (searches, turned) = spread(&grid, &mut cells, &mut postures, &searched, &make_eval, 7);
         assert!(searches >= 1);
+        assert!(turned.contains(&missed));
         assert!(cells[missed].free, "the missed node is free again");
         let x = grid.centre(missed);
         let mut data = crate::kinematics::Data::new(&robot.chain);
