@@ -18,6 +18,9 @@
 //!   Sampled self-motion sets (r > 1) with no free sample are climbed along, up the
 //!   clearance, from their clearest samples (`climb`). A node passes on to its
 //!   neighbours, as warm starts, each component's first free configuration.
+//! - A node in W0 but not in W_free beside a free one is searched again from that
+//!   neighbour's postures with more random starts, until no node turns free
+//!   (`spread`); each node turned free adds a cell measure to the error of its sets.
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. In each cell an
 //!   obstacle's boundary crosses, the obstacle's volume is measured along lines across
 //!   the cell, exactly along each (`hidden`), and replaces the marched part: the
