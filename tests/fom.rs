@@ -144,6 +144,20 @@ fn obstacles_and_margins_never_grow_w_free() {
     }
 }
 
+/// W0 ignores the obstacles, so its measure and its error are the same with and without
+/// them, also for a 4-joint arm behind the wall, where the second search (`spread`)
+/// finds free nodes the first missed: those misses are W_free's, not W0's.
+#[test]
+fn w0_and_its_error_do_not_depend_on_the_obstacles() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = planar_design(d.path(), &[1.097, 0.742, 0.701, 1.0]);
+    let none = eval_fixed(&robot, &Scene::new(&[], robot.space).unwrap(), 25);
+    let wall = eval_fixed(&robot, &scene(&robot, &["obstacles/wall.yaml"]), 25);
+    let (a, b) = (&none.figures.w0, &wall.figures.w0);
+    assert_eq!((a.value, a.error), (b.value, b.error));
+    assert!(wall.figures.w_free.value < a.value);
+}
+
 /// Turning the whole scene about the base changes no measure beyond grid error (the 3R
 /// has no joint limits, so its workspace is symmetric about the base).
 #[test]

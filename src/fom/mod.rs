@@ -113,7 +113,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 7;
+pub const FIGURES_VERSION: u32 = 8;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -492,9 +492,17 @@ fn level(
             dips.touched[b] = true;
         }
     }
-    // Nodes the first search missed, per set they are now in (`spread`).
-    let missed: Vec<usize> = (0..sets.len())
-        .map(|s| turned.iter().filter(|&&i| lat.member[s][i]).count())
+    // Nodes the first search missed, per set they are now in (`spread`). The spread
+    // changes only free verdicts: W0, the obstacles and the shadows stay as they were.
+    let missed: Vec<usize> = sets
+        .iter()
+        .enumerate()
+        .map(|(s, set)| match set {
+            Set::W0 | Set::Occupied | Set::Shadow(_) => 0,
+            Set::Free | Set::Excluded | Set::Singular | Set::Trap | Set::Behind(_) => {
+                turned.iter().filter(|&&i| lat.member[s][i]).count()
+            }
+        })
         .collect();
     let mut figures = figures(&lat, &crossings, &tongues, depth, &dips.measure, &missed);
     let mut searches = searched + edge_searches;
