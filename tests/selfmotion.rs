@@ -198,6 +198,57 @@ fn sampled_components_are_listed_as_counted() {
     }
 }
 
+/// For r > 1 every converged start is kept: a solution that lands on a component found
+/// before is one more sample of it (`joined`), on the task to the IK tolerance, and the
+/// component's points are its walk and those. More starts never lose a sample the
+/// fewer found (the starts are drawn in the same order).
+#[test]
+fn later_solutions_on_a_known_component_are_kept_as_its_samples() {
+    use redarm::ik::IkOptions;
+    use redarm::task::TaskScratch;
+    let robot = load_robot(&common::repo("designs/planar-4r.yaml"), None).unwrap();
+    let goal = Goal::for_task(&robot, Vector3::new(1.0, 0.5, 0.0), None);
+    let mut s = SearchScratch::new(&robot, &goal);
+    let run = |starts: usize, s: &mut SearchScratch| {
+        let opts = SearchOptions {
+            ik: IkOptions {
+                starts,
+                seed: 3,
+                ..IkOptions::default()
+            },
+            ..SearchOptions::default()
+        };
+        selfmotion::find_components(&robot, &goal, &[], &opts, s)
+    };
+    let (few, many) = (run(4, &mut s), run(40, &mut s));
+    let SelfMotion::Sampled { walks, joined, .. } = &many else {
+        panic!("r = 2 is sampled")
+    };
+    assert_eq!(walks.len(), joined.len());
+    let kept: usize = joined.iter().map(Vec::len).sum();
+    assert!(kept > 0, "40 starts land on components found before");
+    assert_eq!(
+        many.points().count(),
+        walks.iter().map(Vec::len).sum::<usize>() + kept
+    );
+    let mut t = TaskScratch::new(&robot, &goal);
+    for p in joined.iter().flatten() {
+        t.data.forward(&robot.chain, &p.q);
+        let tip = t.data.points.last().unwrap();
+        assert!(
+            (tip - goal.position).norm() < 1e-7,
+            "a joined sample is on the task"
+        );
+        assert!(p.sigma_min.is_finite() && p.sigma_min >= 0.0);
+    }
+    for p in few.points() {
+        assert!(
+            many.points().any(|m| m.q == p.q),
+            "a sample of the shorter search is lost"
+        );
+    }
+}
+
 /// Random reachable poses of the reference Panda (r = 1 under a full pose): the
 /// complete search (joint 7 held at a sweep of values, the other six in closed form as
 /// a spherical shoulder) finds every component that the tracer finds from an exhaustive

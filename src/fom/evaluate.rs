@@ -159,9 +159,10 @@ impl<'a> PointEval<'a> {
         match &sm {
             SelfMotion::Isolated(p) => p.iter().for_each(|p| component(&mut std::iter::once(p))),
             SelfMotion::Curves(c) => c.iter().for_each(|c| component(&mut c.points.iter())),
-            SelfMotion::Sampled { walks, .. } => {
-                walks.iter().for_each(|w| component(&mut w.iter()))
-            }
+            SelfMotion::Sampled { walks, joined, .. } => walks
+                .iter()
+                .zip(joined)
+                .for_each(|(w, j)| component(&mut w.iter().chain(j))),
         }
         // Nothing free among the samples: look for a free window between a curve's
         // samples (`window`), or climb a sampled component's clearance from its
@@ -183,8 +184,10 @@ impl<'a> PointEval<'a> {
                             s,
                         )
                     }
-                    SelfMotion::Sampled { walks, .. } => {
-                        climb::climb_free(robot, scene, &self.goal, &walks[k], &self.climb, s)
+                    SelfMotion::Sampled { walks, joined, .. } => {
+                        let samples: Vec<TracePoint> =
+                            walks[k].iter().chain(&joined[k]).cloned().collect();
+                        climb::climb_free(robot, scene, &self.goal, &samples, &self.climb, s)
                     }
                 };
                 if let Some(p) = hit {

@@ -2,7 +2,8 @@
 //! within limits with f(q) = x (SPEC "Self-motion"). With r = 1 it is a union of closed
 //! curves, or arcs cut by joint limits: [`find_components`] finds them by multi-start IK
 //! and traces each by continuation ([`trace`]). With r > 1 it is sampled by random walks
-//! in the null space ([`sample`]). The planar 3R has a closed form ([`planar3r`]) used to
+//! in the null space ([`sample`]), and by every later start's solution that lands on a
+//! component found before. The planar 3R has a closed form ([`planar3r`]) used to
 //! cross-check both.
 //!
 //! Joint-space lengths and steps are Euclidean in q (radians and metres); revolute
@@ -33,10 +34,13 @@ pub enum SelfMotion {
     /// r = 1: one traced curve per component.
     Curves(Vec<Trace>),
     /// r > 1: each component represented by its IK solution and sampled by a random
-    /// walk from it (`walks[k]` belongs to `representatives[k]`).
+    /// walk from it (`walks[k]` belongs to `representatives[k]`); `joined[k]`: the
+    /// solutions of later starts that landed on that component, often far from its walk
+    /// (which covers a patch of the manifold round where it began).
     Sampled {
         representatives: Vec<IkSolution>,
         walks: Vec<Vec<TracePoint>>,
+        joined: Vec<Vec<TracePoint>>,
     },
 }
 
@@ -58,12 +62,14 @@ impl SelfMotion {
     }
 
     /// Every configuration found: the isolated solutions, the traced points, or the
-    /// samples.
+    /// samples (the walks, then the joined solutions).
     pub fn points(&self) -> Box<dyn Iterator<Item = &TracePoint> + '_> {
         match self {
             SelfMotion::Isolated(p) => Box::new(p.iter()),
             SelfMotion::Curves(c) => Box::new(c.iter().flat_map(|c| c.points.iter())),
-            SelfMotion::Sampled { walks, .. } => Box::new(walks.iter().flatten()),
+            SelfMotion::Sampled { walks, joined, .. } => {
+                Box::new(walks.iter().flatten().chain(joined.iter().flatten()))
+            }
         }
     }
 
@@ -168,8 +174,8 @@ pub fn find_components(
 /// belongs to it, any other is traced. r > 1: each new component is sampled at once by
 /// a random walk from its solution; a later solution within `opts.trace.same_component`
 /// of a walk's sample belongs to that component, one joined to a component's solution
-/// by a straight joint-space path projected onto the self-motion set too, any other is
-/// a new component.
+/// by a straight joint-space path projected onto the self-motion set too (and is kept
+/// in `joined`, one more sample of it), any other is a new component.
 pub fn search(
     robot: &Robot,
     goal: &Goal,
@@ -217,6 +223,8 @@ pub fn search(
     let mut curves: Vec<Trace> = Vec::new();
     // r > 1: each component's random walk, made when its representative is found.
     let mut walks: Vec<Vec<TracePoint>> = Vec::new();
+    // r > 1: the solutions of later starts that landed on each component.
+    let mut joined: Vec<Vec<TracePoint>> = Vec::new();
     // Starts that found each component, and the start that found the last new one.
     let mut hits: Vec<usize> = Vec::new();
     let mut last_new: usize = 0;
@@ -263,7 +271,12 @@ pub fn search(
                 }),
         };
         match known {
-            Some(i) => hits[i] += 1,
+            Some(i) => {
+                hits[i] += 1;
+                if r > 1 {
+                    joined[i].push(sample::point(robot, goal, &sol.q, &mut s.trace));
+                }
+            }
             None => {
                 hits.push(1);
                 last_new = k + 1;
@@ -275,6 +288,7 @@ pub fn search(
                         ..opts.sample.clone()
                     };
                     walks.push(sample(robot, goal, &sol.q, &o, &opts.trace, &mut s.trace));
+                    joined.push(Vec::new());
                     solutions.push(sol);
                 }
             }
@@ -292,6 +306,7 @@ pub fn search(
         _ => SelfMotion::Sampled {
             representatives: solutions,
             walks,
+            joined,
         },
     };
     (motion, report)

@@ -97,6 +97,19 @@ pub fn sample(
     out
 }
 
+/// The configuration `q` (on the task; `s` is scratch) as a sample with its singularity
+/// measures, off any walk (`arc` 0).
+pub(super) fn point(robot: &Robot, goal: &Goal, q: &[f64], s: &mut TaskScratch) -> TracePoint {
+    s.linearise(robot, goal, q);
+    let (sigma_min, manipulability) = measures(s);
+    TracePoint {
+        q: q.to_vec(),
+        arc: 0.0,
+        sigma_min,
+        manipulability,
+    }
+}
+
 /// (sigma_min, manipulability) at the last linearise: in closed form for two task rows,
 /// by the SVD otherwise.
 fn measures(s: &mut TaskScratch) -> (f64, f64) {
