@@ -165,7 +165,8 @@ fn panda_self_motion_stays_on_the_goal() {
 }
 
 /// For r > 1 the output lists exactly the components it counts: one random walk per
-/// component, each from its own IK solution, in text and JSON.
+/// component, each from its own IK solution, with the later solutions that landed on
+/// it, in text and JSON.
 #[test]
 fn sampled_components_are_listed_as_counted() {
     let out = common::redarm_cmd()
@@ -189,13 +190,24 @@ fn sampled_components_are_listed_as_counted() {
     let listed = v["self_motion"].as_array().unwrap();
     assert!(!listed.is_empty());
     assert_eq!(v["components"].as_u64().unwrap() as usize, listed.len());
+    let mut joined = 0;
     for c in listed {
         assert_eq!(c["sampled"], true);
         assert!(
             c["walk_length"].as_f64().unwrap() > 0.0,
             "each walk moves along its component"
         );
+        // The samples are the walk's and the later starts' that landed on it.
+        let points = c["points"].as_u64().unwrap() as usize;
+        assert_eq!(c["q"].as_array().unwrap().len(), points);
+        let j = c["joined"].as_u64().unwrap() as usize;
+        assert!(points > j, "a walk has samples of its own");
+        joined += j;
     }
+    assert!(
+        joined > 0,
+        "the default starts land on components found before"
+    );
 }
 
 /// For r > 1 every converged start is kept: a solution that lands on a component found

@@ -127,14 +127,18 @@ pub fn run(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
                 d
             })
             .collect(),
-        // One entry per component counted: the random walk from its IK solution.
-        SelfMotion::Sampled { walks, .. } => walks
+        // One entry per component counted: the random walk from its IK solution, then
+        // the later starts' solutions that landed on it (as the figures of merit see it).
+        SelfMotion::Sampled { walks, joined, .. } => walks
             .iter()
-            .map(|w| {
-                let mut d = summarise(w);
+            .zip(joined)
+            .map(|(w, j)| {
+                let samples: Vec<TracePoint> = w.iter().chain(j).cloned().collect();
+                let mut d = summarise(&samples);
                 d["sampled"] = json!(true);
                 d["walk_length"] = json!(w.last().map_or(0.0, |p| p.arc));
-                d["q"] = json!(w.iter().map(|p| p.q.clone()).collect::<Vec<_>>());
+                d["joined"] = json!(j.len());
+                d["q"] = json!(samples.iter().map(|p| p.q.clone()).collect::<Vec<_>>());
                 d
             })
             .collect(),
