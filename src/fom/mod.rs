@@ -492,16 +492,14 @@ fn level(
             dips.touched[b] = true;
         }
     }
-    // Nodes the first search missed, per set they are now in (`spread`). The spread
-    // changes only free verdicts: W0, the obstacles and the shadows stay as they were.
+    // Nodes the first search missed, per set they are now in (`spread`), for the sets
+    // a free verdict moves.
     let missed: Vec<usize> = sets
         .iter()
         .enumerate()
-        .map(|(s, set)| match set {
-            Set::W0 | Set::Occupied | Set::Shadow(_) => 0,
-            Set::Free | Set::Excluded | Set::Singular | Set::Trap | Set::Behind(_) => {
-                turned.iter().filter(|&&i| lat.member[s][i]).count()
-            }
+        .map(|(s, set)| {
+            let moved = |&&i: &&usize| set.follows_free() && lat.member[s][i];
+            turned.iter().filter(moved).count()
         })
         .collect();
     let mut figures = figures(&lat, &crossings, &tongues, depth, &dips.measure, &missed);

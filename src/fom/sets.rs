@@ -46,6 +46,16 @@ impl Set {
         !matches!(self, Set::Shadow(_))
     }
 
+    /// Whether membership can change with a node's free verdict alone (reachability,
+    /// the obstacles and the shadows held): the sets a search miss of a free
+    /// configuration moves (`spread`).
+    pub fn follows_free(self) -> bool {
+        match self {
+            Set::W0 | Set::Occupied | Set::Shadow(_) => false,
+            Set::Free | Set::Excluded | Set::Singular | Set::Trap | Set::Behind(_) => true,
+        }
+    }
+
     /// The obstacle whose shadow the set involves.
     pub fn obstacle(self) -> Option<usize> {
         match self {

@@ -46,14 +46,10 @@ pub fn sample(
     let mut dir = vec![0.0; n];
     let mut out = Vec::with_capacity(opts.samples);
     let mut arc = 0.0;
-    s.linearise(robot, goal, &q);
-    let (mut sigma, mut manip) = measures(s);
-    out.push(TracePoint {
-        q: q.clone(),
-        arc,
-        sigma_min: sigma,
-        manipulability: manip,
-    });
+    // The walk's first sample leaves `s` linearised at q0.
+    let first = point(robot, goal, q0, s);
+    let (mut sigma, mut manip) = (first.sigma_min, first.manipulability);
+    out.push(first);
     while out.len() < opts.samples {
         // A random direction in the null space at q (`scaled` is linearised there):
         // a random vector of the joint cube projected onto it, or, near a singularity,
@@ -97,8 +93,8 @@ pub fn sample(
     out
 }
 
-/// The configuration `q` (on the task; `s` is scratch) as a sample with its singularity
-/// measures, off any walk (`arc` 0).
+/// The configuration `q` (on the task) as a sample with its singularity measures, `arc`
+/// 0; `s` is left linearised at q.
 pub(super) fn point(robot: &Robot, goal: &Goal, q: &[f64], s: &mut TaskScratch) -> TracePoint {
     s.linearise(robot, goal, q);
     let (sigma_min, manipulability) = measures(s);
