@@ -629,3 +629,45 @@ fn singular_trap_is_larger_for_the_ur5_than_for_the_panda() {
     // The best of the UR5's postures escapes: singular_interior alone would miss the trap.
     assert!(ur5.singular_interior.value < 0.1 * ur5.singular_trap.value);
 }
+
+/// A strip of W_free narrower than a cell between an inner hole of W0 and an obstacle's
+/// near face, with no node in it: the arm of design 121 of the shipped study at 200
+/// designs (l1 0.645, l2 1.204 and a prismatic third joint of 0.775 m stroke) behind the
+/// shipped wall, whose hole ends about 0.17 m before the wall at the lattice's 0.31 m
+/// spacing. Probing the edges from the hole to the wall finds it: at 25 nodes W_free is
+/// within 0.05 m^2 of the 97-node value (it was 0.247 below it, counted excluded), and
+/// W_free's and excluded's estimates hold.
+#[test]
+fn a_free_strip_between_a_hole_and_an_obstacle_is_found() {
+    let d = tempfile::tempdir().unwrap();
+    let path = d.path().join("arm.yaml");
+    std::fs::write(
+        &path,
+        "name: rrp\nplanar:\n  joints:\n    - { name: j1, length: 0.644523811340332 }\n    - { name: j2, length: 1.2039892196655273 }\n    - { name: j3, type: prismatic, length: 0.7750901222229003, limits: { lower: 0.0, upper: 0.7750901222229003 } }\n",
+    )
+    .unwrap();
+    let robot = load_robot(&path, None).unwrap();
+    let wall = scene(&robot, &["obstacles/wall.yaml"]);
+    let coarse = eval_fixed(&robot, &wall, 25);
+    let fine = eval_fixed(&robot, &wall, 97);
+    let (c, f) = (&coarse.figures, &fine.figures);
+    assert!(
+        (c.w_free.value - f.w_free.value).abs() <= 0.05,
+        "W_free {} at 25 nodes, {} at 97",
+        c.w_free.value,
+        f.w_free.value
+    );
+    for (name, a, b) in [
+        ("W_free", c.w_free, f.w_free),
+        ("excluded", c.excluded, f.excluded),
+    ] {
+        assert!(
+            (a.value - b.value).abs() + b.error <= a.error,
+            "{name}: {} +- {} at 25 nodes, {} +- {} at 97",
+            a.value,
+            a.error,
+            b.value,
+            b.error
+        );
+    }
+}

@@ -11,8 +11,12 @@
 //! In the plane, an edge whose nodes agree on W_free but which lies in a cell where
 //! W_free changes is probed at its quarter points: a tongue of the set (or of its
 //! complement) can cross it between two nodes that agree, as where the arm reaching
-//! behind an obstacle finds a narrow band of free positions (`Tongues`). Where a probe
-//! differs from the ends, both crossings are bisected.
+//! behind an obstacle finds a narrow band of free positions (`Tongues`). So is the
+//! stretch outside the obstacle of an edge from a node inside one to a node outside
+//! W_free (`gap`): a strip of W_free can run along the obstacle's face there, with no
+//! node in it (along the back face near a corner the arm reaches round; between the
+//! near face and an inner hole of W0). Where a probe differs from the ends, both
+//! crossings are bisected.
 //!
 //! Edges are the lattice's axis edges, and in space also the face and body diagonals
 //! of the Kuhn split of each cube into six tetrahedra (all in the + direction, so
@@ -162,6 +166,51 @@ fn probed(lat: &Lattice, a: usize, b: usize, o: [usize; 3]) -> bool {
     })
 }
 
+/// The stretch of the planar edge a -> b, in units of 2^-FINEST, that lies outside the
+/// obstacles and within W0 when neither node is in W_free and one is inside an obstacle
+/// (the other not): a strip of W_free can run there, between an obstacle's face and
+/// W0's boundary or the excluded region (the arm reaching round an obstacle's corner,
+/// close along its back face; the gap between an obstacle's near face and an inner hole
+/// of W0), with no node in it and no crossing of W_free to show it. The face is found
+/// from the geometry; W0's boundary is the edge's crossing of W0 (`w0`, from the first
+/// pass). None when the stretch is empty or the edge is not such.
+fn gap(lat: &Lattice, a: usize, b: usize, w0: Option<f64>) -> Option<(u64, u64)> {
+    let (ca, cb) = (&lat.cells[a], &lat.cells[b]);
+    if ca.free || cb.free || ca.occupied == cb.occupied || !(ca.reachable || cb.reachable) {
+        return None;
+    }
+    if !(lat.searched[a] || lat.searched[b]) {
+        return None;
+    }
+    let (xa, xb) = (lat.grid.centre(a), lat.grid.centre(b));
+    // The face: the last point on a's side of the obstacle, to 2^-FINEST.
+    let (mut lo, mut hi) = (0u64, 1u64 << FINEST);
+    for _ in 0..FINEST {
+        let mid = (lo + hi) / 2;
+        let x = xa + (mid as f64 / (1u64 << FINEST) as f64) * (xb - xa);
+        if lat.scene.contains_any(&x) == ca.occupied {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let face = hi;
+    let (mut from, mut to) = if ca.occupied {
+        (face, 1u64 << FINEST)
+    } else {
+        (0, face)
+    };
+    if ca.reachable != cb.reachable {
+        let t = (w0? * (1u64 << FINEST) as f64) as u64;
+        if ca.reachable {
+            to = to.min(t);
+        } else {
+            from = from.max(t);
+        }
+    }
+    (to > from + 4).then_some((from, to))
+}
+
 /// Every edge a -> b (offset o) of the lattice for which `f(a, b, o)` is Some, with its
 /// key, in key order.
 fn edge_keys<T: Send>(
@@ -221,22 +270,30 @@ pub(super) fn crossings<'r>(
             out[s].insert(key, t);
         }
     }
-    // Tongues: planar lattices with obstacles (without, W_free is W0).
-    let probes: Vec<usize> = if grid.dims() == 2 && !lat.scene.is_empty() {
-        edge_keys(grid, |a, b, o| probed(lat, a, b, o).then_some(()))
-            .into_iter()
-            .map(|(key, ())| key)
-            .collect()
+    // Tongues: planar lattices with obstacles (without, W_free is W0). An edge whose
+    // nodes agree is probed at its quarter points, one beside an obstacle at the
+    // quarter points of its stretch outside it (`gap`).
+    let n_off = offsets(grid).len();
+    let w0 = lat.sets.iter().position(|&x| x == Set::W0).unwrap();
+    let probes: Vec<(usize, [u64; 3])> = if grid.dims() == 2 && !lat.scene.is_empty() {
+        edge_keys(grid, |a, b, o| {
+            if probed(lat, a, b, o) {
+                return Some(PROBES);
+            }
+            let key = a * n_off + offset_index(grid, o);
+            let (from, to) = gap(lat, a, b, out[w0].get(&key).copied())?;
+            Some([1, 2, 3].map(|k| from + k * (to - from) / 4))
+        })
     } else {
         Vec::new()
     };
     type TongueResult = (usize, Vec<(usize, (f64, f64))>, usize);
     let found: Vec<TongueResult> = probes
         .par_iter()
-        .map_init(make_eval, |eval, &key| {
+        .map_init(make_eval, |eval, &(key, at)| {
             let seed = stream_seed(seed, (2 * grid.len() + key) as u64);
             let mut edge = Edge::new(lat, key, seed);
-            let t = edge.tongues(eval, depth);
+            let t = edge.tongues(eval, depth, at);
             (key, t, edge.memo.len())
         })
         .collect();
@@ -302,9 +359,15 @@ impl<'a, 'b> Edge<'a, 'b> {
     }
 
     /// The tongues of W_free and of each reach-behind set on this edge, whose nodes
-    /// agree on them: (set, (t1, t2)) where a quarter point differs from the ends, each
-    /// crossing bisected `depth` times between that probe and the next one that agrees.
-    fn tongues(&mut self, eval: &mut PointEval, depth: usize) -> Vec<(usize, (f64, f64))> {
+    /// agree on them: (set, (t1, t2)) where a probe (`probes`, increasing, in units of
+    /// 2^-FINEST) differs from the ends, each crossing bisected `depth` times between
+    /// that probe and the next one (or node) that agrees.
+    fn tongues(
+        &mut self,
+        eval: &mut PointEval,
+        depth: usize,
+        probes: [u64; 3],
+    ) -> Vec<(usize, (f64, f64))> {
         let lat = self.lat;
         let mut out = Vec::new();
         for (s, &set) in lat.sets.iter().enumerate() {
@@ -312,12 +375,12 @@ impl<'a, 'b> Edge<'a, 'b> {
                 continue;
             }
             let (ba, bb) = (lat.bits(self.a, set), lat.bits(self.b, set));
-            if ba != bb {
+            if set.holds(&ba) != set.holds(&bb) {
                 continue;
             }
             let start = set.holds(&ba);
             let mut flipped = Vec::new();
-            for p in PROBES {
+            for p in probes {
                 if set.holds(&self.bits_at(eval, set, p, &ba, &bb, true)) != start {
                     flipped.push(p);
                 }
@@ -325,8 +388,8 @@ impl<'a, 'b> Edge<'a, 'b> {
             let (Some(&first), Some(&last)) = (flipped.first(), flipped.last()) else {
                 continue;
             };
-            let before = PROBES.iter().copied().filter(|&p| p < first).max();
-            let after = PROBES.iter().copied().filter(|&p| p > last).min();
+            let before = probes.iter().copied().filter(|&p| p < first).max();
+            let after = probes.iter().copied().filter(|&p| p > last).min();
             let t1 = self.bracket(
                 eval,
                 set,

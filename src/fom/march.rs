@@ -17,8 +17,10 @@ pub(super) struct Field<'a> {
     pub grid: &'a Grid,
     pub member: &'a [bool],
     pub crossings: &'a Crossings,
-    /// Tongues on edges whose nodes agree (planar lattices; used at stride 1 only: a
-    /// coarse level does not see them, so the error estimate compares with and without).
+    /// Tongues on edges whose nodes agree (planar lattices). A coarse edge (`stride` >
+    /// 1) has the tongue of the one fine edge along it that has one, when its nodes all
+    /// agree: each level sees the same tongues along its edges, and the level difference
+    /// is that of interpolating them across its cells.
     pub tongues: Option<&'a Tongues>,
 }
 
@@ -89,7 +91,7 @@ impl Field<'_> {
                 if self.member[a] != self.member[b] {
                     let t = self.t(a, oi, stride);
                     out.push(xa + t * (xb - xa));
-                } else if let Some(&(t1, t2)) = self.tongue(a, oi, stride) {
+                } else if let Some((t1, t2)) = self.tongue(a, oi, stride) {
                     out.push(xa + t1 * (xb - xa));
                     out.push(xa + t2 * (xb - xa));
                 }
@@ -107,12 +109,34 @@ impl Field<'_> {
         }
     }
 
-    /// The tongue on the edge from `a` along offset `oi`, at stride 1.
-    fn tongue(&self, a: usize, oi: usize, stride: usize) -> Option<&(f64, f64)> {
-        if stride != 1 {
-            return None;
+    /// The tongue on the edge from `a` along offset `oi`, `stride` fine edges long, in
+    /// that edge's parameter: the one fine edge along it with a tongue, if its nodes all
+    /// agree with `a` and no other fine edge has one.
+    fn tongue(&self, a: usize, oi: usize, stride: usize) -> Option<(f64, f64)> {
+        let tongues = self.tongues?;
+        let n_off = offsets(self.grid).len();
+        if stride == 1 {
+            return tongues.get(&(a * n_off + oi)).copied();
         }
-        self.tongues?.get(&(a * offsets(self.grid).len() + oi))
+        let o = offsets(self.grid)[oi];
+        let mut found = None;
+        for k in 0..=stride {
+            let i = step(self.grid, a, o, k).expect("a coarse edge's node");
+            if self.member[i] != self.member[a] {
+                return None;
+            }
+            if k == stride {
+                break;
+            }
+            if let Some(&(t1, t2)) = tongues.get(&(i * n_off + oi)) {
+                if found.is_some() {
+                    return None;
+                }
+                let s = stride as f64;
+                found = Some(((k as f64 + t1) / s, (k as f64 + t2) / s));
+            }
+        }
+        found
     }
 
     /// Fraction of the square with lower corner `a` inside the set: the polygon through
@@ -160,7 +184,7 @@ impl Field<'_> {
                     P[k][0] + s * (P[k1][0] - P[k][0]),
                     P[k][1] + s * (P[k1][1] - P[k][1]),
                 ]);
-            } else if let Some(&(t1, t2)) = tongue(k) {
+            } else if let Some((t1, t2)) = tongue(k) {
                 let rev = edges[k].2;
                 let (s1, s2) = if rev { (1.0 - t2, 1.0 - t1) } else { (t1, t2) };
                 for s in [s1, s2] {

@@ -12,7 +12,12 @@
 //!   set, the crossing is found by bisection (the self-motion search, warm-started, where
 //!   it decides; geometry alone where it does). Measures integrate the piecewise-linear
 //!   boundary through the crossings (`march`: marching squares, Kuhn tetrahedra), so
-//!   they are continuous in the design and their error falls as h^2.
+//!   they are continuous in the design and their error falls as h^2. In the plane a
+//!   band of W_free narrower than a cell (a tongue) is sought on edges whose nodes
+//!   agree: inside a cell where W_free changes, across the excluded region, and along
+//!   an obstacle's face beside a node inside it (a strip between the face and W0's
+//!   inner hole or the excluded region); each stride of the error estimate sees the
+//!   tongues along its edges.
 //! - Self-motion curves are sampled every 0.3 rad or less; where no sample is free, the
 //!   stretches between samples are searched for a narrow free window (`window`).
 //!   Sampled self-motion sets (r > 1) with no free sample are climbed along, up the
@@ -113,7 +118,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 9;
+pub const FIGURES_VERSION: u32 = 10;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -706,13 +711,36 @@ fn figures(
             .count()
             + 2 * tongues[s].len()
     };
-    // A tongue's extent across its edge is not measured: half a cell each way, times its
-    // measured width along the edge, is the error taken for it (cell measures).
-    let tongue_share = |s: usize| tongues[s].values().map(|(a, b)| 0.5 * (b - a)).sum::<f64>();
+    // A tongue's extent across its edge is not measured: on each side of the edge whose
+    // cell has no tongue on the parallel edge across it (which the marching would join
+    // it to), a quarter of a cell that way times its measured width along the edge is
+    // the error taken for it (cell measures; tongues are planar).
+    let tongue_share = |s: usize| {
+        let has = |i: Option<usize>, oi: usize| {
+            i.is_some_and(|i| tongues[s].contains_key(&(i * n_off + oi)))
+        };
+        tongues[s]
+            .iter()
+            .map(|(&key, &(t1, t2))| {
+                let (i, oi) = (key / n_off, key % n_off);
+                let c = grid.coords(i);
+                let axis = 1 - oi;
+                let up = edges::step(grid, i, edges::offsets(grid)[axis], 1);
+                let down = (c[axis] > 0).then(|| {
+                    let mut d = c;
+                    d[axis] -= 1;
+                    grid.index(d[0], d[1], 0)
+                });
+                let open = [up, down].iter().filter(|&&j| !has(j, oi)).count();
+                0.25 * open as f64 * (t2 - t1)
+            })
+            .sum::<f64>()
+    };
     // A set's measure at strides 1, 2 and 4 (with the obstacle part from the geometry),
-    // its shift's error, its crossings placed by the search, and the size of the terms
+    // its errors that no level difference shows (the geometry's shift, then tongues and
+    // search misses), its crossings placed by the search, and the size of the terms
     // summed (for the rounding floor).
-    let levels = |set: Set| -> ([f64; 3], f64, usize, f64) {
+    let levels = |set: Set| -> ([f64; 3], [f64; 2], usize, f64) {
         let s = index(set);
         let f = field(s);
         let (shift, shift_error) = hidden_shift(set, 0);
@@ -734,7 +762,10 @@ fn figures(
         let misses = missed[s] as f64;
         (
             m,
-            shift_error + (tongue_share(s) + misses) * grid.cell_measure(),
+            [
+                shift_error,
+                (tongue_share(s) + misses) * grid.cell_measure(),
+            ],
             searched(s, set),
             marched.abs() + shift.abs(),
         )
@@ -748,9 +779,17 @@ fn figures(
             // excluded.
             let parts = [Set::W0, Set::Free, Set::Occupied].map(levels);
             let [w0, free, occupied] = &parts;
+            // The geometry's shift moves a cell's obstacle part between `occupied` and
+            // the rest of its W0 part, W_free taking its share: the same error enters
+            // both with opposite signs, and excluded keeps only the rest's share of it
+            // (occupied's error less W_free's, `hidden_shift`). Tongues and misses move
+            // between W_free and excluded.
             (
                 [0, 1, 2].map(|k| w0.0[k] - free.0[k] - occupied.0[k]),
-                free.1 + occupied.1,
+                [
+                    (occupied.1[0] - free.1[0]).max(0.0),
+                    free.1[1] + occupied.1[1],
+                ],
                 parts.iter().map(|p| p.2).sum(),
                 parts.iter().map(|p| p.3).sum(),
             )
@@ -762,7 +801,8 @@ fn figures(
             value: fine.max(0.0),
             error: ERROR_FACTOR * (fine - coarse).abs().max(0.25 * (coarse - coarsest).abs())
                 + bisection_share(n) * grid.cell_measure()
-                + shift_error
+                + shift_error[0]
+                + shift_error[1]
                 // A measure sums a term per cell, and the shift is a difference: their
                 // rounding is far below 1e-12 of the terms, the floor of the estimate
                 // (an exact measure's error is not 0; a zero measure's is).
