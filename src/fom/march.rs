@@ -17,10 +17,10 @@ pub(super) struct Field<'a> {
     pub grid: &'a Grid,
     pub member: &'a [bool],
     pub crossings: &'a Crossings,
-    /// Tongues on edges whose nodes agree (planar lattices). A coarse edge (`stride` >
-    /// 1) has the tongue of the one fine edge along it that has one, when its nodes all
-    /// agree: each level sees the same tongues along its edges, and the level difference
-    /// is that of interpolating them across its cells.
+    /// Tongues on edges whose nodes agree (planar lattices). A coarse edge (a `stride`
+    /// above 1) has the tongue of the one fine edge along it that has one, when its
+    /// nodes all agree: each level sees the same tongues along its edges, and the level
+    /// difference is that of interpolating them across its cells.
     pub tongues: Option<&'a Tongues>,
 }
 
