@@ -311,3 +311,79 @@ fn tet_volume(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> f64 {
         .abs()
         / 6.0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Space;
+
+    /// A 5 x 5 planar lattice of unit spacing.
+    fn grid() -> Grid {
+        Grid {
+            space: Space::Planar,
+            resolution: 5,
+            lower: nalgebra::Vector3::zeros(),
+            cell: 1.0,
+        }
+    }
+
+    /// A strip of the set between x = 1.2 and 1.6 with no node in it, as tongues on the
+    /// x edges from node (1, y): every stride measures it whole (0.4 x 4), since each
+    /// coarse edge takes the tongue of the fine edge along it.
+    #[test]
+    fn a_strip_of_tongues_is_measured_alike_at_every_stride() {
+        let g = grid();
+        let member = vec![false; g.len()];
+        let crossings = Crossings::new();
+        let n_off = offsets(&g).len();
+        let tongues: Tongues = (0..5)
+            .map(|y| (g.index(1, y, 0) * n_off, (0.2, 0.6)))
+            .collect();
+        let f = Field {
+            grid: &g,
+            member: &member,
+            crossings: &crossings,
+            tongues: Some(&tongues),
+        };
+        for stride in [1, 2, 4] {
+            assert!(
+                (f.measure(stride) - 1.6).abs() < 1e-12,
+                "stride {stride}: {}",
+                f.measure(stride)
+            );
+        }
+        // The coarse edge from node (0, 0) two fine edges long: the tongue of its second.
+        let (t1, t2) = f.tongue(0, 0, 2).unwrap();
+        assert!((t1 - 0.6).abs() < 1e-15 && (t2 - 0.8).abs() < 1e-15);
+        assert_eq!(f.tongue(g.index(2, 0, 0), 0, 2), None);
+    }
+
+    /// A coarse edge takes no tongue when a node along it differs (the set crosses the
+    /// edge at the node instead) or when two fine edges along it have one.
+    #[test]
+    fn a_coarse_edge_takes_one_tongue_or_none() {
+        let g = grid();
+        let n_off = offsets(&g).len();
+        let crossings = Crossings::new();
+        let mut member = vec![false; g.len()];
+        let one: Tongues = [(g.index(1, 0, 0) * n_off, (0.2, 0.6))].into();
+        member[g.index(1, 0, 0)] = true;
+        let f = Field {
+            grid: &g,
+            member: &member,
+            crossings: &crossings,
+            tongues: Some(&one),
+        };
+        assert_eq!(f.tongue(0, 0, 2), None);
+        let member = vec![false; g.len()];
+        let two: Tongues = [(0, (0.1, 0.3)), (g.index(1, 0, 0) * n_off, (0.2, 0.6))].into();
+        let f = Field {
+            grid: &g,
+            member: &member,
+            crossings: &crossings,
+            tongues: Some(&two),
+        };
+        assert_eq!(f.tongue(0, 0, 2), None);
+        assert_eq!(f.tongue(0, 0, 1), Some((0.1, 0.3)));
+    }
+}
