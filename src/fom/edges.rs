@@ -172,7 +172,7 @@ fn probed(lat: &Lattice, a: usize, b: usize, o: [usize; 3]) -> bool {
 /// W0's boundary or the excluded region (the arm reaching round an obstacle's corner,
 /// close along its back face; the gap between an obstacle's near face and an inner hole
 /// of W0), with no node in it and no crossing of W_free to show it. The face is found
-/// from the geometry; W0's boundary is the edge's crossing of W0 (`w0`, from the first
+/// from the geometry (`Scene::ray_interval`); W0's boundary is the edge's crossing of W0 (`w0`, from the first
 /// pass). None when the stretch is empty or the edge is not such.
 fn gap(lat: &Lattice, a: usize, b: usize, w0: Option<f64>) -> Option<(u64, u64)> {
     let (ca, cb) = (&lat.cells[a], &lat.cells[b]);
@@ -182,26 +182,23 @@ fn gap(lat: &Lattice, a: usize, b: usize, w0: Option<f64>) -> Option<(u64, u64)>
     if !(lat.searched[a] || lat.searched[b]) {
         return None;
     }
-    let (xa, xb) = (lat.grid.centre(a), lat.grid.centre(b));
-    // The face: the last point on a's side of the obstacle, to 2^-FINEST.
-    let (mut lo, mut hi) = (0u64, 1u64 << FINEST);
-    for _ in 0..FINEST {
-        let mid = (lo + hi) / 2;
-        let x = xa + (mid as f64 / (1u64 << FINEST) as f64) * (xb - xa);
-        if lat.scene.contains_any(&x) == ca.occupied {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let face = hi;
+    // The face: where the edge, followed from the node inside, leaves the obstacles
+    // that node is in (exactly, along the ray).
+    let (inside, outside) = if ca.occupied { (a, b) } else { (b, a) };
+    let (x, y) = (lat.grid.centre(inside), lat.grid.centre(outside));
+    let (dir, length) = ((y - x).normalize(), (y - x).norm());
+    let exit = (0..lat.scene.len())
+        .filter(|&k| lat.scene.contains(k, &x))
+        .filter_map(|k| lat.scene.ray_interval(k, &x, &dir))
+        .fold(0.0f64, |e, (_, exit)| e.max(exit));
+    let units = |t: f64| (t.clamp(0.0, 1.0) * (1u64 << FINEST) as f64) as u64;
     let (mut from, mut to) = if ca.occupied {
-        (face, 1u64 << FINEST)
+        (units(exit / length), 1u64 << FINEST)
     } else {
-        (0, face)
+        (0, units(1.0 - exit / length))
     };
     if ca.reachable != cb.reachable {
-        let t = (w0? * (1u64 << FINEST) as f64) as u64;
+        let t = units(w0?);
         if ca.reachable {
             to = to.min(t);
         } else {
