@@ -45,6 +45,12 @@ pub(super) struct HiddenCell {
 /// spacings wide, as `march` measures at that stride) whose obstacle part is measured
 /// from the geometry (module docs).
 pub(super) fn cells(lat: &Lattice, stride: usize) -> Vec<HiddenCell> {
+    cells_from(lat, stride, 0)
+}
+
+/// As [`cells`], on the sub-lattice starting at node `origin` (a bit per axis, as
+/// `march::Field::measure_from`).
+pub(super) fn cells_from(lat: &Lattice, stride: usize, origin: usize) -> Vec<HiddenCell> {
     let grid = lat.grid;
     let scene = lat.scene;
     if scene.is_empty() {
@@ -52,12 +58,15 @@ pub(super) fn cells(lat: &Lattice, stride: usize) -> Vec<HiddenCell> {
     }
     let dims = grid.dims();
     let h = grid.cell * stride as f64;
-    // The last node index used per axis (as in `march`).
-    let last = (grid.resolution - 1) / stride * stride;
+    // The first and last node index used per axis (as in `march`).
+    let first = |d: usize| (origin >> d) & 1;
+    let last = |d: usize| first(d) + (grid.resolution - 1 - first(d)) / stride * stride;
     let mut out = Vec::new();
     for a in 0..grid.len() {
         let c = grid.coords(a);
-        if c[..dims].iter().any(|&v| v % stride != 0 || v >= last) {
+        if (0..dims).any(|d| {
+            c[d] < first(d) || !(c[d] - first(d)).is_multiple_of(stride) || c[d] >= last(d)
+        }) {
             continue;
         }
         let Some((corners, count)) = grid.corners_at_stride(a, stride) else {

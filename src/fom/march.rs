@@ -45,24 +45,35 @@ impl Field<'_> {
 
     /// The measure of the set (m^2 or m^3), from nodes `stride` apart.
     pub fn measure(&self, stride: usize) -> f64 {
+        self.measure_from(stride, 0)
+    }
+
+    /// The measure of the set from the sub-lattice of every `stride`-th node starting
+    /// at node index `origin` on each axis (a bit per axis: `origin >> d & 1`, so
+    /// origins 0 to 2^dims - 1 at stride 2 are the lattice's 2^dims sub-lattices of
+    /// every other node). Its cells span nodes `o` to `o + k stride <= n - 1` per axis;
+    /// a sub-lattice starting at node 1 stops at node n - 2, and both lie in the two
+    /// outer layers beyond reach, so every sub-lattice covers W0 whole.
+    pub fn measure_from(&self, stride: usize, origin: usize) -> f64 {
         let g = self.grid;
         let n = g.resolution;
-        let last = (n - 1) / stride * stride; // last node index used per axis
+        let o = |d: usize| (origin >> d) & 1;
+        let last = |d: usize| o(d) + (n - 1 - o(d)) / stride * stride; // last node per axis
         let cell = g.cell * stride as f64;
         let mut total = 0.0;
         match g.dims() {
             2 => {
-                for iy in (0..last).step_by(stride) {
-                    for ix in (0..last).step_by(stride) {
+                for iy in (o(1)..last(1)).step_by(stride) {
+                    for ix in (o(0)..last(0)).step_by(stride) {
                         total += self.square(g.index(ix, iy, 0), stride);
                     }
                 }
                 total * cell * cell
             }
             _ => {
-                for iz in (0..last).step_by(stride) {
-                    for iy in (0..last).step_by(stride) {
-                        for ix in (0..last).step_by(stride) {
+                for iz in (o(2)..last(2)).step_by(stride) {
+                    for iy in (o(1)..last(1)).step_by(stride) {
+                        for ix in (o(0)..last(0)).step_by(stride) {
                             total += self.cube(g.index(ix, iy, iz), stride);
                         }
                     }
@@ -325,6 +336,35 @@ mod tests {
             lower: nalgebra::Vector3::zeros(),
             cell: 1.0,
         }
+    }
+
+    /// A 3 x 3 block of member nodes (2 to 4 on each axis of a 7 x 7 lattice), its
+    /// boundary half-way between nodes: the lattice and the nested every-other-node
+    /// sub-lattice see the square with cut corners (9 - 4 / 8); a sub-lattice starting
+    /// at node 1 on one axis sees two member nodes (a 3 x 2 rectangle with cut ends),
+    /// and on both axes one (a diamond of half-diagonal 1.5).
+    #[test]
+    fn each_sub_lattice_of_every_other_node_measures_its_own_nodes() {
+        let g = Grid {
+            resolution: 7,
+            ..grid()
+        };
+        let member: Vec<bool> = (0..g.len())
+            .map(|i| g.coords(i)[..2].iter().all(|c| (2..=4).contains(c)))
+            .collect();
+        let crossings = Crossings::new();
+        let f = Field {
+            grid: &g,
+            member: &member,
+            crossings: &crossings,
+            tongues: None,
+        };
+        assert!((f.measure(1) - 8.5).abs() < 1e-12, "{}", f.measure(1));
+        for (origin, expected) in [(0, 8.5), (1, 7.5), (2, 7.5), (3, 4.5)] {
+            let m = f.measure_from(2, origin);
+            assert!((m - expected).abs() < 1e-12, "origin {origin}: {m}");
+        }
+        assert_eq!(f.measure_from(2, 0), f.measure(2));
     }
 
     /// A strip of the set between x = 1.2 and 1.6 with no node in it, as tongues on the

@@ -53,15 +53,28 @@
 //!   is followed along the edges between interior nodes outside the set, and the bands
 //!   found there are added by line quadrature, at every stride of the error estimate
 //!   (`dip`).
-//! - Error estimates: each measure is also integrated from every other node (2h) and
-//!   every fourth (4h), from the same crossings; the estimate is 0.6 x max(|M_h - M_2h|,
-//!   |M_2h - M_4h| / 4) plus the bisection's share. Each crossing is the middle of its
+//! - Error estimates: each measure is also integrated from every other node (2h), on
+//!   each of the 2^dims such sub-lattices (starting at node 0 or 1 on each axis; the
+//!   two outer layers beyond reach make each cover W0 whole), and from every fourth
+//!   (4h), from the same crossings. The estimate is 0.55 x max(mean over the 2h
+//!   sub-lattices of |M_h - M_2h|, |M_2h - M_4h| / 4, the nested 2h one) plus the
+//!   bisection's share. One 2h sub-lattice alone samples a corner of the set, or a
+//!   narrow band of it, wherever that happens to fall between its nodes; the mean over
+//!   all of them does not depend on that. Where the 2h and 4h levels have not resolved
+//!   the set (M_4h off M_h by more than half of it) and the differences grow as the
+//!   lattice refines, the last difference is taken to grow once more in the same ratio
+//!   (at most four times): a small reach-behind region is still being found. Measured
+//!   on 66 designs behind the shipped wall against a 0.1 % reference at 25 nodes, every
+//!   area's estimate holds in at least 64 and its median true/estimate is at least
+//!   0.30 (README). Each crossing is the middle of its
 //!   last bracket, off the true one by an error spread evenly over +-b, where b is
 //!   2^-(depth+1) of a cell edge, and independent between crossings: the N crossings
 //!   of a set that the search placed contribute 2 b sqrt(N / 3) cell measures, two
 //!   standard deviations of the sum (the worst case, N b, overstates it by sqrt(N));
-//!   those from the geometry alone are exact to 2^-40. The hidden shift is redone on
-//!   the 2h and 4h sub-lattices, so each level is the same partition. On closed-form annuli the
+//!   those from the geometry alone are exact to 2^-40; in `excluded` (W0 - W_free -
+//!   occupied) a crossing W0 shares with W_free or with the obstacles' part cancels
+//!   with its twin. The hidden shift is redone on each 2h and the 4h sub-lattice, so
+//!   each level is the same partition. On closed-form annuli the
 //!   estimate holds in at least 95 % of cases with a median true/estimate above 0.3
 //!   (tests/fom.rs). It does not cover a feature smaller than a cell (a board thinner
 //!   than the node spacing) or a configuration the search failed to find.
@@ -118,7 +131,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 10;
+pub const FIGURES_VERSION: u32 = 11;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -593,7 +606,45 @@ impl Evaluation {
 /// and 2h levels agree by chance). Where the boundary is smooth (error O(h^2)) the fine
 /// level's error is a third of the first difference: 0.6 leaves a margin for corners
 /// and sub-cell features, calibrated on closed-form annuli (tests/fom_accuracy.rs).
-const ERROR_FACTOR: f64 = 0.6;
+const ERROR_FACTOR: f64 = 0.55;
+
+/// A measure at the three levels of its error estimate (m^2 or m^3).
+struct Levels {
+    /// On the lattice.
+    fine: f64,
+    /// On each sub-lattice of every other node (`march::Field::measure_from`); the
+    /// first is the one nested in `quarter`'s.
+    halves: Vec<f64>,
+    /// On the sub-lattice of every fourth node.
+    quarter: f64,
+}
+
+impl Levels {
+    /// The level difference the error estimate scales (module docs): the mean, over the
+    /// sub-lattices of every other node, of their difference from the lattice, or a
+    /// quarter of the nested pair's difference where that is larger (the coarse levels
+    /// are not yet converging as h^2). Where the levels have not resolved the set (the
+    /// coarsest is off the lattice's value by more than half of it) and the differences
+    /// grow as the lattice refines, the last difference is taken to grow once more in
+    /// the same ratio, at most four times.
+    fn difference(&self) -> f64 {
+        let k = self.halves.len() as f64;
+        let mean = self.halves.iter().sum::<f64>() / k;
+        let spread = self
+            .halves
+            .iter()
+            .map(|h| (self.fine - h).abs())
+            .sum::<f64>()
+            / k;
+        let mut d = spread.max(0.25 * (self.halves[0] - self.quarter).abs());
+        let (d1, d2) = ((self.fine - mean).abs(), (mean - self.quarter).abs());
+        if d1 > d2 && (self.fine - self.quarter).abs() > 0.5 * self.fine.abs() {
+            let growth = if d2 > 0.0 { (d1 / d2).min(4.0) } else { 4.0 };
+            d = d.max(growth * d1);
+        }
+        d
+    }
+}
 
 impl Figures {
     /// Whether every error estimate is within `tol` (see [`Tolerance`]).
@@ -659,19 +710,21 @@ fn figures(
     // error estimate compares the same partition at each stride, not marching alone: a
     // board thinner than a cell lands on nodes at one stride and not at the next). The
     // error of the line quadrature and of the W0 part is the lattice's.
-    let strides = [1usize, 2, 4];
-    let hidden: Vec<Vec<hidden::HiddenCell>> =
-        strides.iter().map(|&s| hidden::cells(lat, s)).collect();
-    let hidden_shift = |set: Set, level: usize| -> (f64, f64) {
+    let origins = 1usize << grid.dims();
+    let hidden_fine = hidden::cells(lat, 1);
+    let hidden_half: Vec<Vec<hidden::HiddenCell>> = (0..origins)
+        .map(|o| hidden::cells_from(lat, 2, o))
+        .collect();
+    let hidden_quarter = hidden::cells(lat, 4);
+    let hidden_shift = |set: Set, stride: usize, cells: &[hidden::HiddenCell]| -> (f64, f64) {
         if matches!(set, Set::W0 | Set::Shadow(_)) {
             return (0.0, 0.0);
         }
-        let stride = strides[level];
         let f = field(index(set));
         let w0 = field(index(Set::W0));
         let occupied = field(index(Set::Occupied));
         let v = grid.cell_measure() * (stride as f64).powi(grid.dims() as i32);
-        hidden[level].iter().fold((0.0, 0.0), |(value, error), c| {
+        cells.iter().fold((0.0, 0.0), |(value, error), c| {
             let reach = w0.cell_fraction(c.corner, stride);
             if reach <= 0.0 {
                 return (value, error);
@@ -698,18 +751,32 @@ fn figures(
     // Occupied's only come from W0's boundary: on an obstacle face the geometry
     // (`hidden`) replaces the marched part.
     let n_off = edges::offsets(grid).len();
+    let is_searched = |key: usize, set: Set| {
+        let (a, o) = (key / n_off, edges::offsets(grid)[key % n_off]);
+        edges::step(grid, a, o, 1).is_some_and(|b| match set {
+            Set::Occupied => lat.cells[a].reachable != lat.cells[b].reachable,
+            _ => lat.bits(a, set).search_differs(&lat.bits(b, set)),
+        })
+    };
     let searched = |s: usize, set: Set| {
         crossings[s]
             .keys()
-            .filter(|&&key| {
-                let (a, o) = (key / n_off, edges::offsets(grid)[key % n_off]);
-                edges::step(grid, a, o, 1).is_some_and(|b| match set {
-                    Set::Occupied => lat.cells[a].reachable != lat.cells[b].reachable,
-                    _ => lat.bits(a, set).search_differs(&lat.bits(b, set)),
-                })
-            })
+            .filter(|&&key| is_searched(key, set))
             .count()
             + 2 * tongues[s].len()
+    };
+    // Searched crossings where W0's and `set`'s are the same point (no point of the
+    // bisection fell between the two sets' boundaries): their errors cancel in excluded.
+    let shared = |set: Set| {
+        let (w0, other) = (index(Set::W0), index(set));
+        crossings[w0]
+            .iter()
+            .filter(|&(&key, t)| {
+                crossings[other].get(&key) == Some(t)
+                    && is_searched(key, Set::W0)
+                    && is_searched(key, set)
+            })
+            .count()
     };
     // A tongue's extent across its edge is not measured: on each side of the edge whose
     // cell has no tongue on the parallel edge across it (which the marching would join
@@ -736,24 +803,31 @@ fn figures(
             })
             .sum::<f64>()
     };
-    // A set's measure at strides 1, 2 and 4 (with the obstacle part from the geometry),
-    // its errors that no level difference shows (the geometry's shift, then tongues and
-    // search misses), its crossings placed by the search, and the size of the terms
-    // summed (for the rounding floor).
-    let levels = |set: Set| -> ([f64; 3], [f64; 2], usize, f64) {
+    // A set's measure at strides 1, 2 (on each sub-lattice of every other node) and 4
+    // (with the obstacle part from the geometry), its errors that no level difference
+    // shows (the geometry's shift, then tongues and search misses), its crossings placed
+    // by the search, and the size of the terms summed (for the rounding floor).
+    let levels = |set: Set| -> (Levels, [f64; 2], usize, f64) {
         let s = index(set);
         let f = field(s);
-        let (shift, shift_error) = hidden_shift(set, 0);
+        let (shift, shift_error) = hidden_shift(set, 1, &hidden_fine);
         let marched = f.measure(1);
-        let mut m = [
-            marched + shift,
-            f.measure(2) + hidden_shift(set, 1).0,
-            f.measure(4) + hidden_shift(set, 2).0,
-        ];
+        let half = |o: usize| f.measure_from(2, o) + hidden_shift(set, 2, &hidden_half[o]).0;
+        let mut m = Levels {
+            fine: marched + shift,
+            // The thin singular bands (`dip`) are measured along the nested sub-lattice's
+            // edges only.
+            halves: if set == Set::Trap {
+                vec![half(0)]
+            } else {
+                (0..origins).map(half).collect()
+            },
+            quarter: f.measure(4) + hidden_shift(set, 4, &hidden_quarter).0,
+        };
         if set == Set::Trap {
-            for (m, d) in m.iter_mut().zip(dips) {
-                *m += d;
-            }
+            m.fine += dips[0];
+            m.halves[0] += dips[1];
+            m.quarter += dips[2];
         }
         // Where the first search missed nodes of the set, the second (`spread`) need not
         // have found them all, and nodes beside no free one are not searched again: as
@@ -779,27 +853,39 @@ fn figures(
             // excluded.
             let parts = [Set::W0, Set::Free, Set::Occupied].map(levels);
             let [w0, free, occupied] = &parts;
+            let rest = |a: f64, b: f64, c: f64| a - b - c;
             // The geometry's shift moves a cell's obstacle part between `occupied` and
             // the rest of its W0 part, W_free taking its share: the same error enters
             // both with opposite signs, and excluded keeps only the rest's share of it
             // (occupied's error less W_free's, `hidden_shift`). Tongues and misses move
             // between W_free and excluded.
             (
-                [0, 1, 2].map(|k| w0.0[k] - free.0[k] - occupied.0[k]),
+                Levels {
+                    fine: rest(w0.0.fine, free.0.fine, occupied.0.fine),
+                    halves: (0..origins)
+                        .map(|o| rest(w0.0.halves[o], free.0.halves[o], occupied.0.halves[o]))
+                        .collect(),
+                    quarter: rest(w0.0.quarter, free.0.quarter, occupied.0.quarter),
+                },
                 [
                     (occupied.1[0] - free.1[0]).max(0.0),
                     free.1[1] + occupied.1[1],
                 ],
-                parts.iter().map(|p| p.2).sum(),
+                // A crossing W0 shares with W_free or with the obstacles' part bounds
+                // no excluded point: it is left out with its twin.
+                parts
+                    .iter()
+                    .map(|p| p.2)
+                    .sum::<usize>()
+                    .saturating_sub(2 * (shared(Set::Free) + shared(Set::Occupied))),
                 parts.iter().map(|p| p.3).sum(),
             )
         } else {
             levels(set)
         };
-        let [fine, coarse, coarsest] = m;
         Measure {
-            value: fine.max(0.0),
-            error: ERROR_FACTOR * (fine - coarse).abs().max(0.25 * (coarse - coarsest).abs())
+            value: m.fine.max(0.0),
+            error: ERROR_FACTOR * m.difference()
                 + bisection_share(n) * grid.cell_measure()
                 + shift_error[0]
                 + shift_error[1]
@@ -883,5 +969,49 @@ fn figures(
             components_histogram: histogram,
             mean_free_fraction,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Levels;
+
+    fn levels(fine: f64, halves: &[f64], quarter: f64) -> f64 {
+        Levels {
+            fine,
+            halves: halves.to_vec(),
+            quarter,
+        }
+        .difference()
+    }
+
+    /// Converging as h^2: the level difference; the nested pair's quarter where the
+    /// coarse levels converge more slowly.
+    #[test]
+    fn a_converging_measure_takes_its_level_difference() {
+        assert!((levels(1.0, &[1.03; 4], 1.12) - 0.03).abs() < 1e-12);
+        assert!((levels(1.0, &[1.03; 4], 1.43) - 0.1).abs() < 1e-12);
+    }
+
+    /// The sub-lattices' differences from the lattice are averaged in magnitude: ones
+    /// that straddle the lattice's value do not cancel.
+    #[test]
+    fn sub_lattices_on_both_sides_of_the_lattice_do_not_cancel() {
+        let d = levels(1.0, &[1.05, 0.95, 1.02, 0.98], 1.05);
+        assert!((d - 0.035).abs() < 1e-12, "{d}");
+    }
+
+    /// A small set the coarse levels have not resolved, and whose differences grow as
+    /// the lattice refines: the last difference grown once more, at most four times.
+    #[test]
+    fn an_unresolved_growing_set_takes_the_next_difference() {
+        // d1 = 0.075, d2 = 0.015: growth 5, capped at 4.
+        assert!((levels(0.09, &[0.015; 4], 0.0) - 0.3).abs() < 1e-12);
+        // d1 = 0.04, d2 = 0.02: growth 2.
+        assert!((levels(0.1, &[0.06; 4], 0.04) - 0.08).abs() < 1e-12);
+        // Nothing at the coarse levels: the cap.
+        assert!((levels(0.01, &[0.0; 4], 0.0) - 0.04).abs() < 1e-12);
+        // Resolved (the coarsest within half of the value): no growth.
+        assert!((levels(1.0, &[0.99; 4], 0.985) - 0.01).abs() < 1e-12);
     }
 }
