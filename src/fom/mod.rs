@@ -25,7 +25,11 @@
 //!   neighbours, as warm starts, each component's first free configuration.
 //! - A node in W0 but not in W_free beside a free one is searched again from that
 //!   neighbour's postures with more random starts, until no node turns free
-//!   (`spread`); each node turned free adds a cell measure to the error of its sets.
+//!   (`spread`). The share of the free band (free nodes beside such a node) that the
+//!   first search had missed is the rate at which the spread, no weaker, is taken to
+//!   miss too: each node turned free adds that share of a cell measure to the error of
+//!   its sets (a whole one, when the search had not yet decided the node, was the
+//!   rule before: it grew as h, not h^2, and dominated the estimate at fine levels).
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. In each cell an
 //!   obstacle's boundary crosses, the obstacle's volume is measured along lines across
 //!   the cell, exactly along each (`hidden`), and replaces the marched part: the
@@ -510,14 +514,32 @@ fn level(
             dips.touched[b] = true;
         }
     }
-    // Nodes the first search missed, per set they are now in (`spread`), for the sets
-    // a free verdict moves.
-    let missed: Vec<usize> = sets
+    // Nodes the first search missed and the spread found, per set they are now in, for
+    // the sets a free verdict moves; and the share of the free band (free nodes beside
+    // a reachable node that is neither free nor inside an obstacle, the nodes the
+    // spread searched from) that the first search had missed. The spread, from the
+    // neighbours' free postures and with more starts, misses no more often than the
+    // first search: that share of the nodes it found is taken to remain.
+    let band = (0..grid.len())
+        .filter(|&i| {
+            cells[i].free
+                && grid.neighbours(i).flatten().any(|j| {
+                    let c = &cells[j];
+                    c.reachable && !c.free && !c.occupied
+                })
+        })
+        .count();
+    let miss_rate = if turned.is_empty() {
+        0.0
+    } else {
+        (turned.len() as f64 / band.max(1) as f64).min(1.0)
+    };
+    let missed: Vec<f64> = sets
         .iter()
         .enumerate()
         .map(|(s, set)| {
             let moved = |&&i: &&usize| set.follows_free() && lat.member[s][i];
-            turned.iter().filter(moved).count()
+            turned.iter().filter(moved).count() as f64 * miss_rate
         })
         .collect();
     let mut figures = figures(&lat, &crossings, &tongues, depth, &dips.measure, &missed);
@@ -680,15 +702,15 @@ impl Figures {
 }
 
 /// The figures of a level; `dips`: the thin singular bands' measure at strides 1, 2
-/// and 4 (`dip`), part of `singular_trap`; `missed[s]`: the nodes of set s that the
-/// first search missed and the second found (`spread`).
+/// and 4 (`dip`), part of `singular_trap`; `missed[s]`: the nodes of set s that both
+/// searches are taken to have missed (`spread`).
 fn figures(
     lat: &edges::Lattice,
     crossings: &[edges::Crossings],
     tongues: &[edges::Tongues],
     depth: usize,
     dips: &[f64; 3],
-    missed: &[usize],
+    missed: &[f64],
 ) -> Figures {
     let grid = lat.grid;
     let field = |s: usize| march::Field {
@@ -830,10 +852,9 @@ fn figures(
             m.quarter += dips[2];
         }
         // Where the first search missed nodes of the set, the second (`spread`) need not
-        // have found them all, and nodes beside no free one are not searched again: as
-        // many again are taken to remain, a cell measure each. A search miss is the same
-        // at every stride, so no level difference shows it.
-        let misses = missed[s] as f64;
+        // have found them all: those taken to remain, a cell measure each. A search miss
+        // is the same at every stride, so no level difference shows it.
+        let misses = missed[s];
         (
             m,
             [
