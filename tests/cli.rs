@@ -33,7 +33,8 @@ fn schema_is_json_schema_of_the_design_file() {
 
 /// `check` over every shipped design: each loads, those with requirements are checked,
 /// and the verdicts are what the files and the error estimates say: planar-3r passes,
-/// planar-2r-long fails its reach-behind area and singular_interior (exit 1), and a requirement whose margin is
+/// planar-2r-long fails its reach-behind area (exit 1) and its singular_interior is
+/// uncertain, and a requirement whose margin is
 /// inside its error estimate is uncertain (panda-like-7r's w_free), a failure under
 /// `--strict`. JUnit XML and SARIF agree with the table, and SARIF locates each
 /// finding at the requirement's line and column in the design file.
@@ -108,9 +109,11 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
     let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
     let root = doc.root_element();
     assert_eq!(root.tag_name().name(), "testsuites");
-    // planar-2r-long fails two: its reach-behind area, and singular_interior (the
-    // disc around its base where the folded elbow is singular in both postures).
-    assert_eq!(root.attribute("failures"), Some("2"));
+    // planar-2r-long fails one: its reach-behind area. Its singular_interior (the disc
+    // around its base where the folded elbow is singular in both postures, about 0.06 m
+    // across at 0.1 m spacing) is uncertain: 0.0072 +- 0.0030 m^2 at the check's 65
+    // nodes, its coarse levels still finding the disc (0.0111 at 257 nodes).
+    assert_eq!(root.attribute("failures"), Some("1"));
     assert_eq!(root.attribute("errors"), Some("0"));
     let suites: Vec<_> = root
         .children()
@@ -137,7 +140,7 @@ fn check_judges_the_shipped_designs_as_their_requirements_say() {
         serde_json::from_str(&std::fs::read_to_string(&sarif).unwrap()).unwrap();
     assert_eq!(log["version"], "2.1.0");
     let results = log["runs"][0]["results"].as_array().unwrap();
-    assert_eq!(results.len(), table_uncertain + 2);
+    assert_eq!(results.len(), table_uncertain + 1);
     for r in results {
         let (level, rule) = (r["level"].as_str().unwrap(), r["ruleId"].as_str().unwrap());
         assert!(
