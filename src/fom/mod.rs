@@ -623,11 +623,12 @@ impl Evaluation {
     }
 }
 
-/// An error estimate is this times the larger of the difference between the fine and
-/// the 2h level and a quarter of that between the 2h and the 4h level (where the fine
-/// and 2h levels agree by chance). Where the boundary is smooth (error O(h^2)) the fine
-/// level's error is a third of the first difference: 0.6 leaves a margin for corners
-/// and sub-cell features, calibrated on closed-form annuli (tests/fom_accuracy.rs).
+/// An error estimate is this times the level difference of [`Levels::difference`]
+/// (module docs). Where the boundary is smooth (error O(h^2)) the fine level's error is
+/// a third of the first difference: 0.55 leaves a margin for corners and sub-cell
+/// features. Calibrated on closed-form annuli (tests/fom.rs) and on 66 designs of the
+/// shipped study against a 0.1 % reference (README, "Held rates"); 0.6 with one 2h
+/// sub-lattice before FIGURES_VERSION 11.
 const ERROR_FACTOR: f64 = 0.55;
 
 /// A measure at the three levels of its error estimate (m^2 or m^3).
