@@ -168,6 +168,19 @@ impl Grid {
         self.corners_at_stride(a, 1)
     }
 
+    /// The first and last node index on `axis` of the sub-lattice of every `stride`-th
+    /// node that starts at node `origin >> axis & 1` (`origin` holds a bit per axis):
+    /// its cells span them. At stride 2 the 2^dims origins are the lattice's
+    /// sub-lattices of every other node; one starting at node 1 ends at node n - 2 or
+    /// n - 1, and the two outer layers beyond reach leave each covering W0 whole.
+    pub fn sub_lattice_span(&self, stride: usize, origin: usize, axis: usize) -> (usize, usize) {
+        let first = (origin >> axis) & 1;
+        (
+            first,
+            first + (self.resolution - 1 - first) / stride * stride,
+        )
+    }
+
     /// [`Grid::corners_of`] for the cell of the sub-lattice of every `stride`-th node
     /// whose lowest node is `a` (its corners `stride` nodes apart).
     pub fn corners_at_stride(&self, a: usize, stride: usize) -> Option<([usize; 8], usize)> {

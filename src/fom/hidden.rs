@@ -59,8 +59,8 @@ pub(super) fn cells_from(lat: &Lattice, stride: usize, origin: usize) -> Vec<Hid
     let dims = grid.dims();
     let h = grid.cell * stride as f64;
     // The first and last node index used per axis (as in `march`).
-    let first = |d: usize| (origin >> d) & 1;
-    let last = |d: usize| first(d) + (grid.resolution - 1 - first(d)) / stride * stride;
+    let first = |d: usize| grid.sub_lattice_span(stride, origin, d).0;
+    let last = |d: usize| grid.sub_lattice_span(stride, origin, d).1;
     let mut out = Vec::new();
     for a in 0..grid.len() {
         let c = grid.coords(a);

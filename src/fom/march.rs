@@ -49,16 +49,12 @@ impl Field<'_> {
     }
 
     /// The measure of the set from the sub-lattice of every `stride`-th node starting
-    /// at node index `origin` on each axis (a bit per axis: `origin >> d & 1`, so
-    /// origins 0 to 2^dims - 1 at stride 2 are the lattice's 2^dims sub-lattices of
-    /// every other node). Its cells span nodes `o` to `o + k stride <= n - 1` per axis;
-    /// a sub-lattice starting at node 1 stops at node n - 2, and both lie in the two
-    /// outer layers beyond reach, so every sub-lattice covers W0 whole.
+    /// at node 0 or 1 on each axis, a bit of `origin` per axis
+    /// ([`Grid::sub_lattice_span`]).
     pub fn measure_from(&self, stride: usize, origin: usize) -> f64 {
         let g = self.grid;
-        let n = g.resolution;
-        let o = |d: usize| (origin >> d) & 1;
-        let last = |d: usize| o(d) + (n - 1 - o(d)) / stride * stride; // last node per axis
+        let o = |d: usize| g.sub_lattice_span(stride, origin, d).0;
+        let last = |d: usize| g.sub_lattice_span(stride, origin, d).1;
         let cell = g.cell * stride as f64;
         let mut total = 0.0;
         match g.dims() {
