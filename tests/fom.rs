@@ -226,8 +226,9 @@ fn reach_behind_a_wall_is_bounded_by_the_geometry() {
 /// behind the box (x in [0.9, 1.1], |y| <= 0.1) right up to where the shadow's
 /// boundary ray (through the corner (0.9, 0.1)) meets the reach circle, with the elbow
 /// on the far side of the ray; there the distance to the box is that to its corner
-/// (1.1, 0.1). The zoomed depth lies within its error estimate of it, and the estimate
-/// is within a cell.
+/// (1.1, 0.1). At every odd resolution from 11 to 71 the zoomed depth lies within its
+/// error estimate of it and the estimate is within a cell; and the estimate does not
+/// overstate: the median of true error over estimate is at least 0.3 (0.49 measured).
 #[test]
 fn reach_behind_depth_matches_the_closed_form_behind_a_box() {
     let d = tempfile::tempdir().unwrap();
@@ -239,7 +240,8 @@ fn reach_behind_depth_matches_the_closed_form_behind_a_box() {
     );
     let phi = 0.1f64.atan2(0.9);
     let exact = (2.0 * phi.cos() - 1.1).hypot(2.0 * phi.sin() - 0.1);
-    for n in [17, 25, 33] {
+    let mut ratios = Vec::new();
+    for n in (11..=71).step_by(2) {
         let e = eval_fixed(&robot, &scene, n);
         let depth = e.figures.obstacles[0].reach_behind_depth;
         assert!(
@@ -247,7 +249,14 @@ fn reach_behind_depth_matches_the_closed_form_behind_a_box() {
             "at {n}: {depth:?}, exact {exact}"
         );
         assert!(depth.error < e.grid.cell, "at {n}: {depth:?}");
+        ratios.push((depth.value - exact).abs() / depth.error);
     }
+    ratios.sort_by(f64::total_cmp);
+    let median = ratios[ratios.len() / 2];
+    assert!(
+        median >= 0.3,
+        "median true error over estimate {median}: {ratios:?}"
+    );
 }
 
 /// A board thinner than the node spacing (0.02 m, with nodes about 0.3 m apart) lies

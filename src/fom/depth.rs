@@ -17,13 +17,22 @@
 //!
 //! Every window point counted is a member that was evaluated (a crossing counts as the
 //! member end of its last bracket), so the value, which starts from the lattice's
-//! deepest point, is the deepest point found and can only grow. The error estimate is [`ERROR_FACTOR`] times the larger of the last growth and
-//! half the one before, plus [`FLOOR`] times the last spacing s: the growth alone can
-//! be zero for a halving or two when no new line of the window passes nearer the
-//! corner. It holds where the set has no feature thinner than a window cell, and it
-//! covers every candidate (the largest value plus error of any window, above the
-//! value). Zooming runs at least [`FIXED_ZOOMS`] halvings, then stops when the
-//! estimate is within the target, or after [`MAX_ZOOMS`].
+//! deepest point, is the deepest point found and can only grow. What a window misses
+//! is where the set's boundary turns between its points: a corner where a shadow ray
+//! meets the edge of the free workspace, or the tip of a wedge thinner than a window
+//! cell, which the marching-squares chord across that cell cuts off. In the plane the
+//! error estimate is therefore geometric ([`corner_bound`]): each chord's two
+//! neighbouring chords, extended past its ends, meet at the corner it cut off (exactly,
+//! where the two sides are straight; about half a chord times their turn outside a
+//! smooth arc), and the deepest such meeting, less the value, plus the last bracket's
+//! width, is the estimate. In space, and in a plane window without such a chord, it is
+//! [`ERROR_FACTOR`] times the larger of the last growth and half the one before, plus
+//! [`FLOOR`] times the last spacing s (the growth alone can be zero for a halving or
+//! two when no new line of the window passes nearer the corner). Either holds where
+//! the set has no feature thinner than a window cell, and it covers every candidate
+//! (the largest value plus error of any window, above the value). Zooming runs at least
+//! [`FIXED_ZOOMS`] halvings, then stops when the estimate is within the target, or
+//! after [`MAX_ZOOMS`].
 //!
 //! When no node is behind the obstacle, the shadow may still pass between the nodes
 //! (a board seen nearly edge-on casts a wedge thinner than a cell). Then every cell
@@ -34,9 +43,12 @@
 //! saw none of it, may have missed that much). The Panda's lower shelf board: 0 at
 //! 25^3 without probing; 0.1583 +- 0.0152 m with it, against 0.1596 at 65^3.
 //!
-//! Measured against converged references (21 designs of the shipped study's space, at
-//! 0.1 % and 25 nodes), the estimate held in all and the median true error over
-//! estimate was 0.26.
+//! Measured on the 66 feasible designs of the shipped study at 200 (against a reference
+//! at 0.02 %), the plane estimate held in all 66 at 25 nodes and at 49, with medians of
+//! true error over estimate of 0.79 and 0.34; behind a small box, where the depth has a
+//! closed form (`tests/fom.rs`), it held at all 31 odd resolutions from 11 to 71, with a
+//! median of 0.49. The growth-and-floor rule it replaced in the plane held as often but
+//! had medians of 0.31, 0.02 and 0.05.
 
 use std::collections::HashMap;
 
@@ -244,6 +256,100 @@ struct Zoomed {
     searches: usize,
 }
 
+/// One window's outcome.
+struct Evaluated {
+    /// The deepest member point's depth (m), and where it is.
+    value: f64,
+    at: Vector3<f64>,
+    /// Whether that point is on the window's border.
+    border: bool,
+    /// In the plane: the largest depth of a corner of the set that the window's
+    /// boundary points cut off ([`corner_bound`]), if any.
+    corner: Option<f64>,
+}
+
+/// The deepest corner of the set that a planar window's marching-squares chords cut
+/// off (m), from its crossings keyed by (node, axis) of the edge from that node along
+/// the axis (`side` nodes per row).
+///
+/// Each cell whose boundary is one chord (two crossings) is continued at both ends by
+/// the chords of the cells across those edges. Where the two neighbouring chords,
+/// extended beyond the cell's, meet (a corner of the set, or a wedge's tip, that the
+/// chord cut off; on a smooth arc, a point just outside it), the depth there bounds
+/// what the chord missed. Meetings farther from the chord's middle than twice the
+/// longest of the three chords are not taken (nearly parallel boundaries), nor those of
+/// neighbours turning by less than 1e-9 rad. None when no chord has both neighbours.
+fn corner_bound(
+    crossings: &HashMap<(usize, usize), Vector3<f64>>,
+    side: usize,
+    depth_at: &dyn Fn(&Vector3<f64>) -> f64,
+) -> Option<f64> {
+    // The edges of cell (cx, cy), counter-clockwise from the bottom, each with the
+    // cell across it.
+    let cells = side - 1;
+    let edges_of = |cx: usize, cy: usize| {
+        let i = cy * side + cx;
+        [
+            ((i, 0), (cy > 0).then(|| (cx, cy - 1))),
+            ((i + 1, 1), (cx + 1 < cells).then(|| (cx + 1, cy))),
+            ((i + side, 0), (cy + 1 < cells).then(|| (cx, cy + 1))),
+            ((i, 1), (cx > 0).then(|| (cx - 1, cy))),
+        ]
+    };
+    // A cell's chord: its two crossings' edges, when it has exactly two.
+    let chord = |cx: usize, cy: usize| -> Option<[(usize, usize); 2]> {
+        let mut found = edges_of(cx, cy)
+            .into_iter()
+            .map(|(e, _)| e)
+            .filter(|e| crossings.contains_key(e));
+        let (a, b) = (found.next()?, found.next()?);
+        found.next().is_none().then_some([a, b])
+    };
+    // The far end of the chord across edge e of cell (cx, cy).
+    let beyond = |cx: usize, cy: usize, e: (usize, usize)| -> Option<Vector3<f64>> {
+        let (_, across) = edges_of(cx, cy).into_iter().find(|(f, _)| *f == e)?;
+        let (nx, ny) = across?;
+        let [a, b] = chord(nx, ny)?;
+        let far = if a == e { b } else { a };
+        crossings.get(&far).copied()
+    };
+    let mut deepest: Option<f64> = None;
+    for cy in 0..cells {
+        for cx in 0..cells {
+            let Some([ea, eb]) = chord(cx, cy) else {
+                continue;
+            };
+            let (a, b) = (crossings[&ea], crossings[&eb]);
+            let (Some(pa), Some(pb)) = (beyond(cx, cy, ea), beyond(cx, cy, eb)) else {
+                continue;
+            };
+            // a + t (a - pa) = b + u (b - pb), with t, u > 0: both neighbours run on
+            // past the chord's ends and meet.
+            let (da, db) = (a - pa, b - pb);
+            let det = da[0] * (-db[1]) - da[1] * (-db[0]);
+            let span = (b - a).norm();
+            if det.abs() <= 1e-9 * da.norm() * db.norm() || span == 0.0 {
+                continue;
+            }
+            let r = b - a;
+            let t = (r[0] * (-db[1]) - r[1] * (-db[0])) / det;
+            let u = (da[0] * r[1] - da[1] * r[0]) / det;
+            if t <= 0.0 || u <= 0.0 {
+                continue;
+            }
+            let meet = a + t * da;
+            if (meet - 0.5 * (a + b)).norm() > 2.0 * span.max(da.norm()).max(db.norm()) {
+                continue;
+            }
+            let d = depth_at(&meet);
+            if deepest.is_none_or(|v| d > v) {
+                deepest = Some(d);
+            }
+        }
+    }
+    deepest
+}
+
 /// One candidate's windows: the points searched so far and their postures.
 struct Window<'a, 'b, 'r> {
     lat: &'a Lattice<'b>,
@@ -333,6 +439,7 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
         let mut history = vec![start];
         let mut best = start;
         let mut error = f64::INFINITY;
+        let mut corner = None;
         let zooms = if target.is_some() {
             MAX_ZOOMS
         } else {
@@ -341,7 +448,13 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
         for z in 1..=zooms {
             let s = h * 0.5f64.powi(z as i32);
             for moves in 0.. {
-                let (value, at, border) = self.window(&centre, z);
+                let Evaluated {
+                    value,
+                    at,
+                    border,
+                    corner: c,
+                } = self.window(&centre, z);
+                corner = c;
                 // This window holds the deepest point so far: the next one (if it moves)
                 // is centred there.
                 if value >= best {
@@ -360,7 +473,12 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
             } else {
                 0.0
             };
-            error = ERROR_FACTOR * growth.max(0.5 * before) + FLOOR * s;
+            error = match corner {
+                // In the plane: the deepest corner the window's boundary points to,
+                // and the last bracket's width.
+                Some(c) => (c - best).max(0.0) + s * 0.5f64.powi(self.bisection as i32),
+                None => ERROR_FACTOR * growth.max(0.5 * before) + FLOOR * s,
+            };
             if z >= FIXED_ZOOMS && target.is_some_and(|t| error <= t) {
                 break;
             }
@@ -399,7 +517,7 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
     /// Evaluate the window of zoom level z (spacing h 2^-z, aligned with the lattice and
     /// every finer window) nearest to `centre`: the deepest member point (node or
     /// crossing), where it is, and whether that is on the window's border.
-    fn window(&mut self, centre: &Vector3<f64>, z: usize) -> (f64, Vector3<f64>, bool) {
+    fn window(&mut self, centre: &Vector3<f64>, z: usize) -> Evaluated {
         let g = self.lat.grid;
         let dims = g.dims();
         let unit = 1i64 << (MAX_ZOOMS - z);
@@ -448,6 +566,7 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
             }
         }
         // Axis edges whose ends disagree: the member end of the last bracket.
+        let mut crossings: HashMap<(usize, usize), Vector3<f64>> = HashMap::new();
         for (i, p) in nodes.iter().enumerate() {
             let o = offset(i);
             for axis in 0..dims {
@@ -461,6 +580,7 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
                 }
                 let (inside, outside) = if p.1 { (p.0, q.0) } else { (q.0, p.0) };
                 let x = self.bisect(inside, outside);
+                crossings.insert((i, axis), x);
                 // The edge's border-most node stands for where it is.
                 let mut oe = o;
                 if !p.1 {
@@ -469,9 +589,22 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
                 consider(depth_at(&x), x, oe, &mut best);
             }
         }
+        let corner = (dims == 2)
+            .then(|| corner_bound(&crossings, side, &depth_at))
+            .flatten();
         match best {
-            Some((d, x, o)) => (d, x, o.iter().take(dims).any(|v| v.abs() == M)),
-            None => (0.0, *centre, false),
+            Some((d, x, o)) => Evaluated {
+                value: d,
+                at: x,
+                border: o.iter().take(dims).any(|v| v.abs() == M),
+                corner,
+            },
+            None => Evaluated {
+                value: 0.0,
+                at: *centre,
+                border: false,
+                corner: None,
+            },
         }
     }
 
@@ -486,5 +619,86 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
             }
         }
         inside
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The crossings of a 5 x 5 window of unit spacing (node i at (i % 5, i / 5)) with
+    /// the set `inside`, each bisected to 1e-15.
+    fn crossings_of(
+        inside: &dyn Fn(&Vector3<f64>) -> bool,
+    ) -> HashMap<(usize, usize), Vector3<f64>> {
+        let side = 5;
+        let at = |i: usize| Vector3::new((i % side) as f64, (i / side) as f64, 0.0);
+        let mut out = HashMap::new();
+        for i in 0..side * side {
+            for (axis, stride) in [(0, 1), (1, side)] {
+                if (axis == 0 && i % side == side - 1) || (axis == 1 && i / side == side - 1) {
+                    continue;
+                }
+                let (p, q) = (at(i), at(i + stride));
+                if inside(&p) == inside(&q) {
+                    continue;
+                }
+                let (mut a, mut b) = if inside(&p) { (p, q) } else { (q, p) };
+                for _ in 0..60 {
+                    let m = 0.5 * (a + b);
+                    if inside(&m) {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                out.insert((i, axis), a);
+            }
+        }
+        out
+    }
+
+    /// A wedge whose tip (2.6, 2.3) lies inside a cell: every crossing is short of the
+    /// tip, and the neighbouring chords, on the wedge's two straight sides, meet at it.
+    #[test]
+    fn neighbouring_chords_meet_at_a_wedge_tip_that_the_cell_cut_off() {
+        let tip = Vector3::new(2.6, 2.3, 0.0);
+        let inside = |x: &Vector3<f64>| {
+            let (dx, dy) = (tip[0] - x[0], x[1] - tip[1]);
+            dy <= 0.5 * dx && dy >= -0.8 * dx
+        };
+        let c = crossings_of(&inside);
+        let depth = |x: &Vector3<f64>| x[0];
+        let found = c.values().map(|x| x[0]).fold(f64::NEG_INFINITY, f64::max);
+        assert!(found < tip[0] - 0.3, "{found}");
+        let bound = corner_bound(&c, 5, &depth).unwrap();
+        assert!((bound - tip[0]).abs() < 1e-12, "{bound}");
+    }
+
+    /// A straight boundary has no corner: its chords are parallel.
+    #[test]
+    fn a_straight_boundary_has_no_corner() {
+        let c = crossings_of(&|x: &Vector3<f64>| x[1] < 0.3 * x[0] + 1.75);
+        assert!(!c.is_empty());
+        assert_eq!(corner_bound(&c, 5, &|x| x[1]), None);
+    }
+
+    /// On a disc of radius 3.3 cells the neighbouring chords meet just outside the arc:
+    /// the bound is at least the arc's deepest point and exceeds it by a sixth of a cell.
+    #[test]
+    fn on_a_smooth_arc_the_bound_is_tight() {
+        let (centre, r) = (Vector3::new(0.4, 1.9, 0.0), 3.3);
+        let c = crossings_of(&|x: &Vector3<f64>| (x - centre).norm() < r);
+        let depth = |x: &Vector3<f64>| x[0];
+        let found = c.values().map(|x| x[0]).fold(f64::NEG_INFINITY, f64::max);
+        let bound = corner_bound(&c, 5, &depth).unwrap();
+        let exact = centre[0] + r;
+        assert!(found < exact && exact <= bound, "{found} {exact} {bound}");
+        // Neighbouring chords turn by about 1 / r: they meet about half a chord times
+        // that outside the middle one.
+        assert!(
+            bound - exact < 0.5 / r,
+            "{bound} against {exact}, found {found}"
+        );
     }
 }
