@@ -25,14 +25,18 @@
 //! neighbouring chords, extended past its ends, meet at the corner it cut off (exactly,
 //! where the two sides are straight; about half a chord times their turn outside a
 //! smooth arc), and the deepest such meeting, less the value, plus the last bracket's
-//! width, is the estimate. In space, and in a plane window without such a chord, it is
-//! [`ERROR_FACTOR`] times the larger of the last growth and half the one before, plus
-//! [`FLOOR`] times the last spacing s (the growth alone can be zero for a halving or
-//! two when no new line of the window passes nearer the corner). Either holds where
-//! the set has no feature thinner than a window cell, and it covers every candidate
-//! (the largest value plus error of any window, above the value). Zooming runs at least
-//! [`FIXED_ZOOMS`] halvings, then stops when the estimate is within the target, or
-//! after [`MAX_ZOOMS`].
+//! width, is the estimate. Past the [`FIXED_ZOOMS`] halvings (windows finer than h / 8,
+//! zoomed for a tolerance) it is at least the larger of the last growth and half the
+//! one before: there the search's own resolution shows in which points near a tip are
+//! found free, and the corner alone fell short of the next levels in 26 of 66 designs
+//! at 0.005 %. In space, and in a plane window whose chords meet no deeper than the
+//! value (the point found lies on a feature they do not see), it is [`ERROR_FACTOR`]
+//! times that growth, plus [`FLOOR`] times the last spacing s (the growth alone can be
+//! zero for a halving or two when no new line of the window passes nearer the corner).
+//! Each holds where the set has no feature thinner than a window cell, and it covers
+//! every candidate (the largest value plus error of any window, above the value).
+//! Zooming runs at least [`FIXED_ZOOMS`] halvings, then stops when the estimate is
+//! within the target, or after [`MAX_ZOOMS`].
 //!
 //! When no node is behind the obstacle, the shadow may still pass between the nodes
 //! (a board seen nearly edge-on casts a wedge thinner than a cell). Then every cell
@@ -43,12 +47,15 @@
 //! saw none of it, may have missed that much). The Panda's lower shelf board: 0 at
 //! 25^3 without probing; 0.1583 +- 0.0152 m with it, against 0.1596 at 65^3.
 //!
-//! Measured on the 66 feasible designs of the shipped study at 200 (against a reference
-//! at 0.02 %), the plane estimate held in all 66 at 25 nodes and at 49, with medians of
-//! true error over estimate of 0.79 and 0.34; behind a small box, where the depth has a
-//! closed form (`tests/fom.rs`), it held at all 31 odd resolutions from 11 to 71, with a
-//! median of 0.49. The growth-and-floor rule it replaced in the plane held as often but
-//! had medians of 0.31, 0.02 and 0.05.
+//! Measured on the 66 feasible designs of the shipped study at count 200, against the
+//! deepest value of references at 0.1, 0.02 and 0.005 % (a depth found is a lower
+//! bound), the plane estimate held in all 66 at 25 nodes and at 49 (5 of those within
+//! the references' own spread of it), with medians of true error over estimate of 0.79
+//! and 0.38; at 0.005 % (zoomed past the fixed halvings) it held in all 66, median 0.14.
+//! Behind a small box, where the depth has a closed form (`tests/fom.rs`), it held at
+//! all 31 odd resolutions from 11 to 71, median 0.49. The growth-and-floor rule it
+//! replaced in the plane held as often, with medians of 0.31 and 0.02 on the study and
+//! 0.05 behind the box.
 
 use std::collections::HashMap;
 
@@ -314,6 +321,11 @@ fn corner_bound(
         crossings.get(&far).copied()
     };
     let mut deepest: Option<f64> = None;
+    let mut take = |d: f64| {
+        if deepest.is_none_or(|v| d > v) {
+            deepest = Some(d);
+        }
+    };
     for cy in 0..cells {
         for cx in 0..cells {
             let Some([ea, eb]) = chord(cx, cy) else {
@@ -341,10 +353,7 @@ fn corner_bound(
             if (meet - 0.5 * (a + b)).norm() > 2.0 * span.max(da.norm()).max(db.norm()) {
                 continue;
             }
-            let d = depth_at(&meet);
-            if deepest.is_none_or(|v| d > v) {
-                deepest = Some(d);
-            }
+            take(depth_at(&meet));
         }
     }
     deepest
@@ -473,11 +482,18 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
             } else {
                 0.0
             };
+            let grown = growth.max(0.5 * before);
             error = match corner {
                 // In the plane: the deepest corner the window's boundary points to,
-                // and the last bracket's width.
-                Some(c) => (c - best).max(0.0) + s * 0.5f64.powi(self.bisection as i32),
-                None => ERROR_FACTOR * growth.max(0.5 * before) + FLOOR * s,
+                // and the last bracket's width, where that corner is at least as deep
+                // as the deepest point found (else the window's chords do not see
+                // the feature that point lies on); past the fixed halvings, at least
+                // the growth (module docs).
+                Some(c) if c >= best => {
+                    let cut = c - best + s * 0.5f64.powi(self.bisection as i32);
+                    if z > FIXED_ZOOMS { cut.max(grown) } else { cut }
+                }
+                _ => ERROR_FACTOR * grown + FLOOR * s,
             };
             if z >= FIXED_ZOOMS && target.is_some_and(|t| error <= t) {
                 break;
