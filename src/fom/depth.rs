@@ -24,8 +24,8 @@
 //! error estimate is therefore geometric ([`corner_bound`]): each chord's two
 //! neighbouring chords, extended past its ends, meet at the corner it cut off (exactly,
 //! where the two sides are straight; about half a chord times their turn outside a
-//! smooth arc), and the deepest such meeting, less the value, plus the last bracket's
-//! width, is the estimate. Past the [`FIXED_ZOOMS`] halvings (windows finer than h / 8,
+//! smooth arc), and [`CORNER_FACTOR`] times the deepest such meeting less the value,
+//! plus the last bracket's width, is the estimate. Past the [`FIXED_ZOOMS`] halvings (windows finer than h / 8,
 //! zoomed for a tolerance) it is at least the larger of the last growth and half the
 //! one before: there the search's own resolution shows in which points near a tip are
 //! found free, and the corner alone fell short of the next levels in 26 of 66 designs
@@ -49,11 +49,15 @@
 //!
 //! Measured on the 66 feasible designs of the shipped study at count 200, against the
 //! deepest value of references at 0.1, 0.02 and 0.005 % (a depth found is a lower
-//! bound), the plane estimate held in all 66 at 25 nodes and at 49 (5 of those within
-//! the references' own spread of it), with medians of true error over estimate of 0.79
-//! and 0.38; at 0.005 % (zoomed past the fixed halvings) it held in all 66, median 0.14.
-//! Behind a small box, where the depth has a closed form (`tests/fom.rs`), it held at
-//! all 31 odd resolutions from 11 to 71, median 0.49. The growth-and-floor rule it
+//! bound), the plane estimate without the factor held in all 66 at 25 nodes and at 49
+//! (5 of those within the references' own spread of it), with medians of true error
+//! over estimate of 0.79 and 0.38; at 0.005 % (zoomed past the fixed halvings) it held
+//! in all 66, median 0.14. Behind a small box, where the depth has a closed form
+//! (`tests/fom.rs`), it held at all 31 odd resolutions from 11 to 71, median 0.49. On
+//! the planar 3R behind the pillars (a circle, a hexagon, a capsule) and the window, at
+//! 25, 33, 41 and 49 nodes, it held in 19 of 20 (the capsule at 25 nodes: 1.09 times
+//! its estimate; the rest 0.38 to 0.92), hence the factor of 1.2, which divides those
+//! ratios by 1.2. The growth-and-floor rule it
 //! replaced in the plane held as often, with medians of 0.31 and 0.02 on the study and
 //! 0.05 behind the box.
 
@@ -83,6 +87,10 @@ const MAX_MOVES: usize = 4;
 pub const ERROR_FACTOR: f64 = 1.0;
 /// See the module docs.
 pub const FLOOR: f64 = 0.25;
+/// The plane estimate's margin over the corner the chords point to: behind curved
+/// obstacles (a circle, a capsule) the sides bow, and the straight extensions fell
+/// short by up to 9 % (module docs).
+pub const CORNER_FACTOR: f64 = 1.2;
 
 /// The refined depth of one obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -490,7 +498,7 @@ impl<'a, 'b, 'r> Window<'a, 'b, 'r> {
                 // the feature that point lies on); past the fixed halvings, at least
                 // the growth (module docs).
                 Some(c) if c >= best => {
-                    let cut = c - best + s * 0.5f64.powi(self.bisection as i32);
+                    let cut = CORNER_FACTOR * (c - best) + s * 0.5f64.powi(self.bisection as i32);
                     if z > FIXED_ZOOMS { cut.max(grown) } else { cut }
                 }
                 _ => ERROR_FACTOR * grown + FLOOR * s,
