@@ -228,7 +228,7 @@ fn reach_behind_a_wall_is_bounded_by_the_geometry() {
 /// on the far side of the ray; there the distance to the box is that to its corner
 /// (1.1, 0.1). At every odd resolution from 11 to 71 the zoomed depth lies within its
 /// error estimate of it and the estimate is within a cell; and the estimate does not
-/// overstate: the median of true error over estimate is at least 0.3 (0.49 measured).
+/// overstate: the median of true error over estimate is at least 0.3 (0.435 measured).
 #[test]
 fn reach_behind_depth_matches_the_closed_form_behind_a_box() {
     let d = tempfile::tempdir().unwrap();

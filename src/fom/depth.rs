@@ -25,11 +25,11 @@
 //! neighbouring chords, extended past its ends, meet at the corner it cut off (exactly,
 //! where the two sides are straight; about half a chord times their turn outside a
 //! smooth arc), and [`CORNER_FACTOR`] times the deepest such meeting less the value,
-//! plus the last bracket's width, is the estimate. Past the [`FIXED_ZOOMS`] halvings (windows finer than h / 8,
-//! zoomed for a tolerance) it is at least the larger of the last growth and half the
-//! one before: there the search's own resolution shows in which points near a tip are
-//! found free, and the corner alone fell short of the next levels in 26 of 66 designs
-//! at 0.005 %. In space, and in a plane window whose chords meet no deeper than the
+//! plus the last bracket's width, is the estimate. Past the [`FIXED_ZOOMS`] halvings
+//! (windows finer than h / 8, zoomed for a tolerance) it is at least the larger of the
+//! last growth and half the one before: there the search's own resolution shows in
+//! which points near a tip are found free, and the corner alone fell short of the next
+//! levels in 26 of 66 designs at 0.005 %. In space, and in a plane window whose chords meet no deeper than the
 //! value (the point found lies on a feature they do not see), it is [`ERROR_FACTOR`]
 //! times that growth, plus [`FLOOR`] times the last spacing s (the growth alone can be
 //! zero for a halving or two when no new line of the window passes nearer the corner).
@@ -57,9 +57,9 @@
 //! the planar 3R behind the pillars (a circle, a hexagon, a capsule) and the window, at
 //! 25, 33, 41 and 49 nodes, it held in 19 of 20 (the capsule at 25 nodes: 1.09 times
 //! its estimate; the rest 0.38 to 0.92), hence the factor of 1.2, which divides those
-//! ratios by 1.2. The growth-and-floor rule it
-//! replaced in the plane held as often, with medians of 0.31 and 0.02 on the study and
-//! 0.05 behind the box.
+//! ratios by 1.2 (20 of 20 held; behind the box the median is then 0.435). The
+//! growth-and-floor rule it replaced in the plane held as often, with medians of 0.31
+//! and 0.02 on the study and 0.05 behind the box.
 
 use std::collections::HashMap;
 
