@@ -314,9 +314,20 @@ struct Edge<'a, 'b> {
     /// (t as a multiple of 2^-40, the point's result, its postures).
     memo: Vec<(u64, Cell, Vec<Vec<f64>>)>,
     seed: u64,
+    /// W0's crossing, once bisected across its boundary (`bisect`).
+    reach: Option<f64>,
 }
 
 const FINEST: u32 = 40;
+
+/// Halvings beyond `depth` of W0's crossing on a planar edge across its boundary: with
+/// its arcs (`march`), W0's measure is otherwise limited by its crossings' rounding
+/// alone. A set whose boundary is W0's there takes W0's crossing (`Edge::bisect`).
+/// Measured on 40 random annuli at 17 to 49 nodes (160 cases, with the share of `fom`'s
+/// module docs): with 8 halvings in all, W0's estimate held in 97.5 % of them, but its
+/// median true/estimate was 0.25 (the rounding, not the geometry, decided the error);
+/// with 12, 98.8 % and 0.23; with these 6 more (14), 98.8 % and 0.62.
+pub const REACH_HALVINGS: usize = 6;
 
 impl<'a, 'b> Edge<'a, 'b> {
     /// The edge with key `key` (node * offsets + offset), its searches seeded by `seed`.
@@ -333,17 +344,29 @@ impl<'a, 'b> Edge<'a, 'b> {
             xb: grid.centre(b),
             memo: Vec::new(),
             seed,
+            reach: None,
         }
     }
 
+    /// The crossing of `set` on this edge, bisected `depth` times where the search
+    /// decides it, `REACH_HALVINGS` more for W0 on a planar edge across its boundary;
+    /// another set that shares W0's boundary (`Set::shares_reach`) takes W0's crossing
+    /// where its own last bracket holds it (W0 is bisected first).
     fn bisect(&mut self, eval: &mut PointEval, set: Set, depth: usize) -> f64 {
         let (ba, bb) = (self.lat.bits(self.a, set), self.lat.bits(self.b, set));
         let start = set.holds(&ba);
         let search = set.needs_search() && ba.search_differs(&bb);
-        let depth = if search { depth } else { FINEST as usize };
+        let across = search && ba.reach != bb.reach && self.lat.grid.dims() == 2;
+        let halvings = if !search {
+            FINEST as usize
+        } else if across && set == Set::W0 {
+            depth + REACH_HALVINGS
+        } else {
+            depth
+        };
         // Integer bracket in units of 2^-FINEST.
         let (mut lo, mut hi) = (0u64, 1u64 << FINEST);
-        for _ in 0..depth.min(FINEST as usize) {
+        for _ in 0..halvings.min(FINEST as usize) {
             let mid = (lo + hi) / 2;
             let bits = self.bits_at(eval, set, mid, &ba, &bb, search);
             if set.holds(&bits) == start {
@@ -352,7 +375,19 @@ impl<'a, 'b> Edge<'a, 'b> {
                 hi = mid;
             }
         }
-        0.5 * (lo + hi) as f64 / (1u64 << FINEST) as f64
+        let scale = (1u64 << FINEST) as f64;
+        let t = 0.5 * (lo + hi) as f64 / scale;
+        if across && set == Set::W0 {
+            self.reach = Some(t);
+        } else if across
+            && set.shares_reach()
+            && let Some(r) = self
+                .reach
+                .filter(|&r| lo as f64 / scale <= r && r <= hi as f64 / scale)
+        {
+            return r;
+        }
+        t
     }
 
     /// The tongues of W_free and of each reach-behind set on this edge, whose nodes

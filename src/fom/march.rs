@@ -4,6 +4,17 @@
 //! diagonal). The boundary is piecewise linear through the crossings, so a smooth
 //! boundary's measure is off by O(h^2), and it moves continuously with the crossings.
 //!
+//! In the plane, a chord of W0's boundary (arcs of circles about the joints, for a
+//! planar arm) also takes the circular segment between it and the arc through its
+//! neighbouring chords' far ends (`Field::arc`, signed: added where the set is convex,
+//! taken off where it is concave), and so does a chord of another set where it runs
+//! along W0's boundary ([`Arcs`]). The polygon alone loses about L^3 kappa / 12 on each
+//! chord of length L, 2 pi L^2 / 12 round a circle, always the same way: with the arcs,
+//! a disc's measure is exact but for its crossings' errors (unit tests). Other
+//! boundaries (obstacle faces, shadow rays, clearance boundaries with their corners)
+//! keep the polygon: their O(h^2) error changes sign along them, and the level
+//! differences of the error estimate measure it.
+//!
 //! `stride` 1 measures on the lattice, 2 on every other node, 4 on every fourth (the
 //! coarse levels of the error estimate), whose crossings come from the fine ones: a
 //! coarse edge is two edges of the next finer level, and the set changes on exactly
@@ -22,6 +33,20 @@ pub(super) struct Field<'a> {
     /// nodes all agree: each level sees the same tongues along its edges, and the level
     /// difference is that of interpolating them across its cells.
     pub tongues: Option<&'a Tongues>,
+    /// Which chords take the arc over them (`square`).
+    pub arcs: Arcs<'a>,
+}
+
+/// Which of a set's chords are taken as chords of a smooth arc (`Field::square`).
+#[derive(Clone, Copy)]
+pub(super) enum Arcs<'a> {
+    /// None: the polygon alone.
+    None,
+    /// Every chord (the set's boundary is W0's).
+    All,
+    /// Those whose two ends are crossings of this set too (membership, crossings): W0's
+    /// boundary where the set shares it.
+    Shared(&'a [bool], &'a Crossings),
 }
 
 impl Field<'_> {
@@ -146,10 +171,11 @@ impl Field<'_> {
         found
     }
 
-    /// Fraction of the square with lower corner `a` inside the set: the polygon through
+    /// The part of the square with lower corner `a` inside the set: the polygon through
     /// its corners inside and the crossings (a tongue's two among them) in order round
-    /// the square.
-    fn square(&self, a: usize, stride: usize) -> f64 {
+    /// the square (counter-clockwise, the set on the left of each side), in the square's
+    /// coordinates (0 to 1 on each axis).
+    fn polygon(&self, a: usize, stride: usize) -> Shape {
         let g = self.grid;
         let c = [
             a,
@@ -171,46 +197,163 @@ impl Field<'_> {
         };
         let tongued = (0..4).any(|k| tongue(k).is_some());
         if !tongued && inside.iter().all(|&b| b) {
-            return 1.0;
+            return Shape::Full;
         }
         if !tongued && !inside.iter().any(|&b| b) {
-            return 0.0;
+            return Shape::Empty;
         }
         const P: [[f64; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-        let mut poly: Vec<[f64; 2]> = Vec::with_capacity(8);
-        for k in 0..4 {
+        let along = |k: usize, s: f64| {
             let k1 = (k + 1) % 4;
+            [
+                P[k][0] + s * (P[k1][0] - P[k][0]),
+                P[k][1] + s * (P[k1][1] - P[k][1]),
+            ]
+        };
+        let mut poly = Polygon::default();
+        for k in 0..4 {
             if inside[k] {
-                poly.push(P[k]);
+                poly.push(P[k], Tag::Corner);
             }
-            if inside[k] != inside[k1] {
+            if inside[k] != inside[(k + 1) % 4] {
                 let (from, oi, rev) = edges[k];
                 let t = self.t(from, oi, stride);
-                let s = if rev { 1.0 - t } else { t };
-                poly.push([
-                    P[k][0] + s * (P[k1][0] - P[k][0]),
-                    P[k][1] + s * (P[k1][1] - P[k][1]),
-                ]);
+                poly.push(along(k, if rev { 1.0 - t } else { t }), Tag::Crossing(k));
             } else if let Some((t1, t2)) = tongue(k) {
                 let rev = edges[k].2;
                 let (s1, s2) = if rev { (1.0 - t2, 1.0 - t1) } else { (t1, t2) };
-                for s in [s1, s2] {
-                    poly.push([
-                        P[k][0] + s * (P[k1][0] - P[k][0]),
-                        P[k][1] + s * (P[k1][1] - P[k][1]),
-                    ]);
-                }
+                poly.push(along(k, s1), Tag::Tongue);
+                poly.push(along(k, s2), Tag::Tongue);
             }
         }
-        if poly.len() < 3 {
-            return 0.0;
+        if poly.len < 3 {
+            return Shape::Empty;
         }
+        Shape::Cut(poly)
+    }
+
+    /// Fraction of the square with lower corner `a` inside the set: its polygon's area
+    /// plus, on each chord of the boundary across it, the circular segment between the
+    /// chord and the arc through the neighbouring chords' far ends (`arc`). Marching
+    /// alone cuts each arc's segment off a convex boundary (and adds it on a concave
+    /// one): about L^3 kappa / 12 a chord of length L, 2 pi L^2 / 12 round a circle,
+    /// the whole of its O(h^2) error, biased one way.
+    fn square(&self, a: usize, stride: usize) -> f64 {
+        let poly = match self.polygon(a, stride) {
+            Shape::Full => return 1.0,
+            Shape::Empty => return 0.0,
+            Shape::Cut(p) => p,
+        };
+        let n = poly.len;
         let mut area = 0.0;
-        for k in 0..poly.len() {
-            let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+        for k in 0..n {
+            let (p, q) = (poly.pts[k], poly.pts[(k + 1) % n]);
             area += p[0] * q[1] - q[0] * p[1];
         }
-        0.5 * area.abs()
+        let mut segments = 0.0;
+        for (b, c, kb, kc) in poly.chords() {
+            if self.takes_arc(a, stride, kb) && self.takes_arc(a, stride, kc) {
+                segments += self.arc(a, stride, b, c, kb, kc);
+            }
+        }
+        0.5 * area.abs() + segments
+    }
+
+    /// Whether a chord's end on edge `k` of the square with lower corner `a` is on an
+    /// arc (`Arcs`).
+    fn takes_arc(&self, a: usize, stride: usize, k: usize) -> bool {
+        match self.arcs {
+            Arcs::None => false,
+            Arcs::All => true,
+            Arcs::Shared(member, crossings) => {
+                let g = self.grid;
+                let (from, oi) = match k {
+                    0 => (a, 0),
+                    1 => (step(g, a, [1, 0, 0], stride).unwrap(), 1),
+                    2 => (step(g, a, [0, 1, 0], stride).unwrap(), 0),
+                    _ => (a, 1),
+                };
+                let to = step(g, from, offsets(g)[oi], stride).unwrap();
+                if member[from] == member[to] {
+                    return false;
+                }
+                let reach = Field {
+                    grid: g,
+                    member,
+                    crossings,
+                    tongues: None,
+                    arcs: Arcs::None,
+                };
+                reach.t(from, oi, stride) == self.t(from, oi, stride)
+            }
+        }
+    }
+
+    /// The signed segment between the chord from `b` (on the square's edge `kb`) to
+    /// `c` (on edge `kc`) and the arc of the boundary over it, in square measures:
+    /// positive where the boundary turns left (towards the set, which lies on the left
+    /// of the chord), so that the arc bulges out of the polygon. The arc's curvature is
+    /// the mean of the circles through (a, b, c) and (b, c, d), where a and d are the
+    /// far ends of the chords across `kb` and `kc` in the neighbouring squares, each
+    /// weighted by that chord's length (a short chord's direction is mostly its
+    /// crossings' bisection error). 0 where neither neighbour has a plain chord (the
+    /// lattice's border, a tongue).
+    fn arc(&self, a: usize, stride: usize, b: [f64; 2], c: [f64; 2], kb: usize, kc: usize) -> f64 {
+        let before = self.neighbour_chord(a, stride, kb, false);
+        let after = self.neighbour_chord(a, stride, kc, true);
+        let mut weight = 0.0;
+        let mut sum = 0.0;
+        if let Some(p) = before {
+            let w = dist(p, b);
+            sum += w * menger(p, b, c);
+            weight += w;
+        }
+        if let Some(d) = after {
+            let w = dist(c, d);
+            sum += w * menger(b, c, d);
+            weight += w;
+        }
+        if weight <= 0.0 {
+            return 0.0;
+        }
+        segment(dist(b, c), sum / weight)
+    }
+
+    /// The far end of the chord in the square across edge `k` of the square with lower
+    /// corner `a` (in `a`'s square coordinates) that meets `a`'s chord on that edge:
+    /// the chord leaving the edge if `leaving` (the boundary runs on from `a` into it),
+    /// the one arriving otherwise. None at the lattice's border or where that end is a
+    /// tongue's.
+    fn neighbour_chord(
+        &self,
+        a: usize,
+        stride: usize,
+        k: usize,
+        leaving: bool,
+    ) -> Option<[f64; 2]> {
+        let g = self.grid;
+        let [ix, iy, _] = g.coords(a);
+        let (nx, ny, dx, dy) = match k {
+            0 => (ix, iy.checked_sub(stride)?, 0.0, -1.0),
+            1 => (ix + stride, iy, 1.0, 0.0),
+            2 => (ix, iy + stride, 0.0, 1.0),
+            _ => (ix.checked_sub(stride)?, iy, -1.0, 0.0),
+        };
+        if nx + stride >= g.resolution || ny + stride >= g.resolution {
+            return None;
+        }
+        let Shape::Cut(poly) = self.polygon(g.index(nx, ny, 0), stride) else {
+            return None;
+        };
+        let shared = (k + 2) % 4;
+        poly.chords().find_map(|(p, q, kp, kq)| {
+            let far = if leaving {
+                (kp == shared).then_some(q)
+            } else {
+                (kq == shared).then_some(p)
+            }?;
+            Some([far[0] + dx, far[1] + dy])
+        })
     }
 
     /// Fraction of the cube with lower corner `a` inside the set.
@@ -309,6 +452,82 @@ impl Field<'_> {
     }
 }
 
+/// What of a square is inside a set. Returned by value and never stored.
+#[allow(clippy::large_enum_variant)]
+enum Shape {
+    Empty,
+    Full,
+    Cut(Polygon),
+}
+
+/// What a polygon's vertex is on the square.
+#[derive(Clone, Copy, Default, PartialEq)]
+enum Tag {
+    #[default]
+    Corner,
+    /// The crossing on edge k (from corner k to corner k + 1).
+    Crossing(usize),
+    /// One end of a tongue.
+    Tongue,
+}
+
+/// The part of a square inside a set: at most its four corners and two points on each
+/// edge, counter-clockwise.
+#[derive(Default)]
+struct Polygon {
+    pts: [[f64; 2]; 12],
+    tags: [Tag; 12],
+    len: usize,
+}
+
+impl Polygon {
+    fn push(&mut self, p: [f64; 2], tag: Tag) {
+        self.pts[self.len] = p;
+        self.tags[self.len] = tag;
+        self.len += 1;
+    }
+
+    /// The sides across the square: (from, to, from's edge, to's edge), each between
+    /// crossings on two different edges, the set on its left.
+    fn chords(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2], usize, usize)> + '_ {
+        (0..self.len).filter_map(|i| {
+            let j = (i + 1) % self.len;
+            match (self.tags[i], self.tags[j]) {
+                (Tag::Crossing(ki), Tag::Crossing(kj)) if ki != kj => {
+                    Some((self.pts[i], self.pts[j], ki, kj))
+                }
+                _ => None,
+            }
+        })
+    }
+}
+
+fn dist(p: [f64; 2], q: [f64; 2]) -> f64 {
+    (q[0] - p[0]).hypot(q[1] - p[1])
+}
+
+/// Signed curvature of the circle through p, q, r (positive turning left at q), 0 where
+/// two of them coincide.
+fn menger(p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> f64 {
+    let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
+    let d = dist(p, q) * dist(q, r) * dist(p, r);
+    if d > 0.0 { 2.0 * cross / d } else { 0.0 }
+}
+
+/// Signed area between a chord of length `l` and the circular arc of curvature `kappa`
+/// over it (at most a half disc): R^2 (phi - sin phi) / 2, phi the arc's angle.
+fn segment(l: f64, kappa: f64) -> f64 {
+    let x = (0.5 * l * kappa.abs()).min(1.0);
+    let area = if x < 1e-4 {
+        l * l * l * kappa.abs() / 12.0
+    } else {
+        let phi = 2.0 * x.asin();
+        let r = 0.5 * l / x;
+        0.5 * r * r * (phi - phi.sin())
+    };
+    area.copysign(kappa)
+}
+
 fn tet_volume(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> f64 {
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
@@ -354,6 +573,7 @@ mod tests {
             member: &member,
             crossings: &crossings,
             tongues: None,
+            arcs: Arcs::None,
         };
         assert!((f.measure(1) - 8.5).abs() < 1e-12, "{}", f.measure(1));
         for (origin, expected) in [(0, 8.5), (1, 7.5), (2, 7.5), (3, 4.5)] {
@@ -380,6 +600,7 @@ mod tests {
             member: &member,
             crossings: &crossings,
             tongues: Some(&tongues),
+            arcs: Arcs::All,
         };
         for stride in [1, 2, 4] {
             assert!(
@@ -409,6 +630,7 @@ mod tests {
             member: &member,
             crossings: &crossings,
             tongues: Some(&one),
+            arcs: Arcs::All,
         };
         assert_eq!(f.tongue(0, 0, 2), None);
         let member = vec![false; g.len()];
@@ -418,8 +640,114 @@ mod tests {
             member: &member,
             crossings: &crossings,
             tongues: Some(&two),
+            arcs: Arcs::All,
         };
         assert_eq!(f.tongue(0, 0, 2), None);
         assert_eq!(f.tongue(0, 0, 1), Some((0.1, 0.3)));
+    }
+
+    /// The lattice of `grid()`'s spacing, `n` nodes per axis, with the disc of radius
+    /// `r` about (cx, cy) as the set and its exact crossings.
+    fn disc(n: usize, cx: f64, cy: f64, r: f64) -> (Grid, Vec<bool>, Crossings) {
+        let g = Grid {
+            resolution: n,
+            ..grid()
+        };
+        let inside = |x: &nalgebra::Vector3<f64>| (x.x - cx).hypot(x.y - cy) < r;
+        let member: Vec<bool> = (0..g.len()).map(|i| inside(&g.centre(i))).collect();
+        let n_off = offsets(&g).len();
+        let mut crossings = Crossings::new();
+        for a in 0..g.len() {
+            for (oi, &o) in offsets(&g).iter().enumerate() {
+                let Some(b) = step(&g, a, o, 1) else { continue };
+                if member[a] == member[b] {
+                    continue;
+                }
+                // |xa + t (xb - xa) - c| = r, the root in [0, 1].
+                let (xa, xb) = (g.centre(a), g.centre(b));
+                let (dx, dy) = (xb.x - xa.x, xb.y - xa.y);
+                let (px, py) = (xa.x - cx, xa.y - cy);
+                let (qa, qb, qc) = (
+                    dx * dx + dy * dy,
+                    2.0 * (px * dx + py * dy),
+                    px * px + py * py - r * r,
+                );
+                let root = (qb * qb - 4.0 * qa * qc).sqrt();
+                let t = [(-qb - root) / (2.0 * qa), (-qb + root) / (2.0 * qa)]
+                    .into_iter()
+                    .find(|t| (0.0..=1.0).contains(t))
+                    .unwrap();
+                crossings.insert(a * n_off + oi, t);
+            }
+        }
+        (g, member, crossings)
+    }
+
+    /// A disc's chords lose its segments (about 2 pi L^2 / 12 of a cell measure round
+    /// it); with the arcs over them the measure is within 1e-4 of pi r^2, at every
+    /// stride, and at least 50 times closer than the polygon alone.
+    #[test]
+    fn arcs_over_a_disc_s_chords_restore_its_area() {
+        let (cx, cy, r) = (16.3, 15.8, 10.7);
+        let (g, member, crossings) = disc(33, cx, cy, r);
+        let exact = std::f64::consts::PI * r * r;
+        let field = |arcs| Field {
+            grid: &g,
+            member: &member,
+            crossings: &crossings,
+            tongues: None,
+            arcs,
+        };
+        for stride in [1, 2, 4] {
+            let with = field(Arcs::All).measure(stride) - exact;
+            let without = field(Arcs::None).measure(stride) - exact;
+            assert!(
+                without < 0.0,
+                "stride {stride}: the polygon is inside the disc"
+            );
+            assert!(
+                with.abs() < 1e-4 * exact && with.abs() * 50.0 < without.abs(),
+                "stride {stride}: {with} with arcs, {without} without"
+            );
+        }
+    }
+
+    /// A hole's chords cut into it: the arcs take the segments back off (the measure of
+    /// the lattice's square less the disc), and a straight boundary takes none.
+    #[test]
+    fn arcs_bend_the_right_way_and_not_at_all_on_a_line() {
+        let (cx, cy, r) = (10.2, 9.9, 6.1);
+        let (g, member, crossings) = disc(21, cx, cy, r);
+        let outside: Vec<bool> = member.iter().map(|&b| !b).collect();
+        let hole = Field {
+            grid: &g,
+            member: &outside,
+            crossings: &crossings,
+            tongues: None,
+            arcs: Arcs::All,
+        };
+        let square = 20.0 * 20.0;
+        let exact = square - std::f64::consts::PI * r * r;
+        let m = hole.measure(1);
+        assert!((m - exact).abs() < 1e-4 * exact, "{m} against {exact}");
+        // The half plane x < 2.8 (nodes at i + 0.5, from 0.5): exact with arcs.
+        let g = grid();
+        let member: Vec<bool> = (0..g.len()).map(|i| g.centre(i).x < 3.3).collect();
+        let crossings: Crossings = (0..g.len())
+            .filter(|&i| g.coords(i)[0] == 2)
+            .map(|i| (i * offsets(&g).len(), 0.3))
+            .collect();
+        let half = Field {
+            grid: &g,
+            member: &member,
+            crossings: &crossings,
+            tongues: None,
+            arcs: Arcs::All,
+        };
+        assert!(
+            (half.measure(1) - 2.3 * 4.0).abs() < 1e-12,
+            "{}",
+            half.measure(1)
+        );
     }
 }

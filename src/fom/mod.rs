@@ -72,9 +72,14 @@
 //!   area's estimate holds in at least 64 and its median true/estimate is at least
 //!   0.30 (README). Each crossing is the middle of its
 //!   last bracket, off the true one by an error spread evenly over +-b, where b is
-//!   2^-(depth+1) of a cell edge, and independent between crossings: the N crossings
-//!   of a set that the search placed contribute 2 b sqrt(N / 3) cell measures, two
-//!   standard deviations of the sum (the worst case, N b, overstates it by sqrt(N));
+//!   2^-(depth+1) of a cell edge (2^-(depth+7) for W0's crossings in the plane, and a
+//!   set's that are W0's: `edges::REACH_HALVINGS`), and independent between crossings:
+//!   the N crossings of a set that the search placed contribute 2 b sqrt(N / 3) cell
+//!   measures, two standard deviations of the sum (the worst case, N b, overstates it
+//!   by sqrt(N)). In the plane the lattice is symmetric about both axes through the
+//!   base, so a set symmetric about them (an arm without joint limits) has its
+//!   crossings in fours whose brackets mirror each other, with one rounding error: the
+//!   sum is taken over N / 4 groups of four, 2 b sqrt(4 N / 3);
 //!   those from the geometry alone are exact to 2^-40; in `excluded` (W0 - W_free -
 //!   occupied) a crossing W0 shares with W_free or with the obstacles' part cancels
 //!   with its twin. The hidden shift is redone on each 2h and the 4h sub-lattice, so
@@ -135,7 +140,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 13;
+pub const FIGURES_VERSION: u32 = 14;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -560,6 +565,7 @@ fn level(
                 member: &lat.member[s],
                 crossings: &crossings[s],
                 tongues: Some(&tongues[s]),
+                arcs: march::Arcs::None,
             };
             let seed = stream_seed(opts.seed, u64::MAX - k as u64);
             if let Some(d) = depth::refine(&lat, &field, k, &make_eval, depth, seed, target) {
@@ -714,18 +720,38 @@ fn figures(
     missed: &[f64],
 ) -> Figures {
     let grid = lat.grid;
+    let index = |set: Set| lat.sets.iter().position(|&x| x == set).unwrap();
+    let w0 = index(Set::W0);
     let field = |s: usize| march::Field {
         grid,
         member: &lat.member[s],
         crossings: &crossings[s],
         tongues: Some(&tongues[s]),
+        // W0's boundary is arcs (of circles about the joints, for a planar arm): W0
+        // takes the arc over every chord, a set that shares W0's boundary over the
+        // chords it shares (`march::Arcs`).
+        arcs: if s == w0 {
+            march::Arcs::All
+        } else if lat.sets[s].shares_reach() {
+            march::Arcs::Shared(&lat.member[w0], &crossings[w0])
+        } else {
+            march::Arcs::None
+        },
     };
-    let index = |set: Set| lat.sets.iter().position(|&x| x == set).unwrap();
     // Each crossing is known to within half a bracket of a cell edge: b.
     let resolution = 0.5f64.powi(depth as i32 + 1);
     // Two standard deviations of the sum of N independent errors, each uniform on
     // +-b cell measures (module docs).
-    let bisection_share = |n: usize| 2.0 * (n as f64 / 3.0).sqrt() * resolution;
+    // The planar lattice is symmetric about both axes through the base: a set symmetric
+    // about them (an arm without joint limits) has its crossings in fours whose
+    // brackets mirror each other, with one rounding error, so the sum is taken over N
+    // / 4 independent groups of four (module docs).
+    let orbit = if grid.dims() == 2 { 4.0 } else { 1.0 };
+    // Across W0's boundary, `REACH_HALVINGS` more (`edges`): (shallow, deep) counts.
+    let deep = resolution * 0.5f64.powi(edges::REACH_HALVINGS as i32);
+    let bisection_share = |(n, m): (usize, usize)| {
+        2.0 * (orbit * (n as f64 * resolution * resolution + m as f64 * deep * deep) / 3.0).sqrt()
+    };
     // Obstacle volume from the geometry in the cells an obstacle's boundary crosses
     // (`hidden`): the difference from the marched obstacle part moves between
     // `occupied` and the sets within W0 \ O, (value, error) in m^2 or m^3, on the
@@ -781,12 +807,24 @@ fn figures(
             _ => lat.bits(a, set).search_differs(&lat.bits(b, set)),
         })
     };
+    let across_reach = |key: usize| {
+        if grid.dims() != 2 {
+            return false;
+        }
+        let (a, o) = (key / n_off, edges::offsets(grid)[key % n_off]);
+        edges::step(grid, a, o, 1).is_some_and(|b| lat.cells[a].reachable != lat.cells[b].reachable)
+    };
     let searched = |s: usize, set: Set| {
-        crossings[s]
+        let keys: Vec<usize> = crossings[s]
             .keys()
-            .filter(|&&key| is_searched(key, set))
-            .count()
-            + 2 * tongues[s].len()
+            .copied()
+            .filter(|&key| is_searched(key, set))
+            .collect();
+        let deep = keys
+            .iter()
+            .filter(|&&key| across_reach(key) && crossings[s].get(&key) == crossings[w0].get(&key))
+            .count();
+        (keys.len() - deep + 2 * tongues[s].len(), deep)
     };
     // Searched crossings where W0's and `set`'s are the same point (no point of the
     // bisection fell between the two sets' boundaries): their errors cancel in excluded.
@@ -830,7 +868,7 @@ fn figures(
     // (with the obstacle part from the geometry), its errors that no level difference
     // shows (the geometry's shift, then tongues and search misses), its crossings placed
     // by the search, and the size of the terms summed (for the rounding floor).
-    let levels = |set: Set| -> (Levels, [f64; 2], usize, f64) {
+    let levels = |set: Set| -> (Levels, [f64; 2], (usize, usize), f64) {
         let s = index(set);
         let f = field(s);
         let (shift, shift_error) = hidden_shift(set, 1, &hidden_fine);
@@ -895,11 +933,14 @@ fn figures(
                 ],
                 // A crossing W0 shares with W_free or with the obstacles' part bounds
                 // no excluded point: it is left out with its twin.
-                parts
-                    .iter()
-                    .map(|p| p.2)
-                    .sum::<usize>()
-                    .saturating_sub(2 * (shared(Set::Free) + shared(Set::Occupied))),
+                (
+                    parts.iter().map(|p| p.2.0).sum::<usize>(),
+                    parts
+                        .iter()
+                        .map(|p| p.2.1)
+                        .sum::<usize>()
+                        .saturating_sub(2 * (shared(Set::Free) + shared(Set::Occupied))),
+                ),
                 parts.iter().map(|p| p.3).sum(),
             )
         } else {
