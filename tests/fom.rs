@@ -413,24 +413,27 @@ fn error_estimates_hold_and_do_not_overstate() {
     assert!(median >= 0.3, "median true/estimate {median}: {ratios:?}");
 }
 
-/// Sub-cell boundaries: W0's error falls as h^2 (each doubling of the nodes per axis
-/// divides it by about four), not as h.
+/// Sub-cell boundaries with the arcs over W0's chords: the unit 3R's W0 (a disc of
+/// radius 3) is off 9 pi by its crossings' rounding alone, under 1e-4 m^2 at 17 nodes
+/// already (marching's chords alone lose 0.09 there, falling as h^2), and its
+/// estimate covers it.
 #[test]
-fn w0_error_falls_as_h_squared() {
+fn w0_is_exact_but_for_its_crossings_rounding() {
     let d = tempfile::tempdir().unwrap();
     let robot = planar_design(d.path(), &[1.0, 1.0, 1.0]);
     let exact = 9.0 * PI;
-    let err = |n| {
-        (eval_fixed(&robot, &Scene::empty(Space::Planar), n)
+    for n in [17, 33, 65] {
+        let w0 = eval_fixed(&robot, &Scene::empty(Space::Planar), n)
             .figures
-            .w0
-            .value
-            - exact)
-            .abs()
-    };
-    let (e1, e2, e3) = (err(17), err(33), err(65));
-    assert!(e1 / e2 > 3.0 && e2 / e3 > 3.0, "errors {e1} {e2} {e3}");
-    assert!(e3 < 0.01, "W0 at 65 nodes off by {e3}");
+            .w0;
+        let err = (w0.value - exact).abs();
+        assert!(err < 1e-4, "W0 at {n} nodes off by {err}");
+        assert!(
+            err <= w0.error,
+            "W0 at {n} nodes off by {err}, estimate {}",
+            w0.error
+        );
+    }
 }
 
 /// A link length swept over +-1 % in 21 steps moves w_free and reach_behind_area
