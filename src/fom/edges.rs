@@ -366,10 +366,15 @@ impl<'a, 'b> Edge<'a, 'b> {
         };
         // Integer bracket in units of 2^-FINEST.
         let (mut lo, mut hi) = (0u64, 1u64 << FINEST);
-        for _ in 0..halvings.min(FINEST as usize) {
+        for k in 0..halvings.min(FINEST as usize) {
             let mid = (lo + hi) / 2;
-            let bits = self.bits_at(eval, set, mid, &ba, &bb, search);
-            if set.holds(&bits) == start {
+            // W0's own halvings past `depth` ask only whether the point is reachable.
+            let holds = if k >= depth && set == Set::W0 {
+                self.reachable_at(eval, mid)
+            } else {
+                set.holds(&self.bits_at(eval, set, mid, &ba, &bb, search))
+            };
+            if holds == start {
                 lo = mid;
             } else {
                 hi = mid;
@@ -505,6 +510,27 @@ impl<'a, 'b> Edge<'a, 'b> {
             bits.trapped = s.trapped;
         }
         bits
+    }
+
+    /// Whether the point at `at` (units of 2^-FINEST) is in W0: the memo's verdict, else
+    /// [`PointEval::reachable`] from the same warm starts as `searched` (not memoised:
+    /// it is not a whole point's result).
+    fn reachable_at(&mut self, eval: &mut PointEval, at: u64) -> bool {
+        if let Some((_, c, _)) = self.memo.iter().find(|m| m.0 == at) {
+            return c.reachable;
+        }
+        let t = at as f64 / (1u64 << FINEST) as f64;
+        let x = self.xa + t * (self.xb - self.xa);
+        let lat = self.lat;
+        let nearest = self.memo.iter().min_by_key(|m| m.0.abs_diff(at));
+        let warm: Vec<&[f64]> = nearest
+            .into_iter()
+            .flat_map(|m| &m.2)
+            .chain(&lat.postures[self.a])
+            .chain(&lat.postures[self.b])
+            .map(|q| q.as_slice())
+            .collect();
+        eval.reachable(&x, &warm, stream_seed(self.seed, at))
     }
 
     fn searched(&mut self, eval: &mut PointEval, at: u64, x: &Vector3<f64>) -> Cell {

@@ -13,6 +13,7 @@ use super::climb::{self, ClimbOptions};
 use super::grid::Grid;
 use super::window::{self, WindowOptions};
 use crate::collision::{self, Scene};
+use crate::ik;
 use crate::model::Robot;
 use crate::model::joint_space::stream_seed;
 use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, TracePoint};
@@ -94,6 +95,27 @@ impl<'a> PointEval<'a> {
             window: WindowOptions::default(),
             climb: ClimbOptions::default(),
         }
+    }
+
+    /// Whether x is in W0, as [`PointEval::point`] finds it: at once where Newton from
+    /// one of `warm` converges (the search starts from them first), else the search's
+    /// verdict. For the last halvings of a W0 crossing, where nothing else is asked.
+    pub fn reachable(&mut self, x: &Vector3<f64>, warm: &[&[f64]], seed: u64) -> bool {
+        if (x - self.base).norm() > self.reach * (1.0 + 1e-12) {
+            return false;
+        }
+        let robot = self.robot;
+        self.goal.position = *x;
+        for q in warm {
+            if ik::solve(robot, &self.goal, q, &self.search.ik, &mut self.scratch.ik).converged() {
+                return true;
+            }
+        }
+        self.search.ik.seed = seed;
+        let mut seeds: Vec<&[f64]> = warm.to_vec();
+        seeds.push(&robot.home);
+        !selfmotion::find_components(robot, &self.goal, &seeds, &self.search, &mut self.scratch)
+            .is_empty()
     }
 
     /// Evaluate x from the postures `warm` (plus home and random starts seeded by
