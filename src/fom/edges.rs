@@ -521,32 +521,28 @@ impl<'a, 'b> Edge<'a, 'b> {
         }
         let t = at as f64 / (1u64 << FINEST) as f64;
         let x = self.xa + t * (self.xb - self.xa);
+        eval.reachable(&x, &self.warm(at), stream_seed(self.seed, at))
+    }
+
+    /// Warm starts at `at`: the postures of the nearest point already searched and
+    /// both nodes'.
+    fn warm(&self, at: u64) -> Vec<&[f64]> {
         let lat = self.lat;
         let nearest = self.memo.iter().min_by_key(|m| m.0.abs_diff(at));
-        let warm: Vec<&[f64]> = nearest
+        nearest
             .into_iter()
             .flat_map(|m| &m.2)
             .chain(&lat.postures[self.a])
             .chain(&lat.postures[self.b])
             .map(|q| q.as_slice())
-            .collect();
-        eval.reachable(&x, &warm, stream_seed(self.seed, at))
+            .collect()
     }
 
     fn searched(&mut self, eval: &mut PointEval, at: u64, x: &Vector3<f64>) -> Cell {
         if let Some((_, c, _)) = self.memo.iter().find(|m| m.0 == at) {
             return *c;
         }
-        // Warm: both nodes' postures and those of the nearest point already searched.
-        let lat = self.lat;
-        let nearest = self.memo.iter().min_by_key(|m| m.0.abs_diff(at));
-        let warm: Vec<&[f64]> = nearest
-            .into_iter()
-            .flat_map(|m| &m.2)
-            .chain(&lat.postures[self.a])
-            .chain(&lat.postures[self.b])
-            .map(|q| q.as_slice())
-            .collect();
+        let warm = self.warm(at);
         let mut found = Vec::new();
         let c = eval.point(x, &warm, stream_seed(self.seed, at), &mut found);
         drop(warm);
