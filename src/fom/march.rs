@@ -44,8 +44,8 @@ pub(super) enum Arcs<'a> {
     None,
     /// Every chord (the set's boundary is W0's).
     All,
-    /// Those whose two ends are crossings of this set too (membership, crossings): W0's
-    /// boundary where the set shares it.
+    /// Those whose two ends are also crossings of W0 (its membership and crossings):
+    /// W0's boundary where the set shares it.
     Shared(&'a [bool], &'a Crossings),
 }
 
@@ -184,13 +184,7 @@ impl Field<'_> {
             step(g, a, [0, 1, 0], stride).unwrap(),
         ];
         let inside = c.map(|i| self.member[i]);
-        // Edge k runs from corner k to corner k+1: (its first node, offset, reversed).
-        let edges = [
-            (c[0], 0, false),
-            (c[1], 1, false),
-            (c[3], 0, true),
-            (c[0], 1, true),
-        ];
+        let edges = square_edges(&c);
         let tongue = |k: usize| {
             let (from, oi, _) = edges[k];
             self.tongue(from, oi, stride)
@@ -267,12 +261,13 @@ impl Field<'_> {
             Arcs::All => true,
             Arcs::Shared(member, crossings) => {
                 let g = self.grid;
-                let (from, oi) = match k {
-                    0 => (a, 0),
-                    1 => (step(g, a, [1, 0, 0], stride).unwrap(), 1),
-                    2 => (step(g, a, [0, 1, 0], stride).unwrap(), 0),
-                    _ => (a, 1),
-                };
+                let corners = [
+                    a,
+                    step(g, a, [1, 0, 0], stride).unwrap(),
+                    step(g, a, [1, 1, 0], stride).unwrap(),
+                    step(g, a, [0, 1, 0], stride).unwrap(),
+                ];
+                let (from, oi, _) = square_edges(&corners)[k];
                 let to = step(g, from, offsets(g)[oi], stride).unwrap();
                 if member[from] == member[to] {
                     return false;
@@ -450,6 +445,17 @@ impl Field<'_> {
             }
         }
     }
+}
+
+/// The edges of a square with corners `c` (counter-clockwise from the lower one): edge k
+/// runs from corner k to corner k + 1, as (its first node, offset, reversed).
+fn square_edges(c: &[usize; 4]) -> [(usize, usize, bool); 4] {
+    [
+        (c[0], 0, false),
+        (c[1], 1, false),
+        (c[3], 0, true),
+        (c[0], 1, true),
+    ]
 }
 
 /// What of a square is inside a set. Returned by value and never stored.

@@ -12,7 +12,9 @@
 //!   set, the crossing is found by bisection (the self-motion search, warm-started, where
 //!   it decides; geometry alone where it does). Measures integrate the piecewise-linear
 //!   boundary through the crossings (`march`: marching squares, Kuhn tetrahedra), so
-//!   they are continuous in the design and their error falls as h^2. In the plane a
+//!   they are continuous in the design and their error falls as h^2 (in the plane,
+//!   W0's chords also take the arcs over them, `march`, and W0's error is then its
+//!   crossings' rounding). In the plane a
 //!   band of W_free narrower than a cell (a tongue) is sought on edges whose nodes
 //!   agree: inside a cell where W_free changes, across the excluded region, and along
 //!   an obstacle's face beside a node inside it (a strip between the face and W0's
@@ -815,16 +817,18 @@ fn figures(
         edges::step(grid, a, o, 1).is_some_and(|b| lat.cells[a].reachable != lat.cells[b].reachable)
     };
     let searched = |s: usize, set: Set| {
-        let keys: Vec<usize> = crossings[s]
-            .keys()
-            .copied()
-            .filter(|&key| is_searched(key, set))
-            .collect();
-        let deep = keys
+        let (mut shallow, mut deep) = (2 * tongues[s].len(), 0);
+        for (&key, t) in crossings[s]
             .iter()
-            .filter(|&&key| across_reach(key) && crossings[s].get(&key) == crossings[w0].get(&key))
-            .count();
-        (keys.len() - deep + 2 * tongues[s].len(), deep)
+            .filter(|&(&key, _)| is_searched(key, set))
+        {
+            if across_reach(key) && crossings[w0].get(&key) == Some(t) {
+                deep += 1;
+            } else {
+                shallow += 1;
+            }
+        }
+        (shallow, deep)
     };
     // Searched crossings where W0's and `set`'s are the same point (no point of the
     // bisection fell between the two sets' boundaries): their errors cancel in excluded.

@@ -58,7 +58,7 @@ impl Set {
 
     /// Whether the set's boundary can run along W0's (the partition of W0, and the
     /// reach behind an obstacle): where it does, its measure takes W0's arcs (`march`),
-    /// and its crossings there are bisected as finely as W0's (`edges`).
+    /// and it takes W0's finer crossing there (`edges`).
     pub fn shares_reach(self) -> bool {
         match self {
             Set::W0 | Set::Free | Set::Excluded | Set::Occupied | Set::Behind(_) => true,
