@@ -49,7 +49,7 @@ pub struct EvalArgs {
 #[derive(Debug, Clone, clap::Args)]
 pub struct AccuracyArgs {
     /// Nodes per axis of the coarsest level (default 33 for planar arms, 25 for spatial
-    /// ones; at least 5).
+    /// ones; at least 5; raised to the next 4k + 1).
     #[arg(long, value_name = "N")]
     pub resolution: Option<usize>,
     /// Refine (doubling the nodes per axis) until every error estimate is within this:
@@ -151,6 +151,13 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     opts.search.ik.seed = a.seed;
     a.accuracy
         .apply(&mut opts, &robot, Some(fom::default_tolerance(robot.space)));
+    let nodes = fom::Grid::nested_resolution(opts.resolution);
+    if nodes != opts.resolution {
+        eprintln!(
+            "note: --resolution {} taken as {nodes} nodes per axis (a lattice of 4k + 1 nodes, so that the error estimate's sub-lattices of every other and every fourth node span it)",
+            opts.resolution
+        );
+    }
     let progress = Progress::new("eval", 1);
     let started = std::time::Instant::now();
     let e = fom::evaluate(&robot, &scene, &opts, &|d, t| progress.update(d, t))?;

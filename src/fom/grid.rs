@@ -34,6 +34,21 @@ impl Grid {
     /// Fewest nodes per axis (two layers beyond reach on each side, one inside).
     pub const MIN_RESOLUTION: usize = 5;
 
+    /// The nodes per axis a lattice of at least `n` has: the next 4k + 1. The error
+    /// estimate measures again from every other and every fourth node, and the set can
+    /// reach node n - 2 (just beyond reach): the sub-lattice of every fourth node from
+    /// node 0 ends at node 4 floor((n - 1) / 4), short of n - 2 where n - 1 is 2 or 3
+    /// modulo 4 (the strip between would be missing from its measure, and the estimate
+    /// a thousand times too large). With 4k + 1 nodes every sub-lattice spans the
+    /// lattice, and so do the refined levels (2n - 1 = 8k + 1).
+    /// Below [`Grid::MIN_RESOLUTION`], `n` itself (which [`Grid::new`] refuses).
+    pub fn nested_resolution(n: usize) -> usize {
+        if n < Self::MIN_RESOLUTION {
+            return n;
+        }
+        (n - 1).div_ceil(4) * 4 + 1
+    }
+
     /// The lattice for `robot` at `resolution` nodes per axis, refusing (before
     /// allocating anything) one whose results would exceed `memory_limit` bytes.
     pub fn new(

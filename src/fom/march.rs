@@ -23,6 +23,12 @@
 use super::edges::{Crossings, Tongues, offset_index, offsets, step};
 use super::grid::Grid;
 
+/// The shortest distance (square edges) from a chord's end to the boundary point next
+/// to it that `Field::arc` takes for the arc's curvature (`Field::neighbour_chord`).
+const NEIGHBOUR_SPAN: f64 = 0.25;
+/// The most squares `Field::neighbour_chord` walks along the boundary for it.
+const NEIGHBOUR_STEPS: usize = 3;
+
 /// Membership and crossings of one set.
 pub(super) struct Field<'a> {
     pub grid: &'a Grid,
@@ -289,13 +295,14 @@ impl Field<'_> {
     /// positive where the boundary turns left (towards the set, which lies on the left
     /// of the chord), so that the arc bulges out of the polygon. The arc's curvature is
     /// the mean of the circles through (a, b, c) and (b, c, d), where a and d are the
-    /// far ends of the chords across `kb` and `kc` in the neighbouring squares, each
-    /// weighted by that chord's length (a short chord's direction is mostly its
-    /// crossings' bisection error). 0 where neither neighbour has a plain chord (the
-    /// lattice's border, a tongue).
+    /// boundary's next points beyond b and c (`neighbour_chord`: the far ends of the
+    /// chords across `kb` and `kc` in the neighbouring squares, or further on where
+    /// those are short), each weighted by its distance from b or c (a short chord's
+    /// direction is mostly its crossings' bisection error). 0 where neither side has
+    /// one (the lattice's border, a tongue).
     fn arc(&self, a: usize, stride: usize, b: [f64; 2], c: [f64; 2], kb: usize, kc: usize) -> f64 {
-        let before = self.neighbour_chord(a, stride, kb, false);
-        let after = self.neighbour_chord(a, stride, kc, true);
+        let before = self.neighbour_chord(a, stride, kb, false, b);
+        let after = self.neighbour_chord(a, stride, kc, true, c);
         let mut weight = 0.0;
         let mut sum = 0.0;
         if let Some(p) = before {
@@ -314,41 +321,60 @@ impl Field<'_> {
         segment(dist(b, c), sum / weight)
     }
 
-    /// The far end of the chord in the square across edge `k` of the square with lower
-    /// corner `a` (in `a`'s square coordinates) that meets `a`'s chord on that edge:
-    /// the chord leaving the edge if `leaving` (the boundary runs on from `a` into it),
-    /// the one arriving otherwise. None at the lattice's border or where that end is a
-    /// tongue's.
+    /// The point of the boundary next to `a`'s chord across its edge `k` (in `a`'s
+    /// square coordinates): the far end of the chord that meets it on that edge in the
+    /// neighbouring square, the chord leaving the edge if `leaving` (the boundary runs
+    /// on from `a` into it), the one arriving otherwise. Where that end lies within
+    /// [`NEIGHBOUR_SPAN`] of `end` (`a`'s chord's end on `k`), the walk goes on along
+    /// the boundary into the next square, at most [`NEIGHBOUR_STEPS`] squares: a
+    /// boundary through a node, or grazing one, leaves a chord a bisection bracket long
+    /// beside it, whose direction is its crossings' rounding. None at the lattice's
+    /// border or where the boundary's next end is a tongue's.
     fn neighbour_chord(
         &self,
         a: usize,
         stride: usize,
         k: usize,
         leaving: bool,
+        end: [f64; 2],
     ) -> Option<[f64; 2]> {
         let g = self.grid;
-        let [ix, iy, _] = g.coords(a);
-        let (nx, ny, dx, dy) = match k {
-            0 => (ix, iy.checked_sub(stride)?, 0.0, -1.0),
-            1 => (ix + stride, iy, 1.0, 0.0),
-            2 => (ix, iy + stride, 0.0, 1.0),
-            _ => (ix.checked_sub(stride)?, iy, -1.0, 0.0),
-        };
-        if nx + stride >= g.resolution || ny + stride >= g.resolution {
-            return None;
+        let [mut ix, mut iy, _] = g.coords(a);
+        let (mut edge, mut shift) = (k, [0.0, 0.0]);
+        let mut found = None;
+        for _ in 0..NEIGHBOUR_STEPS {
+            let (nx, ny, dx, dy) = match edge {
+                0 if iy >= stride => (ix, iy - stride, 0.0, -1.0),
+                1 => (ix + stride, iy, 1.0, 0.0),
+                2 => (ix, iy + stride, 0.0, 1.0),
+                3 if ix >= stride => (ix - stride, iy, -1.0, 0.0),
+                _ => return found,
+            };
+            if nx + stride >= g.resolution || ny + stride >= g.resolution {
+                return found;
+            }
+            let Shape::Cut(poly) = self.polygon(g.index(nx, ny, 0), stride) else {
+                return found;
+            };
+            let shared = (edge + 2) % 4;
+            let Some((far, next)) = poly.chords().find_map(|(p, q, kp, kq)| {
+                if leaving {
+                    (kp == shared).then_some((q, kq))
+                } else {
+                    (kq == shared).then_some((p, kp))
+                }
+            }) else {
+                return found;
+            };
+            shift = [shift[0] + dx, shift[1] + dy];
+            let point = [far[0] + shift[0], far[1] + shift[1]];
+            found = Some(point);
+            if dist(point, end) >= NEIGHBOUR_SPAN {
+                break;
+            }
+            (ix, iy, edge) = (nx, ny, next);
         }
-        let Shape::Cut(poly) = self.polygon(g.index(nx, ny, 0), stride) else {
-            return None;
-        };
-        let shared = (k + 2) % 4;
-        poly.chords().find_map(|(p, q, kp, kq)| {
-            let far = if leaving {
-                (kp == shared).then_some(q)
-            } else {
-                (kq == shared).then_some(p)
-            }?;
-            Some([far[0] + dx, far[1] + dy])
-        })
+        found
     }
 
     /// Fraction of the cube with lower corner `a` inside the set.

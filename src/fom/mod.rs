@@ -142,7 +142,7 @@ pub enum FomError {
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 14;
+pub const FIGURES_VERSION: u32 = 15;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;
@@ -187,7 +187,8 @@ pub use crate::spec::tolerance::{Tolerance, parse_tolerance};
 /// Settings of an evaluation.
 #[derive(Debug, Clone)]
 pub struct EvalOptions {
-    /// Nodes per axis of the coarsest level.
+    /// Nodes per axis of the coarsest level (raised to the next 4k + 1,
+    /// [`Grid::nested_resolution`]).
     pub resolution: usize,
     /// Refine (n -> 2n - 1 nodes per axis) until every error estimate is within this;
     /// None: evaluate at `resolution` only.
@@ -340,7 +341,8 @@ pub struct Evaluation {
     pub converged: bool,
 }
 
-/// Evaluate `robot` in `scene`: at `opts.resolution` nodes per axis, then refined
+/// Evaluate `robot` in `scene`: at `opts.resolution` nodes per axis (raised to the next
+/// 4k + 1, [`Grid::nested_resolution`]), then refined
 /// (n -> 2n - 1) while an error estimate exceeds `opts.tolerance` and the next level
 /// fits `opts.max_nodes`. `progress(done, total)` is called as lines of nodes finish
 /// (from worker threads).
@@ -364,7 +366,7 @@ pub fn evaluate(
         )));
     }
     let go = || -> Result<Evaluation, FomError> {
-        let mut n = opts.resolution;
+        let mut n = Grid::nested_resolution(opts.resolution);
         let mut levels = Vec::new();
         let mut searches = 0;
         let mut coarse: Option<(Evaluation, Postures)> = None;
