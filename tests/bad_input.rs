@@ -568,7 +568,8 @@ fn report_extension() {
 }
 
 /// Likely unit mistakes are accepted with a warning that gives the location: links over
-/// 20 m, revolute limits beyond 4 pi in a radian field, an obstacle out of reach.
+/// 20 m, revolute limits beyond 4 pi in a radian field (not in a degree field: a joint
+/// of several turns), an obstacle out of reach.
 #[test]
 fn unit_mistakes_warn_with_locations() {
     let d = tempfile::tempdir().unwrap();
@@ -576,7 +577,7 @@ fn unit_mistakes_warn_with_locations() {
         d.path(),
         "mm.yaml",
         &format!(
-            "{PLANAR}    - {{ length: 800 }}\n    - {{ length: 1.0, limits: {{ lower: -160, upper: 160 }} }}\n"
+            "{PLANAR}    - {{ length: 800 }}\n    - {{ length: 1.0, limits: {{ lower: -160, upper: 160 }} }}\n    - {{ length: 1.0, limits: {{ lower_deg: -800, upper_deg: 800 }} }}\n"
         ),
     );
     let out = Command::cargo_bin("redarm")
@@ -598,6 +599,7 @@ fn unit_mistakes_warn_with_locations() {
         )),
         "{err}"
     );
+    assert!(!err.contains(&format!("{}:6:", f.display())), "{err}");
     let scene = write(
         d.path(),
         "far.yaml",

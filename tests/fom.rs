@@ -436,6 +436,38 @@ fn w0_is_exact_but_for_its_crossings_rounding() {
     }
 }
 
+/// Two lattices that used to trip W0 up. At 13 nodes the reach is 5 node spacings, so
+/// nodes such as (3, 4) lie on the boundary: the chords beside them are a bisection
+/// bracket long, and the arcs next to them must take their curvature from further along
+/// (FIGURES_VERSION 14 lost 0.069 m^2 there). A lattice of 48 nodes is taken as 49
+/// (4k + 1), whose sub-lattice of every fourth node reaches node n - 2: with 48 the
+/// strip beyond it was missing from that level, and the estimate was 0.12 m^2 for an
+/// error of 2e-5.
+#[test]
+fn w0_holds_on_lattices_through_its_boundary_and_of_any_size() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = planar_design(d.path(), &[1.0, 1.0, 1.0]);
+    let exact = 9.0 * PI;
+    let empty = Scene::empty(Space::Planar);
+    let w0 = eval_fixed(&robot, &empty, 13).figures.w0;
+    let err = (w0.value - exact).abs();
+    assert!(err < 1e-3, "W0 at 13 nodes off by {err}");
+    let e = eval_fixed(&robot, &empty, 48);
+    assert_eq!(e.grid.resolution, 49);
+    let w0 = e.figures.w0;
+    let err = (w0.value - exact).abs();
+    assert!(
+        err <= w0.error && w0.error < 1e-4,
+        "W0 at 49 nodes off by {err}, estimate {}",
+        w0.error
+    );
+    for n in [5, 9, 13, 17, 49, 97] {
+        assert_eq!(fom::Grid::nested_resolution(n), n);
+        assert_eq!(fom::Grid::nested_resolution(n + 1), n + 4);
+        assert_eq!(fom::Grid::nested_resolution(n + 3), n + 4);
+    }
+}
+
 /// A link length swept over +-1 % in 21 steps moves w_free and reach_behind_area
 /// smoothly: no value leaves the least-squares line through them by more than its
 /// own error estimate, and w_free by at most 0.3 % of its value.

@@ -361,6 +361,11 @@ impl PoseSpec {
 }
 
 impl LimitsSpec {
+    /// Whether the (lower, upper) limits are given in the radian (or metre) fields.
+    pub fn radian_fields(&self) -> (bool, bool) {
+        (self.lower.is_some(), self.upper.is_some())
+    }
+
     /// Limits in SI units; degree fields only for revolute joints.
     pub fn resolve(&self, kind: JointType, location: &Location) -> Result<LimitsDesc, SpecError> {
         if kind == JointType::Prismatic && (self.lower_deg.is_some() || self.upper_deg.is_some()) {
@@ -471,7 +476,10 @@ pub const SUSPICIOUS_LENGTH: f64 = 20.0;
 pub const SUSPICIOUS_ANGLE: f64 = 4.0 * std::f64::consts::PI;
 
 /// Warnings, with locations, for values that are valid but look like unit mistakes.
-pub fn unit_warnings(chain: &ChainDesc) -> Vec<String> {
+/// `radians[i]`: whether joint i's (lower, upper) limits were written in the radian
+/// fields (`lower`, `upper`); a limit given in degrees draws no angle warning, however
+/// many turns it spans.
+pub fn unit_warnings(chain: &ChainDesc, radians: &[(bool, bool)]) -> Vec<String> {
     let mut notes = Vec::new();
     // Joint i's link runs to joint i + 1's origin (the last one's to the tool).
     let mut links: Vec<(f64, &Location)> = chain
@@ -489,10 +497,13 @@ pub fn unit_warnings(chain: &ChainDesc) -> Vec<String> {
             ));
         }
     }
-    for j in &chain.joints {
+    for (j, &(lower, upper)) in chain.joints.iter().zip(radians) {
         if j.kind == JointKindDesc::Revolute {
-            for (side, v) in [("lower", j.limits.lower), ("upper", j.limits.upper)] {
-                if v.is_finite() && v.abs() > SUSPICIOUS_ANGLE {
+            for (side, v, given) in [
+                ("lower", j.limits.lower, lower),
+                ("upper", j.limits.upper, upper),
+            ] {
+                if given && v.is_finite() && v.abs() > SUSPICIOUS_ANGLE {
                     notes.push(format!(
                         "{}: warning: {side} limit {v} rad is beyond 4 pi: radian fields take radians; were degrees meant (use {side}_deg)?",
                         j.location
@@ -717,12 +728,14 @@ impl LoadedDesign {
         }
         if let Some(p) = &f.planar {
             let chain = p.value.chain(path, &at(path, &p.referenced))?;
-            let notes = unit_warnings(&chain);
+            let radians: Vec<_> = p.value.joints.iter().map(|j| j.value.limits.radian_fields()).collect();
+            let notes = unit_warnings(&chain, &radians);
             return Ok((chain, notes));
         }
         if let Some(s) = &f.spatial {
             let chain = s.value.chain(path, &at(path, &s.referenced))?;
-            let notes = unit_warnings(&chain);
+            let radians: Vec<_> = s.value.joints.iter().map(|j| j.value.limits.radian_fields()).collect();
+            let notes = unit_warnings(&chain, &radians);
             return Ok((chain, notes));
         }
         let u = f.urdf.as_ref().expect("one of three is set");
