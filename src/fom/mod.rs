@@ -32,6 +32,10 @@
 //!   miss too: each node turned free adds that share of a cell measure to the error of
 //!   its sets (a whole one, when the search had not yet decided the node, was the
 //!   rule before: it grew as h, not h^2, and dominated the estimate at fine levels).
+//!   A node within reach found unreachable, more than half of whose face neighbours
+//!   were found reachable, is searched again the same way from their postures
+//!   (`spread::reach_spread`): a line that enters W0 from beyond reach gives its first
+//!   node no warm start.
 //! - `excluded` = |W0 \ (W_free U O)|, `occupied` = |W0 n O|. In each cell an
 //!   obstacle's boundary crosses, the obstacle's volume is measured along lines across
 //!   the cell, exactly along each (`hidden`), and replaces the marched part: the
@@ -451,23 +455,33 @@ fn level(
     let searched_node: Vec<bool> = nodes.iter().map(|n| n.2).collect();
     let (mut cells, mut postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) =
         nodes.into_iter().map(|(c, p, _)| (c, p)).unzip();
+    let mut search = opts.search.clone();
+    search.ik.starts *= spread::STARTS_FACTOR;
+    let thorough = || evaluate::PointEval::new(robot, scene, &search, opts.eps);
+    let (reach_searches, _) = spread::reach_spread(
+        &grid,
+        &mut cells,
+        &mut postures,
+        &searched_node,
+        &base,
+        reach,
+        &thorough,
+        stream_seed(opts.seed, u64::MAX / 3),
+    );
     let (spread_searches, turned) = if scene.is_empty() {
         (0, Vec::new())
     } else {
-        let seed = stream_seed(opts.seed, u64::MAX / 2);
-        let mut search = opts.search.clone();
-        search.ik.starts *= spread::STARTS_FACTOR;
-        let thorough = || evaluate::PointEval::new(robot, scene, &search, opts.eps);
         spread::spread(
             &grid,
             &mut cells,
             &mut postures,
             &searched_node,
             &thorough,
-            seed,
+            stream_seed(opts.seed, u64::MAX / 2),
         )
     };
-    let searched = searched_node.iter().filter(|&&s| s).count() + spread_searches;
+    let searched =
+        searched_node.iter().filter(|&&s| s).count() + reach_searches + spread_searches;
     let shadow: Vec<Vec<bool>> = (0..scene.len())
         .map(|k| {
             (0..grid.len())

@@ -14,7 +14,15 @@
 //!
 //! Only nodes searched at this level take part: a node that took its verdict from a
 //! uniform coarse cell (`inherit`) has no postures to pass on and none is asked for.
+//!
+//! W0 the same way ([`reach_spread`]): a node within reach found unreachable, more than
+//! half of whose face neighbours were found reachable, is searched again from their
+//! postures. A node whose line reaches it from beyond reach (the first node of a line
+//! inside W0) has no warm start but home, and a few random starts can all fail there,
+//! most often for joints whose limits span several turns: a hole of one node in W0.
+//! Reaching the node is a certificate too; a node W0 does not contain stays as it was.
 
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::evaluate::{Cell, PointEval};
@@ -96,6 +104,81 @@ pub(super) fn spread<'r>(
     (searches, turned)
 }
 
+/// Search again, from their reachable neighbours' postures, the nodes `searched` at this
+/// level within `reach` of `base` that were found unreachable, where more than half of
+/// their face neighbours were found reachable (3 of 4 in the plane, 4 of 6 in space: an
+/// isolated miss, not the ring beyond W0's boundary, whose nodes cost every random start
+/// each); update `cells` and `postures`
+/// where one is reached. Repeated from the nodes that turned, for their neighbours, until
+/// none does. Returns the searches run and the nodes that turned reachable, in index
+/// order.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn reach_spread<'r>(
+    grid: &Grid,
+    cells: &mut [Cell],
+    postures: &mut [Vec<Vec<f64>>],
+    searched: &[bool],
+    base: &Vector3<f64>,
+    reach: f64,
+    make_eval: &(dyn Fn() -> PointEval<'r> + Sync),
+    seed: u64,
+) -> (usize, Vec<usize>) {
+    let n = grid.len();
+    let within = |i: usize| (grid.centre(i) - base).norm() <= reach * (1.0 + 1e-12);
+    // Nodes that turned in the last round (every reachable one before the first).
+    let mut fresh: Vec<bool> = cells.iter().map(|c| c.reachable).collect();
+    let mut searches = 0;
+    let mut turned = Vec::new();
+    for round in 0u64.. {
+        let cells_now: &[Cell] = cells;
+        let posture_now: &[Vec<Vec<f64>>] = postures;
+        let candidates: Vec<(usize, Vec<usize>)> = (0..n)
+            .filter(|&i| searched[i] && !cells_now[i].reachable && within(i))
+            .filter_map(|i| {
+                let from: Vec<usize> = grid
+                    .neighbours(i)
+                    .flatten()
+                    .filter(|&j| cells_now[j].reachable && !posture_now[j].is_empty())
+                    .collect();
+                (from.len() > grid.dims() && from.iter().any(|&j| fresh[j]))
+                    .then_some((i, from))
+            })
+            .collect();
+        if candidates.is_empty() {
+            break;
+        }
+        searches += candidates.len();
+        let results: Vec<(usize, Cell, Vec<Vec<f64>>)> = candidates
+            .par_iter()
+            .map_init(make_eval, |eval, (i, from)| {
+                let warm: Vec<&[f64]> = from
+                    .iter()
+                    .flat_map(|&j| &posture_now[j])
+                    .map(|q| q.as_slice())
+                    .collect();
+                let mut found = Vec::new();
+                let s = stream_seed(stream_seed(seed, round), *i as u64);
+                let cell = eval.point(&grid.centre(*i), &warm, s, &mut found);
+                (*i, cell, found)
+            })
+            .collect();
+        fresh.iter_mut().for_each(|f| *f = false);
+        for (i, cell, found) in results {
+            if cell.reachable {
+                cells[i] = cell;
+                postures[i] = found;
+                fresh[i] = true;
+                turned.push(i);
+            }
+        }
+        if !fresh.iter().any(|&f| f) {
+            break;
+        }
+    }
+    turned.sort_unstable();
+    (searches, turned)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,6 +239,60 @@ mod tests {
             assert!(!was.free || now.free, "node {i} lost its free verdict");
             assert_eq!(now.reachable, was.reachable, "node {i}");
             assert_eq!(now.occupied, was.occupied, "node {i}");
+        }
+    }
+
+    /// The unit 3R at 13 nodes: a node of W0 whose search is taken to have failed (no
+    /// postures, unreachable) is reached again from its neighbours' postures; no other
+    /// node changes, and the nodes beyond reach are not searched.
+    #[test]
+    fn a_missed_node_of_w0_is_reached_from_its_neighbours_postures() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let robot = load_robot(&root.join("designs/planar-3r.yaml"), None).unwrap();
+        let scene = Scene::empty(robot.space);
+        let grid = Grid::new(&robot, 13, 0, u64::MAX).unwrap();
+        let search = SearchOptions::default();
+        let make_eval = || PointEval::new(&robot, &scene, &search, 0.02);
+        let mut eval = make_eval();
+        let mut postures = vec![Vec::new(); grid.len()];
+        let mut cells: Vec<Cell> = (0..grid.len())
+            .map(|i| eval.point(&grid.centre(i), &[], i as u64, &mut postures[i]))
+            .collect();
+        let before = cells.clone();
+        // The node of W0 nearest its boundary (2.6 m out) whose neighbours are all in W0.
+        let base = robot.chain.base_point();
+        let missed = (0..grid.len())
+            .filter(|&i| grid.neighbours(i).all(|j| j.is_some_and(|j| cells[j].reachable)))
+            .filter(|&i| cells[i].reachable)
+            .min_by(|&a, &b| {
+                let d = |i: usize| ((grid.centre(i) - base).norm() - 2.6).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        cells[missed] = Cell::OUTSIDE;
+        postures[missed].clear();
+        let searched = vec![true; grid.len()];
+        let reach = robot.chain.reach().unwrap();
+        let (searches, turned) = reach_spread(
+            &grid,
+            &mut cells,
+            &mut postures,
+            &searched,
+            &base,
+            reach,
+            &make_eval,
+            7,
+        );
+        assert_eq!((searches, turned.clone()), (1, vec![missed]));
+        assert!(cells[missed].reachable && cells[missed].free);
+        let x = grid.centre(missed);
+        let mut data = crate::kinematics::Data::new(&robot.chain);
+        assert!(postures[missed].iter().any(|q| {
+            data.forward(&robot.chain, q);
+            (data.points.last().unwrap() - x).norm() < 1e-6
+        }));
+        for (i, (now, was)) in cells.iter().zip(&before).enumerate() {
+            assert_eq!(now.reachable, was.reachable, "node {i}");
         }
     }
 }
