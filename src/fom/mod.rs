@@ -480,8 +480,7 @@ fn level(
             stream_seed(opts.seed, u64::MAX / 2),
         )
     };
-    let searched =
-        searched_node.iter().filter(|&&s| s).count() + reach_searches + spread_searches;
+    let searched = searched_node.iter().filter(|&&s| s).count() + reach_searches + spread_searches;
     let shadow: Vec<Vec<bool>> = (0..scene.len())
         .map(|k| {
             (0..grid.len())

@@ -140,8 +140,7 @@ pub(super) fn reach_spread<'r>(
                     .flatten()
                     .filter(|&j| cells_now[j].reachable && !posture_now[j].is_empty())
                     .collect();
-                (from.len() > grid.dims() && from.iter().any(|&j| fresh[j]))
-                    .then_some((i, from))
+                (from.len() > grid.dims() && from.iter().any(|&j| fresh[j])).then_some((i, from))
             })
             .collect();
         if candidates.is_empty() {
@@ -262,7 +261,10 @@ mod tests {
         // The node of W0 nearest its boundary (2.6 m out) whose neighbours are all in W0.
         let base = robot.chain.base_point();
         let missed = (0..grid.len())
-            .filter(|&i| grid.neighbours(i).all(|j| j.is_some_and(|j| cells[j].reachable)))
+            .filter(|&i| {
+                grid.neighbours(i)
+                    .all(|j| j.is_some_and(|j| cells[j].reachable))
+            })
             .filter(|&i| cells[i].reachable)
             .min_by(|&a, &b| {
                 let d = |i: usize| ((grid.centre(i) - base).norm() - 2.6).abs();

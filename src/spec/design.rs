@@ -728,13 +728,23 @@ impl LoadedDesign {
         }
         if let Some(p) = &f.planar {
             let chain = p.value.chain(path, &at(path, &p.referenced))?;
-            let radians: Vec<_> = p.value.joints.iter().map(|j| j.value.limits.radian_fields()).collect();
+            let radians: Vec<_> = p
+                .value
+                .joints
+                .iter()
+                .map(|j| j.value.limits.radian_fields())
+                .collect();
             let notes = unit_warnings(&chain, &radians);
             return Ok((chain, notes));
         }
         if let Some(s) = &f.spatial {
             let chain = s.value.chain(path, &at(path, &s.referenced))?;
-            let radians: Vec<_> = s.value.joints.iter().map(|j| j.value.limits.radian_fields()).collect();
+            let radians: Vec<_> = s
+                .value
+                .joints
+                .iter()
+                .map(|j| j.value.limits.radian_fields())
+                .collect();
             let notes = unit_warnings(&chain, &radians);
             return Ok((chain, notes));
         }
