@@ -219,3 +219,32 @@ fn every_shipped_input_has_numbers_to_mutate() {
         assert!(!number_spans(text, json).is_empty(), "{}", path.display());
     }
 }
+
+/// A URDF whose joints all turn about parallel axes through one plane (the reference's
+/// planar chains) is recognised as moving in that plane, and loading it says so: its
+/// workspace in space has no volume. A spatial chain, and a Panda, has no such plane.
+#[test]
+fn a_chain_that_moves_in_one_plane_is_noticed() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for name in ["chain0000-planar", "chain0004-planar", "chain0008-planar"] {
+        let robot = load_robot(&root.join(format!("tests/data/chains/{name}.urdf")), None).unwrap();
+        let (n, _) = robot.chain.motion_plane().expect(name);
+        assert!((n.z.abs() - 1.0).abs() < 1e-12, "{name}: normal {n}");
+        assert!(
+            robot.notes.iter().any(|s| s.contains("moves in one plane")),
+            "{name}: {:?}",
+            robot.notes
+        );
+    }
+    for path in [
+        "tests/data/chains/chain0001.urdf",
+        "designs/panda-like-7r.yaml",
+    ] {
+        let robot = load_robot(&root.join(path), None).unwrap();
+        assert!(robot.chain.motion_plane().is_none(), "{path}");
+        assert!(
+            !robot.notes.iter().any(|s| s.contains("one plane")),
+            "{path}"
+        );
+    }
+}

@@ -236,6 +236,15 @@ pub(crate) fn assemble(p: Parts) -> Result<Robot, ModelError> {
             Space::Spatial => Vector3::new(0.0, 0.0, -9.81),
         },
     };
+    let mut notes = p.notes;
+    if space == Space::Spatial {
+        if let Some((n, o)) = chain.motion_plane() {
+            notes.push(format!(
+                "the whole chain moves in one plane (through [{:.4}, {:.4}, {:.4}], normal [{:.4}, {:.4}, {:.4}]): its workspace in space has no volume, so the volumes `eval` reports are the lattice's, not the arm's; a `planar:` design measures its areas",
+                o.x, o.y, o.z, n.x, n.y, n.z
+            ));
+        }
+    }
     Ok(Robot {
         name: p.name,
         chain,
@@ -244,7 +253,7 @@ pub(crate) fn assemble(p: Parts) -> Result<Robot, ModelError> {
         home,
         gravity,
         characteristic_length,
-        notes: p.notes,
+        notes,
     })
 }
 

@@ -197,6 +197,40 @@ impl Chain {
         Some(r)
     }
 
+    /// The plane the whole chain moves in, if it has one, as (unit normal, a point on it)
+    /// in the base frame: every revolute axis along the normal, every prismatic axis
+    /// across it, and every joint origin and the tool point in the plane at q = 0 (to
+    /// 1e-9 of the chain's size). A rotation about the normal and a translation across it
+    /// keep all three true at every q.
+    pub fn motion_plane(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        let mut frame = Isometry3::identity();
+        let mut normal: Option<Vector3<f64>> = None;
+        let mut points = Vec::with_capacity(self.joints.len() + 1);
+        let mut prismatic = Vec::new();
+        for j in &self.joints {
+            frame *= j.placement;
+            points.push(frame.translation.vector);
+            let axis = frame.rotation * j.axis.into_inner();
+            match j.kind {
+                JointKind::Revolute => match normal {
+                    None => normal = Some(axis),
+                    Some(n) if n.cross(&axis).norm() > 1e-9 => return None,
+                    Some(_) => {}
+                },
+                JointKind::Prismatic => prismatic.push(axis),
+            }
+        }
+        points.push((frame * self.tool).translation.vector);
+        let n = normal?;
+        let size = self.segment_lengths().iter().sum::<f64>().max(1.0);
+        let origin = points[0];
+        let flat = prismatic.iter().all(|a| a.dot(&n).abs() <= 1e-9)
+            && points
+                .iter()
+                .all(|p| (p - origin).dot(&n).abs() <= 1e-9 * size);
+        flat.then_some((n, origin))
+    }
+
     /// Joint 1's origin in the base frame (it does not move with q).
     pub fn base_point(&self) -> Vector3<f64> {
         self.aligned
