@@ -237,13 +237,13 @@ pub(crate) fn assemble(p: Parts) -> Result<Robot, ModelError> {
         },
     };
     let mut notes = p.notes;
-    if space == Space::Spatial {
-        if let Some((n, o)) = chain.motion_plane() {
-            notes.push(format!(
-                "the whole chain moves in one plane (through [{:.4}, {:.4}, {:.4}], normal [{:.4}, {:.4}, {:.4}]): its workspace in space has no volume, so the volumes `eval` reports are the lattice's, not the arm's; a `planar:` design measures its areas",
-                o.x, o.y, o.z, n.x, n.y, n.z
-            ));
-        }
+    if space == Space::Spatial
+        && let Some((n, o)) = chain.motion_plane()
+    {
+        notes.push(format!(
+            "the whole chain moves in one plane (through [{:.4}, {:.4}, {:.4}], normal [{:.4}, {:.4}, {:.4}]): its workspace in space has no volume, so the volumes `eval` reports are the lattice's, not the arm's; a `planar:` design measures its areas",
+            o.x, o.y, o.z, n.x, n.y, n.z
+        ));
     }
     Ok(Robot {
         name: p.name,
