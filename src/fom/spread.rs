@@ -69,33 +69,15 @@ pub(super) fn spread<'r>(
             break;
         }
         searches += candidates.len();
-        let posture_now: &[Vec<Vec<f64>>] = postures;
-        let results: Vec<(usize, Cell, Vec<Vec<f64>>)> = candidates
-            .par_iter()
-            .map_init(make_eval, |eval, (i, from)| {
-                // The neighbours' postures first (free where they have one), then the
-                // node's own, so that no component found before is lost.
-                let warm: Vec<&[f64]> = from
-                    .iter()
-                    .flat_map(|&j| &posture_now[j])
-                    .chain(&posture_now[*i])
-                    .map(|q| q.as_slice())
-                    .collect();
-                let mut found = Vec::new();
-                let s = stream_seed(stream_seed(seed, round), *i as u64);
-                let cell = eval.point(&grid.centre(*i), &warm, s, &mut found);
-                (*i, cell, found)
-            })
-            .collect();
-        fresh.iter_mut().for_each(|f| *f = false);
-        for (i, cell, found) in results {
-            if cell.free {
-                cells[i] = cell;
-                postures[i] = found;
-                fresh[i] = true;
-                turned.push(i);
-            }
-        }
+        let results = search_round(grid, &candidates, postures, make_eval, seed, round);
+        keep(
+            results,
+            |c| c.free,
+            cells,
+            postures,
+            &mut fresh,
+            &mut turned,
+        );
         if !fresh.iter().any(|&f| f) {
             break;
         }
@@ -147,35 +129,70 @@ pub(super) fn reach_spread<'r>(
             break;
         }
         searches += candidates.len();
-        let results: Vec<(usize, Cell, Vec<Vec<f64>>)> = candidates
-            .par_iter()
-            .map_init(make_eval, |eval, (i, from)| {
-                let warm: Vec<&[f64]> = from
-                    .iter()
-                    .flat_map(|&j| &posture_now[j])
-                    .map(|q| q.as_slice())
-                    .collect();
-                let mut found = Vec::new();
-                let s = stream_seed(stream_seed(seed, round), *i as u64);
-                let cell = eval.point(&grid.centre(*i), &warm, s, &mut found);
-                (*i, cell, found)
-            })
-            .collect();
-        fresh.iter_mut().for_each(|f| *f = false);
-        for (i, cell, found) in results {
-            if cell.reachable {
-                cells[i] = cell;
-                postures[i] = found;
-                fresh[i] = true;
-                turned.push(i);
-            }
-        }
+        let results = search_round(grid, &candidates, postures, make_eval, seed, round);
+        keep(
+            results,
+            |c| c.reachable,
+            cells,
+            postures,
+            &mut fresh,
+            &mut turned,
+        );
         if !fresh.iter().any(|&f| f) {
             break;
         }
     }
     turned.sort_unstable();
     (searches, turned)
+}
+
+/// One round of a spread: each candidate node searched from its listed neighbours'
+/// postures, then its own (so that no component found before is lost), with a seed of
+/// the round and the node.
+fn search_round<'r>(
+    grid: &Grid,
+    candidates: &[(usize, Vec<usize>)],
+    postures: &[Vec<Vec<f64>>],
+    make_eval: &(dyn Fn() -> PointEval<'r> + Sync),
+    seed: u64,
+    round: u64,
+) -> Vec<(usize, Cell, Vec<Vec<f64>>)> {
+    candidates
+        .par_iter()
+        .map_init(make_eval, |eval, (i, from)| {
+            let warm: Vec<&[f64]> = from
+                .iter()
+                .flat_map(|&j| &postures[j])
+                .chain(&postures[*i])
+                .map(|q| q.as_slice())
+                .collect();
+            let mut found = Vec::new();
+            let s = stream_seed(stream_seed(seed, round), *i as u64);
+            let cell = eval.point(&grid.centre(*i), &warm, s, &mut found);
+            (*i, cell, found)
+        })
+        .collect()
+}
+
+/// Keep the round's results that `turned_by` accepts (a certificate: free, or reached),
+/// marking those nodes fresh for the next round; the others change nothing.
+fn keep(
+    results: Vec<(usize, Cell, Vec<Vec<f64>>)>,
+    turned_by: impl Fn(&Cell) -> bool,
+    cells: &mut [Cell],
+    postures: &mut [Vec<Vec<f64>>],
+    fresh: &mut [bool],
+    turned: &mut Vec<usize>,
+) {
+    fresh.iter_mut().for_each(|f| *f = false);
+    for (i, cell, found) in results {
+        if turned_by(&cell) {
+            cells[i] = cell;
+            postures[i] = found;
+            fresh[i] = true;
+            turned.push(i);
+        }
+    }
 }
 
 #[cfg(test)]
