@@ -384,3 +384,110 @@ fn report_of_a_run_shows_the_optimiser_ties_and_linked_points() {
         }
     }
 }
+
+/// `export`: a sampled design and the optimum, each written as a design file in another
+/// directory (so the scene paths must be rewritten relative to it), are accepted by
+/// `eval` and `check` and reproduce their rows: every figure and error estimate to the
+/// last digit, at the study's accuracy for a sampled design and at the verification
+/// accuracy for the optimum; `check` judges the base design's requirements on the same
+/// values. A design index past the study's end is a usage error (exit 2).
+#[test]
+fn exported_designs_reproduce_their_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let s = small_study(d.path(), 6);
+    let mut text = std::fs::read_to_string(&s).unwrap();
+    text.push_str("optimiser: { particles: 1, iterations: 20, evaluations: 6 }\n");
+    std::fs::write(&s, text).unwrap();
+    let run = d.path().join("run");
+    run_ok(&mut study(&[
+        s.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let sampled = std::fs::read_to_string(run.join("results.jsonl"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .find(|r| r["status"] == "ok")
+        .expect("a feasible design");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("optimum.json")).unwrap()).unwrap();
+    let verification = doc["verification_resolution"].as_u64().unwrap().to_string();
+    let cases = [
+        (sampled["index"].to_string(), sampled.clone(), "21", "2%"),
+        (
+            "optimum".to_string(),
+            doc["optimum"].clone(),
+            verification.as_str(),
+            "1%",
+        ),
+    ];
+    let out_dir = d.path().join("exported");
+    std::fs::create_dir(&out_dir).unwrap();
+    for (which, row, resolution, tolerance) in cases {
+        let file = out_dir.join(format!("{which}.yaml"));
+        run_ok(Command::cargo_bin("redarm").unwrap().args([
+            "export",
+            s.to_str().unwrap(),
+            &which,
+            "--run",
+            run.to_str().unwrap(),
+            "--out",
+            file.to_str().unwrap(),
+        ]));
+        let out = run_ok(Command::cargo_bin("redarm").unwrap().args([
+            "eval",
+            file.to_str().unwrap(),
+            "--obstacles",
+            repo("obstacles/wall.yaml").to_str().unwrap(),
+            "--resolution",
+            resolution,
+            "--tolerance",
+            tolerance,
+            "--json",
+        ]));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let f = &v["figures"];
+        let wall = &f["obstacles"][0];
+        assert_eq!(wall["name"], "wall");
+        let pairs = [
+            ("w0", &f["w0"]),
+            ("w_free", &f["w_free"]),
+            ("excluded", &f["excluded"]),
+            ("occupied", &f["occupied"]),
+            ("singular_interior", &f["singular_interior"]),
+            ("shadow[wall]", &wall["shadow"]),
+            ("reach_behind_area[wall]", &wall["reach_behind_area"]),
+            ("reach_behind_depth[wall]", &wall["reach_behind_depth"]),
+        ];
+        for (name, m) in pairs {
+            assert_eq!(m["value"], row["figures"][name], "{which}: {name}");
+            assert_eq!(m["error"], row["errors"][name], "{which}: {name}'s error");
+        }
+        if which != "optimum" {
+            // `check` evaluates it at the study's accuracy, from its requirements block.
+            let out = Command::cargo_bin("redarm")
+                .unwrap()
+                .arg("check")
+                .arg(&file)
+                .output()
+                .unwrap();
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            assert!(matches!(out.status.code(), Some(0 | 1)), "{stdout}");
+            let w_free = format!(
+                "{:.6} ± {:.6}",
+                row["figures"]["w_free"].as_f64().unwrap(),
+                row["errors"]["w_free"].as_f64().unwrap()
+            );
+            assert!(stdout.contains(&w_free), "{w_free} not in {stdout}");
+        }
+    }
+    let out = Command::cargo_bin("redarm")
+        .unwrap()
+        .args(["export", s.to_str().unwrap(), "6", "--out"])
+        .arg(out_dir.join("x.yaml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("designs 0 to 5"));
+}
