@@ -23,6 +23,16 @@ fn small_study(dir: &Path, count: usize) -> PathBuf {
     p
 }
 
+/// [`small_study`] with an `optimiser` block (its flow-mapping body, e.g.
+/// `particles: 1, evaluations: 6`).
+fn small_study_with_optimiser(dir: &Path, count: usize, optimiser: &str) -> PathBuf {
+    let s = small_study(dir, count);
+    let mut text = std::fs::read_to_string(&s).unwrap();
+    text.push_str(&format!("optimiser: {{ {optimiser} }}\n"));
+    std::fs::write(&s, text).unwrap();
+    s
+}
+
 fn study(args: &[&str]) -> Command {
     let mut c = Command::cargo_bin("redarm").unwrap();
     c.arg("study").args(args);
@@ -238,10 +248,7 @@ fn reports_rank_designs_and_plot_them() {
 #[test]
 fn optimiser_improves_on_the_samples_deterministically() {
     let d = tempfile::tempdir().unwrap();
-    let s = small_study(d.path(), 6);
-    let mut text = std::fs::read_to_string(&s).unwrap();
-    text.push_str("optimiser: { particles: 2, iterations: 100, evaluations: 30 }\n");
-    std::fs::write(&s, text).unwrap();
+    let s = small_study_with_optimiser(d.path(), 6, "particles: 2, iterations: 100, evaluations: 30");
     let run = |name: &str, threads: &str| {
         let out = d.path().join(name);
         run_ok(&mut study(&[
@@ -394,10 +401,7 @@ fn report_of_a_run_shows_the_optimiser_ties_and_linked_points() {
 #[test]
 fn exported_designs_reproduce_their_rows() {
     let d = tempfile::tempdir().unwrap();
-    let s = small_study(d.path(), 6);
-    let mut text = std::fs::read_to_string(&s).unwrap();
-    text.push_str("optimiser: { particles: 1, iterations: 20, evaluations: 6 }\n");
-    std::fs::write(&s, text).unwrap();
+    let s = small_study_with_optimiser(d.path(), 6, "particles: 1, iterations: 20, evaluations: 6");
     let run = d.path().join("run");
     run_ok(&mut study(&[
         s.to_str().unwrap(),
