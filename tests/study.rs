@@ -248,7 +248,11 @@ fn reports_rank_designs_and_plot_them() {
 #[test]
 fn optimiser_improves_on_the_samples_deterministically() {
     let d = tempfile::tempdir().unwrap();
-    let s = small_study_with_optimiser(d.path(), 6, "particles: 2, iterations: 100, evaluations: 30");
+    let s = small_study_with_optimiser(
+        d.path(),
+        6,
+        "particles: 2, iterations: 100, evaluations: 30",
+    );
     let run = |name: &str, threads: &str| {
         let out = d.path().join(name);
         run_ok(&mut study(&[
