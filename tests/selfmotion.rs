@@ -333,3 +333,284 @@ fn panda_sweep_and_tracer_agree_on_components_and_lengths() {
         "{total} components, {tiny} found by the sweep only; worst relative length difference {worst:.2e}"
     );
 }
+
+/// The self-motion components of a planar 4R under a position task, inside its joint
+/// box, by brute force: a grid over (q1, q2) with `n` nodes per axis, the 2R closed form
+/// for (q3, q4) on both elbow sheets, every lift of q3 and q4 by 2 pi that the limits
+/// admit, neighbours joined where their lifted angles continue each other, and the two
+/// sheets joined on the cells next to the fold (where the outer 2R is stretched or
+/// folded). Returns each component's node count and a function that names the
+/// component a configuration on the set lies on.
+struct FloodFill {
+    n: usize,
+    lo: [f64; 4],
+    hi: [f64; 4],
+    h: [f64; 2],
+    /// Per grid node and sheet, the outer angles wrapped to [-pi, pi), if reachable.
+    outer: Vec<Option<[f64; 2]>>,
+    k_min: [i64; 2],
+    k_len: [usize; 2],
+    parent: Vec<u32>,
+}
+
+impl FloodFill {
+    fn new(l: [f64; 4], lo: [f64; 4], hi: [f64; 4], x: [f64; 2], n: usize) -> Self {
+        use std::f64::consts::{PI, TAU};
+        let h = [
+            (hi[0] - lo[0]) / (n - 1) as f64,
+            (hi[1] - lo[1]) / (n - 1) as f64,
+        ];
+        let mut outer = vec![None; n * n * 2];
+        for i in 0..n {
+            for j in 0..n {
+                let (q1, q2) = (lo[0] + i as f64 * h[0], lo[1] + j as f64 * h[1]);
+                let p2 = [
+                    l[0] * q1.cos() + l[1] * (q1 + q2).cos(),
+                    l[0] * q1.sin() + l[1] * (q1 + q2).sin(),
+                ];
+                let d = [x[0] - p2[0], x[1] - p2[1]];
+                let r = d[0].hypot(d[1]);
+                let c = (l[2] * l[2] + r * r - l[3] * l[3]) / (2.0 * l[2] * r);
+                if c.is_nan() || c.abs() >= 1.0 {
+                    continue;
+                }
+                for (s, sign) in [1.0, -1.0].into_iter().enumerate() {
+                    let t3 = d[1].atan2(d[0]) + sign * c.acos();
+                    let p3 = [p2[0] + l[2] * t3.cos(), p2[1] + l[2] * t3.sin()];
+                    let t4 = (x[1] - p3[1]).atan2(x[0] - p3[0]);
+                    let wrap = |a: f64| a - TAU * ((a + PI) / TAU).floor();
+                    outer[(i * n + j) * 2 + s] = Some([wrap(t3 - q1 - q2), wrap(t4 - t3)]);
+                }
+            }
+        }
+        let k_min = [2, 3].map(|a| ((lo[a] - PI) / TAU).floor() as i64);
+        let k_max = [2, 3].map(|a| ((hi[a] + PI) / TAU).ceil() as i64);
+        let k_len = [0, 1].map(|a| (k_max[a] - k_min[a] + 1) as usize);
+        let nodes = n * n * 2 * k_len[0] * k_len[1];
+        let mut f = FloodFill {
+            n,
+            lo,
+            hi,
+            h,
+            outer,
+            k_min,
+            k_len,
+            parent: (0..nodes as u32).collect(),
+        };
+        // Neighbours on a sheet, and the sheets next to the fold.
+        for i in 0..n {
+            for j in 0..n {
+                for s in 0..2 {
+                    let cell = (i * n + j) * 2 + s;
+                    let Some(_) = f.outer[cell] else { continue };
+                    let mut fold = false;
+                    for (di, dj) in [(1, 0), (0, 1), (-1, 0), (0, -1)] {
+                        let (a, b) = (i as isize + di, j as isize + dj);
+                        if a < 0 || b < 0 || a >= n as isize || b >= n as isize {
+                            continue;
+                        }
+                        let other = (a as usize * n + b as usize) * 2 + s;
+                        if f.outer[other].is_none() {
+                            fold = true;
+                        } else if di + dj > 0 {
+                            f.join_cells(cell, other);
+                        }
+                    }
+                    if fold && s == 0 {
+                        f.join_cells(cell, cell + 1);
+                    }
+                }
+            }
+        }
+        f
+    }
+
+    /// Joins every lift at `a` to the lift at `b` that continues it, where both are
+    /// within the limits.
+    fn join_cells(&mut self, a: usize, b: usize) {
+        use std::f64::consts::TAU;
+        let (Some(oa), Some(ob)) = (self.outer[a], self.outer[b]) else {
+            return;
+        };
+        for k3 in 0..self.k_len[0] {
+            for k4 in 0..self.k_len[1] {
+                let va = [
+                    oa[0] + TAU * (k3 as i64 + self.k_min[0]) as f64,
+                    oa[1] + TAU * (k4 as i64 + self.k_min[1]) as f64,
+                ];
+                if !self.inside(va) {
+                    continue;
+                }
+                let kb = [0, 1].map(|m| ((va[m] - ob[m]) / TAU).round() as i64);
+                let vb = [ob[0] + TAU * kb[0] as f64, ob[1] + TAU * kb[1] as f64];
+                if !self.inside(vb) {
+                    continue;
+                }
+                let na = self.node(a, [k3 as i64 + self.k_min[0], k4 as i64 + self.k_min[1]]);
+                let nb = self.node(b, kb);
+                let (ra, rb) = (self.root(na), self.root(nb));
+                if ra != rb {
+                    self.parent[ra.max(rb) as usize] = ra.min(rb);
+                }
+            }
+        }
+    }
+
+    fn inside(&self, v: [f64; 2]) -> bool {
+        (self.lo[2]..=self.hi[2]).contains(&v[0]) && (self.lo[3]..=self.hi[3]).contains(&v[1])
+    }
+
+    fn node(&self, cell: usize, k: [i64; 2]) -> u32 {
+        let a = (k[0] - self.k_min[0]) as usize;
+        let b = (k[1] - self.k_min[1]) as usize;
+        ((cell * self.k_len[0] + a) * self.k_len[1] + b) as u32
+    }
+
+    fn root(&mut self, mut v: u32) -> u32 {
+        while self.parent[v as usize] != v {
+            let p = self.parent[v as usize];
+            self.parent[v as usize] = self.parent[p as usize];
+            v = p;
+        }
+        v
+    }
+
+    /// Node count of each component (nodes within the limits only), largest first.
+    fn sizes(&mut self) -> Vec<usize> {
+        use std::collections::HashMap;
+        let mut count: HashMap<u32, usize> = HashMap::new();
+        for cell in 0..self.outer.len() {
+            let Some(o) = self.outer[cell] else { continue };
+            for k3 in 0..self.k_len[0] as i64 {
+                for k4 in 0..self.k_len[1] as i64 {
+                    let k = [k3 + self.k_min[0], k4 + self.k_min[1]];
+                    let v = [
+                        o[0] + std::f64::consts::TAU * k[0] as f64,
+                        o[1] + std::f64::consts::TAU * k[1] as f64,
+                    ];
+                    if self.inside(v) {
+                        let r = self.root(self.node(cell, k));
+                        *count.entry(r).or_default() += 1;
+                    }
+                }
+            }
+        }
+        let mut sizes: Vec<usize> = count.into_values().collect();
+        sizes.sort_unstable_by(|a, b| b.cmp(a));
+        sizes
+    }
+
+    /// The component of the node nearest (joint space) to q, among the lifts at the
+    /// four grid nodes round (q1, q2).
+    fn component_of(&mut self, q: &[f64]) -> Option<u32> {
+        use std::f64::consts::TAU;
+        let fi = ((q[0] - self.lo[0]) / self.h[0]).floor() as isize;
+        let fj = ((q[1] - self.lo[1]) / self.h[1]).floor() as isize;
+        let mut best: Option<(f64, u32)> = None;
+        for i in fi - 1..=fi + 2 {
+            for j in fj - 1..=fj + 2 {
+                if i < 0 || j < 0 || i >= self.n as isize || j >= self.n as isize {
+                    continue;
+                }
+                for s in 0..2 {
+                    let cell = (i as usize * self.n + j as usize) * 2 + s;
+                    let Some(o) = self.outer[cell] else { continue };
+                    let k = [0, 1].map(|m| ((q[m + 2] - o[m]) / TAU).round() as i64);
+                    let v = [o[0] + TAU * k[0] as f64, o[1] + TAU * k[1] as f64];
+                    if !self.inside(v) {
+                        continue;
+                    }
+                    let g = [
+                        self.lo[0] + i as f64 * self.h[0],
+                        self.lo[1] + j as f64 * self.h[1],
+                    ];
+                    let d = (g[0] - q[0]).powi(2)
+                        + (g[1] - q[1]).powi(2)
+                        + (v[0] - q[2]).powi(2)
+                        + (v[1] - q[3]).powi(2);
+                    if best.is_none_or(|(b, _)| d < b) {
+                        best = Some((d, self.node(cell, k)));
+                    }
+                }
+            }
+        }
+        best.map(|(_, node)| self.root(node))
+    }
+}
+
+/// r = 2 on joints of more than two turns: a planar 4R whose joints span 2.2 to 2.5
+/// turns has 54 self-motion components at (-2.53, -0.42) inside its joint box (the
+/// brute-force flood fill, the same at 300 and 600 grid nodes per axis, every component
+/// thousands of nodes large). `redarm ik` with its default starts lists exactly one
+/// solution on each: every component found, none twice. (The former rule, still the
+/// figures of merit's as `SearchOptions::keep_apart`, lists 209 from the same starts.)
+#[test]
+fn components_on_joints_of_several_turns_match_a_flood_fill() {
+    let l = [0.42, 0.634, 1.198, 0.697];
+    let lo = [-400.0_f64, -420.0, -380.0, -450.0].map(f64::to_radians);
+    let hi = [400.0_f64, 380.0, 420.0, 450.0].map(f64::to_radians);
+    let x = [-2.53, -0.42];
+    let mut coarse = FloodFill::new(l, lo, hi, x, 300);
+    let mut fine = FloodFill::new(l, lo, hi, x, 600);
+    let (sizes, fine_sizes) = (coarse.sizes(), fine.sizes());
+    assert_eq!(sizes.len(), 54);
+    assert_eq!(
+        fine_sizes.len(),
+        sizes.len(),
+        "the flood fill has converged"
+    );
+    assert!(
+        *fine_sizes.last().unwrap() > 5000,
+        "no component is a grid artefact"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("wide-4r.yaml");
+    let joints: String = (0..4)
+        .map(|k| {
+            format!(
+                "    - {{ name: j{k}, length: {}, limits: {{ lower: {}, upper: {} }} }}\n",
+                l[k], lo[k], hi[k]
+            )
+        })
+        .collect();
+    std::fs::write(
+        &design,
+        format!("name: wide-4r\nplanar:\n  joints:\n{joints}task: {{ type: position }}\n"),
+    )
+    .unwrap();
+    let out = common::redarm_cmd()
+        .args([
+            "ik",
+            design.to_str().unwrap(),
+            "--point",
+            "-2.53,-0.42",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["redundancy"], 2);
+    let solutions = v["solutions"].as_array().unwrap();
+    assert_eq!(v["components"].as_u64().unwrap() as usize, solutions.len());
+    let mut on = std::collections::BTreeMap::new();
+    for (k, sol) in solutions.iter().enumerate() {
+        let q: Vec<f64> = sol["q"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(sol["position_error"].as_f64().unwrap() < 1e-8);
+        let c = fine.component_of(&q).expect("a solution lies on the set");
+        on.entry(c).or_insert_with(Vec::new).push(k);
+    }
+    let twice: Vec<_> = on.values().filter(|v| v.len() > 1).collect();
+    assert!(twice.is_empty(), "solutions on one component: {twice:?}");
+    assert_eq!(on.len(), sizes.len(), "every component is found");
+}

@@ -225,6 +225,9 @@ impl Default for EvalOptions {
         search.trace.tolerance = 1e-9;
         search.trace.same_component = 0.3;
         search.sample.samples = 60;
+        // r > 1: each cell's search is a sampler of free configurations, and every
+        // component it keeps apart is one more warm start for the next cell.
+        search.keep_apart = true;
         Self {
             resolution: 33,
             tolerance: None,

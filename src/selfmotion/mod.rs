@@ -3,7 +3,8 @@
 //! curves, or arcs cut by joint limits: [`find_components`] finds them by multi-start IK
 //! and traces each by continuation ([`trace`]). With r > 1 it is sampled by random walks
 //! in the null space ([`sample`]), and by every later start's solution that lands on a
-//! component found before. The planar 3R has a closed form ([`planar3r`]) used to
+//! component found before; components that a path steered on the set joins are one. The
+//! planar 3R has a closed form ([`planar3r`]) used to
 //! cross-check both.
 //!
 //! Joint-space lengths and steps are Euclidean in q (radians and metres); revolute
@@ -36,7 +37,8 @@ pub enum SelfMotion {
     /// r > 1: each component represented by its IK solution and sampled by a random
     /// walk from it (`walks[k]` belongs to `representatives[k]`); `joined[k]`: the
     /// solutions of later starts that landed on that component, often far from its walk
-    /// (which covers a patch of the manifold round where it began).
+    /// (which covers a patch of the manifold round where it began), and the walks and
+    /// samples of the components that a later start showed to be this one.
     Sampled {
         representatives: Vec<IkSolution>,
         walks: Vec<Vec<TracePoint>>,
@@ -99,6 +101,15 @@ pub struct SearchOptions {
     /// find the components by the complete sweep ([`sweep::sweep`]) and trace each,
     /// instead of the multi-start search.
     pub complete: bool,
+    /// r > 1: tell components apart only as the starts meet them, as a sampler would: a
+    /// solution near a walk's sample, or joined by a straight projected chord to a
+    /// component's first solution, is that component's; any other gets a walk of its
+    /// own, and nothing is merged later. Cheaper, and each component is one more warm
+    /// start for a neighbouring point (the figures of merit's per-cell search), but the
+    /// count can exceed the true one by far on joints of several turns. False (the
+    /// default): a solution joins every component it is found to lie on, and those
+    /// merge (see [`search`]).
+    pub keep_apart: bool,
 }
 
 /// Reusable scratch for [`find_components`]: the closed form of the arm, when its
@@ -172,10 +183,16 @@ pub fn find_components(
 /// r = 0: distinct IK solutions (distinct postures: revolute joints modulo 2 pi). r = 1: a
 /// new solution that lies within `opts.trace.same_component` of an already traced curve
 /// belongs to it, any other is traced. r > 1: each new component is sampled at once by
-/// a random walk from its solution; a later solution within `opts.trace.same_component`
-/// of a walk's sample belongs to that component, one joined to a component's solution
-/// by a straight joint-space path projected onto the self-motion set too (and is kept
-/// in `joined`, one more sample of it), any other is a new component.
+/// a random walk from its solution. A later solution lies on every component that has
+/// a sample within `opts.trace.same_component` of it, or whose sample nearest to it is
+/// joined to it on the set (steered along the set's tangent from one to the other, in
+/// either direction, sliding along a joint limit it meets); it is kept as one more
+/// sample of the first (in `joined`, with a walk of its own when no sample is near),
+/// and the others merge into that one: on a set several turns long in some joint, two
+/// distant solutions are often joined only through a third. A solution on no component
+/// is a new one. Last, any two components whose nearest samples are joined so are
+/// merged. With `opts.keep_apart` a solution goes to the first component a
+/// sample is near or a chord joins, and nothing merges (see [`SearchOptions`]).
 pub fn search(
     robot: &Robot,
     goal: &Goal,
@@ -225,6 +242,8 @@ pub fn search(
     let mut walks: Vec<Vec<TracePoint>> = Vec::new();
     // r > 1: the solutions of later starts that landed on each component.
     let mut joined: Vec<Vec<TracePoint>> = Vec::new();
+    // r > 1: walks made so far (each walk's seed; merges do not reuse one).
+    let mut walks_made: u64 = 0;
     // Starts that found each component, and the start that found the last new one.
     let mut hits: Vec<usize> = Vec::new();
     let mut last_new: usize = 0;
@@ -247,52 +266,106 @@ pub fn search(
             continue;
         }
         wrap_unlimited(robot, &mut sol.q);
-        let known = match r {
-            // Isolated solutions are postures: q and q + 2 pi are one.
-            ..=0 => solutions
-                .iter()
-                .position(|f| posture_distance(robot, &f.q, &sol.q) <= DISTINCT),
-            1 => curves
-                .iter()
-                .position(|c| c.distance_to(robot, &sol.q) <= opts.trace.same_component),
-            // Near a sample of a known component's walk: that component (as a curve's
-            // points are for r = 1); otherwise joined to a representative by a
-            // projected straight path.
-            _ => walks
-                .iter()
-                .position(|w| {
-                    w.iter()
-                        .any(|p| joint_distance(robot, &p.q, &sol.q) <= opts.trace.same_component)
-                })
-                .or_else(|| {
-                    solutions.iter().position(|f| {
-                        trace::connected(robot, goal, &f.q, &sol.q, &opts.trace, &mut s.trace)
+        if r > 1 {
+            // The components the solution lies on: all of them (they are one from now
+            // on), or with `keep_apart` the first that a sample is near or a chord
+            // joins to.
+            let on = if opts.keep_apart {
+                walks
+                    .iter()
+                    .position(|w| {
+                        w.iter().any(|p| {
+                            joint_distance(robot, &p.q, &sol.q) <= opts.trace.same_component
+                        })
                     })
-                }),
+                    .or_else(|| {
+                        solutions.iter().position(|f| {
+                            trace::chord_connected(
+                                robot,
+                                goal,
+                                &f.q,
+                                &sol.q,
+                                &opts.trace,
+                                &mut s.trace,
+                            )
+                        })
+                    })
+                    .into_iter()
+                    .collect()
+            } else {
+                sampled_components_of(robot, goal, &sol.q, &solutions, &walks, &joined, opts, s)
+            };
+            let seed = opts.sample.seed.wrapping_add(walks_made);
+            let Some((&first, rest)) = on.split_first() else {
+                hits.push(1);
+                last_new = k + 1;
+                walks.push(walk(robot, goal, &sol.q, seed, opts, s));
+                walks_made += 1;
+                joined.push(Vec::new());
+                solutions.push(sol);
+                continue;
+            };
+            // Later components the solution joins to an earlier one are that one: their
+            // walks and samples become its samples (latest first, so the indices still
+            // to merge stay put).
+            for &j in rest.iter().rev() {
+                solutions.remove(j);
+                let walk = walks.remove(j);
+                let more = joined.remove(j);
+                joined[first].extend(walk.into_iter().chain(more));
+                hits[first] += hits.remove(j);
+            }
+            hits[first] += 1;
+            // Merging, a landing away from every sample of its component is walked from
+            // too: a walk covers a patch round where it starts, and the figures of merit
+            // look for a free configuration among the samples.
+            let near = opts.keep_apart
+                || walks[first]
+                    .iter()
+                    .chain(&joined[first])
+                    .any(|p| joint_distance(robot, &p.q, &sol.q) <= opts.trace.same_component);
+            if near {
+                joined[first].push(sample::point(robot, goal, &sol.q, &mut s.trace));
+            } else {
+                joined[first].extend(walk(robot, goal, &sol.q, seed, opts, s));
+                walks_made += 1;
+            }
+            continue;
+        }
+        let known = if r <= 0 {
+            // Isolated solutions are postures: q and q + 2 pi are one.
+            solutions
+                .iter()
+                .position(|f| posture_distance(robot, &f.q, &sol.q) <= DISTINCT)
+        } else {
+            curves
+                .iter()
+                .position(|c| c.distance_to(robot, &sol.q) <= opts.trace.same_component)
         };
         match known {
-            Some(i) => {
-                hits[i] += 1;
-                if r > 1 {
-                    joined[i].push(sample::point(robot, goal, &sol.q, &mut s.trace));
-                }
-            }
+            Some(i) => hits[i] += 1,
             None => {
                 hits.push(1);
                 last_new = k + 1;
                 if r == 1 {
                     curves.push(trace(robot, goal, &sol.q, &opts.trace, &mut s.trace));
                 } else {
-                    let o = SampleOptions {
-                        seed: opts.sample.seed.wrapping_add(solutions.len() as u64),
-                        ..opts.sample.clone()
-                    };
-                    walks.push(sample(robot, goal, &sol.q, &o, &opts.trace, &mut s.trace));
-                    joined.push(Vec::new());
                     solutions.push(sol);
                 }
             }
         }
+    }
+    if r > 1 && !opts.keep_apart {
+        merge_joined(
+            robot,
+            goal,
+            &mut solutions,
+            &mut walks,
+            &mut joined,
+            &mut hits,
+            opts,
+            s,
+        );
     }
     let report = SearchReport {
         solver: Solver::MultiStart,
@@ -311,6 +384,124 @@ pub fn search(
     };
     (motion, report)
 }
+
+/// Whether the steering of [`trace::connected`] joins a to b or b to a (it stops where
+/// the set turns away from its target, which is not where it turns away from the
+/// other).
+fn joined_either_way(
+    robot: &Robot,
+    goal: &Goal,
+    a: &[f64],
+    b: &[f64],
+    opts: &SearchOptions,
+    s: &mut SearchScratch,
+) -> bool {
+    trace::connected(robot, goal, a, b, &opts.trace, &mut s.trace)
+        || trace::connected(robot, goal, b, a, &opts.trace, &mut s.trace)
+}
+
+/// The random walk of `opts.sample` (with its seed replaced by `seed`) from q.
+fn walk(
+    robot: &Robot,
+    goal: &Goal,
+    q: &[f64],
+    seed: u64,
+    opts: &SearchOptions,
+    s: &mut SearchScratch,
+) -> Vec<TracePoint> {
+    let o = SampleOptions {
+        seed,
+        ..opts.sample.clone()
+    };
+    sample(robot, goal, q, &o, &opts.trace, &mut s.trace)
+}
+
+/// r > 1: the components (ascending indices) that q lies on: those with a sample within
+/// `opts.trace.same_component` of q, and those whose sample nearest to q is joined to it
+/// by a straight joint-space path projected onto the set ([`trace::connected`]).
+#[allow(clippy::too_many_arguments)]
+fn sampled_components_of(
+    robot: &Robot,
+    goal: &Goal,
+    q: &[f64],
+    representatives: &[IkSolution],
+    walks: &[Vec<TracePoint>],
+    joined: &[Vec<TracePoint>],
+    opts: &SearchOptions,
+    s: &mut SearchScratch,
+) -> Vec<usize> {
+    (0..representatives.len())
+        .filter(|&i| {
+            let (d, nearest) = walks[i]
+                .iter()
+                .chain(&joined[i])
+                .map(|p| (joint_distance(robot, &p.q, q), p.q.as_slice()))
+                .chain(std::iter::once((
+                    joint_distance(robot, &representatives[i].q, q),
+                    representatives[i].q.as_slice(),
+                )))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .expect("the representative is a sample");
+            d <= opts.trace.same_component || joined_either_way(robot, goal, nearest, q, opts, s)
+        })
+        .collect()
+}
+
+/// r > 1: merges every two components whose nearest samples are joined by a straight
+/// joint-space path projected onto the set: starts that landed on one component far
+/// apart leave it as two until a start lands between them, which may never come.
+/// Pairs are tried in order (i < j), and a merged component's samples join the earlier
+/// one's, as in [`search`].
+#[allow(clippy::too_many_arguments)]
+fn merge_joined(
+    robot: &Robot,
+    goal: &Goal,
+    solutions: &mut Vec<IkSolution>,
+    walks: &mut Vec<Vec<TracePoint>>,
+    joined: &mut Vec<Vec<TracePoint>>,
+    hits: &mut Vec<usize>,
+    opts: &SearchOptions,
+    s: &mut SearchScratch,
+) {
+    let mut i = 0;
+    while i < solutions.len() {
+        let mut j = i + 1;
+        while j < solutions.len() {
+            let (a, b) = thinned(&walks[i], &joined[i])
+                .flat_map(|a| thinned(&walks[j], &joined[j]).map(move |b| (a, b)))
+                .min_by(|x, y| {
+                    joint_distance(robot, &x.0.q, &x.1.q)
+                        .total_cmp(&joint_distance(robot, &y.0.q, &y.1.q))
+                })
+                .expect("a component has samples");
+            if joined_either_way(robot, goal, &a.q, &b.q, opts, s) {
+                solutions.remove(j);
+                let walk = walks.remove(j);
+                let more = joined.remove(j);
+                joined[i].extend(walk.into_iter().chain(more));
+                hits[i] += hits.remove(j);
+                // i has more samples now: pairs (i, k < j) may join through them.
+                j = i + 1;
+            } else {
+                j += 1;
+            }
+        }
+        i += 1;
+    }
+}
+
+/// At most [`MERGE_SAMPLES`] of a component's samples, evenly spread over its walk and
+/// joined samples, for the pairwise search of [`merge_joined`].
+fn thinned<'a>(
+    walk: &'a [TracePoint],
+    joined: &'a [TracePoint],
+) -> impl Iterator<Item = &'a TracePoint> + Clone {
+    let stride = (walk.len() + joined.len()).div_ceil(MERGE_SAMPLES).max(1);
+    walk.iter().chain(joined).step_by(stride)
+}
+
+/// Samples per component that [`merge_joined`] compares.
+const MERGE_SAMPLES: usize = 256;
 
 /// Isolated solutions with their singularity measures.
 fn isolated(

@@ -278,7 +278,8 @@ fn walk(
 
 /// Whether a and b (both on the self-motion set) are joined by the straight joint-space
 /// path between them, projected onto the set in steps of at most `max_step`, within limits.
-pub(super) fn connected(
+/// Cheaper than [`connected`], and blind to a set that curves away from the chord.
+pub(super) fn chord_connected(
     robot: &Robot,
     goal: &Goal,
     a: &[f64],
@@ -305,4 +306,71 @@ pub(super) fn connected(
         }
     }
     joint_distance(robot, &q, b) <= opts.same_component
+}
+
+/// Whether a and b (both on the self-motion set) are joined on it, by steering from a
+/// towards b: each step, of at most `max_step`, runs along the chord to b projected onto
+/// the null space at the current point (the set's tangent), is corrected back onto the
+/// set (a joint the step takes past a limit is held at it, so the path slides along the
+/// set's edge there), must stay within limits and end closer to b (a step that does not
+/// is halved, at most three times); joined once within `same_component` of b. The
+/// steering follows the set's curvature, where a fixed chord leaves it; it stops where
+/// b lies along the set's normal (a nearest point of the set that is not b) or round
+/// a corner of the limits.
+pub(super) fn connected(
+    robot: &Robot,
+    goal: &Goal,
+    a: &[f64],
+    b: &[f64],
+    opts: &TraceOptions,
+    s: &mut TaskScratch,
+) -> bool {
+    let n = robot.dof();
+    let mut q = a.to_vec();
+    let mut dir = vec![0.0; n];
+    let mut trial = vec![0.0; n];
+    let mut held = vec![false; n];
+    let mut dist = joint_distance(robot, &q, b);
+    // Steps of at least a quarter of max_step's progress on average.
+    let budget = (4.0 * dist / opts.max_step).ceil() as usize + 8;
+    s.linearise(robot, goal, &q);
+    'steps: for _ in 0..budget {
+        if dist <= opts.same_component {
+            return true;
+        }
+        for (i, d) in dir.iter_mut().enumerate() {
+            *d = wrap_if_unlimited(robot, i, b[i] - q[i]);
+        }
+        // Near a singularity the chord itself, which the correction projects.
+        s.project_null(&mut dir);
+        let norm = dir.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm <= 1e-6 * dist {
+            return false;
+        }
+        let mut h = opts.max_step.min(dist);
+        for _ in 0..4 {
+            // A joint the step takes past a limit stays at it while the others correct:
+            // the steering slides along the set's edge at the limit.
+            for (i, j) in robot.chain.joints().iter().enumerate() {
+                let v = q[i] + h * dir[i] / norm;
+                trial[i] = v.clamp(j.limits.lower, j.limits.upper);
+                held[i] = trial[i] != v;
+            }
+            let hold = held.contains(&true).then_some(held.as_slice());
+            let on = s
+                .correct(robot, goal, &mut trial, opts.tolerance, 8, hold)
+                .is_some()
+                && out_of_limits(robot, &trial).is_none();
+            let d = joint_distance(robot, &trial, b);
+            if on && d < dist {
+                // A successful correction ends linearised at the trial point.
+                q.copy_from_slice(&trial);
+                dist = d;
+                continue 'steps;
+            }
+            h *= 0.5;
+        }
+        return false;
+    }
+    dist <= opts.same_component
 }
