@@ -3,9 +3,8 @@
 //! curves, or arcs cut by joint limits: [`find_components`] finds them by multi-start IK
 //! and traces each by continuation ([`trace`]). With r > 1 it is sampled by random walks
 //! in the null space ([`sample`]), and by every later start's solution that lands on a
-//! component found before; components that a path steered on the set joins are one. The
-//! planar 3R has a closed form ([`planar3r`]) used to
-//! cross-check both.
+//! component found before; components that a path steered on the set joins are one.
+//! The planar 3R has a closed form ([`planar3r`]) used to cross-check both.
 //!
 //! Joint-space lengths and steps are Euclidean in q (radians and metres); revolute
 //! joints without limits are compared modulo 2 pi. The singularity measures along the
@@ -290,13 +289,15 @@ pub fn search(
                             )
                         })
                     })
+                    // With `keep_apart` the solution is only ever kept as a sample.
+                    .map(|i| (i, true))
                     .into_iter()
                     .collect()
             } else {
-                sampled_components_of(robot, goal, &sol.q, &solutions, &walks, &joined, opts, s)
+                sampled_components_of(robot, goal, &sol.q, &walks, &joined, opts, s)
             };
             let seed = opts.sample.seed.wrapping_add(walks_made);
-            let Some((&first, rest)) = on.split_first() else {
+            let Some((&(first, _), rest)) = on.split_first() else {
                 hits.push(1);
                 last_new = k + 1;
                 walks.push(walk(robot, goal, &sol.q, seed, opts, s));
@@ -308,23 +309,14 @@ pub fn search(
             // Later components the solution joins to an earlier one are that one: their
             // walks and samples become its samples (latest first, so the indices still
             // to merge stay put).
-            for &j in rest.iter().rev() {
-                solutions.remove(j);
-                let walk = walks.remove(j);
-                let more = joined.remove(j);
-                joined[first].extend(walk.into_iter().chain(more));
-                hits[first] += hits.remove(j);
+            for &(j, _) in rest.iter().rev() {
+                merge(first, j, &mut solutions, &mut walks, &mut joined, &mut hits);
             }
             hits[first] += 1;
-            // Merging, a landing away from every sample of its component is walked from
+            // A landing away from every sample of the components it joins is walked from
             // too: a walk covers a patch round where it starts, and the figures of merit
             // look for a free configuration among the samples.
-            let near = opts.keep_apart
-                || walks[first]
-                    .iter()
-                    .chain(&joined[first])
-                    .any(|p| joint_distance(robot, &p.q, &sol.q) <= opts.trace.same_component);
-            if near {
+            if on.iter().any(|&(_, near)| near) {
                 joined[first].push(sample::point(robot, goal, &sol.q, &mut s.trace));
             } else {
                 joined[first].extend(walk(robot, goal, &sol.q, seed, opts, s));
@@ -416,42 +408,55 @@ fn walk(
     sample(robot, goal, q, &o, &opts.trace, &mut s.trace)
 }
 
-/// r > 1: the components (ascending indices) that q lies on: those with a sample within
-/// `opts.trace.same_component` of q, and those whose sample nearest to q is joined to it
-/// by a straight joint-space path projected onto the set ([`trace::connected`]).
-#[allow(clippy::too_many_arguments)]
+/// r > 1: the components (ascending indices) that q lies on, each with whether one of
+/// its samples is within `opts.trace.same_component` of q: those with such a sample, and
+/// those whose sample nearest to q is joined to it on the set ([`joined_either_way`]).
+/// A walk's first sample is its component's representative.
 fn sampled_components_of(
     robot: &Robot,
     goal: &Goal,
     q: &[f64],
-    representatives: &[IkSolution],
     walks: &[Vec<TracePoint>],
     joined: &[Vec<TracePoint>],
     opts: &SearchOptions,
     s: &mut SearchScratch,
-) -> Vec<usize> {
-    (0..representatives.len())
-        .filter(|&i| {
+) -> Vec<(usize, bool)> {
+    (0..walks.len())
+        .filter_map(|i| {
             let (d, nearest) = walks[i]
                 .iter()
                 .chain(&joined[i])
                 .map(|p| (joint_distance(robot, &p.q, q), p.q.as_slice()))
-                .chain(std::iter::once((
-                    joint_distance(robot, &representatives[i].q, q),
-                    representatives[i].q.as_slice(),
-                )))
                 .min_by(|a, b| a.0.total_cmp(&b.0))
-                .expect("the representative is a sample");
-            d <= opts.trace.same_component || joined_either_way(robot, goal, nearest, q, opts, s)
+                .expect("a walk has its first sample");
+            let near = d <= opts.trace.same_component;
+            (near || joined_either_way(robot, goal, nearest, q, opts, s)).then_some((i, near))
         })
         .collect()
 }
 
-/// r > 1: merges every two components whose nearest samples are joined by a straight
-/// joint-space path projected onto the set: starts that landed on one component far
-/// apart leave it as two until a start lands between them, which may never come.
-/// Pairs are tried in order (i < j), and a merged component's samples join the earlier
-/// one's, as in [`search`].
+/// r > 1: component j (> i) becomes part of component i: its walk and samples become
+/// i's samples, its starts i's.
+fn merge(
+    i: usize,
+    j: usize,
+    solutions: &mut Vec<IkSolution>,
+    walks: &mut Vec<Vec<TracePoint>>,
+    joined: &mut Vec<Vec<TracePoint>>,
+    hits: &mut Vec<usize>,
+) {
+    debug_assert!(i < j);
+    solutions.remove(j);
+    let walk = walks.remove(j);
+    let more = joined.remove(j);
+    joined[i].extend(walk.into_iter().chain(more));
+    hits[i] += hits.remove(j);
+}
+
+/// r > 1: merges every two components whose nearest samples are joined on the set
+/// ([`joined_either_way`]): starts that landed on one component far apart leave it as
+/// two until a start lands between them, which may never come. Pairs are tried in order
+/// (i < j), and a merged component's samples join the earlier one's, as in [`search`].
 #[allow(clippy::too_many_arguments)]
 fn merge_joined(
     robot: &Robot,
@@ -467,19 +472,15 @@ fn merge_joined(
     while i < solutions.len() {
         let mut j = i + 1;
         while j < solutions.len() {
-            let (a, b) = thinned(&walks[i], &joined[i])
-                .flat_map(|a| thinned(&walks[j], &joined[j]).map(move |b| (a, b)))
-                .min_by(|x, y| {
-                    joint_distance(robot, &x.0.q, &x.1.q)
-                        .total_cmp(&joint_distance(robot, &y.0.q, &y.1.q))
+            let (_, a, b) = thinned(&walks[i], &joined[i])
+                .flat_map(|a| {
+                    thinned(&walks[j], &joined[j])
+                        .map(move |b| (joint_distance(robot, &a.q, &b.q), a, b))
                 })
+                .min_by(|x, y| x.0.total_cmp(&y.0))
                 .expect("a component has samples");
             if joined_either_way(robot, goal, &a.q, &b.q, opts, s) {
-                solutions.remove(j);
-                let walk = walks.remove(j);
-                let more = joined.remove(j);
-                joined[i].extend(walk.into_iter().chain(more));
-                hits[i] += hits.remove(j);
+                merge(i, j, solutions, walks, joined, hits);
                 // i has more samples now: pairs (i, k < j) may join through them.
                 j = i + 1;
             } else {
