@@ -13,7 +13,8 @@ use redarm::ik::closed_form::ClosedForm;
 use redarm::ik::{self, Adaptive, IkOptions, IkScratch};
 use redarm::kinematics::tool_pose;
 use redarm::model::joint_space::{random_configuration, rng};
-use redarm::model::{Robot, Space, load_robot};
+use redarm::model::{Robot, Space};
+use redarm::spec::load_robot;
 use redarm::task::Goal;
 
 fn repo(rel: &str) -> std::path::PathBuf {

@@ -10,7 +10,8 @@ use nalgebra::{DMatrix, Matrix6xX};
 use redarm::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
 use redarm::kinematics::baseline::tool_pose_naive;
 use redarm::kinematics::{jacobian, tool_pose};
-use redarm::model::{Frame, Robot, load_robot};
+use redarm::model::{Frame, Robot};
+use redarm::spec::load_robot;
 
 fn bench_robot(c: &mut Criterion, label: &str, robot: &Robot) {
     let n = robot.dof();

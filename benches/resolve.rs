@@ -8,8 +8,8 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use redarm::kinematics::baseline::tool_pose_naive;
 use redarm::kinematics::tool_pose;
-use redarm::model::load_robot;
 use redarm::resolve::{Constraint, Method, Options, Resolver};
+use redarm::spec::load_robot;
 use redarm::task::Goal;
 
 fn resolve(c: &mut Criterion) {

@@ -9,7 +9,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use redarm::kinematics::baseline::tool_pose_naive;
 use redarm::kinematics::tool_pose;
-use redarm::model::load_robot;
+use redarm::spec::load_robot;
 use redarm::spec::path::PathDesc;
 use redarm::task::path::TaskPath;
 use redarm::torque::{Method, TorqueOptions, run};
@@ -18,7 +18,7 @@ fn torque(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let robot = load_robot(&root.join("designs/planar-3r.yaml"), None).unwrap();
     let desc = PathDesc::read(&root.join("designs/paths/line-3r.yaml")).unwrap();
-    let path = TaskPath::new(&desc, &robot, &tool_pose(&robot.chain, &robot.home)).unwrap();
+    let path = TaskPath::new(&desc.def, &robot, &tool_pose(&robot.chain, &robot.home)).unwrap();
     let qdot0 = vec![0.0; robot.dof()];
     let mut g = c.benchmark_group("torque-planar-3r-line");
     g.sample_size(10).measurement_time(Duration::from_secs(5));

@@ -8,12 +8,12 @@
 use std::path::Path;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use redarm::collision::Scene;
 use redarm::fom::{self, EvalOptions};
 use redarm::ik::{self, IkOptions, IkScratch};
 use redarm::kinematics::tool_pose;
+use redarm::model::Space;
 use redarm::model::joint_space::{random_configuration, rng};
-use redarm::model::{Space, load_robot};
+use redarm::spec::load_robot;
 use redarm::spec::scene::SceneDesc;
 use redarm::task::Goal;
 
@@ -23,7 +23,7 @@ fn repo(rel: &str) -> std::path::PathBuf {
 
 fn eval_resolution(c: &mut Criterion) {
     let robot = load_robot(&repo("designs/planar-3r.yaml"), None).unwrap();
-    let scene = Scene::new(
+    let scene = redarm::spec::scene::scene(
         &[SceneDesc::read(&repo("obstacles/wall.yaml")).unwrap()],
         robot.space,
     )

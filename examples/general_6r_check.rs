@@ -13,7 +13,7 @@ mod general6r;
 
 use general6r::{REAL_ARMS, Tally, compare, random_chain};
 use rayon::prelude::*;
-use redarm::model::load_robot;
+use redarm::spec::load_robot;
 
 fn main() {
     let starts: usize = std::env::args()

@@ -6,15 +6,16 @@ mod common;
 use nalgebra::Vector3;
 use redarm::collision::{self, Scene};
 use redarm::kinematics::Data;
+use redarm::model::Robot;
 use redarm::model::joint_space::{random_configuration, rng};
-use redarm::model::{Robot, load_robot};
+use redarm::spec::load_robot;
 use redarm::spec::scene::SceneDesc;
 
 fn scene_of(robot: &Robot, text: &str) -> Scene {
     let d = tempfile::tempdir().unwrap();
     let p = d.path().join("s.yaml");
     std::fs::write(&p, text).unwrap();
-    Scene::new(&[SceneDesc::read(&p).unwrap()], robot.space).unwrap()
+    redarm::spec::scene::scene(&[SceneDesc::read(&p).unwrap()], robot.space).unwrap()
 }
 
 /// A segment against a disc and a box: distance, witness points and normal in closed form.
@@ -52,7 +53,7 @@ fn broad_phase_agrees_with_brute_force() {
     let robot = load_robot(&common::repo("designs/planar-3r.yaml"), None).unwrap();
     let descs = ["obstacles/wall.yaml", "obstacles/pillars.yaml"]
         .map(|f| SceneDesc::read(&common::repo(f)).unwrap());
-    let scene = Scene::new(&descs, robot.space).unwrap();
+    let scene = redarm::spec::scene::scene(&descs, robot.space).unwrap();
     let mut links = Data::new(&robot.chain);
     let radii: Vec<f64> = robot.chain.joints().iter().map(|j| j.radius).collect();
     let mut rng = rng(3);
@@ -98,7 +99,7 @@ fn clearance_gradient_matches_finite_differences() {
     ];
     for (design, scene_file, q) in cases {
         let robot = load_robot(&common::repo(design), None).unwrap();
-        let scene = Scene::new(
+        let scene = redarm::spec::scene::scene(
             &[SceneDesc::read(&common::repo(scene_file)).unwrap()],
             robot.space,
         )

@@ -90,7 +90,13 @@ fn ik() {
     );
     insta::assert_snapshot!(
         "ik-planar-3r",
-        json(&["ik", "designs/planar-3r.yaml", "--point", "1.2,0.5", "--json"])
+        json(&[
+            "ik",
+            "designs/planar-3r.yaml",
+            "--point",
+            "1.2,0.5",
+            "--json"
+        ])
     );
     insta::assert_snapshot!(
         "ik-panda-pose",

@@ -9,7 +9,8 @@ use common::*;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use redarm::dynamics::*;
-use redarm::model::{Robot, load_robot};
+use redarm::model::Robot;
+use redarm::spec::load_robot;
 
 fn h_of(robot: &Robot, q: &[f64]) -> DMatrix<f64> {
     let n = robot.dof();

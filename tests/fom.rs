@@ -7,7 +7,8 @@ use std::path::Path;
 
 use redarm::collision::Scene;
 use redarm::fom::{self, EvalOptions, Evaluation};
-use redarm::model::{Robot, Space, load_robot};
+use redarm::model::{Robot, Space};
+use redarm::spec::load_robot;
 use redarm::spec::scene::SceneDesc;
 
 fn planar_design(dir: &Path, lengths: &[f64]) -> Robot {
@@ -26,13 +27,13 @@ fn scene(robot: &Robot, files: &[&str]) -> Scene {
         .iter()
         .map(|f| SceneDesc::read(&common::repo(f)).unwrap())
         .collect();
-    Scene::new(&descs, robot.space).unwrap()
+    redarm::spec::scene::scene(&descs, robot.space).unwrap()
 }
 
 fn scene_text(robot: &Robot, dir: &Path, text: &str) -> Scene {
     let p = dir.join("scene.yaml");
     std::fs::write(&p, text).unwrap();
-    Scene::new(&[SceneDesc::read(&p).unwrap()], robot.space).unwrap()
+    redarm::spec::scene::scene(&[SceneDesc::read(&p).unwrap()], robot.space).unwrap()
 }
 
 fn eval(robot: &Robot, scene: &Scene, resolution: usize) -> Evaluation {
@@ -151,7 +152,11 @@ fn obstacles_and_margins_never_grow_w_free() {
 fn w0_and_its_error_do_not_depend_on_the_obstacles() {
     let d = tempfile::tempdir().unwrap();
     let robot = planar_design(d.path(), &[1.097, 0.742, 0.701, 1.0]);
-    let none = eval_fixed(&robot, &Scene::new(&[], robot.space).unwrap(), 25);
+    let none = eval_fixed(
+        &robot,
+        &redarm::spec::scene::scene(&[], robot.space).unwrap(),
+        25,
+    );
     let wall = eval_fixed(&robot, &scene(&robot, &["obstacles/wall.yaml"]), 25);
     let (a, b) = (&none.figures.w0, &wall.figures.w0);
     assert_eq!((a.value, a.error), (b.value, b.error));

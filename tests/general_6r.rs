@@ -9,7 +9,7 @@ mod common;
 mod general6r;
 
 use general6r::{REAL_ARMS, Tally, compare, random_chain};
-use redarm::model::load_robot;
+use redarm::spec::load_robot;
 
 fn assert_clean(what: &str, t: &Tally) {
     eprintln!("{what}: {t:?}");

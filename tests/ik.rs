@@ -5,8 +5,9 @@ mod common;
 use nalgebra::Vector3;
 use redarm::ik::{self, IkOptions, IkScratch};
 use redarm::kinematics::tool_pose;
+use redarm::model::Space;
 use redarm::model::joint_space::{joint_distance, random_configuration, rng, wrap_angle};
-use redarm::model::{Space, load_robot};
+use redarm::spec::load_robot;
 use redarm::task::Goal;
 
 /// The planar 2R has exactly two solutions (elbow up and down) inside its annulus, given
@@ -85,7 +86,7 @@ fn ur5_pose_has_eight_postures_for_every_seed() {
     use redarm::selfmotion::{self, SearchOptions, SearchScratch};
     let robot = load_robot(&common::data("robots/ur5.urdf"), Some("tool0")).unwrap();
     let x = Vector3::new(0.03958547138795287, 0.0148617478252627, -0.1185247090816102);
-    let r = redarm::spec::chain::rotation_rpy([
+    let r = redarm::model::frame::rotation_rpy([
         1.3887099167996513,
         0.4328776565996834,
         -0.5393278631572048,

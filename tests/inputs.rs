@@ -7,9 +7,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
-use redarm::collision::Scene;
 use redarm::kinematics::tool_pose;
-use redarm::model::load_robot;
+use redarm::spec::load_robot;
 use redarm::spec::samples::read_samples;
 use redarm::spec::scene::SceneDesc;
 use redarm::study::Study;
@@ -145,11 +144,11 @@ fn load(kind: Kind, path: &Path) -> Result<(), String> {
         }
         Kind::Scene => {
             let s = SceneDesc::read(path).map_err(|e| located(&e))?;
-            let space = match s.obstacles {
-                redarm::spec::scene::SceneObstacles::Planar(_) => redarm::model::Space::Planar,
-                redarm::spec::scene::SceneObstacles::Spatial(_) => redarm::model::Space::Spatial,
+            let space = match &s.obstacles {
+                redarm::collision::Obstacles::Planar(_) => redarm::model::Space::Planar,
+                redarm::collision::Obstacles::Spatial(_) => redarm::model::Space::Spatial,
             };
-            let scene = Scene::new(&[s], space).map_err(|e| located(&e))?;
+            let scene = redarm::spec::scene::scene(&[s], space).map_err(|e| located(&e))?;
             for o in scene.obstacles() {
                 assert!(
                     o.margin.is_finite()

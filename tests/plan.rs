@@ -6,16 +6,17 @@ mod common;
 
 use common::{redarm_cmd, repo};
 use redarm::kinematics::tool_pose;
-use redarm::model::{Robot, load_robot};
-use redarm::plan::shooting::plan;
+use redarm::model::Robot;
+use redarm::plan::solve as plan;
 use redarm::plan::{Bvp, Formulation, Plan, PlanOptions};
+use redarm::spec::load_robot;
 use redarm::spec::path::PathDesc;
 use redarm::task::path::TaskPath;
 
 fn setup(design: &str, file: &str) -> (Robot, TaskPath) {
     let robot = load_robot(&repo(design), None).unwrap();
     let desc = PathDesc::read(&repo(file)).unwrap();
-    let path = TaskPath::new(&desc, &robot, &tool_pose(&robot.chain, &robot.home)).unwrap();
+    let path = TaskPath::new(&desc.def, &robot, &tool_pose(&robot.chain, &robot.home)).unwrap();
     (robot, path)
 }
 
@@ -45,7 +46,7 @@ fn natural_two_point_and_pinv_on_the_line() {
         &r3,
         &line,
         Bvp::TwoPoint {
-            end: pinv_end.clone(),
+            end: redarm::plan::End::At(pinv_end.clone()),
         },
         0,
     );
@@ -175,7 +176,7 @@ fn the_three_formulations_agree() {
     )
     .unwrap();
     let path4 = TaskPath::new(
-        &PathDesc::read(&f).unwrap(),
+        &PathDesc::read(&f).unwrap().def,
         &r4,
         &tool_pose(&r4.chain, &r4.home),
     )

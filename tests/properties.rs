@@ -7,7 +7,8 @@ use common::*;
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
 use proptest::prelude::*;
 use redarm::kinematics::{drift_acceleration, forward, jacobian, joint_frame, tool_pose};
-use redarm::model::{Frame, load_robot};
+use redarm::model::Frame;
+use redarm::spec::load_robot;
 use redarm::task::{Goal, TaskScratch, measures};
 
 fn vee(m: &Matrix3<f64>) -> Vector3<f64> {

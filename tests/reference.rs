@@ -8,7 +8,8 @@ use common::*;
 use nalgebra::DMatrix;
 use redarm::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
 use redarm::kinematics::{drift_acceleration, jacobian, joint_frame};
-use redarm::model::{Frame, load_robot};
+use redarm::model::Frame;
+use redarm::spec::load_robot;
 
 const TOL: f64 = 1e-9;
 

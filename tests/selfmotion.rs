@@ -5,9 +5,10 @@ mod common;
 
 use nalgebra::Vector3;
 use redarm::kinematics::tool_pose;
+use redarm::model::Robot;
 use redarm::model::joint_space::wrap_angle;
-use redarm::model::{Robot, load_robot};
 use redarm::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, planar3r};
+use redarm::spec::load_robot;
 use redarm::task::Goal;
 
 fn robot(name: &str) -> Robot {

@@ -7,7 +7,8 @@ mod common;
 
 use common::{data, redarm_cmd, repo};
 use redarm::kinematics::tool_pose;
-use redarm::model::{Robot, load_robot};
+use redarm::model::Robot;
+use redarm::spec::load_robot;
 use redarm::spec::path::PathDesc;
 use redarm::task::path::TaskPath;
 use redarm::torque::{Method, Status, TorqueOptions, TorqueResult, Trouble, run};
@@ -31,7 +32,7 @@ fn line(robot: &Robot, length: f64, dir: &tempfile::TempDir) -> TaskPath {
     let desc = PathDesc::read(&file).unwrap();
     let start = tool_pose(&robot.chain, &robot.home);
     assert!((start.pos.x - x0).abs() < 1e-12 && (start.pos.y - y0).abs() < 1e-12);
-    TaskPath::new(&desc, robot, &start).unwrap()
+    TaskPath::new(&desc.def, robot, &start).unwrap()
 }
 
 fn torque(robot: &Robot, path: &TaskPath, method: Method, rest: bool) -> TorqueResult {

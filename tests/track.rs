@@ -7,13 +7,14 @@
 mod common;
 
 use common::{redarm_cmd, repo};
-use redarm::collision::Scene;
 use redarm::kinematics::tool_pose;
-use redarm::model::{Robot, load_robot};
+use redarm::model::Robot;
 use redarm::resolve::track::{TrackOptions, TrackResult, TrackStatus, track};
 use redarm::resolve::{Constraint, Method, Objectives, Options};
-use redarm::spec::path::{Law, PathDesc};
+use redarm::spec::load_robot;
+use redarm::spec::path::PathDesc;
 use redarm::spec::scene::SceneDesc;
+use redarm::task::path::Law;
 use redarm::task::path::TaskPath;
 
 fn robot(name: &str) -> Robot {
@@ -22,7 +23,7 @@ fn robot(name: &str) -> Robot {
 
 fn path(robot: &Robot, file: &str, q0: &[f64]) -> TaskPath {
     let desc = PathDesc::read(&repo(file)).unwrap();
-    TaskPath::new(&desc, robot, &tool_pose(&robot.chain, q0)).unwrap()
+    TaskPath::new(&desc.def, robot, &tool_pose(&robot.chain, q0)).unwrap()
 }
 
 fn run(robot: &Robot, p: &TaskPath, q0: &[f64], method: Method, cycles: usize) -> TrackResult {
@@ -62,8 +63,8 @@ fn pinv_is_not_cyclic_and_its_drift_is_geometric() {
     );
     assert!(once.max_position_error < 1e-9);
     let mut quintic_desc = PathDesc::read(&repo("designs/paths/circle-3r.yaml")).unwrap();
-    quintic_desc.law = Law::Quintic;
-    let quintic = TaskPath::new(&quintic_desc, &r3, &tool_pose(&r3.chain, &home)).unwrap();
+    quintic_desc.def.law = Law::Quintic;
+    let quintic = TaskPath::new(&quintic_desc.def, &r3, &tool_pose(&r3.chain, &home)).unwrap();
     let q2 = run(&r3, &quintic, &home, Method::Pinv, 1);
     assert!(
         max_diff(&once.q_final, &q2.q_final) < 1e-9,
@@ -121,10 +122,10 @@ fn pinv_passes_arbitrarily_close_to_a_singularity_and_nullspace_does_not() {
     let start = tool_pose(&r3.chain, &home);
     let line = |theta: f64| {
         let mut d = PathDesc::read(&repo("designs/paths/line-3r.yaml")).unwrap();
-        d.segments[0].0 = redarm::spec::path::SegmentDesc::Line {
+        d.def.segments[0].segment = redarm::task::path::Segment::Line {
             to: vec![0.5 * theta.cos(), 0.5 * theta.sin()],
         };
-        TaskPath::new(&d, &r3, &start).unwrap()
+        TaskPath::new(&d.def, &r3, &start).unwrap()
     };
     let sigma = |theta: f64, method: Method| {
         let opts = TrackOptions {
@@ -234,8 +235,9 @@ fn every_method_tracks_its_path() {
         let r = robot(design);
         let home = r.home.clone();
         let p = path(&r, file, &home);
-        let scene =
-            scene_file.map(|s| Scene::new(&[SceneDesc::read(&repo(s)).unwrap()], r.space).unwrap());
+        let scene = scene_file.map(|s| {
+            redarm::spec::scene::scene(&[SceneDesc::read(&repo(s)).unwrap()], r.space).unwrap()
+        });
         for method in Method::ALL {
             let opts = TrackOptions {
                 resolve: Options {
@@ -404,11 +406,12 @@ fn pose_paths_turn_the_tool() {
     .unwrap();
     let desc = PathDesc::read(&f).unwrap();
     let home = r.home.clone();
-    let p = TaskPath::new(&desc, &r, &tool_pose(&r.chain, &home)).unwrap();
+    let p = TaskPath::new(&desc.def, &r, &tool_pose(&r.chain, &home)).unwrap();
     let out = run(&r, &p, &home, Method::Pinv, 1);
     assert!(out.max_position_error < 1e-8 && out.max_orientation_error < 1e-8);
     let end = tool_pose(&r.chain, &out.q_final);
-    let want = redarm::spec::chain::rotation_rpy([180f64.to_radians(), 0.0, (-30f64).to_radians()]);
+    let want =
+        redarm::model::frame::rotation_rpy([180f64.to_radians(), 0.0, (-30f64).to_radians()]);
     assert!((end.rot - want.to_rotation_matrix().matrix()).norm() < 1e-8);
     let mid = tool_pose(&r.chain, &out.samples[out.samples.len() / 4].q);
     assert!(

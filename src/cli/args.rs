@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use nalgebra::{Matrix3, Vector3};
 
 use super::CliError;
+use crate::model::frame::rotation_rpy;
 use crate::model::{Robot, Space};
-use crate::spec::chain::rotation_rpy;
 
 /// The robot a command works on.
 #[derive(Debug, Clone, clap::Args)]
@@ -60,17 +60,6 @@ impl StartsArgs {
             ..crate::ik::IkOptions::default()
         }
     }
-}
-
-/// The search report as JSON: solver, starts used, and an estimate of what is missing.
-pub fn search_json(r: &crate::selfmotion::SearchReport) -> serde_json::Value {
-    serde_json::json!({
-        "solver": r.solver.name(),
-        "starts": r.starts,
-        "found_once": r.found_once,
-        "found_twice": r.found_twice,
-        "estimated_missing": r.estimated_missing(),
-    })
 }
 
 /// The search report as one line of text.
@@ -179,24 +168,4 @@ pub(super) fn thread_count(text: &str) -> Result<usize, String> {
             "expected a thread count from 1 to {MAX_THREADS}, found `{text}`"
         )),
     }
-}
-
-/// Fixed integration steps along a whole motion at most (duration x cycles / step).
-pub const MAX_STEPS: f64 = 1e8;
-
-/// Refuse a fixed-step motion of more than [`MAX_STEPS`] steps before it starts.
-pub(super) fn check_steps(
-    duration: f64,
-    cycles: usize,
-    step: f64,
-    flag: &str,
-) -> Result<(), CliError> {
-    let steps = duration * cycles.max(1) as f64 / step;
-    if steps > MAX_STEPS {
-        return Err(CliError::Usage(format!(
-            "{flag} {step}: {steps:.3e} steps over the {:.6} s motion; at most {MAX_STEPS:e} (raise the step)",
-            duration * cycles.max(1) as f64
-        )));
-    }
-    Ok(())
 }

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
-use crate::model::ModelError;
 use crate::spec::{Location, SpecError};
+use crate::study::StudyError;
 
 /// Everything a command can fail with, by exit code.
 #[derive(Debug, thiserror::Error)]
@@ -24,7 +24,7 @@ pub enum CliError {
     Fom(#[from] crate::fom::FomError),
     /// A study could not run (its directory, journal or shards): exit code 2.
     #[error(transparent)]
-    Study(crate::study::StudyError),
+    Study(StudyError),
     /// A plot or report could not be drawn: exit code 2.
     #[error(transparent)]
     Plot(#[from] crate::report::plot::PlotError),
@@ -37,31 +37,23 @@ pub enum CliError {
     },
 }
 
-impl From<crate::collision::CollisionError> for CliError {
-    fn from(e: crate::collision::CollisionError) -> Self {
-        match e {
-            crate::collision::CollisionError::Spec(s) => CliError::Spec(s),
-            other => CliError::Usage(other.to_string()),
-        }
-    }
-}
-
-impl From<crate::fom::check::CheckError> for CliError {
-    fn from(e: crate::fom::check::CheckError) -> Self {
-        use crate::fom::check::CheckError;
+impl From<crate::check::CheckError> for CliError {
+    fn from(e: crate::check::CheckError) -> Self {
+        use crate::check::CheckError;
         match e {
             CheckError::Spec(s) => s.into(),
-            CheckError::Model(m) => m.into(),
-            CheckError::Collision(c) => c.into(),
             CheckError::Fom(f) => f.into(),
+            CheckError::Study(s) => s.into(),
         }
     }
 }
 
-impl From<ModelError> for CliError {
-    fn from(e: ModelError) -> Self {
+impl From<StudyError> for CliError {
+    fn from(e: StudyError) -> Self {
         match e {
-            ModelError::Spec(s) => CliError::Spec(s),
+            StudyError::Spec(s) => CliError::Spec(s),
+            StudyError::Io { path, source } => CliError::Write { path, source },
+            other => CliError::Study(other),
         }
     }
 }
@@ -99,6 +91,14 @@ impl CliError {
             CliError::Failed(m) => eprintln!("{m}"),
             other => eprintln!("error: {other}"),
         }
+    }
+}
+
+/// Print a file's check error as [`CliError::report`] prints it.
+pub fn report_check_error(e: &crate::check::CheckError) {
+    match e.location() {
+        Some(location) => eprintln!("{:?}", located_report(location, &e.message())),
+        None => eprintln!("error: {e}"),
     }
 }
 

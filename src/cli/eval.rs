@@ -1,18 +1,17 @@
-//! `redarm eval`: the figures of merit of a design in obstacle scenes, as JSON or a
-//! table, with SVG workspace maps.
+//! `redarm eval`: the figures of merit of a design in obstacle scenes
+//! ([`crate::fom::evaluate`]), as JSON or a table, with SVG workspace maps.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use serde_json::json;
-
 use super::args::DesignArg;
 use super::progress::Progress;
 use super::{CliError, args, load, output};
-use crate::collision::Scene;
+use crate::collision::{Scene, lint};
 use crate::fom::{self, EvalOptions, Evaluation, Measure};
-use crate::model::{Robot, Space};
-use crate::spec::scene::SceneDesc;
+use crate::model::Robot;
+use crate::report::{EvalReport, SceneRef};
+use crate::spec::scene::{self, SceneDesc};
 use crate::spec::tolerance::ToleranceSetting;
 
 #[derive(Debug, clap::Args)]
@@ -80,64 +79,36 @@ impl AccuracyArgs {
     }
 }
 
-/// Read the scene files and build the collision scene for `robot`.
+/// Read the scene files and build the collision scene for `robot`, warning (with where
+/// it is written) of every obstacle out of the arm's reach.
 pub(super) fn scene(robot: &Robot, files: &[PathBuf]) -> Result<(Vec<SceneDesc>, Scene), CliError> {
     let descs = files
         .iter()
         .map(|f| SceneDesc::read(f))
         .collect::<Result<Vec<_>, _>>()?;
-    let scene = Scene::new(&descs, robot.space)?;
-    far_obstacle_warnings(robot, &descs, &scene);
+    let scene = scene::scene(&descs, robot.space)?;
+    let locations: Vec<_> = descs.iter().flat_map(|d| &d.locations).collect();
+    for far in lint::far_obstacles(robot, &scene) {
+        let at = locations
+            .get(far.obstacle)
+            .map_or_else(String::new, |l| format!("{l}: "));
+        eprintln!("{at}warning: {far}");
+    }
     Ok((descs, scene))
 }
 
-/// A warning for every obstacle out of the arm's reach (every figure for it is zero):
-/// often a unit mistake in the scene.
-fn far_obstacle_warnings(robot: &Robot, descs: &[SceneDesc], scene: &Scene) {
-    let Some(reach) = robot.chain.reach() else {
-        return;
-    };
-    let base = robot.chain.base_point();
-    let radius = robot
-        .chain
-        .joints()
+/// The scenes as the report names them.
+pub(super) fn scene_refs(descs: &[SceneDesc]) -> Vec<SceneRef> {
+    descs
         .iter()
-        .map(|j| j.radius)
-        .fold(0.0, f64::max);
-    let locations: Vec<&crate::spec::Location> = descs
-        .iter()
-        .flat_map(|d| -> Vec<&crate::spec::Location> {
-            match &d.obstacles {
-                crate::spec::scene::SceneObstacles::Planar(o) => {
-                    o.iter().map(|o| &o.location).collect()
-                }
-                crate::spec::scene::SceneObstacles::Spatial(o) => {
-                    o.iter().map(|o| &o.location).collect()
-                }
-            }
+        .map(|s| SceneRef {
+            name: s.name.clone(),
+            file: s.path.display().to_string(),
         })
-        .collect();
-    for (k, o) in scene.obstacles().iter().enumerate() {
-        let nearest = (0..3)
-            .map(|i| base[i].clamp(o.lower[i], o.upper[i]) - base[i])
-            .map(|d| d * d)
-            .sum::<f64>()
-            .sqrt();
-        if nearest > reach + radius + o.margin {
-            let at = locations
-                .get(k)
-                .map_or_else(String::new, |l| format!("{l}: "));
-            eprintln!(
-                "{at}warning: obstacle `{}` is {nearest:.4} m from the base, beyond {}'s reach of {reach:.4} m: every figure for it is zero (a unit mistake?)",
-                o.name, robot.name
-            );
-        }
-    }
+        .collect()
 }
 
-pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
-    let robot = load(&a.design.design, a.design.tip.as_deref())?;
-    let (descs, scene) = scene(&robot, &a.obstacles)?;
+fn options(a: &EvalArgs, robot: &Robot) -> Result<EvalOptions, CliError> {
     let mut opts = EvalOptions {
         eps: a.eps,
         seed: a.seed,
@@ -150,7 +121,7 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     };
     opts.search.ik.seed = a.seed;
     a.accuracy
-        .apply(&mut opts, &robot, Some(fom::default_tolerance(robot.space)));
+        .apply(&mut opts, robot, Some(fom::default_tolerance(robot.space)));
     let nodes = fom::Grid::nested_resolution(opts.resolution);
     if nodes != opts.resolution {
         eprintln!(
@@ -158,6 +129,13 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
             opts.resolution
         );
     }
+    Ok(opts)
+}
+
+pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
+    let robot = load(&a.design.design, a.design.tip.as_deref())?;
+    let (descs, scene) = scene(&robot, &a.obstacles)?;
+    let opts = options(a, &robot)?;
     let progress = Progress::new("eval", 1);
     let started = std::time::Instant::now();
     let e = fom::evaluate(&robot, &scene, &opts, &|d, t| progress.update(d, t))?;
@@ -180,64 +158,22 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
         e.searches,
         started.elapsed().as_secs_f64()
     );
-    let doc = document(&robot, &descs, &opts, &e);
     if a.json {
-        output::print_json(&doc)?;
+        output::print_json(&EvalReport::new(&robot, scene_refs(&descs), &opts, &e))?;
     } else {
         print_table(&robot, &e);
     }
     if let Some(dir) = &a.svg {
-        let arms = arms_to_draw(&robot, &scene, &e);
-        for (name, svg) in
-            crate::report::plot::workspace_maps(&robot, &scene, &e, &arms, &robot.name)?
-        {
-            let path = dir.join(name);
-            output::write_atomic(&path, svg.as_bytes())?;
-            eprintln!("wrote {}", path.display());
-        }
+        let arms = e.drawn_postures(&robot, &scene, &opts);
+        let maps = crate::report::plot::workspace_maps(&robot, &scene, &e, &arms, &robot.name)?;
+        output::write_files(dir, &maps)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn unit(e: &Evaluation) -> &'static str {
-    match e.grid.space {
-        Space::Planar => "m^2",
-        Space::Spatial => "m^3",
-    }
-}
-
-/// The JSON document of an evaluation (deterministic: no timings).
-pub(super) fn document(
-    robot: &Robot,
-    scenes: &[SceneDesc],
-    opts: &EvalOptions,
-    e: &Evaluation,
-) -> serde_json::Value {
-    json!({
-        "design": robot.name,
-        "task": robot.task.name(),
-        "space": match robot.space { Space::Planar => "planar", Space::Spatial => "spatial" },
-        "redundancy": robot.redundancy(),
-        "scenes": scenes.iter().map(|s| json!({"name": s.name, "file": s.path.display().to_string()})).collect::<Vec<_>>(),
-        "grid": {
-            "resolution": e.grid.resolution,
-            "nodes": e.grid.len(),
-            "cell": e.grid.cell,
-            "lower": e.grid.lower.as_slice(),
-            "unit": unit(e),
-            "levels": e.levels,
-            "searches": e.searches,
-            "tolerance": ToleranceSetting(opts.tolerance).to_string(),
-            "converged": e.converged,
-        },
-        "seed": opts.seed,
-        "figures": e.figures,
-    })
-}
-
 fn print_table(robot: &Robot, e: &Evaluation) {
     let f = &e.figures;
-    let u = unit(e);
+    let u = crate::report::eval_unit(e.grid.space);
     let row = |name: &str, m: &Measure| {
         println!("  {name:<24} {:>12.5} ± {:<10.5} {u}", m.value, m.error)
     };
@@ -276,23 +212,4 @@ fn print_table(robot: &Robot, e: &Evaluation) {
         "  self-motion components per W0 cell: {:?}",
         f.self_motion.components_histogram
     );
-}
-
-/// The arm at home, and at the deepest reach-behind point of each obstacle in its most
-/// clear collision-free configuration (planar maps only).
-fn arms_to_draw(robot: &Robot, scene: &Scene, e: &Evaluation) -> Vec<Vec<f64>> {
-    let mut arms = vec![robot.home.clone()];
-    if e.grid.space != Space::Planar {
-        return arms;
-    }
-    let opts = fom::EvalOptions::default();
-    for k in 0..scene.len() {
-        if let Some(q) = e
-            .deepest_behind(scene, k)
-            .and_then(|(i, _)| e.clearest_posture(robot, scene, &opts, i))
-        {
-            arms.push(q);
-        }
-    }
-    arms
 }

@@ -6,14 +6,12 @@ mod args;
 mod bench;
 mod check;
 mod diagnostics;
-mod dynamics;
 mod eval;
 mod ik;
 mod kin;
 pub mod output;
 mod plan;
 mod progress;
-mod selfmotion;
 mod study;
 mod torque;
 mod track;
@@ -37,7 +35,7 @@ pub enum Command {
     /// Forward kinematics per sample: tool pose, joint frames, Jacobian, drift, measures.
     Kin(kin::KinArgs),
     /// Inverse dynamics per sample: tau, inertia matrix, gravity torques.
-    Dyn(dynamics::DynArgs),
+    Dyn(kin::DynArgs),
     /// Time the kernels (ns per call), with ratios against a naive baseline.
     Bench(bench::BenchArgs),
     /// Inverse kinematics: every distinct solution found (one per self-motion component).
@@ -45,7 +43,7 @@ pub enum Command {
     /// Figures of merit of a design in obstacle scenes, on a grid over the workspace.
     Eval(eval::EvalArgs),
     /// The self-motion set at a task point: components, lengths, singularity, clearance.
-    Selfmotion(selfmotion::SelfMotionArgs),
+    Selfmotion(ik::SelfMotionArgs),
     /// Follow a task path with a local redundancy resolution: drift, cost, singularity,
     /// limits.
     Track(Box<track::TrackArgs>),
@@ -95,12 +93,12 @@ pub fn main() -> ExitCode {
 /// Run one parsed command.
 pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
-        Command::Kin(a) => kin::run(&a),
-        Command::Dyn(a) => dynamics::run(&a),
+        Command::Kin(a) => kin::kin(&a),
+        Command::Dyn(a) => kin::dynamics(&a),
         Command::Bench(a) => bench::run(&a),
-        Command::Ik(a) => ik::run(&a),
+        Command::Ik(a) => ik::ik(&a),
         Command::Eval(a) => eval::run(&a),
-        Command::Selfmotion(a) => selfmotion::run(&a),
+        Command::Selfmotion(a) => ik::selfmotion(&a),
         Command::Track(a) => track::run(&a),
         Command::Plan(a) => plan::run(&a),
         Command::Torque(a) => torque::run(&a),
@@ -122,7 +120,7 @@ pub(crate) fn load(
     path: &std::path::Path,
     tip: Option<&str>,
 ) -> Result<crate::model::Robot, CliError> {
-    let robot = crate::model::load_robot(path, tip)?;
+    let robot = crate::spec::load_robot(path, tip)?;
     for note in &robot.notes {
         eprintln!("note: {}: {note}", path.display());
     }

@@ -1,20 +1,20 @@
 //! `redarm track DESIGN --path FILE --method M`: a task path followed by a local
-//! redundancy resolution, cycle after cycle, with its drift, cost, tracking error,
-//! singularity approach, clearance and limit violations; SVG plots of the motion.
+//! redundancy resolution, cycle after cycle ([`crate::resolve::track`]); SVG plots of
+//! the motion.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use serde_json::json;
-
-use super::args::DesignArg;
-use super::args::numbers;
+use super::args::{DesignArg, numbers};
 use super::{CliError, load, output};
+use crate::collision::Scene;
 use crate::dynamics::Integrator;
 use crate::kinematics::tool_pose;
 use crate::model::Robot;
-use crate::resolve::track::{TrackOptions, TrackResult, TrackStatus, track};
+use crate::report::TrackReport;
+use crate::resolve::track::{TrackOptions, TrackStatus, track};
 use crate::resolve::{Constraint, Method, Objectives, Options, Weights};
+use crate::spec::SpecError;
 use crate::spec::path::PathDesc;
 use crate::task::path::TaskPath;
 
@@ -96,10 +96,8 @@ pub struct TrackArgs {
     pub rtol: f64,
 }
 
-/// The robot, the path from the start configuration, and that configuration.
-pub(super) fn setup(
-    a: &PathArgs,
-) -> Result<(Robot, TaskPath, Vec<f64>, crate::collision::Scene), CliError> {
+/// The robot, the path from the start configuration, that configuration, and the scene.
+pub(super) fn setup(a: &PathArgs) -> Result<(Robot, TaskPath, Vec<f64>, Scene), CliError> {
     let robot = load(&a.design.design, a.design.tip.as_deref())?;
     let desc = PathDesc::read(&a.path)?;
     let q0 = match (&a.start, &desc.start) {
@@ -115,12 +113,67 @@ pub(super) fn setup(
         );
         return Err(match &a.start {
             Some(_) => CliError::Usage(format!("--start: {msg}")),
-            None => crate::spec::SpecError::invalid(desc.start_location.clone(), msg).into(),
+            None => SpecError::invalid(desc.start_location.clone(), msg).into(),
         });
     }
-    let path = TaskPath::new(&desc, &robot, &tool_pose(&robot.chain, &q0))?;
+    let path = desc.task_path(&robot, &tool_pose(&robot.chain, &q0))?;
     let (_, scene) = super::eval::scene(&robot, &a.obstacles)?;
     Ok((robot, path, q0, scene))
+}
+
+/// `v`, when it is finite and > 0.
+pub(super) fn positive(v: f64, flag: &str) -> Result<f64, CliError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(CliError::Usage(format!(
+            "{flag} {v}: expected a number > 0"
+        )))
+    }
+}
+
+fn objectives(text: &str) -> Result<Objectives, CliError> {
+    let mut o = Objectives {
+        joint_limits: 0.0,
+        ..Objectives::default()
+    };
+    for item in text.split(',').filter(|s| !s.trim().is_empty()) {
+        let (k, v) = item.split_once('=').ok_or_else(|| {
+            CliError::Usage(format!("--objectives {text}: expected NAME=WEIGHT items"))
+        })?;
+        let v = numbers(&format!("--objectives {item}:"), v)?[0];
+        match k.trim() {
+            "joint-limits" => o.joint_limits = v,
+            "manipulability" => o.manipulability = v,
+            "clearance" => o.clearance = v,
+            other => {
+                return Err(CliError::Usage(format!(
+                    "--objectives: unknown objective `{other}`: expected joint-limits, manipulability or clearance"
+                )));
+            }
+        }
+    }
+    Ok(o)
+}
+
+fn constraint(a: &TrackArgs, robot: &Robot) -> Result<Constraint, CliError> {
+    Ok(match (&a.constraint, &a.objective_weights) {
+        (Some(c), _) => {
+            let (lhs, b) = c.split_once(':').ok_or_else(|| {
+                CliError::Usage(format!("--constraint {c}: expected a1,...,an:b"))
+            })?;
+            Constraint::Linear {
+                a: numbers("--constraint", lhs)?,
+                b: numbers("--constraint", b)?[0],
+            }
+        }
+        (None, Some(w)) => Constraint::Optimal {
+            weights: numbers("--objective-weights", w)?,
+        },
+        (None, None) => Constraint::Optimal {
+            weights: vec![1.0; robot.dof()],
+        },
+    })
 }
 
 fn options(a: &TrackArgs, robot: &Robot) -> Result<TrackOptions, CliError> {
@@ -131,73 +184,7 @@ fn options(a: &TrackArgs, robot: &Robot) -> Result<TrackOptions, CliError> {
             Method::ALL.map(|m| m.name()).join(", ")
         ))
     })?;
-    let positive = |v: f64, flag: &str| {
-        if v > 0.0 && v.is_finite() {
-            Ok(v)
-        } else {
-            Err(CliError::Usage(format!(
-                "{flag} {v}: expected a number > 0"
-            )))
-        }
-    };
-    let mut objectives = Objectives {
-        joint_limits: 0.0,
-        ..Objectives::default()
-    };
-    for item in a.objectives.split(',').filter(|s| !s.trim().is_empty()) {
-        let (k, v) = item.split_once('=').ok_or_else(|| {
-            CliError::Usage(format!(
-                "--objectives {}: expected NAME=WEIGHT items",
-                a.objectives
-            ))
-        })?;
-        let v: f64 = v
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| {
-                CliError::Usage(format!(
-                    "--objectives {item}: the weight is not a finite number"
-                ))
-            })?;
-        match k.trim() {
-            "joint-limits" => objectives.joint_limits = v,
-            "manipulability" => objectives.manipulability = v,
-            "clearance" => objectives.clearance = v,
-            other => {
-                return Err(CliError::Usage(format!(
-                    "--objectives: unknown objective `{other}`: expected joint-limits, manipulability or clearance"
-                )));
-            }
-        }
-    }
-    let weights = match a.weights.as_deref() {
-        None => Weights::Uniform,
-        Some("inertia") => Weights::Inertia,
-        Some(w) => Weights::Joints(numbers("--weights", w)?),
-    };
-    let constraint = match (&a.constraint, &a.objective_weights) {
-        (Some(c), _) => {
-            let (lhs, b) = c.split_once(':').ok_or_else(|| {
-                CliError::Usage(format!("--constraint {c}: expected a1,...,an:b"))
-            })?;
-            Constraint::Linear {
-                a: numbers("--constraint", lhs)?,
-                b: numbers("--constraint", b)?.first().copied().unwrap_or(0.0),
-            }
-        }
-        (None, Some(w)) => Constraint::Optimal {
-            weights: numbers("--objective-weights", w)?,
-        },
-        (None, None) => Constraint::Optimal {
-            weights: vec![1.0; robot.dof()],
-        },
-    };
-    let step = match a.step {
-        Some(h) => positive(h, "--step")?,
-        None => positive(a.control_step, "--control-step")?,
-    };
+    let step = positive(a.step.unwrap_or(a.control_step), "--step")?;
     let integrator = match a.integrator.as_deref() {
         None => None,
         Some("dp5") => Some(Integrator::DormandPrince {
@@ -212,13 +199,6 @@ fn options(a: &TrackArgs, robot: &Robot) -> Result<TrackOptions, CliError> {
             )));
         }
     };
-    let integrator = integrator.or(match method {
-        Method::Qp => None,
-        _ => Some(Integrator::DormandPrince {
-            rtol: positive(a.rtol, "--rtol")?,
-            atol: a.rtol * 1e-2,
-        }),
-    });
     if !(a.gain >= 0.0 && a.gain.is_finite()) {
         return Err(CliError::Usage(format!(
             "--gain {}: expected a number >= 0",
@@ -231,150 +211,51 @@ fn options(a: &TrackArgs, robot: &Robot) -> Result<TrackOptions, CliError> {
             rank_tol: positive(a.rank_tol, "--rank-tol")?,
             dls_threshold: positive(a.dls_threshold, "--dls-threshold")?,
             dls_lambda: positive(a.dls_lambda, "--dls-lambda")?,
-            objectives,
+            objectives: objectives(&a.objectives)?,
             nullspace_gain: a.nullspace_gain,
-            weights,
-            constraint,
+            weights: match a.weights.as_deref() {
+                None => Weights::Uniform,
+                Some("inertia") => Weights::Inertia,
+                Some(w) => Weights::Joints(numbers("--weights", w)?),
+            },
+            constraint: constraint(a, robot)?,
             constraint_gain: a.constraint_gain,
             ..Options::default()
         },
         gain: a.gain,
         integrator,
+        rtol: positive(a.rtol, "--rtol")?,
         control_step: positive(a.control_step, "--control-step")?,
         cycles: a.cycles,
         ..TrackOptions::default()
     })
 }
 
-/// The JSON document of a tracking run.
-pub(super) fn document(
-    robot: &Robot,
-    path: &TaskPath,
-    method: &str,
-    r: &TrackResult,
-) -> serde_json::Value {
-    let status = match &r.status {
-        TrackStatus::Ok => json!({"status": "ok"}),
-        TrackStatus::AlgorithmicSingularity { t, det } => {
-            json!({"status": "algorithmic_singularity", "t": t, "det": det})
-        }
-        TrackStatus::Failed { t, message } => {
-            json!({"status": "failed", "t": t, "message": message})
-        }
-    };
-    // Figures that do not apply (clearance without obstacles, slack without the QP, the
-    // determinant without the extended Jacobian) are left out rather than written as null.
-    let mut doc = json!({
-        "design": robot.name,
-        "path": path.name,
-        "method": method,
-        "status": r.status.name(),
-        "status_detail": status,
-        "q_start": r.q_start,
-        "q_final": r.q_final,
-        "cycles": r.cycles.iter().map(|c| json!({"drift": c.drift, "drift_norm": c.drift_norm, "cost": c.cost})).collect::<Vec<_>>(),
-        "cost": r.cost,
-        "cost_unit": "rad^2/s",
-        "max_tracking_error": {"position": r.max_position_error, "position_unit": "m", "orientation": r.max_orientation_error, "orientation_unit": "rad"},
-        "min_sigma_min": r.min_sigma_min,
-        "min_clearance": r.min_clearance,
-        "limit_violations": r.violations.iter().map(|v| json!({
-            "joint": v.joint + 1,
-            "name": robot.chain.joints()[v.joint].name,
-            "kind": match v.kind { crate::resolve::track::LimitKind::Position => "position", crate::resolve::track::LimitKind::Velocity => "velocity" },
-            "t": v.t,
-            "amount": v.amount,
-        })).collect::<Vec<_>>(),
-        "max_slack": r.max_slack,
-        "min_det": r.min_det,
-        "evaluations": r.evaluations,
-        "trajectory": {
-            "t": r.samples.iter().map(|s| s.t).collect::<Vec<_>>(),
-            "q": r.samples.iter().map(|s| s.q.clone()).collect::<Vec<_>>(),
-            "qdot": r.samples.iter().map(|s| s.qdot.clone()).collect::<Vec<_>>(),
-            "position_error": r.samples.iter().map(|s| s.position_error).collect::<Vec<_>>(),
-            "sigma_min": r.samples.iter().map(|s| s.sigma_min).collect::<Vec<_>>(),
-        },
-    });
-    if let Some(o) = doc.as_object_mut() {
-        o.retain(|k, v| {
-            !(v.is_null() && matches!(k.as_str(), "min_clearance" | "min_det" | "max_slack"))
-        });
-    }
-    doc
-}
-
 pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {
     let (robot, path, q0, scene) = setup(&a.path)?;
     let opts = options(a, &robot)?;
-    let cycles = opts.cycles.unwrap_or(path.cycles);
-    match opts.integrator {
-        Some(Integrator::Euler { step } | Integrator::Rk4 { step }) => {
-            super::args::check_steps(path.duration, cycles, step, "--step")?
-        }
-        None if opts.resolve.method == crate::resolve::Method::Qp => {
-            super::args::check_steps(path.duration, cycles, opts.control_step, "--control-step")?
-        }
-        _ => {}
-    }
-    let scene_ref = (!scene.is_empty()).then_some(&scene);
-    let result =
-        track(&robot, &path, &q0, &opts, scene_ref).map_err(|e| CliError::Usage(e.to_string()))?;
-    let doc = document(&robot, &path, opts.resolve.method.name(), &result);
-    if a.path.json {
-        output::print_json(&doc)?;
+    let step_flag = if a.step.is_some() || opts.integrator.is_some() {
+        "--step"
     } else {
-        println!(
-            "{} along {} by {}: {} after {} cycle{}",
-            robot.name,
-            path.name,
-            opts.resolve.method.name(),
-            result.status.name(),
-            result.cycles.len(),
-            if result.cycles.len() == 1 { "" } else { "s" }
-        );
-        if let TrackStatus::AlgorithmicSingularity { t, det } = &result.status {
-            println!("  algorithmic singularity at t = {t:.4} s (scaled det {det:.3e})");
+        "--control-step"
+    };
+    let scene_ref = (!scene.is_empty()).then_some(&scene);
+    let result = track(&robot, &path, &q0, &opts, scene_ref).map_err(|e| match e {
+        crate::resolve::track::TrackError::TooManySteps { step, .. } => {
+            CliError::Usage(format!("{step_flag} {step}: {e}"))
         }
-        if let TrackStatus::Failed { t, message } = &result.status {
-            println!("  failed at t = {t:.4} s: {message}");
-        }
-        for (k, c) in result.cycles.iter().enumerate() {
-            println!(
-                "  cycle {}: drift {:.3e} (rad, m), cost {:.6} rad^2/s",
-                k + 1,
-                c.drift_norm,
-                c.cost
-            );
-        }
-        println!("  cost {:.6} rad^2/s", result.cost);
-        println!(
-            "  max tracking error {:.3e} m, {:.3e} rad",
-            result.max_position_error, result.max_orientation_error
-        );
-        println!("  min sigma_min {:.4e} (unit-free)", result.min_sigma_min);
-        if let Some(c) = result.min_clearance {
-            println!("  min clearance {c:.4} m");
-        }
-        for v in &result.violations {
-            println!(
-                "  limit violation: joint {} ({}) {:?} by {:.3e} at t = {:.4} s",
-                v.joint + 1,
-                robot.chain.joints()[v.joint].name,
-                v.kind,
-                v.amount,
-                v.t
-            );
-        }
-        let q: Vec<String> = result.q_final.iter().map(|v| format!("{v:.6}")).collect();
-        println!("  q_final [{}] (rad, m)", q.join(", "));
+        other => CliError::Usage(other.to_string()),
+    })?;
+    let method = opts.resolve.method.name();
+    let r = TrackReport::new(&robot, &path, method, &result);
+    if a.path.json {
+        output::print_json(&r)?;
+    } else {
+        summary(&r);
     }
     if let Some(dir) = &a.path.svg {
-        for (name, svg) in plots(&robot, &scene, &path, &result, opts.resolve.method.name())? {
-            let p = dir.join(name);
-            output::write_atomic(&p, svg.as_bytes())?;
-            eprintln!("wrote {}", p.display());
-        }
+        let plots = crate::report::motion::track_plots(&robot, &scene, &path, &result, method)?;
+        output::write_files(dir, &plots)?;
     }
     Ok(if result.status == TrackStatus::Ok {
         ExitCode::SUCCESS
@@ -383,85 +264,51 @@ pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {
     })
 }
 
-/// Joint angles, the arm along the path, sigma_min, and drift per cycle.
-fn plots(
-    robot: &Robot,
-    scene: &crate::collision::Scene,
-    path: &TaskPath,
-    r: &TrackResult,
-    method: &str,
-) -> Result<Vec<(String, String)>, CliError> {
-    use crate::report::motion;
-    let n = robot.dof();
-    let joints: Vec<(String, Vec<(f64, f64)>)> = (0..n)
-        .map(|i| {
-            let unit = match robot.chain.joints()[i].kind {
-                crate::model::JointKind::Revolute => "rad",
-                crate::model::JointKind::Prismatic => "m",
-            };
-            (
-                format!("{} ({unit})", robot.chain.joints()[i].name),
-                r.samples.iter().map(|s| (s.t, s.q[i])).collect(),
-            )
-        })
-        .collect();
-    let title = format!("{} along {} by {method}", robot.name, path.name);
-    let mut out = vec![(
-        "joints.svg".to_string(),
-        motion::lines(
-            &format!("{title}: joint coordinates"),
-            "t (s)",
-            "q (rad or m)",
-            &joints,
-        )?,
-    )];
-    out.push((
-        "sigma-min.svg".to_string(),
-        motion::lines(
-            &format!("{title}: sigma_min"),
-            "t (s)",
-            "sigma_min (unit-free)",
-            &[(
-                "sigma_min".to_string(),
-                r.samples.iter().map(|s| (s.t, s.sigma_min)).collect(),
-            )],
-        )?,
-    ));
-    let tool: Vec<[f64; 3]> = r
-        .samples
-        .iter()
-        .map(|s| tool_pose(&robot.chain, &s.q).pos.into())
-        .collect();
-    let k = r.samples.len();
-    let snaps: Vec<Vec<f64>> = (0..=8)
-        .map(|j| r.samples[(j * (k.max(1) - 1)) / 8].q.clone())
-        .collect();
-    out.push((
-        "arm.svg".to_string(),
-        motion::arm_along_path(
-            robot,
-            scene,
-            &tool,
-            &snaps,
-            &format!("{title}: the arm along the path"),
-        )?,
-    ));
-    if !r.cycles.is_empty() {
-        let drift: Vec<(String, f64)> = r
-            .cycles
-            .iter()
-            .enumerate()
-            .map(|(i, c)| ((i + 1).to_string(), c.drift_norm))
-            .collect();
-        out.push((
-            "drift.svg".to_string(),
-            motion::bars(
-                &format!("{title}: drift per cycle"),
-                "cycle",
-                "|q_end - q_start| (rad, m)",
-                &drift,
-            )?,
-        ));
+fn summary(r: &TrackReport) {
+    let n = r.cycles.len();
+    println!(
+        "{} along {} by {}: {} after {n} cycle{}",
+        r.design,
+        r.path,
+        r.method,
+        r.status,
+        if n == 1 { "" } else { "s" }
+    );
+    let d = &r.status_detail;
+    match (d.status, d.t) {
+        ("algorithmic_singularity", Some(t)) => println!(
+            "  algorithmic singularity at t = {t:.4} s (scaled det {:.3e})",
+            d.det.unwrap_or(f64::NAN)
+        ),
+        ("failed", Some(t)) => println!(
+            "  failed at t = {t:.4} s: {}",
+            d.message.as_deref().unwrap_or("")
+        ),
+        _ => {}
     }
-    Ok(out)
+    for (k, c) in r.cycles.iter().enumerate() {
+        println!(
+            "  cycle {}: drift {:.3e} (rad, m), cost {:.6} rad^2/s",
+            k + 1,
+            c.drift_norm,
+            c.cost
+        );
+    }
+    println!("  cost {:.6} rad^2/s", r.cost);
+    println!(
+        "  max tracking error {:.3e} m, {:.3e} rad",
+        r.max_tracking_error.position, r.max_tracking_error.orientation
+    );
+    println!("  min sigma_min {:.4e} (unit-free)", r.min_sigma_min);
+    if let Some(c) = r.min_clearance {
+        println!("  min clearance {c:.4} m");
+    }
+    for v in &r.limit_violations {
+        println!(
+            "  limit violation: joint {} ({}) {} by {:.3e} at t = {:.4} s",
+            v.joint, v.name, v.kind, v.amount, v.t
+        );
+    }
+    let q: Vec<String> = r.q_final.iter().map(|v| format!("{v:.6}")).collect();
+    println!("  q_final [{}] (rad, m)", q.join(", "));
 }

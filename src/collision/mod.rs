@@ -1,5 +1,6 @@
-//! Stage 4: collision. The only user of parry: it turns validated scene descriptions into
-//! parry shapes and measures the arm's link capsules against them.
+//! Stage 4: collision. The only user of parry: scenes are built in memory from validated
+//! obstacles ([`shape`]), turned into parry shapes once, and the arm's link capsules are
+//! measured against them.
 //!
 //! Frames and signs: everything is in the base frame (planar scenes in its xy-plane).
 //! Link i is the capsule around the segment from joint i's origin to joint i+1's (the
@@ -14,27 +15,40 @@
 //! a box test.
 
 mod backend;
+pub mod lint;
 mod planar;
+pub mod shape;
 mod spatial;
+
+pub use shape::{Obstacle, Obstacles, PlanarShape, ShapeError, SpatialShape, planar_pose};
 
 use nalgebra::Vector3;
 
 use crate::kinematics::Data;
+use crate::model::range::RangeError;
 use crate::model::{Chain, JointKind, Robot, Space};
-use crate::spec::scene::{SceneDesc, SceneObstacles};
 
-/// Why a scene cannot be used with an arm.
-#[derive(Debug, thiserror::Error)]
+/// Why obstacles do not make a scene for an arm.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum CollisionError {
-    #[error("{file}: a {scene} scene cannot be used with a {arm} arm")]
+    #[error("a {scene} scene cannot be used with a {arm} arm")]
     SpaceMismatch {
-        file: String,
         scene: &'static str,
         arm: &'static str,
     },
+    #[error("duplicate obstacle name `{name}`: names must be unique")]
+    DuplicateName { obstacle: usize, name: String },
+    #[error("obstacle name must not be empty")]
+    EmptyName,
     #[error(transparent)]
-    Spec(#[from] crate::spec::SpecError),
+    Range(RangeError),
+    #[error(
+        "obstacle `{name}`: a planar obstacle's pose is a rotation about z and a translation in the xy-plane"
+    )]
+    NotPlanar { obstacle: usize, name: String },
+    #[error("obstacle `{name}`: its shape is degenerate")]
+    Degenerate { obstacle: usize, name: String },
 }
 
 /// Closest approach between a link capsule and an obstacle.
@@ -134,6 +148,7 @@ pub struct Scene {
     info: Vec<ObstacleInfo>,
     /// Outlines of planar obstacles (for drawing), base-frame xy.
     outlines: Vec<Vec<[f64; 2]>>,
+    obstacles: Obstacles,
 }
 
 impl std::fmt::Debug for Scene {
@@ -145,63 +160,64 @@ impl std::fmt::Debug for Scene {
 }
 
 impl Scene {
-    /// The obstacles of every scene file together, for an arm moving in `space`.
-    /// Names must be unique across the files.
-    pub fn new(scenes: &[SceneDesc], space: Space) -> Result<Self, CollisionError> {
-        crate::spec::scene::unique_names(scenes)?;
-        let mismatch = |s: &SceneDesc, scene, arm| CollisionError::SpaceMismatch {
-            file: s.path.display().to_string(),
-            scene,
-            arm,
-        };
+    /// The scene of `obstacles` for an arm moving in `space`. Names must be unique.
+    pub fn new(space: Space, obstacles: Obstacles) -> Result<Self, CollisionError> {
+        let names = obstacles.names_and_margins();
+        for (k, (name, _)) in names.iter().enumerate() {
+            if names[..k].iter().any(|(n, _)| n == name) {
+                return Err(CollisionError::DuplicateName {
+                    obstacle: k,
+                    name: name.to_string(),
+                });
+            }
+        }
         let mut outlines = Vec::new();
-        let backend = match space {
-            Space::Planar => {
-                let mut all = Vec::new();
-                for s in scenes {
-                    match &s.obstacles {
-                        SceneObstacles::Planar(o) => all.extend(o.iter().cloned()),
-                        SceneObstacles::Spatial(_) => {
-                            return Err(mismatch(s, "spatial", "planar"));
-                        }
+        let backend = match (space, &obstacles) {
+            (Space::Planar, Obstacles::Planar(all)) => {
+                for (k, o) in all.iter().enumerate() {
+                    let t = o.pose().translation.vector;
+                    let axis = o
+                        .pose()
+                        .rotation
+                        .axis()
+                        .map_or(Vector3::z(), |a| a.into_inner());
+                    if t.z != 0.0 || axis.x.abs() + axis.y.abs() > 1e-12 {
+                        return Err(CollisionError::NotPlanar {
+                            obstacle: k,
+                            name: o.name().to_string(),
+                        });
                     }
                 }
-                outlines = planar::outlines(&all);
-                Backend::Planar(planar::Obstacles::new(&all)?)
+                outlines = planar::outlines(all);
+                Backend::Planar(planar::Obstacles::new(all)?)
             }
-            Space::Spatial => {
-                let mut all = Vec::new();
-                for s in scenes {
-                    match &s.obstacles {
-                        SceneObstacles::Spatial(o) => all.extend(o.iter().cloned()),
-                        SceneObstacles::Planar(_) => {
-                            return Err(mismatch(s, "planar", "spatial"));
-                        }
-                    }
-                }
-                Backend::Spatial(spatial::Obstacles::new(&all)?)
+            (Space::Spatial, Obstacles::Spatial(all)) => {
+                Backend::Spatial(spatial::Obstacles::new(all)?)
             }
+            (Space::Planar, Obstacles::Spatial(o)) if !o.is_empty() => {
+                return Err(CollisionError::SpaceMismatch {
+                    scene: "spatial",
+                    arm: "planar",
+                });
+            }
+            (Space::Spatial, Obstacles::Planar(o)) if !o.is_empty() => {
+                return Err(CollisionError::SpaceMismatch {
+                    scene: "planar",
+                    arm: "spatial",
+                });
+            }
+            (Space::Planar, _) => Backend::Planar(planar::Obstacles::new(&[])?),
+            (Space::Spatial, _) => Backend::Spatial(spatial::Obstacles::new(&[])?),
         };
-        let (names, margins): (Vec<String>, Vec<f64>) = scenes
-            .iter()
-            .flat_map(|s| match &s.obstacles {
-                SceneObstacles::Planar(o) => o
-                    .iter()
-                    .map(|o| (o.name.clone(), o.margin))
-                    .collect::<Vec<_>>(),
-                SceneObstacles::Spatial(o) => {
-                    o.iter().map(|o| (o.name.clone(), o.margin)).collect()
-                }
-            })
-            .unzip();
         let g = backend.geometry();
         let info = (0..g.len())
             .map(|k| {
                 let (lo, hi) = g.bounds(k);
-                let m = Vector3::repeat(margins[k]);
+                let margin = names[k].1;
+                let m = Vector3::repeat(margin);
                 ObstacleInfo {
-                    name: names[k].clone(),
-                    margin: margins[k],
+                    name: names[k].0.to_string(),
+                    margin,
                     lower: lo - m,
                     upper: hi + m,
                 }
@@ -211,12 +227,22 @@ impl Scene {
             backend,
             info,
             outlines,
+            obstacles,
         })
     }
 
     /// A scene with no obstacles.
     pub fn empty(space: Space) -> Self {
-        Self::new(&[], space).expect("an empty scene is valid")
+        let none = match space {
+            Space::Planar => Obstacles::Planar(Vec::new()),
+            Space::Spatial => Obstacles::Spatial(Vec::new()),
+        };
+        Self::new(space, none).expect("an empty scene is valid")
+    }
+
+    /// The obstacles the scene was built from.
+    pub fn description(&self) -> &Obstacles {
+        &self.obstacles
     }
 
     pub fn len(&self) -> usize {

@@ -7,8 +7,7 @@ use parry2d_f64::shape::SharedShape;
 
 use super::CollisionError;
 use super::backend::parry_obstacles;
-use crate::spec::SpecError;
-use crate::spec::scene::{ObstacleDesc, PlanarShape};
+use super::shape::{Obstacle, PlanarShape};
 
 fn to_parry(p: &Vector3<f64>) -> Vector {
     Vector::new(p.x, p.y)
@@ -26,19 +25,27 @@ fn bounds_of(lo: Vector3<f64>, hi: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>)
     )
 }
 
-fn pose_of(o: &ObstacleDesc<PlanarShape>) -> Pose {
-    let t = o.pose.translation.vector;
-    Pose::new(Vector::new(t.x, t.y), o.pose.rotation.euler_angles().2)
+fn pose_of(o: &Obstacle<PlanarShape>) -> Pose {
+    let t = o.pose().translation.vector;
+    Pose::new(Vector::new(t.x, t.y), o.pose().rotation.euler_angles().2)
+}
+
+fn degenerate<S>(k: usize, o: &Obstacle<S>) -> CollisionError {
+    CollisionError::Degenerate {
+        obstacle: k,
+        name: o.name().to_string(),
+    }
 }
 
 parry_obstacles!(parry2d_f64);
 
 impl Obstacles {
-    pub(super) fn new(obstacles: &[ObstacleDesc<PlanarShape>]) -> Result<Self, CollisionError> {
+    pub(super) fn new(obstacles: &[Obstacle<PlanarShape>]) -> Result<Self, CollisionError> {
         let shapes = obstacles
             .iter()
-            .map(|o| {
-                let shape = match &o.shape {
+            .enumerate()
+            .map(|(k, o)| {
+                let shape = match o.shape() {
                     PlanarShape::Circle { radius } => SharedShape::ball(*radius),
                     PlanarShape::Box { half_extents } => {
                         SharedShape::cuboid(half_extents[0], half_extents[1])
@@ -50,7 +57,7 @@ impl Obstacles {
                     PlanarShape::Polygon { points } => SharedShape::convex_polyline(
                         points.iter().map(|p| Vector::new(p.x, p.y)).collect(),
                     )
-                    .ok_or_else(|| SpecError::invalid(o.location.clone(), "degenerate polygon"))?,
+                    .ok_or_else(|| degenerate(k, o))?,
                 };
                 Ok((pose_of(o), shape))
             })
@@ -60,7 +67,7 @@ impl Obstacles {
 }
 
 /// Each obstacle's outline (circles and capsule ends as 48-gons), base-frame xy.
-pub(super) fn outlines(obstacles: &[ObstacleDesc<PlanarShape>]) -> Vec<Vec<[f64; 2]>> {
+pub(super) fn outlines(obstacles: &[Obstacle<PlanarShape>]) -> Vec<Vec<[f64; 2]>> {
     {
         const N: usize = 48;
         let arc = |c: Vector, r: f64, from: f64, to: f64, out: &mut Vec<Vector>| {
@@ -72,7 +79,7 @@ pub(super) fn outlines(obstacles: &[ObstacleDesc<PlanarShape>]) -> Vec<Vec<[f64;
         obstacles
             .iter()
             .map(|o| {
-                let (pose, shape) = (pose_of(o), &o.shape);
+                let (pose, shape) = (pose_of(o), o.shape());
                 let mut local = Vec::new();
                 match shape {
                     PlanarShape::Circle { radius } => {

@@ -7,8 +7,7 @@ use parry3d_f64::shape::SharedShape;
 
 use super::CollisionError;
 use super::backend::parry_obstacles;
-use crate::spec::SpecError;
-use crate::spec::scene::{ObstacleDesc, SpatialShape};
+use super::shape::{Obstacle, SpatialShape};
 
 fn to_parry(p: &Vector3<f64>) -> Vector {
     Vector::new(p.x, p.y, p.z)
@@ -22,17 +21,25 @@ fn bounds_of(lo: Vector3<f64>, hi: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>)
     (lo, hi)
 }
 
+fn degenerate<S>(k: usize, o: &Obstacle<S>) -> CollisionError {
+    CollisionError::Degenerate {
+        obstacle: k,
+        name: o.name().to_string(),
+    }
+}
+
 parry_obstacles!(parry3d_f64);
 
 impl Obstacles {
-    pub(super) fn new(obstacles: &[ObstacleDesc<SpatialShape>]) -> Result<Self, CollisionError> {
+    pub(super) fn new(obstacles: &[Obstacle<SpatialShape>]) -> Result<Self, CollisionError> {
         let shapes = obstacles
             .iter()
-            .map(|o| {
-                let t = o.pose.translation.vector;
-                let q = o.pose.rotation.into_inner().coords;
+            .enumerate()
+            .map(|(k, o)| {
+                let t = o.pose().translation.vector;
+                let q = o.pose().rotation.into_inner().coords;
                 let pose = Pose::from_parts(to_parry(&t), Rot3::from_xyzw(q.x, q.y, q.z, q.w));
-                let shape = match &o.shape {
+                let shape = match o.shape() {
                     SpatialShape::Sphere { radius } => SharedShape::ball(*radius),
                     SpatialShape::Box {
                         half_extents: [x, y, z],
@@ -51,12 +58,10 @@ impl Obstacles {
                             .map(|p| to_parry(&p.coords))
                             .collect::<Vec<_>>(),
                     )
-                    .ok_or_else(|| {
-                        SpecError::invalid(o.location.clone(), "degenerate convex hull")
-                    })?,
+                    .ok_or_else(|| degenerate(k, o))?,
                 };
                 // parry's cylinder runs along y; the scene's along z.
-                let pose = match &o.shape {
+                let pose = match o.shape() {
                     SpatialShape::Cylinder { .. } => {
                         pose * Pose::from_rotation(Rot3::from_rotation_x(
                             std::f64::consts::FRAC_PI_2,

@@ -170,24 +170,14 @@ fn climb(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::load_robot;
-    use crate::spec::scene::SceneDesc;
 
     /// The planar 4R (r = 2) with its first two links through a post: from that one
     /// sample in collision the climb reaches a collision-free configuration that still
     /// puts the tool on the target, within the joint limits.
     #[test]
     fn climbs_out_of_a_post_onto_a_free_configuration_of_the_same_point() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = load_robot(&root.join("designs/planar-4r.yaml"), None).unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("post.yaml");
-        std::fs::write(
-            &path,
-            "name: post\nplanar:\n  - name: post\n    shape: { type: box, size: [0.1, 0.1] }\n    pose: { xy: [0.65, 0.0] }\n",
-        )
-        .unwrap();
-        let scene = Scene::new(&[SceneDesc::read(&path).unwrap()], robot.space).unwrap();
+        let robot = crate::testing::planar_4r();
+        let scene = crate::testing::boxes(&[("post", [0.1, 0.1], [0.65, 0.0])]);
         let q0 = vec![0.0, 0.0, 0.6, 0.6];
         let mut goal = Goal::for_task(&robot, nalgebra::Vector3::zeros(), None);
         let mut s = TaskScratch::new(&robot, &goal);

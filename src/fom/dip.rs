@@ -555,8 +555,7 @@ mod tests {
 
     #[test]
     fn bands_between_nodes_are_where_a_dense_closed_form_scan_finds_them() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/designs/ur5-like-6r.yaml");
-        let robot = crate::model::load_robot(std::path::Path::new(path), None).unwrap();
+        let robot = crate::testing::ur5_like();
         let cf = ClosedForm::detect(&robot).unwrap();
         let grid = Grid::new(&robot, 25, 0, u64::MAX).unwrap();
         let scene = Scene::empty(robot.space);

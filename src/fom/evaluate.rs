@@ -10,7 +10,7 @@
 use nalgebra::Vector3;
 
 use super::climb::{self, ClimbOptions};
-use super::grid::Grid;
+use super::grid::{Grid, MAX_POSTURES};
 use super::window::{self, WindowOptions};
 use crate::collision::{self, Scene};
 use crate::ik;
@@ -18,9 +18,6 @@ use crate::model::Robot;
 use crate::model::joint_space::stream_seed;
 use crate::selfmotion::{self, SearchOptions, SearchScratch, SelfMotion, TracePoint};
 use crate::task::Goal;
-
-/// Postures kept per node as warm starts (its components' representatives).
-pub const MAX_POSTURES: usize = 8;
 
 /// What one task point x is.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -11,8 +11,11 @@
 use nalgebra::Vector3;
 
 use super::FomError;
-use super::evaluate::MAX_POSTURES;
 use crate::model::{Robot, Space};
+
+/// Postures kept per lattice node, as warm starts for its neighbours and for the
+/// bisections of the edges through it.
+pub const MAX_POSTURES: usize = 8;
 
 /// A regular grid of cells.
 #[derive(Debug, Clone, PartialEq)]

@@ -98,23 +98,27 @@
 //!   zoomed on a level whose areas are within it (or the last level): they never
 //!   refine the lattice unless their windows stop short of the tolerance.
 
-pub mod check;
 mod climb;
 mod depth;
 mod dip;
 mod edges;
 mod evaluate;
+pub mod figure;
 pub mod grid;
 mod hidden;
 mod inherit;
 mod march;
+pub mod requirement;
 mod sets;
 mod shadow;
 mod spread;
+pub mod tolerance;
 mod window;
 
 pub use evaluate::Cell;
+pub use figure::{Figure, Quantity};
 pub use grid::{Grid, available_memory};
+pub use requirement::{Outcome, Requirement, RequirementError, Verdict};
 pub use sets::Set;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -186,7 +190,7 @@ pub const STUDY_TOLERANCE: Tolerance = Tolerance::Relative(0.02);
 /// Default cap on the nodes of the finest level.
 pub const DEFAULT_MAX_NODES: usize = 300_000;
 
-pub use crate::spec::tolerance::{Tolerance, parse_tolerance};
+pub use tolerance::{Tolerance, ToleranceError, parse_tolerance};
 
 /// Settings of an evaluation.
 #[derive(Debug, Clone)]
@@ -620,6 +624,25 @@ impl Evaluation {
             .filter(|&i| self.shadow[k][i] && self.cells[i].free)
             .map(|i| (i, scene.point_distance(k, &self.grid.centre(i))))
             .max_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The postures a map draws: the arm at home, and (planar arms) at the deepest
+    /// reach-behind point of each obstacle in its clearest collision-free configuration,
+    /// found by the search of `opts`.
+    pub fn drawn_postures(
+        &self,
+        robot: &Robot,
+        scene: &Scene,
+        opts: &EvalOptions,
+    ) -> Vec<Vec<f64>> {
+        let mut arms = vec![robot.home.clone()];
+        if self.grid.space == crate::model::Space::Planar {
+            arms.extend((0..scene.len()).filter_map(|k| {
+                self.deepest_behind(scene, k)
+                    .and_then(|(i, _)| self.clearest_posture(robot, scene, opts, i))
+            }));
+        }
+        arms
     }
 
     /// The clearest collision-free configuration found at node `i` (None when none is

@@ -162,19 +162,12 @@ fn step(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::scene::SceneDesc;
+    use crate::collision::{Obstacle, Obstacles, PlanarShape, SpatialShape, planar_pose};
+    use crate::model::Space;
 
-    fn scene(yaml: &str) -> Scene {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("scene.yaml");
-        std::fs::write(&path, yaml).unwrap();
-        let desc = SceneDesc::read(&path).unwrap();
-        let space = if yaml.contains("planar:") {
-            crate::model::Space::Planar
-        } else {
-            crate::model::Space::Spatial
-        };
-        Scene::new(&[desc], space).unwrap()
+    fn planar(shape: PlanarShape, x: f64, y: f64) -> Scene {
+        let o = Obstacle::new("o", shape, planar_pose(x, y, 0.0)).unwrap();
+        Scene::new(Space::Planar, Obstacles::Planar(vec![o])).unwrap()
     }
 
     /// A disc of radius a at distance d (R >= d + a): the directions that hit span
@@ -183,8 +176,10 @@ mod tests {
     #[test]
     fn disc_shadow_matches_the_closed_form() {
         let (a, d, r) = (0.3f64, 1.2f64, 2.5f64);
-        let s = scene(
-            "name: s\nplanar:\n  - name: disc\n    shape: { type: circle, radius: 0.3 }\n    pose: { xy: [0.8485281374238571, 0.8485281374238571] }\n",
+        let s = planar(
+            PlanarShape::circle(0.3).unwrap(),
+            0.8485281374238571,
+            0.8485281374238571,
         );
         let m = measure(&s, 0, &Vector3::zeros(), r, 2).unwrap();
         let exact = r * r * (a / d).asin()
@@ -199,9 +194,13 @@ mod tests {
     #[test]
     fn ball_shadow_matches_the_closed_form() {
         let (a, d, r) = (0.25f64, 1.0f64, 1.8f64);
-        let s = scene(
-            "name: s\nspatial:\n  - name: ball\n    shape: { type: sphere, radius: 0.25 }\n    pose: { xyz: [0.6, 0.0, 0.8] }\n",
+        let ball = SpatialShape::sphere(0.25).unwrap();
+        let o = Obstacle::new(
+            "ball",
+            ball,
+            nalgebra::Isometry3::translation(0.6, 0.0, 0.8),
         );
+        let s = Scene::new(Space::Spatial, Obstacles::Spatial(vec![o.unwrap()])).unwrap();
         let m = measure(&s, 0, &Vector3::zeros(), r, 3).unwrap();
         let pi = std::f64::consts::PI;
         let l = (d * d - a * a).sqrt();
@@ -220,9 +219,7 @@ mod tests {
     /// box's part within it.
     #[test]
     fn from_inside_the_shadow_is_the_rest_of_the_disc() {
-        let s = scene(
-            "name: s\nplanar:\n  - name: box\n    shape: { type: box, size: [0.4, 0.2] }\n    pose: { xy: [0.1, 0.0] }\n",
-        );
+        let s = planar(PlanarShape::rectangle([0.4, 0.2]).unwrap(), 0.1, 0.0);
         let m = measure(&s, 0, &Vector3::zeros(), 1.0, 2).unwrap();
         let exact = std::f64::consts::PI - 0.4 * 0.2;
         assert!((m.value - exact).abs() < 1e-6, "{} vs {exact}", m.value);

@@ -199,9 +199,7 @@ fn keep(
 mod tests {
     use super::*;
     use crate::collision::{self, Scene};
-    use crate::model::load_robot;
     use crate::selfmotion::SearchOptions;
-    use crate::spec::scene::SceneDesc;
 
     /// The shipped planar 3R behind the shipped wall at 13 nodes per axis: a free node
     /// beside free ones whose first search is taken to have missed (not free, no
@@ -210,10 +208,8 @@ mod tests {
     /// make free (its own postures and its neighbours' are the warm starts) stays so.
     #[test]
     fn a_missed_free_node_beside_free_ones_is_found_from_their_postures() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = load_robot(&root.join("designs/planar-3r.yaml"), None).unwrap();
-        let desc = SceneDesc::read(&root.join("obstacles/wall.yaml")).unwrap();
-        let scene = Scene::new(&[desc], robot.space).unwrap();
+        let robot = crate::testing::planar_3r();
+        let scene = crate::testing::wall();
         let grid = Grid::new(&robot, 13, scene.len(), u64::MAX).unwrap();
         let search = SearchOptions::default();
         let make_eval = || PointEval::new(&robot, &scene, &search, 0.02);
@@ -263,8 +259,7 @@ mod tests {
     /// node changes, and the nodes beyond reach are not searched.
     #[test]
     fn a_missed_node_of_w0_is_reached_from_its_neighbours_postures() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let robot = load_robot(&root.join("designs/planar-3r.yaml"), None).unwrap();
+        let robot = crate::testing::planar_3r();
         let scene = Scene::empty(robot.space);
         let grid = Grid::new(&robot, 13, 0, u64::MAX).unwrap();
         let search = SearchOptions::default();

@@ -565,14 +565,9 @@ mod tests {
     use super::*;
     use crate::model::joint_space::{random_configuration, rng, wrap_angle};
 
-    fn robot(path: &str, tip: Option<&str>) -> Robot {
-        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-        crate::model::load_robot(&p, tip).unwrap()
-    }
-
     #[test]
     fn the_product_of_exponentials_matches_forward_kinematics() {
-        let ur5 = robot("tests/data/robots/ur5.urdf", Some("tool0"));
+        let ur5 = crate::testing::ur5_like();
         let poe = Poe::of(&ur5).unwrap();
         let rev = poe.reversed();
         let mut g = rng(1);
@@ -592,25 +587,12 @@ mod tests {
 
     #[test]
     fn closed_forms_contain_the_configuration_that_made_the_pose() {
-        for (path, tip, family) in [
-            (
-                "tests/data/robots/ur5.urdf",
-                Some("tool0"),
-                Family::ThreeParallel,
-            ),
-            ("designs/ur5-like-6r.yaml", None, Family::ThreeParallel),
-            (
-                "tests/data/arms/puma-560.yaml",
-                None,
-                Family::SphericalWrist,
-            ),
-            (
-                "tests/data/arms/shoulder-6r.yaml",
-                None,
-                Family::SphericalShoulder,
-            ),
+        for (rb, family) in [
+            (crate::testing::ur5_like(), Family::ThreeParallel),
+            (crate::testing::puma_560(), Family::SphericalWrist),
+            (crate::testing::shoulder_6r(), Family::SphericalShoulder),
         ] {
-            let rb = robot(path, tip);
+            let path = rb.name.clone();
             let cf = ClosedForm::detect(&rb).unwrap_or_else(|| panic!("{path}: no closed form"));
             assert_eq!(cf.family, family, "{path}");
             let mut g = rng(2);

@@ -1,5 +1,6 @@
-//! A robot built in memory, without a file: the same validation as a design file's, with
-//! errors located at `<builder>:J:1` for joint J (line 0 for the whole chain).
+//! A robot built in memory: [`RobotBuilder`] collects a description joint by joint and
+//! [`RobotBuilder::build`] validates it once (the same rules for an arm written in code
+//! and one read from a file, which [`crate::spec`] turns into a builder).
 //!
 //! ```
 //! use redarm::model::{RobotBuilder, Task};
@@ -24,55 +25,87 @@
 //! assert_eq!(arm.redundancy(), -1);
 //! ```
 
-use std::path::Path;
-
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
-use super::build::{ModelError, Parts, assemble};
-use super::{Robot, Space, Task};
-use crate::spec::Location;
-use crate::spec::chain::{BodyDesc, ChainDesc, JointDesc, JointKindDesc, LimitsDesc};
+use super::error::ModelError;
+use super::validate::assemble;
+use super::{JointKind, Limits, RigidBody, Robot, Space, Task};
 
-/// Builds a [`Robot`] joint by joint; [`RobotBuilder::build`] validates everything.
-#[derive(Debug, Clone)]
-pub struct RobotBuilder {
-    name: String,
-    space: Space,
-    joints: Vec<JointDesc>,
-    tool: Isometry3<f64>,
-    home: Option<Vec<f64>>,
-    task: Task,
-    gravity: Option<Vector3<f64>>,
-    characteristic_length: Option<f64>,
+/// One joint and the link it carries, as described (before validation). Frames as in
+/// [`super::Joint`]: `placement` is the joint frame in the previous joint frame (the base
+/// frame for the first) at q = 0; the joint turns about or slides along `axis` (joint
+/// frame, any non-zero length); `body` is the link's mass properties in the joint frame
+/// (None: massless). Units: m, rad, kg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointDesc {
+    pub name: String,
+    pub kind: JointKind,
+    pub placement: Isometry3<f64>,
+    pub axis: Vector3<f64>,
+    pub limits: Limits,
+    /// Capsule radius of the link from this joint to the next one (or the tool), m.
+    pub radius: f64,
+    pub body: Option<RigidBody>,
 }
 
-fn here(line: u64) -> Location {
-    Location::new(Path::new("<builder>"), line, 1)
+impl JointDesc {
+    /// A joint of `kind` without limits, radius or mass.
+    pub fn new(name: &str, kind: JointKind, placement: Isometry3<f64>, axis: Vector3<f64>) -> Self {
+        Self {
+            name: name.to_string(),
+            kind,
+            placement,
+            axis,
+            limits: Limits::UNLIMITED,
+            radius: 0.0,
+            body: None,
+        }
+    }
+}
+
+/// Builds a [`Robot`] joint by joint; [`RobotBuilder::build`] validates everything.
+///
+/// Joint indices in the editing methods ([`RobotBuilder::limits`] and the like) are
+/// 0-based; an index past the last joint is ignored.
+#[derive(Debug, Clone)]
+pub struct RobotBuilder {
+    pub(super) name: String,
+    pub(super) space: Space,
+    pub(super) joints: Vec<JointDesc>,
+    pub(super) tool: Isometry3<f64>,
+    pub(super) home: Option<Vec<f64>>,
+    pub(super) task: Task,
+    pub(super) gravity: Option<Vector3<f64>>,
+    pub(super) characteristic_length: Option<f64>,
+    pub(super) notes: Vec<String>,
 }
 
 impl RobotBuilder {
-    /// An empty spatial arm (position task, gravity -9.81 m/s^2 along base z).
-    pub fn spatial(name: &str) -> Self {
+    /// An empty arm moving in `space` (position task; gravity, when not set, is 0 for a
+    /// planar arm and -9.81 m/s^2 along base z for a spatial one).
+    pub fn new(name: &str, space: Space) -> Self {
         Self {
             name: name.to_string(),
-            space: Space::Spatial,
+            space,
             joints: Vec::new(),
             tool: Isometry3::identity(),
             home: None,
             task: Task::Position,
             gravity: None,
             characteristic_length: None,
+            notes: Vec::new(),
         }
+    }
+
+    /// An empty spatial arm.
+    pub fn spatial(name: &str) -> Self {
+        Self::new(name, Space::Spatial)
     }
 
     /// A planar arm of revolute joints about base z with links of `lengths` (m) along
     /// each joint's x axis, as a design file's `planar:` writes it (no gravity).
     pub fn planar(lengths: &[f64]) -> Self {
-        let mut b = Self {
-            name: format!("planar-{}r", lengths.len()),
-            space: Space::Planar,
-            ..Self::spatial("")
-        };
+        let mut b = Self::new(&format!("planar-{}r", lengths.len()), Space::Planar);
         let mut previous = 0.0;
         for (i, &l) in lengths.iter().enumerate() {
             b = b.revolute(
@@ -91,36 +124,44 @@ impl RobotBuilder {
         self
     }
 
-    fn joint(
-        mut self,
-        name: &str,
-        kind: JointKindDesc,
-        placement: Isometry3<f64>,
-        axis: Vector3<f64>,
-    ) -> Self {
-        let line = self.joints.len() as u64 + 1;
-        self.joints.push(JointDesc {
-            name: name.to_string(),
-            kind,
-            placement,
-            axis,
-            limits: LimitsDesc::default(),
-            radius: 0.0,
-            body: None,
-            location: here(line),
-        });
+    /// Revolute joints from Denavit-Hartenberg rows (each turning about its frame's z
+    /// axis), named j1, j2, ...; the tool frame becomes the rows' last constant frame
+    /// (see [`super::dh`]).
+    pub fn dh(mut self, convention: super::dh::DhConvention, rows: &[super::dh::DhRow]) -> Self {
+        let (placements, tool) = super::dh::placements(convention, rows);
+        let first = self.joints.len();
+        for (i, p) in placements.into_iter().enumerate() {
+            self = self.revolute(&format!("j{}", first + i + 1), p, Vector3::z());
+        }
+        self.tool = tool;
+        self
+    }
+
+    /// Append a described joint.
+    pub fn joint(mut self, joint: JointDesc) -> Self {
+        self.joints.push(joint);
         self
     }
 
     /// A revolute joint placed by `placement` in the previous joint frame (the base for
     /// the first), turning about `axis` (joint frame).
     pub fn revolute(self, name: &str, placement: Isometry3<f64>, axis: Vector3<f64>) -> Self {
-        self.joint(name, JointKindDesc::Revolute, placement, axis)
+        self.joint(JointDesc::new(name, JointKind::Revolute, placement, axis))
     }
 
     /// A prismatic joint sliding along `axis` (joint frame).
     pub fn prismatic(self, name: &str, placement: Isometry3<f64>, axis: Vector3<f64>) -> Self {
-        self.joint(name, JointKindDesc::Prismatic, placement, axis)
+        self.joint(JointDesc::new(name, JointKind::Prismatic, placement, axis))
+    }
+
+    /// The joints described so far.
+    pub fn joints(&self) -> &[JointDesc] {
+        &self.joints
+    }
+
+    /// The joints described so far, to edit in place.
+    pub fn joints_mut(&mut self) -> &mut [JointDesc] {
+        &mut self.joints
     }
 
     fn edit(mut self, joint: usize, f: impl FnOnce(&mut JointDesc)) -> Self {
@@ -130,7 +171,7 @@ impl RobotBuilder {
         self
     }
 
-    /// Position limits of joint `joint` (0-based), rad or m.
+    /// Position limits of joint `joint`, rad or m.
     pub fn limits(self, joint: usize, lower: f64, upper: f64) -> Self {
         self.edit(joint, |j| {
             j.limits.lower = lower;
@@ -159,13 +200,18 @@ impl RobotBuilder {
     /// Mass (kg), centre of mass (m, joint frame) and inertia about it (kg m^2, joint
     /// frame axes) of the link after joint `joint`.
     pub fn body(self, joint: usize, mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) -> Self {
-        self.edit(joint, |j| j.body = Some(BodyDesc { mass, com, inertia }))
+        self.edit(joint, |j| j.body = Some(RigidBody { mass, com, inertia }))
     }
 
     /// The tool frame in the last joint frame.
     pub fn tool(mut self, tool: Isometry3<f64>) -> Self {
         self.tool = tool;
         self
+    }
+
+    /// The tool frame described so far.
+    pub fn tool_frame(&self) -> &Isometry3<f64> {
+        &self.tool
     }
 
     /// Home configuration (rad, m); default: zero clamped into the limits.
@@ -191,58 +237,64 @@ impl RobotBuilder {
         self
     }
 
+    /// Something noticed while describing the arm, kept in [`Robot::notes`].
+    pub fn note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    /// The sum of the described link segments and bounded prismatic strokes, m (what
+    /// the characteristic length defaults to).
+    pub fn described_length(&self) -> f64 {
+        let n = self.joints.len();
+        (0..n)
+            .map(|i| {
+                let seg = if i + 1 < n {
+                    self.joints[i + 1].placement.translation.vector.norm()
+                } else {
+                    self.tool.translation.vector.norm()
+                };
+                let j = &self.joints[i];
+                let stroke = if j.kind == JointKind::Prismatic && j.limits.is_bounded() {
+                    j.limits.lower.abs().max(j.limits.upper.abs())
+                } else {
+                    0.0
+                };
+                seg + stroke
+            })
+            .sum()
+    }
+
     /// Validate and build.
     pub fn build(self) -> Result<Robot, ModelError> {
-        if self.joints.is_empty() {
-            return Err(ModelError::Spec(crate::spec::SpecError::invalid(
-                here(0),
-                "an arm needs at least one joint",
-            )));
-        }
-        if self.joints.len() > crate::spec::MAX_JOINTS {
-            return Err(ModelError::Spec(crate::spec::SpecError::invalid(
-                here(0),
-                format!(
-                    "{} joints: an arm has at most {}",
-                    self.joints.len(),
-                    crate::spec::MAX_JOINTS
-                ),
-            )));
-        }
-        let whole = here(0);
-        assemble(Parts {
-            name: self.name,
-            desc: ChainDesc {
-                joints: self.joints,
-                tool: self.tool,
-                planar: self.space == Space::Planar,
-                location: whole.clone(),
-            },
-            space: self.space,
-            home: self.home.map(|h| (h, whole.clone())),
-            task: (self.task, whole.clone()),
-            characteristic_length: self.characteristic_length.map(|l| (l, whole.clone())),
-            gravity: self.gravity.map(|g| (g, whole)),
-            notes: Vec::new(),
-        })
+        assemble(self)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Part;
 
     #[test]
-    fn bad_values_are_refused_with_the_joint_located() {
+    fn bad_values_are_refused_naming_the_part() {
         let e = RobotBuilder::planar(&[1.0, 1.0])
             .limits(1, 1.0, -1.0)
             .build()
             .unwrap_err();
-        assert!(e.to_string().starts_with("<builder>:2:1:"), "{e}");
-        assert!(RobotBuilder::spatial("none").build().is_err());
+        assert_eq!(e.part(), Part::Joint(1));
+        assert_eq!(
+            e.to_string(),
+            "joint `j2`: expected lower <= upper limit, found [1, -1]"
+        );
+        assert_eq!(
+            RobotBuilder::spatial("none").build().unwrap_err(),
+            ModelError::NoJoints
+        );
         let g = RobotBuilder::planar(&[1.0])
             .gravity(Vector3::new(f64::NAN, 0.0, 0.0))
-            .build();
-        assert!(g.is_err());
+            .build()
+            .unwrap_err();
+        assert_eq!(g.part(), Part::Gravity);
     }
 }

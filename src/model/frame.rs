@@ -71,3 +71,13 @@ impl Frame {
         std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
     }
 }
+
+/// `Rz(yaw) Ry(pitch) Rx(roll)`: roll-pitch-yaw angles (rad) in the URDF convention.
+pub fn rotation_rpy(rpy: [f64; 3]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2])
+}
+
+/// A pose from a translation (m) and URDF roll-pitch-yaw angles (rad).
+pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation_rpy(rpy))
+}

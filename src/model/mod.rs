@@ -8,14 +8,21 @@
 //! equivalent "aligned" form in which every joint axis is the local z axis (see
 //! [`Chain::aligned`]). Units: SI, radians.
 
-mod build;
 mod builder;
+pub mod dh;
+mod error;
 pub mod frame;
 pub mod joint_space;
+pub mod range;
+mod validate;
 
-pub use build::{ModelError, build_robot, load_robot};
-pub use builder::RobotBuilder;
+pub use builder::{JointDesc, RobotBuilder};
+pub use error::{ModelError, Part};
 pub use frame::Frame;
+
+/// Movable joints per arm at most: a bound that keeps every per-joint table small,
+/// refused with a clear error beyond it.
+pub const MAX_JOINTS: usize = 256;
 
 use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};
 
@@ -37,6 +44,14 @@ pub struct Limits {
 }
 
 impl Limits {
+    /// No position, speed or effort limit.
+    pub const UNLIMITED: Limits = Limits {
+        lower: f64::NEG_INFINITY,
+        upper: f64::INFINITY,
+        velocity: f64::INFINITY,
+        effort: f64::INFINITY,
+    };
+
     pub fn contains(&self, q: f64) -> bool {
         q >= self.lower && q <= self.upper
     }
@@ -61,6 +76,35 @@ impl RigidBody {
         com: Vector3::new(0.0, 0.0, 0.0),
         inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     };
+
+    /// The same body described in the parent frame P, where `pose` is this body's frame
+    /// in P.
+    pub fn transformed(&self, pose: &Isometry3<f64>) -> RigidBody {
+        let r = pose.rotation.to_rotation_matrix().into_inner();
+        RigidBody {
+            mass: self.mass,
+            com: (pose * nalgebra::Point3::from(self.com)).coords,
+            inertia: r * self.inertia * r.transpose(),
+        }
+    }
+
+    /// The rigid union of two bodies given in the same frame (parallel-axis theorem).
+    pub fn merged(&self, other: &RigidBody) -> RigidBody {
+        let mass = self.mass + other.mass;
+        if mass <= 0.0 {
+            return RigidBody::MASSLESS;
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shift = |b: &RigidBody| {
+            let d = b.com - com;
+            b.inertia + b.mass * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
+        };
+        RigidBody {
+            mass,
+            com,
+            inertia: shift(self) + shift(other),
+        }
+    }
 
     /// The body expressed in a frame rotated by `r^T` (new coordinates = r^T old).
     pub fn rotated_into(&self, r: &Matrix3<f64>) -> RigidBody {
@@ -255,7 +299,8 @@ fn aligning_rotation(axis: &Unit<Vector3<f64>>) -> Matrix3<f64> {
 }
 
 /// Whether the arm moves in the base xy-plane or in space.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Space {
     Planar,
     Spatial,
@@ -325,5 +370,43 @@ impl Robot {
     /// Degree of redundancy r = n - m (negative when the arm cannot do the task).
     pub fn redundancy(&self) -> isize {
         self.dof() as isize - self.task_dim() as isize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merging_point_masses_gives_parallel_axis_inertia() {
+        let a = RigidBody {
+            mass: 1.0,
+            com: Vector3::new(1.0, 0.0, 0.0),
+            inertia: Matrix3::zeros(),
+        };
+        let b = RigidBody {
+            com: Vector3::new(-1.0, 0.0, 0.0),
+            ..a
+        };
+        let m = a.merged(&b);
+        assert_eq!(m.mass, 2.0);
+        assert!(m.com.norm() < 1e-15);
+        assert!((m.inertia - Matrix3::from_diagonal(&Vector3::new(0.0, 2.0, 2.0))).norm() < 1e-15);
+    }
+
+    #[test]
+    fn transforming_a_body_moves_its_com_and_rotates_its_inertia() {
+        let b = RigidBody {
+            mass: 2.0,
+            com: Vector3::new(1.0, 0.0, 0.0),
+            inertia: Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 3.0)),
+        };
+        let pose = Isometry3::from_parts(
+            nalgebra::Translation3::new(0.0, 0.0, 1.0),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+        );
+        let t = b.transformed(&pose);
+        assert!((t.com - Vector3::new(0.0, 1.0, 1.0)).norm() < 1e-15);
+        assert!((t.inertia - Matrix3::from_diagonal(&Vector3::new(2.0, 1.0, 3.0))).norm() < 1e-14);
     }
 }

@@ -22,9 +22,11 @@
 
 pub mod ode;
 pub mod shooting;
+mod solve;
 pub mod transcription;
 
 pub use ode::{Formulation, Kinematics, Motion};
+pub use solve::solve;
 
 /// Which boundary value problem.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,9 +39,29 @@ pub enum Bvp {
     Natural,
     /// Start given (the plan's start), end given.
     TwoPoint {
-        end: Vec<f64>,
+        end: End,
     },
     Periodic,
+}
+
+/// The end configuration of a two-point problem.
+#[derive(Debug, Clone, PartialEq)]
+pub enum End {
+    /// This configuration (rad, m).
+    At(Vec<f64>),
+    /// Where the pseudo-inverse (the resolver's default settings) ends from the start
+    /// after one cycle.
+    WherePinvEnds,
+}
+
+impl End {
+    /// The configuration, once known.
+    pub fn configuration(&self) -> Option<&[f64]> {
+        match self {
+            End::At(q) => Some(q),
+            End::WherePinvEnds => None,
+        }
+    }
 }
 
 impl Bvp {

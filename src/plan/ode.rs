@@ -41,12 +41,23 @@ pub enum Formulation {
 }
 
 impl Formulation {
+    pub const ALL: [Formulation; 3] = [
+        Formulation::Direct,
+        Formulation::NullspaceVelocity,
+        Formulation::Reduced,
+    ];
+
     pub fn name(&self) -> &'static str {
         match self {
             Formulation::Direct => "direct",
             Formulation::NullspaceVelocity => "nullspace-velocity",
             Formulation::Reduced => "reduced",
         }
+    }
+
+    /// The formulation of this name.
+    pub fn parse(s: &str) -> Option<Formulation> {
+        Self::ALL.into_iter().find(|f| f.name() == s)
     }
 }
 

@@ -9,9 +9,8 @@
 
 use nalgebra::DMatrix;
 
-use super::ode::{Formulation, Kinematics, Motion, goal_at, ibvp, pinv_motion, pinv_velocity};
-use super::transcription;
-use super::{Bvp, LandscapePoint, Plan, PlanError, PlanOptions, Solution};
+use super::ode::{Formulation, Kinematics, Motion, goal_at, ibvp, pinv_velocity};
+use super::{LandscapePoint, PlanError, Solution};
 use crate::dynamics::integrate::{Control, Integrator, OdeScratch, integrate};
 use crate::model::Robot;
 use crate::model::joint_space::{posture_distance, wrap_if_unlimited};
@@ -217,13 +216,13 @@ fn polish(
     })
 }
 
-struct Shooter<'a, 'b> {
-    k: &'b mut Kinematics<'a>,
-    form: Formulation,
-    evaluations: usize,
+pub(super) struct Shooter<'a, 'b> {
+    pub(super) k: &'b mut Kinematics<'a>,
+    pub(super) form: Formulation,
+    pub(super) evaluations: usize,
     /// The scan's integrator (looser) and the refinement's.
-    coarse: Integrator,
-    fine: Integrator,
+    pub(super) coarse: Integrator,
+    pub(super) fine: Integrator,
 }
 
 impl Shooter<'_, '_> {
@@ -263,7 +262,7 @@ impl Shooter<'_, '_> {
         m
     }
 
-    fn solution(
+    pub(super) fn solution(
         &mut self,
         q0: &[f64],
         alpha0: &[f64],
@@ -289,257 +288,173 @@ impl Shooter<'_, '_> {
     }
 }
 
-/// Solve the boundary value problem of `opts` along `path` from `q_start`.
-pub fn plan(
+/// Natural and periodic problems: shooting over the start postures of every self-motion
+/// component at the path's start (components in parallel for the natural problem,
+/// merged in component order: the same result for any thread count).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn over_postures(
     robot: &Robot,
     path: &TaskPath,
+    sh: &mut Shooter,
     q_start: &[f64],
-    opts: &PlanOptions,
-) -> Result<Plan, PlanError> {
-    let mut k = Kinematics::new(robot, path)?;
-    k.integrator = Integrator::DormandPrince {
-        rtol: opts.rtol,
-        atol: opts.rtol * 1e-2,
-    };
-    let r = k.r();
-    if opts.formulation == Formulation::Reduced && r != 1 {
+    scan: usize,
+    range: f64,
+    periodic: bool,
+    solutions: &mut Vec<Solution>,
+    landscape: &mut Vec<LandscapePoint>,
+) -> Result<(), PlanError> {
+    let r = sh.k.r();
+    if r != 1 {
         return Err(PlanError::NotRedundantByOne(r as isize));
     }
-    let periodic = matches!(opts.bvp, Bvp::Periodic);
-    if periodic && !path.closed {
-        return Err(PlanError::OpenPath);
+    let mut postures = Postures::new(robot, path, q_start)?;
+    let mut jobs = Vec::new();
+    for c in 0..postures.curves.len() {
+        let (len, closed) = (postures.curves[c].length, postures.curves[c].closed());
+        let m = scan.max(4);
+        let count = if closed { m } else { m + 1 };
+        let phis: Vec<f64> = (0..count).map(|i| len * i as f64 / m as f64).collect();
+        if periodic {
+            periodic_roots(
+                robot,
+                sh,
+                &mut postures,
+                c,
+                &phis,
+                range,
+                solutions,
+                landscape,
+            );
+            continue;
+        }
+        jobs.push((c, phis, len, closed));
     }
-    // The pseudo-inverse from the same start (periodic: the orbit its loops settle into,
-    // found at the scan's tolerance and then run once at the full one).
-    let (pinv, pinv_costs) = if periodic {
-        let fine = k.integrator;
-        k.integrator = Integrator::DormandPrince {
-            rtol: opts.rtol.max(1e-7),
-            atol: opts.rtol.max(1e-7) * 1e-2,
-        };
-        let (settling, _) = pinv_motion(&mut k, q_start, 1000, 1e-8)?;
-        k.integrator = fine;
-        pinv_motion(&mut k, &settling.q_end, 1, 0.0)?
-    } else {
-        pinv_motion(&mut k, q_start, 1, 0.0)?
-    };
-    let pinv_cost = *pinv_costs.last().expect("one cycle");
-    let speed = pinv
-        .qdot
-        .iter()
-        .flatten()
-        .map(|x| x.abs())
-        .fold(0.0, f64::max);
-    let range = opts
-        .alpha_range
-        .unwrap_or(std::f64::consts::TAU / path.duration + 2.0 * speed);
-    let fine = k.integrator;
-    let mut sh = Shooter {
-        k: &mut k,
-        form: opts.formulation,
-        evaluations: 0,
-        coarse: Integrator::DormandPrince {
-            rtol: opts.rtol.max(1e-5),
-            atol: opts.rtol.max(1e-5) * 1e-2,
-        },
-        fine,
-    };
-    let mut solutions: Vec<Solution> = Vec::new();
-    let mut landscape = Vec::new();
-    match &opts.bvp {
-        Bvp::Initial { alpha0 } => {
-            if alpha0.len() != r {
-                return Err(PlanError::Options(format!(
-                    "expected {r} initial null-space velocities, found {}",
-                    alpha0.len()
-                )));
-            }
-            if let Some(s) = sh.solution(q_start, alpha0, None, None, 0.0) {
+    // The components are independent: one shooter each, in parallel, merged in
+    // component order (the same result for any thread count).
+    let parts: Vec<(Vec<Solution>, Vec<LandscapePoint>, usize)> = jobs
+        .into_par_iter()
+        .map(|(c, phis, len, closed)| {
+            let mut k = sh.k.clone();
+            let mut own = Shooter {
+                k: &mut k,
+                form: sh.form,
+                evaluations: 0,
+                coarse: sh.coarse,
+                fine: sh.fine,
+            };
+            let mut post = postures.clone();
+            let (sols, land) = natural_component(robot, &mut own, &mut post, c, &phis, len, closed);
+            (sols, land, own.evaluations)
+        })
+        .collect();
+    for (sols, land, evaluations) in parts {
+        sh.evaluations += evaluations;
+        landscape.extend(land);
+        for s in sols {
+            if solutions
+                .iter()
+                .all(|o| posture_distance(robot, &o.q_start, &s.q_start) >= 1e-6)
+            {
                 solutions.push(s);
             }
         }
-        Bvp::Natural | Bvp::Periodic => {
-            if r != 1 {
-                return Err(PlanError::NotRedundantByOne(r as isize));
-            }
-            let mut postures = Postures::new(robot, path, q_start)?;
-            let mut jobs = Vec::new();
-            for c in 0..postures.curves.len() {
-                let (len, closed) = (postures.curves[c].length, postures.curves[c].closed());
-                let m = opts.scan.max(4);
-                let count = if closed { m } else { m + 1 };
-                let phis: Vec<f64> = (0..count).map(|i| len * i as f64 / m as f64).collect();
-                if periodic {
-                    periodic_roots(
-                        robot,
-                        &mut sh,
-                        &mut postures,
-                        c,
-                        &phis,
-                        range,
-                        &mut solutions,
-                        &mut landscape,
-                    );
-                    continue;
-                }
-                jobs.push((c, phis, len, closed));
-            }
-            // The components are independent: one shooter each, in parallel, merged in
-            // component order (the same result for any thread count).
-            let parts: Vec<(Vec<Solution>, Vec<LandscapePoint>, usize)> = jobs
-                .into_par_iter()
-                .map(|(c, phis, len, closed)| {
-                    let mut k = sh.k.clone();
-                    let mut own = Shooter {
-                        k: &mut k,
-                        form: sh.form,
-                        evaluations: 0,
-                        coarse: sh.coarse,
-                        fine: sh.fine,
-                    };
-                    let mut post = postures.clone();
-                    let (sols, land) =
-                        natural_component(robot, &mut own, &mut post, c, &phis, len, closed);
-                    (sols, land, own.evaluations)
-                })
-                .collect();
-            for (sols, land, evaluations) in parts {
-                sh.evaluations += evaluations;
-                landscape.extend(land);
-                for s in sols {
-                    if solutions
-                        .iter()
-                        .all(|o| posture_distance(robot, &o.q_start, &s.q_start) >= 1e-6)
-                    {
-                        solutions.push(s);
-                    }
-                }
-            }
+    }
+    Ok(())
+}
+
+/// Two-point problems: shooting over the initial null-space velocity alpha(0) for the
+/// zeros of n(q_end)^T (q(T) - q_end), each root checked to reach `end` itself.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn over_alpha(
+    robot: &Robot,
+    path: &TaskPath,
+    sh: &mut Shooter,
+    q_start: &[f64],
+    end: &[f64],
+    scan: usize,
+    range: f64,
+    solutions: &mut Vec<Solution>,
+    landscape: &mut Vec<LandscapePoint>,
+) -> Result<(), PlanError> {
+    let r = sh.k.r();
+    if r != 1 {
+        return Err(PlanError::NotRedundantByOne(r as isize));
+    }
+    if end.len() != robot.dof() {
+        return Err(PlanError::Options(format!(
+            "the end configuration has {} values, the arm has {} joints",
+            end.len(),
+            robot.dof()
+        )));
+    }
+    sh.k.anchor(path.duration, end);
+    let n_end: Vec<f64> = (0..robot.dof()).map(|j| sh.k.e[(j, 0)]).collect();
+    let m = scan.max(4);
+    let alphas: Vec<f64> = (0..=m)
+        .map(|i| -range + 2.0 * range * i as f64 / m as f64)
+        .collect();
+    let f = |a: f64, sh: &mut Shooter, coarse: bool| -> Option<(f64, f64, f64)> {
+        let mo = if coarse {
+            sh.scan(q_start, &[a])?
+        } else {
+            sh.run(q_start, &[a], false)?
+        };
+        let d = diff(robot, &mo.q_end, end);
+        Some((
+            d.iter().zip(&n_end).map(|(x, y)| x * y).sum(),
+            mo.cost,
+            norm(&d),
+        ))
+    };
+    let values: Vec<Option<(f64, f64, f64)>> = alphas.iter().map(|&a| f(a, sh, true)).collect();
+    for (a, v) in alphas.iter().zip(&values) {
+        landscape.push(LandscapePoint {
+            component: 0,
+            parameter: *a,
+            alpha0: *a,
+            cost: v.as_ref().map(|v| v.1),
+            residual: v.as_ref().map(|v| v.0),
+        });
+    }
+    for i in 0..m {
+        let (Some(a), Some(b)) = (&values[i], &values[i + 1]) else {
+            continue;
+        };
+        if a.0 * b.0 >= 0.0 && a.0 != 0.0 {
+            continue;
         }
-        Bvp::TwoPoint { end } => {
-            if r != 1 {
-                return Err(PlanError::NotRedundantByOne(r as isize));
-            }
-            if end.len() != robot.dof() {
-                return Err(PlanError::Options(format!(
-                    "the end configuration has {} values, the arm has {} joints",
-                    end.len(),
-                    robot.dof()
-                )));
-            }
-            sh.k.anchor(path.duration, end);
-            let n_end: Vec<f64> = (0..robot.dof()).map(|j| sh.k.e[(j, 0)]).collect();
-            let m = opts.scan.max(4);
-            let alphas: Vec<f64> = (0..=m)
-                .map(|i| -range + 2.0 * range * i as f64 / m as f64)
-                .collect();
-            let f = |a: f64, sh: &mut Shooter, coarse: bool| -> Option<(f64, f64, f64)> {
-                let mo = if coarse {
-                    sh.scan(q_start, &[a])?
-                } else {
-                    sh.run(q_start, &[a], false)?
-                };
-                let d = diff(robot, &mo.q_end, end);
-                Some((
-                    d.iter().zip(&n_end).map(|(x, y)| x * y).sum(),
-                    mo.cost,
-                    norm(&d),
-                ))
-            };
-            let values: Vec<Option<(f64, f64, f64)>> =
-                alphas.iter().map(|&a| f(a, &mut sh, true)).collect();
-            for (a, v) in alphas.iter().zip(&values) {
-                landscape.push(LandscapePoint {
-                    component: 0,
-                    parameter: *a,
-                    alpha0: *a,
-                    cost: v.as_ref().map(|v| v.1),
-                    residual: v.as_ref().map(|v| v.0),
-                });
-            }
-            for i in 0..m {
-                let (Some(a), Some(b)) = (&values[i], &values[i + 1]) else {
-                    continue;
-                };
-                if a.0 * b.0 >= 0.0 && a.0 != 0.0 {
-                    continue;
-                }
-                let root = if a.0 == 0.0 {
-                    Some((alphas[i], 0.0))
-                } else {
-                    bracketed_root(
-                        alphas[i],
-                        a.0,
-                        alphas[i + 1],
-                        b.0,
-                        1e-12 * range,
-                        1e-6,
-                        &mut |x| f(x, &mut sh, true).map(|v| v.0),
-                    )
-                    .and_then(|(x, _, slope)| {
-                        polish(x, 1e-7 * range, 1e-11, slope, &mut |x| {
-                            f(x, &mut sh, false).map(|v| v.0)
-                        })
-                    })
-                };
-                let Some((alpha, _)) = root else { continue };
-                // The end must be the given configuration, not another point of its
-                // self-motion where the projection also vanishes.
-                let Some((_, _, miss)) = f(alpha, &mut sh, false) else {
-                    continue;
-                };
-                if !(miss < 1e-7) {
-                    continue;
-                }
-                if let Some(s) = sh.solution(q_start, &[alpha], None, None, miss) {
-                    solutions.push(s);
-                }
-            }
+        let root = if a.0 == 0.0 {
+            Some((alphas[i], 0.0))
+        } else {
+            bracketed_root(
+                alphas[i],
+                a.0,
+                alphas[i + 1],
+                b.0,
+                1e-12 * range,
+                1e-6,
+                &mut |x| f(x, sh, true).map(|v| v.0),
+            )
+            .and_then(|(x, _, slope)| {
+                polish(x, 1e-7 * range, 1e-11, slope, &mut |x| {
+                    f(x, sh, false).map(|v| v.0)
+                })
+            })
+        };
+        let Some((alpha, _)) = root else { continue };
+        // The end must be the given configuration, not another point of its
+        // self-motion where the projection also vanishes.
+        let Some((_, _, miss)) = f(alpha, sh, false) else {
+            continue;
+        };
+        if !(miss < 1e-7) {
+            continue;
+        }
+        if let Some(s) = sh.solution(q_start, &[alpha], None, None, miss) {
+            solutions.push(s);
         }
     }
-    solutions.sort_by(|a, b| a.cost.total_cmp(&b.cost));
-    let evaluations = sh.evaluations;
-    let (transcription_cost, transcription_cost_from_pinv) =
-        if opts.transcription_nodes > 0 && r == 1 {
-            // From the pseudo-inverse alone (independent of the shooting), and from the
-            // least-cost shooting solution.
-            let reference = &pinv;
-            let from_pinv = transcription::solve(
-                &mut k,
-                &opts.bvp,
-                reference,
-                q_start,
-                opts.transcription_nodes,
-            )
-            .ok();
-            let from_best = solutions.first().and_then(|s| {
-                transcription::solve(
-                    &mut k,
-                    &opts.bvp,
-                    &s.motion,
-                    &s.q_start,
-                    opts.transcription_nodes,
-                )
-                .ok()
-            });
-            let best = match (from_pinv, from_best) {
-                (Some(a), Some(b)) => Some(a.min(b)),
-                (a, b) => a.or(b),
-            };
-            (best, from_pinv)
-        } else {
-            (None, None)
-        };
-    Ok(Plan {
-        bvp: opts.bvp.name().to_string(),
-        solutions,
-        pinv_cost,
-        pinv,
-        transcription_cost,
-        transcription_cost_from_pinv,
-        landscape,
-        evaluations,
-    })
+    Ok(())
 }
 
 /// Periodic solutions from seeds (phi, alpha0 in {-range/2, 0, range/2}) on component c,

@@ -177,7 +177,7 @@ fn solve_at(
     match bvp {
         Bvp::TwoPoint { end } => {
             fixed[0] = Some(q_start.to_vec());
-            fixed[nodes] = Some(end.clone());
+            fixed[nodes] = end.configuration().map(<[f64]>::to_vec);
         }
         Bvp::Initial { .. } => {
             return Err(PlanError::Options(

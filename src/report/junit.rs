@@ -5,28 +5,29 @@
 
 use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
 
-use crate::fom::check::{DesignCheck, Verdict};
-
-/// What happened to one file: its check, or why it could not be checked.
-pub type FileResult<'a> = Result<&'a DesignCheck, String>;
+use crate::check::{CheckError, FileCheck};
+use crate::fom::Verdict;
 
 /// The report as XML text.
-pub fn report(files: &[(String, FileResult)], strict: bool) -> Result<String, String> {
+pub fn report(
+    files: &[(String, Result<FileCheck, CheckError>)],
+    strict: bool,
+) -> Result<String, String> {
     let mut report = Report::new("redarm check");
     for (name, result) in files {
         let mut suite = TestSuite::new(name.as_str());
         match result {
-            Err(message) => {
+            Err(e) => {
                 let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
-                status.set_message(message.as_str());
+                status.set_message(e.to_string());
                 suite.add_test_case(TestCase::new("load", status));
             }
             Ok(check) => {
                 if check.outcomes.is_empty() {
                     suite.add_test_case(TestCase::new("load", TestCaseStatus::success()));
                 }
-                for o in &check.outcomes {
-                    let r = &o.requirement;
+                for c in &check.outcomes {
+                    let (o, r) = (&c.outcome, &c.outcome.requirement);
                     let value = format!("{:.6} ± {:.6} {}", o.value, o.error, o.unit);
                     let message = format!(
                         "requirement {} {} {}: measured {value}",

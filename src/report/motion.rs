@@ -6,8 +6,12 @@ use plotters::prelude::*;
 
 use super::plot::{PlotError, err};
 use crate::collision::Scene;
-use crate::kinematics::Data;
-use crate::model::{Robot, Space};
+use crate::kinematics::{Data, tool_pose};
+use crate::model::{JointKind, Robot, Space};
+use crate::plan::Plan;
+use crate::resolve::track::TrackResult;
+use crate::task::path::TaskPath;
+use crate::torque::{Method, Status, SweepRow, TorqueResult};
 
 /// Distinct colours for series (joint 1, 2, ...).
 const PALETTE: [RGBColor; 8] = [
@@ -264,4 +268,261 @@ pub fn arm_along_path(
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// Named SVG files.
+pub type Files = Vec<(String, String)>;
+
+/// Joint angles, the arm along the path, sigma_min, and drift per cycle.
+pub fn track_plots(
+    robot: &Robot,
+    scene: &Scene,
+    path: &TaskPath,
+    r: &TrackResult,
+    method: &str,
+) -> Result<Files, PlotError> {
+    let n = robot.dof();
+    let joints: Vec<(String, Vec<(f64, f64)>)> = (0..n)
+        .map(|i| {
+            let unit = match robot.chain.joints()[i].kind {
+                JointKind::Revolute => "rad",
+                JointKind::Prismatic => "m",
+            };
+            (
+                format!("{} ({unit})", robot.chain.joints()[i].name),
+                r.samples.iter().map(|s| (s.t, s.q[i])).collect(),
+            )
+        })
+        .collect();
+    let title = format!("{} along {} by {method}", robot.name, path.name);
+    let mut out = vec![(
+        "joints.svg".to_string(),
+        lines(
+            &format!("{title}: joint coordinates"),
+            "t (s)",
+            "q (rad or m)",
+            &joints,
+        )?,
+    )];
+    out.push((
+        "sigma-min.svg".to_string(),
+        lines(
+            &format!("{title}: sigma_min"),
+            "t (s)",
+            "sigma_min (unit-free)",
+            &[(
+                "sigma_min".to_string(),
+                r.samples.iter().map(|s| (s.t, s.sigma_min)).collect(),
+            )],
+        )?,
+    ));
+    let tool: Vec<[f64; 3]> = r
+        .samples
+        .iter()
+        .map(|s| tool_pose(&robot.chain, &s.q).pos.into())
+        .collect();
+    let k = r.samples.len();
+    let snaps: Vec<Vec<f64>> = (0..=8)
+        .map(|j| r.samples[(j * (k.max(1) - 1)) / 8].q.clone())
+        .collect();
+    out.push((
+        "arm.svg".to_string(),
+        arm_along_path(
+            robot,
+            scene,
+            &tool,
+            &snaps,
+            &format!("{title}: the arm along the path"),
+        )?,
+    ));
+    if !r.cycles.is_empty() {
+        let drift: Vec<(String, f64)> = r
+            .cycles
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ((i + 1).to_string(), c.drift_norm))
+            .collect();
+        out.push((
+            "drift.svg".to_string(),
+            bars(
+                &format!("{title}: drift per cycle"),
+                "cycle",
+                "|q_end - q_start| (rad, m)",
+                &drift,
+            )?,
+        ));
+    }
+    Ok(out)
+}
+
+/// The shooting landscape, each joint's motion against the pseudo-inverse's, and the
+/// arm along the least-cost solution.
+pub fn plan_plots(robot: &Robot, scene: &Scene, path: &str, p: &Plan) -> Result<Files, PlotError> {
+    {
+        let n = robot.dof();
+        let title = format!("{} along {} ({})", robot.name, path, p.bvp);
+        let mut files = Vec::new();
+        if !p.landscape.is_empty() {
+            let pts: Vec<(f64, f64)> = p
+                .landscape
+                .iter()
+                .filter_map(|l| l.cost.map(|c| (l.parameter, c)))
+                .collect();
+            let res: Vec<(f64, f64)> = p
+                .landscape
+                .iter()
+                .filter_map(|l| l.residual.map(|c| (l.parameter, c)))
+                .collect();
+            let xl = if p.bvp == "two-point" {
+                "alpha0 (rad/s)"
+            } else {
+                "phi: arc length on the start's self-motion (rad, m)"
+            };
+            files.push((
+                "landscape-cost.svg".to_string(),
+                lines(
+                    &format!("{title}: cost over the shooting parameter"),
+                    xl,
+                    "cost (rad^2/s)",
+                    &[("cost".into(), pts)],
+                )?,
+            ));
+            files.push((
+                "landscape-residual.svg".to_string(),
+                lines(
+                    &format!("{title}: shooting residual"),
+                    xl,
+                    "residual (rad/s or rad)",
+                    &[("residual".into(), res)],
+                )?,
+            ));
+        }
+        for i in 0..n {
+            let mut series = vec![(
+                "pinv".to_string(),
+                p.pinv
+                    .t
+                    .iter()
+                    .zip(&p.pinv.q)
+                    .map(|(t, q)| (*t, q[i]))
+                    .collect::<Vec<_>>(),
+            )];
+            for (k, s) in p.solutions.iter().enumerate().take(7) {
+                series.push((
+                    format!("solution {} (cost {:.3})", k + 1, s.cost),
+                    s.motion
+                        .t
+                        .iter()
+                        .zip(&s.motion.q)
+                        .map(|(t, q)| (*t, q[i]))
+                        .collect(),
+                ));
+            }
+            files.push((
+                format!("joint-{}.svg", i + 1),
+                lines(
+                    &format!("{title}: {}", robot.chain.joints()[i].name),
+                    "t (s)",
+                    "q (rad or m)",
+                    &series,
+                )?,
+            ));
+        }
+        if let Some(best) = p.solutions.first() {
+            let tool: Vec<[f64; 3]> = best
+                .motion
+                .q
+                .iter()
+                .map(|q| tool_pose(&robot.chain, q).pos.into())
+                .collect();
+            let k = best.motion.q.len();
+            let snaps: Vec<Vec<f64>> = (0..=8)
+                .map(|j| best.motion.q[(j * (k.max(1) - 1)) / 8].clone())
+                .collect();
+            files.push((
+                "arm.svg".to_string(),
+                arm_along_path(
+                    robot,
+                    scene,
+                    &tool,
+                    &snaps,
+                    &format!("{title}: least-cost solution"),
+                )?,
+            ));
+        }
+        Ok(files)
+    }
+}
+
+/// The torque cost over move length of each method (stable motions).
+pub fn sweep_plot(
+    robot: &Robot,
+    rows: &[SweepRow],
+    methods: &[Method],
+) -> Result<Files, PlotError> {
+    {
+        let series: Vec<(String, Vec<(f64, f64)>)> = methods
+            .iter()
+            .map(|m| {
+                let pts = rows
+                    .iter()
+                    .filter(|row| row.method == *m)
+                    .filter_map(|row| match &row.result {
+                        Ok(r) if r.status == Status::Ok => Some((row.length, r.int_tau2.log10())),
+                        _ => None,
+                    })
+                    .collect();
+                (m.name().to_string(), pts)
+            })
+            .collect();
+        let svg = lines(
+            &format!(
+                "{}: torque cost over move length (stable motions)",
+                robot.name
+            ),
+            "move length (m)",
+            "log10 integral of |tau|^2 dt (N^2 m^2 s)",
+            &series,
+        )?;
+        Ok(vec![("sweep.svg".to_string(), svg)])
+    }
+}
+
+/// Joint torques and speeds of each motion.
+pub fn torque_plots(
+    robot: &Robot,
+    path: &str,
+    results: &[&TorqueResult],
+) -> Result<Files, PlotError> {
+    let n = robot.dof();
+    let mut files = Vec::new();
+    for r in results {
+        let title = format!("{} along {} ({})", robot.name, path, r.method.name());
+        let joint = |i: usize, data: &[Vec<f64>]| -> Vec<(f64, f64)> {
+            r.t.iter().zip(data).map(|(t, v)| (*t, v[i])).collect()
+        };
+        let names = |i: usize| robot.chain.joints()[i].name.clone();
+        let tau: Vec<_> = (0..n).map(|i| (names(i), joint(i, &r.tau))).collect();
+        let qdot: Vec<_> = (0..n).map(|i| (names(i), joint(i, &r.qdot))).collect();
+        let m = r.method.name();
+        files.push((
+            format!("torque-{m}.svg"),
+            lines(
+                &format!("{title}: joint torques"),
+                "t (s)",
+                "tau (N m or N)",
+                &tau,
+            )?,
+        ));
+        files.push((
+            format!("speed-{m}.svg"),
+            lines(
+                &format!("{title}: joint speeds"),
+                "t (s)",
+                "qdot (rad/s or m/s)",
+                &qdot,
+            )?,
+        ));
+    }
+    Ok(files)
 }

@@ -9,11 +9,9 @@ use serde_sarif::sarif::{
     ResultLevel, Run, SCHEMA_URL, Sarif, Tool, ToolComponent, Version,
 };
 
-use crate::fom::check::{DesignCheck, Verdict};
+use crate::check::{CheckError, FileCheck};
+use crate::fom::Verdict;
 use crate::spec::Location;
-
-/// One file's outcome for SARIF: its check, or the located reason it did not load.
-pub type FileResult<'a> = std::result::Result<&'a DesignCheck, (Option<Location>, String)>;
 
 fn located(
     file: &str,
@@ -45,20 +43,23 @@ fn located(
 }
 
 /// The SARIF log as JSON text.
-pub fn report(files: &[(String, FileResult)], strict: bool) -> String {
+pub fn report(
+    files: &[(String, std::result::Result<FileCheck, CheckError>)],
+    strict: bool,
+) -> String {
     let mut results = Vec::new();
     for (name, outcome) in files {
         match outcome {
-            Err((loc, message)) => results.push(located(
+            Err(e) => results.push(located(
                 name,
-                loc.as_ref(),
+                e.location(),
                 "redarm/invalid-file",
                 ResultLevel::Error,
-                message.clone(),
+                e.message(),
             )),
             Ok(check) => {
-                for o in &check.outcomes {
-                    let r = &o.requirement;
+                for c in &check.outcomes {
+                    let (o, r) = (&c.outcome, &c.outcome.requirement);
                     let measured = format!("measured {:.6} ± {:.6} {}", o.value, o.error, o.unit);
                     let (rule, level, what) = match o.verdict {
                         Verdict::Pass => continue,
@@ -77,7 +78,7 @@ pub fn report(files: &[(String, FileResult)], strict: bool) -> String {
                     };
                     results.push(located(
                         name,
-                        Some(&r.location),
+                        Some(&c.location),
                         rule,
                         level,
                         format!("requirement {} {} {what}: {measured}", r.label(), r.bound()),

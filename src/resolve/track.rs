@@ -30,9 +30,11 @@ pub struct TrackOptions {
     pub resolve: Options,
     /// Feedback gain K on the task error, 1/s.
     pub gain: f64,
-    /// The integrator (default: Dormand-Prince, rtol 1e-10; for `qp`, explicit Euler
-    /// with the control step).
+    /// The integrator (default: Dormand-Prince with `rtol` and an absolute tolerance of
+    /// `rtol` / 100; for `qp`, explicit Euler with the control step).
     pub integrator: Option<Integrator>,
+    /// Relative tolerance of the default Dormand-Prince integrator.
+    pub rtol: f64,
     /// The control step dt of the QP's bounds and of its Euler steps, s.
     pub control_step: f64,
     /// Cycles to run (default: the path's).
@@ -48,6 +50,7 @@ impl Default for TrackOptions {
             resolve: Options::default(),
             gain: 10.0,
             integrator: None,
+            rtol: 1e-10,
             control_step: 1e-3,
             cycles: None,
             max_samples: 20_000,
@@ -63,12 +66,15 @@ impl TrackOptions {
                 step: self.control_step,
             },
             _ => Integrator::DormandPrince {
-                rtol: 1e-10,
-                atol: 1e-12,
+                rtol: self.rtol,
+                atol: self.rtol * 1e-2,
             },
         })
     }
 }
+
+/// Fixed integration steps along a whole run at most (duration x cycles / step).
+pub const MAX_FIXED_STEPS: f64 = 1e8;
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -172,6 +178,14 @@ pub enum TrackError {
     Resolve(#[from] ResolveError),
     #[error("the start configuration has {found} values, the arm has {expected} joints")]
     StartLength { expected: usize, found: usize },
+    #[error(
+        "{steps:.3e} steps of {step} s over the {duration:.6} s motion; at most {MAX_FIXED_STEPS:e} (raise the step)"
+    )]
+    TooManySteps {
+        steps: f64,
+        step: f64,
+        duration: f64,
+    },
 }
 
 /// The goal of the robot's task at the path sample.
@@ -220,6 +234,17 @@ pub fn track(
             expected: n,
             found: q0.len(),
         });
+    }
+    if let Integrator::Euler { step } | Integrator::Rk4 { step } = opts.integrator() {
+        let duration = path.duration * opts.cycles.unwrap_or(path.cycles).max(1) as f64;
+        let steps = duration / step;
+        if !(steps <= MAX_FIXED_STEPS) {
+            return Err(TrackError::TooManySteps {
+                steps,
+                step,
+                duration,
+            });
+        }
     }
     // The orientation is the path's: it starts at the start configuration's tool
     // orientation (for a task that holds one fixed, the start should already hold it).

@@ -12,10 +12,12 @@
 
 pub mod planar3r;
 mod sample;
+pub mod summary;
 pub mod sweep;
 mod trace;
 
 pub use sample::{SampleOptions, sample};
+pub use summary::{ComponentFigures, Span, TargetError, checked_solutions, solutions};
 pub use trace::{End, Trace, TraceOptions, TracePoint, trace};
 
 use crate::ik::closed_form::{ClosedForm, HeldJoint};

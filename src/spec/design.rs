@@ -3,7 +3,7 @@
 //! Exactly one of `planar`, `spatial` or `urdf` describes the chain. Lengths are metres,
 //! angles radians unless the field name ends in `_deg`; masses kilograms. Unknown fields
 //! are rejected. The types here mirror the file; [`LoadedDesign::chain`] turns them into the
-//! neutral [`ChainDesc`], and the model layer validates the values.
+//! [`ChainDesc`] of the model's joint descriptions, and the model validates the values.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -13,12 +13,13 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_saphyr::Spanned;
 
-use super::chain::{
-    BodyDesc, ChainDesc, JointDesc, JointKindDesc, LimitsDesc, pose_xyz_rpy, rotation_rpy,
-};
-use super::error::{Location, SpecError, read_text};
+use super::error::{Located, Location, SpecError, read_text};
+use super::robot::ChainDesc;
 use super::urdf;
 use super::yaml::{FileKind, expect_kind, parse_yaml};
+use crate::model::dh::{self, DhRow};
+use crate::model::frame::{pose_xyz_rpy, rotation_rpy};
+use crate::model::{JointDesc, JointKind, Limits, MAX_JOINTS, RigidBody, range};
 
 /// A design file: one arm, its task and (later) its requirements.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
@@ -220,7 +221,7 @@ pub struct SpatialJoint {
     pub axis: Option<Spanned<[f64; 3]>>,
     /// Denavit-Hartenberg row (instead of origin and axis).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dh: Option<DhRow>,
+    pub dh: Option<DhRowSpec>,
     #[serde(default)]
     pub limits: LimitsSpec,
     /// Capsule radius of the link after this joint, m.
@@ -245,7 +246,8 @@ pub struct PoseSpec {
 
 #[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
-pub struct DhRow {
+#[schemars(rename = "DhRow")]
+pub struct DhRowSpec {
     #[serde(default)]
     pub a: f64,
     #[serde(default)]
@@ -367,14 +369,14 @@ impl LimitsSpec {
     }
 
     /// Limits in SI units; degree fields only for revolute joints.
-    pub fn resolve(&self, kind: JointType, location: &Location) -> Result<LimitsDesc, SpecError> {
+    pub fn resolve(&self, kind: JointType, location: &Location) -> Result<Limits, SpecError> {
         if kind == JointType::Prismatic && (self.lower_deg.is_some() || self.upper_deg.is_some()) {
             return Err(SpecError::invalid(
                 location.clone(),
                 "a prismatic joint's limits are lengths: use lower/upper in metres, not *_deg",
             ));
         }
-        let mut limits = LimitsDesc::default();
+        let mut limits = Limits::UNLIMITED;
         if let Some(v) = angle(self.lower, self.lower_deg, "lower", location)? {
             limits.lower = v;
         }
@@ -393,13 +395,13 @@ impl LimitsSpec {
     /// This override applied on top of `base`: fields given here replace those in base.
     pub fn apply_to(
         &self,
-        base: LimitsDesc,
+        base: Limits,
         kind: JointType,
         location: &Location,
-    ) -> Result<LimitsDesc, SpecError> {
+    ) -> Result<Limits, SpecError> {
         let given = self.resolve(kind, location)?;
         let pick = |set: bool, v: f64, b: f64| if set { v } else { b };
-        Ok(LimitsDesc {
+        Ok(Limits {
             lower: pick(
                 self.lower.is_some() || self.lower_deg.is_some(),
                 given.lower,
@@ -417,8 +419,8 @@ impl LimitsSpec {
 }
 
 impl InertialSpec {
-    pub fn body(&self) -> BodyDesc {
-        BodyDesc {
+    pub fn body(&self) -> RigidBody {
+        RigidBody {
             mass: self.mass.value,
             com: Vector3::from(self.com),
             inertia: self.inertia.matrix(),
@@ -440,7 +442,7 @@ fn radius_of(radius: &Option<Spanned<f64>>, path: &Path) -> Result<f64, SpecErro
 fn mass_checked(
     inertial: &Option<InertialSpec>,
     path: &Path,
-) -> Result<Option<BodyDesc>, SpecError> {
+) -> Result<Option<RigidBody>, SpecError> {
     match inertial {
         None => Ok(None),
         Some(i) if i.mass.value >= 0.0 && i.mass.value.is_finite() => Ok(Some(i.body())),
@@ -451,19 +453,15 @@ fn mass_checked(
     }
 }
 
-fn kind_desc(kind: JointType) -> JointKindDesc {
+fn kind_of(kind: JointType) -> JointKind {
     match kind {
-        JointType::Revolute => JointKindDesc::Revolute,
-        JointType::Prismatic => JointKindDesc::Prismatic,
+        JointType::Revolute => JointKind::Revolute,
+        JointType::Prismatic => JointKind::Prismatic,
     }
 }
 
 fn rot_z(angle: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle)
-}
-
-fn rot_x(angle: f64) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angle)
 }
 
 fn translation(x: f64, y: f64, z: f64) -> Isometry3<f64> {
@@ -485,10 +483,11 @@ pub fn unit_warnings(chain: &ChainDesc, radians: &[(bool, bool)]) -> Vec<String>
     let mut links: Vec<(f64, &Location)> = chain
         .joints
         .windows(2)
-        .map(|w| (w[1].placement.translation.vector.norm(), &w[0].location))
+        .zip(&chain.locations)
+        .map(|(w, l)| (w[1].placement.translation.vector.norm(), l))
         .collect();
-    if let Some(last) = chain.joints.last() {
-        links.push((chain.tool.translation.vector.norm(), &last.location));
+    if let Some(last) = chain.locations.last() {
+        links.push((chain.tool.translation.vector.norm(), last));
     }
     for (length, location) in links {
         if length > SUSPICIOUS_LENGTH {
@@ -497,16 +496,15 @@ pub fn unit_warnings(chain: &ChainDesc, radians: &[(bool, bool)]) -> Vec<String>
             ));
         }
     }
-    for (j, &(lower, upper)) in chain.joints.iter().zip(radians) {
-        if j.kind == JointKindDesc::Revolute {
+    for ((j, location), &(lower, upper)) in chain.joints.iter().zip(&chain.locations).zip(radians) {
+        if j.kind == JointKind::Revolute {
             for (side, v, given) in [
                 ("lower", j.limits.lower, lower),
                 ("upper", j.limits.upper, upper),
             ] {
                 if given && v.is_finite() && v.abs() > SUSPICIOUS_ANGLE {
                     notes.push(format!(
-                        "{}: warning: {side} limit {v} rad is beyond 4 pi: radian fields take radians; were degrees meant (use {side}_deg)?",
-                        j.location
+                        "{location}: warning: {side} limit {v} rad is beyond 4 pi: radian fields take radians; were degrees meant (use {side}_deg)?"
                     ));
                 }
             }
@@ -523,26 +521,24 @@ impl PlanarArm {
                 "a planar arm needs at least one joint",
             ));
         }
-        if self.joints.len() > super::MAX_JOINTS {
+        if self.joints.len() > MAX_JOINTS {
             return Err(SpecError::invalid(
                 whole.clone(),
                 format!(
                     "{} joints: a planar arm has at most {}",
                     self.joints.len(),
-                    super::MAX_JOINTS
+                    MAX_JOINTS
                 ),
             ));
         }
         let mut joints = Vec::with_capacity(self.joints.len());
+        let mut locations = Vec::with_capacity(self.joints.len());
         let mut previous_length = 0.0;
         for (i, spanned) in self.joints.iter().enumerate() {
             let j = &spanned.value;
             let location = at(path, &spanned.referenced);
-            let length = super::range::length(
-                j.length.value,
-                "the link length",
-                &at(path, &j.length.referenced),
-            )?;
+            let length = range::length(j.length.value, "the link length")
+                .located(&at(path, &j.length.referenced))?;
             let offset = angle(j.offset, j.offset_deg, "offset", &location)?.unwrap_or(0.0);
             let placement = translation(previous_length, 0.0, 0.0)
                 * Isometry3::from_parts(Translation3::identity(), rot_z(offset));
@@ -552,18 +548,19 @@ impl PlanarArm {
             };
             joints.push(JointDesc {
                 name: j.name.clone().unwrap_or_else(|| format!("j{}", i + 1)),
-                kind: kind_desc(j.kind),
+                kind: kind_of(j.kind),
                 placement,
                 axis,
                 limits: j.limits.resolve(j.kind, &location)?,
                 radius: radius_of(&j.radius, path)?,
                 body: mass_checked(&j.inertial, path)?,
-                location,
             });
+            locations.push(location);
             previous_length = length;
         }
         Ok(ChainDesc {
             joints,
+            locations,
             tool: translation(previous_length, 0.0, 0.0),
             planar: true,
             location: whole.clone(),
@@ -579,49 +576,38 @@ impl SpatialArm {
                 "a spatial arm needs at least one joint",
             ));
         }
-        if self.joints.len() > super::MAX_JOINTS {
+        if self.joints.len() > MAX_JOINTS {
             return Err(SpecError::invalid(
                 whole.clone(),
                 format!(
                     "{} joints: a spatial arm has at most {}",
                     self.joints.len(),
-                    super::MAX_JOINTS
+                    MAX_JOINTS
                 ),
             ));
         }
         let mut joints = Vec::with_capacity(self.joints.len());
-        // Standard DH: the constant Tx(a) Rx(alpha) of row i is carried into row i + 1.
-        let mut carried = Isometry3::identity();
+        let mut locations = Vec::with_capacity(self.joints.len());
+        let mut rows = Vec::new();
         for (i, spanned) in self.joints.iter().enumerate() {
             let j = &spanned.value;
             let location = at(path, &spanned.referenced);
             let (placement, axis) = match (self.dh, &j.dh) {
-                (Some(convention), Some(row)) => {
+                (Some(_), Some(row)) => {
                     if j.origin.is_some() || j.axis.is_some() {
                         return Err(SpecError::invalid(
                             location,
                             "a joint with a dh row takes no origin or axis",
                         ));
                     }
-                    let alpha = angle(row.alpha, row.alpha_deg, "alpha", &location)?.unwrap_or(0.0);
-                    let theta = angle(row.theta, row.theta_deg, "theta", &location)?.unwrap_or(0.0);
-                    let joint_rot = Isometry3::from_parts(Translation3::identity(), rot_z(theta))
-                        * translation(0.0, 0.0, row.d);
-                    let tail = translation(row.a, 0.0, 0.0)
-                        * Isometry3::from_parts(Translation3::identity(), rot_x(alpha));
-                    match convention {
-                        DhConvention::Standard => {
-                            let p = carried * joint_rot;
-                            carried = tail;
-                            (p, Vector3::z())
-                        }
-                        DhConvention::Modified => {
-                            let front =
-                                Isometry3::from_parts(Translation3::identity(), rot_x(alpha))
-                                    * translation(row.a, 0.0, 0.0);
-                            (front * joint_rot, Vector3::z())
-                        }
-                    }
+                    rows.push(DhRow {
+                        a: row.a,
+                        d: row.d,
+                        alpha: angle(row.alpha, row.alpha_deg, "alpha", &location)?.unwrap_or(0.0),
+                        theta: angle(row.theta, row.theta_deg, "theta", &location)?.unwrap_or(0.0),
+                    });
+                    // Placed below, once every row is read.
+                    (Isometry3::identity(), Vector3::z())
                 }
                 (Some(_), None) => {
                     return Err(SpecError::invalid(
@@ -661,14 +647,26 @@ impl SpatialArm {
             };
             joints.push(JointDesc {
                 name: j.name.clone().unwrap_or_else(|| format!("j{}", i + 1)),
-                kind: kind_desc(j.kind),
+                kind: kind_of(j.kind),
                 placement,
                 axis,
                 limits: j.limits.resolve(j.kind, &location)?,
                 radius: radius_of(&j.radius, path)?,
                 body: mass_checked(&j.inertial, path)?,
-                location,
             });
+            locations.push(location);
+        }
+        let mut carried = Isometry3::identity();
+        if let Some(convention) = self.dh {
+            let convention = match convention {
+                DhConvention::Standard => dh::DhConvention::Standard,
+                DhConvention::Modified => dh::DhConvention::Modified,
+            };
+            let (placements, tail) = dh::placements(convention, &rows);
+            for (j, p) in joints.iter_mut().zip(placements) {
+                j.placement = p;
+            }
+            carried = tail;
         }
         let tool_spec = match &self.tool {
             Some(t) => t.isometry(whole)?,
@@ -676,6 +674,7 @@ impl SpatialArm {
         };
         Ok(ChainDesc {
             joints,
+            locations,
             tool: carried * tool_spec,
             planar: false,
             location: whole.clone(),
@@ -766,8 +765,8 @@ impl LoadedDesign {
                     )
                 })?;
             let kind = match joint.kind {
-                JointKindDesc::Revolute => JointType::Revolute,
-                JointKindDesc::Prismatic => JointType::Prismatic,
+                JointKind::Revolute => JointType::Revolute,
+                JointKind::Prismatic => JointType::Prismatic,
             };
             if let Some(limits) = &over.value.limits {
                 joint.limits = limits.apply_to(joint.limits, kind, &location)?;
@@ -787,7 +786,7 @@ impl LoadedDesign {
     }
 
     /// Home configuration from `home` or `home_deg`, if given.
-    pub fn home(&self, kinds: &[JointKindDesc]) -> Result<Option<Vec<f64>>, SpecError> {
+    pub fn home(&self, kinds: &[JointKind]) -> Result<Option<Vec<f64>>, SpecError> {
         let f = &self.file;
         let (values, degrees, loc) = match (&f.home, &f.home_deg) {
             (Some(a), Some(_)) => {
@@ -815,7 +814,7 @@ impl LoadedDesign {
                 .iter()
                 .zip(kinds)
                 .map(|(&v, k)| match (degrees, k) {
-                    (true, JointKindDesc::Revolute) => v.to_radians(),
+                    (true, JointKind::Revolute) => v.to_radians(),
                     _ => v,
                 })
                 .collect(),

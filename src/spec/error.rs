@@ -92,38 +92,24 @@ impl SpecError {
     }
 }
 
+/// Put a domain error (a value out of range, a shape that cannot be built) where its
+/// value is written.
+pub(crate) trait Located<T> {
+    fn located(self, location: &Location) -> Result<T, SpecError>;
+}
+
+impl<T, E: fmt::Display> Located<T> for Result<T, E> {
+    fn located(self, location: &Location) -> Result<T, SpecError> {
+        self.map_err(|e| SpecError::invalid(location.clone(), e.to_string()))
+    }
+}
+
 /// Read a whole file as UTF-8 text.
 pub fn read_text(path: &Path) -> Result<String, SpecError> {
     std::fs::read_to_string(path).map_err(|source| SpecError::Io {
         path: path.to_path_buf(),
         source,
     })
-}
-
-/// Write `bytes` to `path` atomically: a temporary file in the same directory (created
-/// if missing), synced, then renamed over the target. A reader sees the old file or the
-/// new one, never part of either.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
-    let name = path
-        .file_name()
-        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 #[cfg(test)]

@@ -1,14 +1,16 @@
-//! Stage 1 of the pipeline: file formats. Design YAML, URDF and sample JSON are read here
-//! and turned into neutral descriptions ([`chain::ChainDesc`]); nothing here judges
-//! whether the values make a usable arm (that is [`crate::model`]). Every error carries
-//! the file, line and column.
+//! File formats, an adapter on top of the domain: design YAML, URDF, scenes, paths,
+//! samples, studies and requirements are read here, turned into the domain's own
+//! descriptions (a [`crate::model::RobotBuilder`], a [`crate::collision::Scene`]'s
+//! obstacles, a [`crate::task::path::PathDef`]) and built by the domain's validation.
+//! This layer keeps where every value is written, so that each error it returns carries
+//! the file, line and column; the domain below it knows no files.
 
-pub mod chain;
 pub mod design;
 pub mod error;
+pub mod output;
 pub mod path;
-pub mod range;
 pub mod requirements;
+pub mod robot;
 pub mod samples;
 pub mod scene;
 pub mod study;
@@ -17,10 +19,10 @@ pub mod urdf;
 pub mod yaml;
 
 pub use error::{Location, SpecError};
+pub use robot::{build_robot, load_robot};
 
-/// Movable joints per arm at most (designs, URDF chains and study joint counts): a
-/// bound that keeps every per-joint table small, refused with a clear error beyond it.
-pub const MAX_JOINTS: usize = 256;
+/// Movable joints per arm at most (designs, URDF chains and study joint counts).
+pub use crate::model::MAX_JOINTS;
 
 use std::path::Path;
 

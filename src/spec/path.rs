@@ -27,20 +27,12 @@ use serde::Deserialize;
 use serde_saphyr::Spanned;
 
 use super::design::{angle, at};
-use super::error::{Location, SpecError, read_text};
-use super::range;
+use super::error::{Located, Location, SpecError, read_text};
 use super::yaml::{FileKind, expect_kind, parse_yaml};
-
-/// Segments per path at most.
-pub const MAX_SEGMENTS: usize = 10_000;
-/// Points per polyline or spline at most.
-pub const MAX_POINTS: usize = 100_000;
-/// Cycles at most.
-pub const MAX_CYCLES: usize = 100_000;
-/// Longest duration of one cycle, s.
-pub const MAX_DURATION: f64 = 1e6;
-/// Shortest duration of one cycle, s (shorter ones overflow velocities and accelerations).
-pub const MIN_DURATION: f64 = 1e-3;
+use crate::model::{Frame, Robot, range};
+use crate::task::path::{
+    EndOrientation, PathDef, PathError, PathPart, Segment, SegmentDef, TaskPath,
+};
 
 /// The start configuration: `home` or a joint vector.
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -104,7 +96,7 @@ pub struct SegmentSpec {
 /// A timing law over one cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum Law {
+pub enum LawSpec {
     /// Constant tool speed along the path.
     ConstantSpeed,
     /// Rest to rest: s(t) a quintic with zero speed and acceleration at both ends.
@@ -116,7 +108,7 @@ pub enum Law {
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TimingSpec {
-    pub law: Law,
+    pub law: LawSpec,
     /// Duration of one cycle, s.
     pub duration: f64,
     /// Trapezoidal only: the fraction of the duration spent accelerating (0 < ramp <= 0.5).
@@ -144,52 +136,41 @@ pub struct PathFile {
     pub cycles: Option<Spanned<usize>>,
 }
 
-/// A validated segment: points have the path's dimension (2 or 3).
-#[derive(Debug, Clone, PartialEq)]
-pub enum SegmentDesc {
-    Line {
-        to: Vec<f64>,
-    },
-    Circle {
-        centre: Vec<f64>,
-        turns: f64,
-        normal: [f64; 3],
-    },
-    Polyline {
-        points: Vec<Vec<f64>>,
-    },
-    Spline {
-        points: Vec<Vec<f64>>,
-    },
-}
-
-/// A segment's end orientation, validated (radians).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum EndDesc {
-    Keep,
-    Rpy([f64; 3]),
-    Angle(f64),
-}
-
-/// A validated path file.
+/// A path file read and validated: the domain's description, the start configuration,
+/// and where each part is written.
 #[derive(Debug, Clone)]
 pub struct PathDesc {
-    pub name: String,
+    pub def: PathDef,
     pub path: PathBuf,
     /// None: home.
     pub start: Option<Vec<f64>>,
     pub start_location: Location,
-    /// Point dimension: 2 (planar) or 3 (spatial).
-    pub dim: usize,
-    pub segments: Vec<(SegmentDesc, EndDesc, Location)>,
-    pub law: Law,
-    pub duration: f64,
-    pub ramp: f64,
-    pub cycles: usize,
+    /// One per segment.
+    pub segment_locations: Vec<Location>,
+    pub timing_location: Location,
+    pub cycles_location: Location,
+    /// The file as a whole.
     pub location: Location,
 }
 
 impl PathDesc {
+    /// Where the part a path error names is written.
+    pub fn locate(&self, e: PathError) -> SpecError {
+        let at = match e.part() {
+            PathPart::Whole => &self.location,
+            PathPart::Segment(i) => self.segment_locations.get(i).unwrap_or(&self.location),
+            PathPart::Timing => &self.timing_location,
+            PathPart::Cycles => &self.cycles_location,
+        };
+        SpecError::invalid(at.clone(), e.to_string())
+    }
+
+    /// The path from the tool pose `start` for `robot` ([`TaskPath::new`]), its errors
+    /// located in the file.
+    pub fn task_path(&self, robot: &Robot, start: &Frame) -> Result<TaskPath, SpecError> {
+        TaskPath::new(&self.def, robot, start).map_err(|e| self.locate(e))
+    }
+
     pub fn read(path: &Path) -> Result<Self, SpecError> {
         let text = read_text(path)?;
         expect_kind(path, &text, FileKind::Path)?;
@@ -215,222 +196,143 @@ impl PathDesc {
                                 false,
                                 "a start joint value",
                                 "(rad or m)",
-                                &loc,
-                            )?;
+                            )
+                            .located(&loc)?;
                         }
                         (Some(q.clone()), loc)
                     }
                 }
             }
         };
-        if file.segments.is_empty() {
-            return Err(SpecError::invalid(
-                whole,
-                "a path needs at least one segment",
-            ));
-        }
-        if file.segments.len() > MAX_SEGMENTS {
-            return Err(SpecError::invalid(
-                whole,
-                format!("{} segments: at most {MAX_SEGMENTS}", file.segments.len()),
-            ));
-        }
-        let mut dim: Option<usize> = None;
-        let mut check_point = |p: &[f64], loc: &Location| -> Result<(), SpecError> {
-            if !(p.len() == 2 || p.len() == 3) {
-                return Err(SpecError::invalid(
-                    loc.clone(),
-                    format!(
-                        "a point has {} coordinates: expected 2 (planar) or 3 (spatial)",
-                        p.len()
-                    ),
-                ));
-            }
-            if let Some(d) = dim
-                && d != p.len()
-            {
-                return Err(SpecError::invalid(
-                    loc.clone(),
-                    format!(
-                        "a point has {} coordinates where the path's others have {d}",
-                        p.len()
-                    ),
-                ));
-            }
-            dim = Some(p.len());
-            range::point(p, "a path point", loc)
-        };
         let mut segments = Vec::with_capacity(file.segments.len());
+        let mut segment_locations = Vec::with_capacity(file.segments.len());
         for s in &file.segments {
             let loc = at(path, &s.referenced);
-            let g = &s.value;
-            let given = [
-                ("to", g.to.is_some()),
-                ("centre", g.centre.is_some()),
-                ("turns", g.turns.is_some()),
-                ("normal", g.normal.is_some()),
-                ("points", g.points.is_some()),
-            ];
-            let takes: &[&str] = match g.kind {
-                SegmentKind::Line => &["to"],
-                SegmentKind::Circle => &["centre", "turns", "normal"],
-                SegmentKind::Polyline | SegmentKind::Spline => &["points"],
-            };
-            if let Some((extra, _)) = given.iter().find(|(k, set)| *set && !takes.contains(k)) {
-                return Err(SpecError::invalid(
-                    loc,
-                    format!(
-                        "a {:?} segment takes no `{extra}` (it takes {})",
-                        g.kind,
-                        takes.join(", ")
-                    )
-                    .to_lowercase(),
-                ));
-            }
-            let need = |v: bool, what: &str| {
-                if v {
-                    Ok(())
-                } else {
-                    Err(SpecError::invalid(
-                        loc.clone(),
-                        format!("this segment needs `{what}`"),
-                    ))
-                }
-            };
-            let seg = match g.kind {
-                SegmentKind::Line => {
-                    need(g.to.is_some(), "to")?;
-                    let to = g.to.clone().unwrap_or_default();
-                    check_point(&to, &loc)?;
-                    SegmentDesc::Line { to }
-                }
-                SegmentKind::Circle => {
-                    need(g.centre.is_some(), "centre")?;
-                    need(g.turns.is_some(), "turns")?;
-                    let centre = g.centre.clone().unwrap_or_default();
-                    let turns = g.turns.unwrap_or(0.0);
-                    check_point(&centre, &loc)?;
-                    if !(turns.abs() > 1e-9 && turns.abs() <= 1e4) {
-                        return Err(SpecError::invalid(
-                            loc,
-                            format!(
-                                "turns is {turns}: expected a non-zero number of turns within 1e4 (negative: clockwise)"
-                            ),
-                        ));
-                    }
-                    let normal = g.normal.unwrap_or([0.0, 0.0, 1.0]);
-                    let len = (normal[0].powi(2) + normal[1].powi(2) + normal[2].powi(2)).sqrt();
-                    if !(len > 1e-9 && len.is_finite()) {
-                        return Err(SpecError::invalid(
-                            loc,
-                            "the circle's normal must be a non-zero vector",
-                        ));
-                    }
-                    SegmentDesc::Circle {
-                        centre,
-                        turns,
-                        normal: [normal[0] / len, normal[1] / len, normal[2] / len],
-                    }
-                }
-                SegmentKind::Polyline | SegmentKind::Spline => {
-                    need(g.points.is_some(), "points")?;
-                    let points = g.points.clone().unwrap_or_default();
-                    if points.is_empty() || points.len() > MAX_POINTS {
-                        return Err(SpecError::invalid(
-                            loc,
-                            format!("{} points: expected 1 to {MAX_POINTS}", points.len()),
-                        ));
-                    }
-                    for p in &points {
-                        check_point(p, &loc)?;
-                    }
-                    if g.kind == SegmentKind::Spline {
-                        SegmentDesc::Spline { points }
-                    } else {
-                        SegmentDesc::Polyline { points }
-                    }
-                }
-            };
-            let end = g;
-            let end = match (
-                angle(end.angle, end.angle_deg, "angle", &loc)?,
-                end.rpy,
-                end.rpy_deg,
-            ) {
-                (None, None, None) => EndDesc::Keep,
-                (Some(a), None, None) => EndDesc::Angle(range::angle(a, "the end angle", &loc)?),
-                (None, Some(r), None) => EndDesc::Rpy(r),
-                (None, None, Some(r)) => EndDesc::Rpy(r.map(f64::to_radians)),
-                _ => {
-                    return Err(SpecError::invalid(
-                        loc,
-                        "give one end orientation: angle, angle_deg, rpy or rpy_deg",
-                    ));
-                }
-            };
-            if let EndDesc::Rpy(r) = end {
-                for v in r {
-                    range::angle(v, "an end rpy angle", &loc)?;
-                }
-            }
-            segments.push((seg, end, loc));
+            segments.push(s.value.segment(&loc)?);
+            segment_locations.push(loc);
         }
         let t = &file.timing;
-        let tloc = at(path, &t.referenced);
-        if !(t.value.duration >= MIN_DURATION && t.value.duration <= MAX_DURATION) {
-            return Err(SpecError::invalid(
-                tloc,
-                format!(
-                    "duration is {:e} s: expected {MIN_DURATION} s to {MAX_DURATION:e} s",
-                    t.value.duration
-                ),
-            ));
-        }
-        let ramp = match (t.value.law, t.value.ramp) {
-            (Law::Trapezoidal, r) => {
-                let r = r.unwrap_or(0.25);
-                if !(r > 0.0 && r <= 0.5) {
-                    return Err(SpecError::invalid(
-                        tloc,
-                        format!("ramp is {r}: expected a fraction of the duration in (0, 0.5]"),
-                    ));
-                }
-                r
-            }
+        let timing_location = at(path, &t.referenced);
+        let law = match (t.value.law, t.value.ramp) {
+            (LawSpec::Trapezoidal, r) => crate::task::path::Law::Trapezoidal {
+                ramp: r.unwrap_or(0.25),
+            },
             (_, Some(_)) => {
                 return Err(SpecError::invalid(
-                    tloc,
+                    timing_location,
                     "`ramp` belongs to the trapezoidal law",
                 ));
             }
-            (_, None) => 0.0,
+            (LawSpec::ConstantSpeed, None) => crate::task::path::Law::ConstantSpeed,
+            (LawSpec::Quintic, None) => crate::task::path::Law::Quintic,
         };
-        let cycles = match &file.cycles {
-            None => 1,
-            Some(c) if (1..=MAX_CYCLES).contains(&c.value) => c.value,
-            Some(c) => {
-                return Err(SpecError::invalid(
-                    at(path, &c.referenced),
-                    format!("cycles is {}: expected 1 to {MAX_CYCLES}", c.value),
-                ));
-            }
+        let (cycles, cycles_location) = match &file.cycles {
+            None => (1, whole.clone()),
+            Some(c) => (c.value, at(path, &c.referenced)),
         };
         let name = file.name.clone().unwrap_or_else(|| {
             path.file_stem()
                 .map_or("path".into(), |s| s.to_string_lossy().into_owned())
         });
-        Ok(Self {
-            name,
+        let desc = Self {
+            def: PathDef {
+                name,
+                segments,
+                law,
+                duration: t.value.duration,
+                cycles,
+            },
             path: path.to_path_buf(),
             start,
             start_location,
-            dim: dim.unwrap_or(2),
-            segments,
-            law: t.value.law,
-            duration: t.value.duration,
-            ramp,
-            cycles,
+            segment_locations,
+            timing_location,
+            cycles_location,
             location: whole,
-        })
+        };
+        desc.def.validate().map_err(|e| desc.locate(e))?;
+        Ok(desc)
+    }
+}
+
+impl SegmentSpec {
+    /// The segment as the domain describes it: the fields its kind takes, and no other.
+    fn segment(&self, loc: &Location) -> Result<SegmentDef, SpecError> {
+        let g = self;
+        let given = [
+            ("to", g.to.is_some()),
+            ("centre", g.centre.is_some()),
+            ("turns", g.turns.is_some()),
+            ("normal", g.normal.is_some()),
+            ("points", g.points.is_some()),
+        ];
+        let takes: &[&str] = match g.kind {
+            SegmentKind::Line => &["to"],
+            SegmentKind::Circle => &["centre", "turns", "normal"],
+            SegmentKind::Polyline | SegmentKind::Spline => &["points"],
+        };
+        if let Some((extra, _)) = given.iter().find(|(k, set)| *set && !takes.contains(k)) {
+            return Err(SpecError::invalid(
+                loc.clone(),
+                format!(
+                    "a {:?} segment takes no `{extra}` (it takes {})",
+                    g.kind,
+                    takes.join(", ")
+                )
+                .to_lowercase(),
+            ));
+        }
+        let need = |v: bool, what: &str| {
+            if v {
+                Ok(())
+            } else {
+                Err(SpecError::invalid(
+                    loc.clone(),
+                    format!("this segment needs `{what}`"),
+                ))
+            }
+        };
+        let segment = match g.kind {
+            SegmentKind::Line => {
+                need(g.to.is_some(), "to")?;
+                Segment::Line {
+                    to: g.to.clone().unwrap_or_default(),
+                }
+            }
+            SegmentKind::Circle => {
+                need(g.centre.is_some(), "centre")?;
+                need(g.turns.is_some(), "turns")?;
+                Segment::Circle {
+                    centre: g.centre.clone().unwrap_or_default(),
+                    turns: g.turns.unwrap_or(0.0),
+                    normal: g.normal.unwrap_or([0.0, 0.0, 1.0]),
+                }
+            }
+            SegmentKind::Polyline => {
+                need(g.points.is_some(), "points")?;
+                Segment::Polyline {
+                    points: g.points.clone().unwrap_or_default(),
+                }
+            }
+            SegmentKind::Spline => {
+                need(g.points.is_some(), "points")?;
+                Segment::Spline {
+                    points: g.points.clone().unwrap_or_default(),
+                }
+            }
+        };
+        let end = match (angle(g.angle, g.angle_deg, "angle", loc)?, g.rpy, g.rpy_deg) {
+            (None, None, None) => EndOrientation::Keep,
+            (Some(a), None, None) => EndOrientation::Angle(a),
+            (None, Some(r), None) => EndOrientation::Rpy(r),
+            (None, None, Some(r)) => EndOrientation::Rpy(r.map(f64::to_radians)),
+            _ => {
+                return Err(SpecError::invalid(
+                    loc.clone(),
+                    "give one end orientation: angle, angle_deg, rpy or rpy_deg",
+                ));
+            }
+        };
+        Ok(SegmentDef { segment, end })
     }
 }

@@ -19,7 +19,8 @@ use serde::{Deserialize, Serialize};
 use serde_saphyr::Spanned;
 
 use super::design::at;
-use super::error::{Location, SpecError};
+use super::error::{Located, Location, SpecError};
+pub use crate::fom::{Figure, Requirement};
 
 /// The requirements block as written.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
@@ -44,9 +45,12 @@ pub struct RequirementsSpec {
 }
 
 /// A figure of merit a requirement can bound.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+// The JSON Schema's view of [`Figure`] (the domain type stays free of schemars).
+#[derive(JsonSchema)]
+#[schemars(rename = "Figure")]
 #[serde(rename_all = "snake_case")]
-pub enum Figure {
+#[allow(dead_code)]
+pub(crate) enum FigureName {
     W0,
     WFree,
     Excluded,
@@ -64,73 +68,11 @@ pub enum Figure {
     ManipulabilityMedian,
 }
 
-impl Figure {
-    /// Figures of the whole design, in column order.
-    pub const WHOLE_DESIGN: &'static [Figure] = &[
-        Figure::W0,
-        Figure::WFree,
-        Figure::Excluded,
-        Figure::Occupied,
-        Figure::SingularInterior,
-        Figure::SigmaMinMedian,
-        Figure::ManipulabilityMedian,
-    ];
-
-    /// Figures of each obstacle, in column order.
-    pub const PER_OBSTACLE: &'static [Figure] = &[
-        Figure::Shadow,
-        Figure::ReachBehindArea,
-        Figure::ReachBehindDepth,
-    ];
-
-    /// What kind of quantity the figure is.
-    pub fn quantity(&self) -> Quantity {
-        match self {
-            Figure::ReachBehindDepth => Quantity::Length,
-            Figure::SigmaMinMedian | Figure::ManipulabilityMedian => Quantity::UnitFree,
-            _ => Quantity::Measure,
-        }
-    }
-
-    pub fn name(&self) -> &'static str {
-        match self {
-            Figure::W0 => "w0",
-            Figure::WFree => "w_free",
-            Figure::Excluded => "excluded",
-            Figure::Occupied => "occupied",
-            Figure::SingularInterior => "singular_interior",
-            Figure::ReachBehindArea => "reach_behind_area",
-            Figure::ReachBehindDepth => "reach_behind_depth",
-            Figure::Shadow => "shadow",
-            Figure::SigmaMinMedian => "sigma_min_median",
-            Figure::ManipulabilityMedian => "manipulability_median",
-        }
-    }
-
-    /// Whether the figure belongs to one obstacle.
-    pub fn per_obstacle(&self) -> bool {
-        matches!(
-            self,
-            Figure::ReachBehindArea | Figure::ReachBehindDepth | Figure::Shadow
-        )
-    }
-}
-
-/// The kind of quantity a figure is, for its unit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Quantity {
-    /// An area (planar, m^2) or a volume (spatial, m^3).
-    Measure,
-    /// A distance, m.
-    Length,
-    /// Unit-free.
-    UnitFree,
-}
-
 /// One bound as written.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RequirementSpec {
+    #[schemars(with = "FigureName")]
     pub figure: Figure,
     /// The obstacle, for per-obstacle figures.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -141,49 +83,17 @@ pub struct RequirementSpec {
     pub max: Option<f64>,
 }
 
-/// A validated requirement.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Requirement {
-    pub figure: Figure,
-    pub obstacle: Option<String>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub location: Location,
-}
-
-impl Requirement {
-    /// `figure` or `figure(obstacle)`.
-    pub fn label(&self) -> String {
-        match &self.obstacle {
-            Some(o) => format!("{}({o})", self.figure.name()),
-            None => self.figure.name().to_string(),
-        }
-    }
-
-    /// `>= min`, `<= max` or `in [min, max]`.
-    pub fn bound(&self) -> String {
-        match (self.min, self.max) {
-            (Some(a), Some(b)) => format!("in [{a}, {b}]"),
-            (Some(a), None) => format!(">= {a}"),
-            (None, Some(b)) => format!("<= {b}"),
-            (None, None) => "any".to_string(),
-        }
-    }
-
-    pub fn holds(&self, value: f64) -> bool {
-        self.min.is_none_or(|a| value >= a) && self.max.is_none_or(|b| value <= b)
-    }
-}
-
 /// A design's validated requirements.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Requirements {
     pub scenes: Vec<PathBuf>,
     pub resolution: Option<usize>,
     /// None: the default; Some(None): no refinement.
-    pub tolerance: Option<Option<super::tolerance::Tolerance>>,
+    pub tolerance: Option<Option<crate::fom::Tolerance>>,
     pub eps: Option<f64>,
     pub items: Vec<Requirement>,
+    /// Where each item is written.
+    pub locations: Vec<Location>,
     pub location: Location,
 }
 
@@ -204,57 +114,18 @@ impl RequirementsSpec {
                 "requirements.eps must be > 0",
             ));
         }
+        let locations: Vec<Location> = self
+            .figures
+            .iter()
+            .map(|r| at(path, &r.referenced))
+            .collect();
         let items = self
             .figures
             .iter()
-            .map(|r| {
-                let loc = at(path, &r.referenced);
+            .zip(&locations)
+            .map(|(r, loc)| {
                 let v = &r.value;
-                if v.min.is_none() && v.max.is_none() {
-                    return Err(SpecError::invalid(
-                        loc,
-                        format!(
-                            "requirement on {} needs `min`, `max` or both",
-                            v.figure.name()
-                        ),
-                    ));
-                }
-                if let (Some(a), Some(b)) = (v.min, v.max)
-                    && !(a <= b)
-                {
-                    return Err(SpecError::invalid(loc, format!("min {a} exceeds max {b}")));
-                }
-                if v.min.is_some_and(|a| !a.is_finite()) || v.max.is_some_and(|b| !b.is_finite()) {
-                    return Err(SpecError::invalid(loc, "bounds must be finite numbers"));
-                }
-                match (v.figure.per_obstacle(), &v.obstacle) {
-                    (true, None) => {
-                        return Err(SpecError::invalid(
-                            loc,
-                            format!(
-                                "{} belongs to one obstacle: name it with `obstacle`",
-                                v.figure.name()
-                            ),
-                        ));
-                    }
-                    (false, Some(_)) => {
-                        return Err(SpecError::invalid(
-                            loc,
-                            format!(
-                                "{} is a figure of the whole design: remove `obstacle`",
-                                v.figure.name()
-                            ),
-                        ));
-                    }
-                    _ => {}
-                }
-                Ok(Requirement {
-                    figure: v.figure,
-                    obstacle: v.obstacle.clone(),
-                    min: v.min,
-                    max: v.max,
-                    location: loc,
-                })
+                Requirement::new(v.figure, v.obstacle.clone(), v.min, v.max).located(loc)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Requirements {
@@ -263,6 +134,7 @@ impl RequirementsSpec {
             tolerance,
             eps: self.eps,
             items,
+            locations,
             location: location.clone(),
         })
     }

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::error::{Location, SpecError, read_text};
+use super::error::{Located, Location, SpecError, read_text};
 
 /// Largest |q| of a sample (rad or m), |v| (rad/s or m/s) and |a| (rad/s^2 or m/s^2).
 pub const MAX_Q: f64 = 1e4;
@@ -64,14 +64,14 @@ pub fn read_samples(path: &Path, dof: usize) -> Result<Vec<Sample>, SpecError> {
                 _ => (MAX_A, "rad/s^2 or m/s^2"),
             };
             for (j, &x) in vec.into_iter().flatten().enumerate() {
-                super::range::magnitude(
+                crate::model::range::magnitude(
                     x,
                     max,
                     false,
                     &format!("sample {i}: `{key}`[{j}]"),
                     unit,
-                    &Location::start(path),
-                )?;
+                )
+                .located(&Location::start(path))?;
             }
         }
     }

@@ -7,21 +7,25 @@
 //! obstacle exceeds the margin. Sizes are full extents (a box's `size` is its side
 //! lengths), metres; angles radians unless the field ends in `_deg`.
 //!
-//! Parsing checks everything that can be judged from the file alone (positive sizes,
-//! convex non-degenerate polygons, hulls with volume, unique names) and reports it with
-//! its line and column; [`crate::collision`] turns the result into geometry.
+//! Reading builds the domain's shapes and obstacles ([`crate::collision::shape`]), whose
+//! constructors judge every value (positive sizes, convex non-degenerate polygons, hulls
+//! with volume); this adapter says where a refused value is written. [`scene`] joins the
+//! scene files an arm is measured in.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Isometry3, Point2, Point3, Translation3, UnitQuaternion, Vector3};
 use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 
 use super::design::{PoseSpec, angle, at};
-use super::error::{Location, SpecError, read_text};
+use super::error::{Located, Location, SpecError, read_text};
 use super::yaml::{FileKind, expect_kind, parse_yaml};
+use crate::collision::{
+    CollisionError, Obstacle, Obstacles, PlanarShape, Scene, SpatialShape, planar_pose,
+};
+use crate::model::{Space, range};
 
 /// A scene file.
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -116,59 +120,15 @@ pub enum SpatialShapeSpec {
     ConvexHull { points: Vec<[f64; 3]> },
 }
 
-/// A validated planar shape (sizes positive, polygon convex with area).
-#[derive(Debug, Clone, PartialEq)]
-pub enum PlanarShape {
-    Circle {
-        radius: f64,
-    },
-    Box {
-        half_extents: [f64; 2],
-    },
-    /// Counter-clockwise vertices of a convex polygon with positive area.
-    Polygon {
-        points: Vec<Point2<f64>>,
-    },
-    Capsule {
-        half_length: f64,
-        radius: f64,
-    },
-}
-
-/// A validated spatial shape (sizes positive, hull with volume).
-#[derive(Debug, Clone, PartialEq)]
-pub enum SpatialShape {
-    Sphere { radius: f64 },
-    Box { half_extents: [f64; 3] },
-    Cylinder { radius: f64, half_length: f64 },
-    Capsule { half_length: f64, radius: f64 },
-    ConvexHull { points: Vec<Point3<f64>> },
-}
-
-/// One validated obstacle. `pose` places the shape frame in the base frame (planar:
-/// a rotation about z and a translation in the xy-plane).
-#[derive(Debug, Clone)]
-pub struct ObstacleDesc<S> {
-    pub name: String,
-    pub shape: S,
-    pub pose: Isometry3<f64>,
-    pub margin: f64,
-    pub location: Location,
-}
-
-/// The obstacles of one scene, planar or spatial.
-#[derive(Debug, Clone)]
-pub enum SceneObstacles {
-    Planar(Vec<ObstacleDesc<PlanarShape>>),
-    Spatial(Vec<ObstacleDesc<SpatialShape>>),
-}
-
-/// A validated scene file.
+/// A scene file read and validated: its obstacles (the domain's) and where each is
+/// written.
 #[derive(Debug, Clone)]
 pub struct SceneDesc {
     pub name: String,
     pub path: PathBuf,
-    pub obstacles: SceneObstacles,
+    pub obstacles: Obstacles,
+    /// One per obstacle.
+    pub locations: Vec<Location>,
 }
 
 /// Obstacles per scene file at most.
@@ -215,33 +175,42 @@ impl SceneDesc {
                     ),
                 ));
             }
-            (Some(p), None) => SceneObstacles::Planar(
-                p.value
+            (Some(p), None) => {
+                let locations: Vec<Location> =
+                    p.value.iter().map(|o| at(path, &o.referenced)).collect();
+                let obstacles = p
+                    .value
                     .iter()
-                    .map(|o| o.value.validate(path, &at(path, &o.referenced)))
-                    .collect::<Result<_, _>>()?,
-            ),
-            (None, Some(s)) => SceneObstacles::Spatial(
-                s.value
+                    .zip(&locations)
+                    .map(|(o, loc)| o.value.validate(path, loc))
+                    .collect::<Result<_, _>>()?;
+                (Obstacles::Planar(obstacles), locations)
+            }
+            (None, Some(s)) => {
+                let locations: Vec<Location> =
+                    s.value.iter().map(|o| at(path, &o.referenced)).collect();
+                let obstacles = s
+                    .value
                     .iter()
-                    .map(|o| o.value.validate(path, &at(path, &o.referenced)))
-                    .collect::<Result<_, _>>()?,
-            ),
+                    .zip(&locations)
+                    .map(|(o, loc)| o.value.validate(path, loc))
+                    .collect::<Result<_, _>>()?;
+                (Obstacles::Spatial(obstacles), locations)
+            }
         };
+        let (obstacles, locations) = obstacles;
         let scene = Self {
             name,
             path: path.to_path_buf(),
             obstacles,
+            locations,
         };
         unique_names(std::slice::from_ref(&scene))?;
         Ok(scene)
     }
 
     pub fn len(&self) -> usize {
-        match &self.obstacles {
-            SceneObstacles::Planar(o) => o.len(),
-            SceneObstacles::Spatial(o) => o.len(),
-        }
+        self.obstacles.len()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -250,13 +219,67 @@ impl SceneDesc {
 
     /// Name and location of every obstacle, in file order.
     pub fn names(&self) -> Vec<(&str, &Location)> {
-        match &self.obstacles {
-            SceneObstacles::Planar(o) => o.iter().map(|o| (o.name.as_str(), &o.location)).collect(),
-            SceneObstacles::Spatial(o) => {
-                o.iter().map(|o| (o.name.as_str(), &o.location)).collect()
-            }
-        }
+        self.obstacles
+            .names_and_margins()
+            .into_iter()
+            .map(|(n, _)| n)
+            .zip(&self.locations)
+            .collect()
     }
+}
+
+/// The scene of every file in `scenes` together, for an arm moving in `space`: each file
+/// must be of the arm's kind (planar or spatial), and names unique across the files.
+pub fn scene(scenes: &[SceneDesc], space: Space) -> Result<Scene, SpecError> {
+    unique_names(scenes)?;
+    let mut planar = Vec::new();
+    let mut spatial = Vec::new();
+    let mut locations = Vec::new();
+    for s in scenes {
+        let (kind, fits) = match (&s.obstacles, space) {
+            (Obstacles::Planar(o), Space::Planar) => {
+                planar.extend(o.iter().cloned());
+                ("planar", true)
+            }
+            (Obstacles::Spatial(o), Space::Spatial) => {
+                spatial.extend(o.iter().cloned());
+                ("spatial", true)
+            }
+            (Obstacles::Planar(_), Space::Spatial) => ("planar", false),
+            (Obstacles::Spatial(_), Space::Planar) => ("spatial", false),
+        };
+        if !fits {
+            return Err(SpecError::invalid(
+                Location::start(&s.path),
+                format!(
+                    "a {kind} scene cannot be used with a {} arm",
+                    if space == Space::Planar {
+                        "planar"
+                    } else {
+                        "spatial"
+                    }
+                ),
+            ));
+        }
+        locations.extend(s.locations.iter().cloned());
+    }
+    let all = match space {
+        Space::Planar => Obstacles::Planar(planar),
+        Space::Spatial => Obstacles::Spatial(spatial),
+    };
+    Scene::new(space, all).map_err(|e| {
+        let at = match &e {
+            CollisionError::DuplicateName { obstacle, .. }
+            | CollisionError::NotPlanar { obstacle, .. }
+            | CollisionError::Degenerate { obstacle, .. } => locations.get(*obstacle).cloned(),
+            _ => None,
+        };
+        SpecError::invalid(
+            at.or_else(|| scenes.first().map(|s| Location::start(&s.path)))
+                .unwrap_or_else(|| Location::start(Path::new("<scene>"))),
+            e.to_string(),
+        )
+    })
 }
 
 /// Obstacle names must be unique over all the scenes used together.
@@ -277,25 +300,11 @@ pub fn unique_names(scenes: &[SceneDesc]) -> Result<(), SpecError> {
     Ok(())
 }
 
-fn positive(v: f64, what: &str, location: &Location) -> Result<f64, SpecError> {
-    super::range::length(v, what, location)
-}
-
 fn margin_of(margin: &Option<Spanned<f64>>, path: &Path) -> Result<f64, SpecError> {
     match margin {
         None => Ok(0.0),
-        Some(m) => super::range::thickness(m.value, "margin", &at(path, &m.referenced)),
+        Some(m) => range::thickness(m.value, "margin").located(&at(path, &m.referenced)),
     }
-}
-
-fn finite_points<const N: usize>(
-    points: &[[f64; N]],
-    location: &Location,
-) -> Result<(), SpecError> {
-    for p in points {
-        super::range::point(p, "a point coordinate", location)?;
-    }
-    Ok(())
 }
 
 impl PlanarObstacleSpec {
@@ -303,44 +312,22 @@ impl PlanarObstacleSpec {
         &self,
         path: &Path,
         location: &Location,
-    ) -> Result<ObstacleDesc<PlanarShape>, SpecError> {
-        let sloc = at(path, &self.shape.referenced);
+    ) -> Result<Obstacle<PlanarShape>, SpecError> {
         let shape = match &self.shape.value {
-            PlanarShapeSpec::Circle { radius } => PlanarShape::Circle {
-                radius: positive(*radius, "circle radius", &sloc)?,
-            },
-            PlanarShapeSpec::Box { size } => PlanarShape::Box {
-                half_extents: [
-                    positive(size[0], "box size x", &sloc)? / 2.0,
-                    positive(size[1], "box size y", &sloc)? / 2.0,
-                ],
-            },
-            PlanarShapeSpec::Capsule { length, radius } => PlanarShape::Capsule {
-                half_length: positive(*length, "capsule length", &sloc)? / 2.0,
-                radius: positive(*radius, "capsule radius", &sloc)?,
-            },
-            PlanarShapeSpec::Polygon { points } => {
-                finite_points(points, &sloc)?;
-                PlanarShape::Polygon {
-                    points: convex_polygon(points, &sloc)?,
-                }
-            }
-        };
+            PlanarShapeSpec::Circle { radius } => PlanarShape::circle(*radius),
+            PlanarShapeSpec::Box { size } => PlanarShape::rectangle(*size),
+            PlanarShapeSpec::Capsule { length, radius } => PlanarShape::capsule(*length, *radius),
+            PlanarShapeSpec::Polygon { points } => PlanarShape::polygon(points),
+        }
+        .located(&at(path, &self.shape.referenced))?;
         let p = &self.pose;
-        super::range::point(&p.xy, "pose xy", location)?;
+        range::point(&p.xy, "pose xy").located(location)?;
         let theta = angle(p.angle, p.angle_deg, "angle", location)?.unwrap_or(0.0);
-        super::range::angle(theta, "pose angle", location)?;
-        let pose = Isometry3::from_parts(
-            Translation3::new(p.xy[0], p.xy[1], 0.0),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
-        );
-        Ok(ObstacleDesc {
-            name: checked_name(&self.name, location)?,
-            shape,
-            pose,
-            margin: margin_of(&self.margin, path)?,
-            location: location.clone(),
-        })
+        range::angle(theta, "pose angle").located(location)?;
+        let margin = margin_of(&self.margin, path)?;
+        Obstacle::new(&self.name, shape, planar_pose(p.xy[0], p.xy[1], theta))
+            .and_then(|o| o.with_margin(margin))
+            .located(location)
     }
 }
 
@@ -349,216 +336,26 @@ impl SpatialObstacleSpec {
         &self,
         path: &Path,
         location: &Location,
-    ) -> Result<ObstacleDesc<SpatialShape>, SpecError> {
-        let sloc = at(path, &self.shape.referenced);
+    ) -> Result<Obstacle<SpatialShape>, SpecError> {
         let shape = match &self.shape.value {
-            SpatialShapeSpec::Sphere { radius } => SpatialShape::Sphere {
-                radius: positive(*radius, "sphere radius", &sloc)?,
-            },
-            SpatialShapeSpec::Box { size } => SpatialShape::Box {
-                half_extents: [
-                    positive(size[0], "box size x", &sloc)? / 2.0,
-                    positive(size[1], "box size y", &sloc)? / 2.0,
-                    positive(size[2], "box size z", &sloc)? / 2.0,
-                ],
-            },
-            SpatialShapeSpec::Cylinder { radius, length } => SpatialShape::Cylinder {
-                radius: positive(*radius, "cylinder radius", &sloc)?,
-                half_length: positive(*length, "cylinder length", &sloc)? / 2.0,
-            },
-            SpatialShapeSpec::Capsule { length, radius } => SpatialShape::Capsule {
-                half_length: positive(*length, "capsule length", &sloc)? / 2.0,
-                radius: positive(*radius, "capsule radius", &sloc)?,
-            },
-            SpatialShapeSpec::ConvexHull { points } => {
-                finite_points(points, &sloc)?;
-                SpatialShape::ConvexHull {
-                    points: hull_points(points, &sloc)?,
-                }
+            SpatialShapeSpec::Sphere { radius } => SpatialShape::sphere(*radius),
+            SpatialShapeSpec::Box { size } => SpatialShape::cuboid(*size),
+            SpatialShapeSpec::Cylinder { radius, length } => {
+                SpatialShape::cylinder(*radius, *length)
             }
-        };
-        super::range::point(&self.pose.xyz, "pose xyz", location)?;
-        Ok(ObstacleDesc {
-            name: checked_name(&self.name, location)?,
-            shape,
-            pose: self.pose.isometry(location)?,
-            margin: margin_of(&self.margin, path)?,
-            location: location.clone(),
-        })
-    }
-}
-
-fn checked_name(name: &str, location: &Location) -> Result<String, SpecError> {
-    if name.trim().is_empty() {
-        Err(SpecError::invalid(
-            location.clone(),
-            "obstacle name must not be empty",
-        ))
-    } else {
-        Ok(name.to_string())
-    }
-}
-
-/// The vertices of a convex polygon, counter-clockwise; refuses fewer than three points,
-/// repeated or collinear-only points (no area) and non-convex or self-crossing outlines.
-fn convex_polygon(points: &[[f64; 2]], location: &Location) -> Result<Vec<Point2<f64>>, SpecError> {
-    let degenerate = |why: &str| {
-        SpecError::invalid(
-            location.clone(),
-            format!(
-                "degenerate polygon: {why}; expected at least three vertices of a convex polygon in order"
-            ),
-        )
-    };
-    if points.len() < 3 {
-        return Err(degenerate(&format!("{} vertices", points.len())));
-    }
-    let pts: Vec<Point2<f64>> = points.iter().map(|p| Point2::new(p[0], p[1])).collect();
-    let n = pts.len();
-    let area2: f64 = (0..n)
-        .map(|i| {
-            let (a, b) = (pts[i], pts[(i + 1) % n]);
-            a.x * b.y - a.y * b.x
-        })
-        .sum();
-    let scale = pts
-        .iter()
-        .map(|p| p.coords.amax())
-        .fold(0.0_f64, f64::max)
-        .max(1e-300);
-    if area2.abs() <= 1e-12 * scale * scale {
-        return Err(degenerate("its area is zero"));
-    }
-    let sense = area2.signum();
-    for i in 0..n {
-        let (a, b, c) = (pts[i], pts[(i + 1) % n], pts[(i + 2) % n]);
-        if (b - a).norm() <= 1e-12 * scale {
-            return Err(degenerate(&format!(
-                "vertex {} repeats vertex {}",
-                (i + 1) % n,
-                i
-            )));
+            SpatialShapeSpec::Capsule { length, radius } => SpatialShape::capsule(*length, *radius),
+            SpatialShapeSpec::ConvexHull { points } => SpatialShape::convex_hull(points),
         }
-        let turn = (b - a).perp(&(c - b));
-        if turn * sense < -1e-12 * scale * scale {
-            return Err(SpecError::invalid(
-                location.clone(),
-                format!(
-                    "polygon is not convex at vertex {} ({}, {}): list the vertices of a convex polygon in order",
-                    (i + 1) % n,
-                    b.x,
-                    b.y
-                ),
-            ));
-        }
+        .located(&at(path, &self.shape.referenced))?;
+        range::point(&self.pose.xyz, "pose xyz").located(location)?;
+        let margin = margin_of(&self.margin, path)?;
+        Obstacle::new(&self.name, shape, self.pose.isometry(location)?)
+            .and_then(|o| o.with_margin(margin))
+            .located(location)
     }
-    // The turning angles of a convex outline sum to one full turn; more means it winds
-    // around twice (a star).
-    let winding: f64 = (0..n)
-        .map(|i| {
-            let (a, b, c) = (pts[i], pts[(i + 1) % n], pts[(i + 2) % n]);
-            let (u, v) = (b - a, c - b);
-            u.perp(&v).atan2(u.dot(&v))
-        })
-        .sum();
-    if (winding.abs() - std::f64::consts::TAU).abs() > 1e-6 {
-        return Err(degenerate("the outline crosses itself"));
-    }
-    let mut pts = pts;
-    if sense < 0.0 {
-        pts.reverse();
-    }
-    Ok(pts)
-}
-
-/// Points of a convex hull with volume (at least four, not all in a plane).
-fn hull_points(points: &[[f64; 3]], location: &Location) -> Result<Vec<Point3<f64>>, SpecError> {
-    let pts: Vec<Point3<f64>> = points
-        .iter()
-        .map(|p| Point3::new(p[0], p[1], p[2]))
-        .collect();
-    let degenerate = |why: &str| {
-        SpecError::invalid(
-            location.clone(),
-            format!(
-                "degenerate convex hull: {why}; expected at least four points not all in one plane"
-            ),
-        )
-    };
-    if pts.len() < 4 {
-        return Err(degenerate(&format!("{} points", pts.len())));
-    }
-    let scale = pts
-        .iter()
-        .map(|p| p.coords.amax())
-        .fold(0.0_f64, f64::max)
-        .max(1e-300);
-    let p0 = pts[0];
-    let far = |f: &dyn Fn(&Point3<f64>) -> f64| {
-        pts.iter()
-            .copied()
-            .max_by(|a, b| f(a).total_cmp(&f(b)))
-            .expect("non-empty")
-    };
-    let p1 = far(&|p| (p - p0).norm());
-    let axis = p1 - p0;
-    let p2 = far(&|p| axis.cross(&(p - p0)).norm());
-    let normal = axis.cross(&(p2 - p0));
-    let p3 = far(&|p| normal.dot(&(p - p0)).abs());
-    let volume6 = normal.dot(&(p3 - p0)).abs();
-    if volume6 <= 1e-12 * scale.powi(3) {
-        return Err(degenerate("the points have no volume"));
-    }
-    Ok(pts)
 }
 
 /// JSON Schema of the scene file.
 pub fn scene_schema() -> serde_json::Value {
     serde_json::to_value(schemars::schema_for!(SceneFile)).expect("schema serialises")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn loc() -> Location {
-        Location::start(Path::new("t.yaml"))
-    }
-
-    #[test]
-    fn polygons_are_checked_and_made_counter_clockwise() {
-        let cw = [[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]];
-        let p = convex_polygon(&cw, &loc()).unwrap();
-        assert_eq!(p[0], Point2::new(1.0, 0.0));
-        assert!(convex_polygon(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], &loc()).is_err());
-        assert!(convex_polygon(&[[0.0, 0.0], [1.0, 0.0]], &loc()).is_err());
-        let dented = [[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [2.0, 2.0], [0.0, 2.0]];
-        assert!(convex_polygon(&dented, &loc()).is_err());
-        let star = [
-            [0.0, 1.0],
-            [0.59, -0.81],
-            [-0.95, 0.31],
-            [0.95, 0.31],
-            [-0.59, -0.81],
-        ];
-        assert!(convex_polygon(&star, &loc()).is_err());
-    }
-
-    #[test]
-    fn hulls_need_volume() {
-        let flat = [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [1.0, 1.0, 0.0],
-        ];
-        assert!(hull_points(&flat, &loc()).is_err());
-        let tet = [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        assert_eq!(hull_points(&tet, &loc()).unwrap().len(), 4);
-    }
 }

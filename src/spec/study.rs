@@ -171,6 +171,7 @@ impl AxisChoice {
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TermSpec {
+    #[schemars(with = "super::requirements::FigureName")]
     pub figure: Figure,
     #[serde(default)]
     pub obstacle: Option<String>,
@@ -187,6 +188,7 @@ pub enum Sense {
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParetoSpec {
+    #[schemars(with = "super::requirements::FigureName")]
     pub figure: Figure,
     #[serde(default)]
     pub obstacle: Option<String>,

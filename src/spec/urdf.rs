@@ -5,7 +5,7 @@
 //! element was written at all. Rules:
 //! - fixed joints are merged into the placement of the next movable joint (or the tool);
 //! - movable joints off the base-to-tip chain are locked at zero and their bodies ride on
-//!   the chain link they hang from (reported in [`ChainDesc`] notes);
+//!   the chain link they hang from (reported in the notes);
 //! - bodies before the first movable joint belong to the fixed base and are dropped;
 //! - continuous joints are revolute without position limits;
 //! - floating and planar joints are refused; meshes and other geometry are ignored.
@@ -15,8 +15,10 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
-use super::chain::{BodyDesc, ChainDesc, JointDesc, JointKindDesc, LimitsDesc, pose_xyz_rpy};
 use super::error::{Location, SpecError, read_text};
+use super::robot::ChainDesc;
+use crate::model::frame::pose_xyz_rpy;
+use crate::model::{JointDesc, JointKind, Limits, MAX_JOINTS, RigidBody};
 
 /// What reading a URDF chain noticed that a user should hear about (printed on stderr).
 pub type Notes = Vec<String>;
@@ -280,10 +282,10 @@ fn pos_at(path: &Path, text: &str, node: roxmltree::Node) -> Location {
     Location::from_offset(path, text, node.range().start)
 }
 
-fn body_of(link: &urdf_rs::Link) -> BodyDesc {
+fn body_of(link: &urdf_rs::Link) -> RigidBody {
     let i = &link.inertial;
     let it = &i.inertia;
-    let local = BodyDesc {
+    let local = RigidBody {
         mass: i.mass.value,
         com: Vector3::zeros(),
         inertia: Matrix3::new(
@@ -392,15 +394,16 @@ fn build_chain(
 
     let mut notes = Notes::new();
     let mut joints: Vec<JointDesc> = Vec::new();
+    let mut locations: Vec<Location> = Vec::new();
     // Pose of the current link in the current segment frame (last movable joint frame).
     let mut t = Isometry3::identity();
-    let mut segment_body = BodyDesc::ZERO;
+    let mut segment_body = RigidBody::MASSLESS;
     let mut have_body = false;
     let visit_link = |name: &str,
                       t: &Isometry3<f64>,
                       joints: &[JointDesc],
                       have: &mut bool,
-                      acc: &mut BodyDesc,
+                      acc: &mut RigidBody,
                       notes: &mut Notes| {
         // The link itself and every off-chain descendant, rigidly, at q = 0.
         let mut stack = vec![(name.to_string(), *t)];
@@ -442,8 +445,8 @@ fn build_chain(
         use urdf_rs::JointType as U;
         let kind = match j.joint_type {
             U::Fixed => None,
-            U::Revolute | U::Continuous => Some(JointKindDesc::Revolute),
-            U::Prismatic => Some(JointKindDesc::Prismatic),
+            U::Revolute | U::Continuous => Some(JointKind::Revolute),
+            U::Prismatic => Some(JointKind::Prismatic),
             U::Floating | U::Planar | U::Spherical => {
                 return Err(SpecError::invalid(
                     location,
@@ -471,7 +474,7 @@ fn build_chain(
                     ));
                 }
                 let has_limit = node.and_then(|n| pos.child(n, "limit")).is_some();
-                let mut limits = LimitsDesc::default();
+                let mut limits = Limits::UNLIMITED;
                 if has_limit {
                     limits.effort = j.limit.effort;
                     limits.velocity = j.limit.velocity;
@@ -488,10 +491,10 @@ fn build_chain(
                     limits,
                     radius: 0.0,
                     body: None,
-                    location,
                 });
+                locations.push(location);
                 t = Isometry3::identity();
-                segment_body = BodyDesc::ZERO;
+                segment_body = RigidBody::MASSLESS;
                 have_body = false;
             }
         }
@@ -513,13 +516,13 @@ fn build_chain(
             ),
         ));
     }
-    if joints.len() > super::MAX_JOINTS {
+    if joints.len() > MAX_JOINTS {
         return Err(SpecError::invalid(
             Location::start(pos.path),
             format!(
                 "{} movable joints between the root and the tip: at most {} are supported",
                 joints.len(),
-                super::MAX_JOINTS
+                MAX_JOINTS
             ),
         ));
     }
@@ -529,6 +532,7 @@ fn build_chain(
     Ok((
         ChainDesc {
             joints,
+            locations,
             tool: t,
             planar: false,
             location: Location::start(pos.path),

@@ -7,6 +7,7 @@
 //! A design's row depends only on the study and its index (never on threads, shards or
 //! the order designs finish), so every way of running a study gives the same results.
 
+pub mod export;
 pub mod optimise;
 pub mod pareto;
 pub mod row;
@@ -18,11 +19,12 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::collision::Scene;
+use crate::fom::Figure;
 use crate::fom::{self, EvalOptions, Figures};
-use crate::model::{Robot, build_robot};
+use crate::model::Robot;
+use crate::spec::build_robot;
 use crate::spec::design::LoadedDesign;
-use crate::spec::requirements::Figure;
-use crate::spec::scene::SceneDesc;
+use crate::spec::scene::{self, SceneDesc};
 use crate::spec::study::{ParameterSpec, StudyDesc};
 use row::{Column, Header, ObjectiveTerm, ParameterColumn, ParetoAxis, Row, RowId, Status, Value};
 
@@ -63,7 +65,7 @@ pub enum DesignError {
     #[error("the base design has no joints")]
     NoJoints,
     #[error("{}", .0.message())]
-    Model(#[from] crate::model::ModelError),
+    Invalid(#[from] crate::spec::SpecError),
 }
 
 /// A study ready to run: the base design, the scene, the sampled points.
@@ -99,14 +101,14 @@ impl Study {
         let desc = StudyDesc::read(path)?;
         let base = LoadedDesign::read(&desc.base)?;
         // The base design must itself be valid.
-        let robot = build_robot(&base, None).map_err(|crate::model::ModelError::Spec(e)| e)?;
+        let robot = build_robot(&base, None)?;
         space::check_joints(&desc, &base)?;
         let scenes: Vec<SceneDesc> = desc
             .scenes
             .iter()
             .map(|p| SceneDesc::read(p))
             .collect::<Result<_, _>>()?;
-        let scene = Scene::new(&scenes, robot.space)?;
+        let scene = scene::scene(&scenes, robot.space)?;
         let obstacles: Vec<String> = scene.obstacles().iter().map(|o| o.name.clone()).collect();
         for t in desc
             .file
@@ -225,7 +227,7 @@ impl Study {
                 .iter()
                 .map(|(f, o)| Column {
                     name: column_name(*f, o.as_deref()),
-                    unit: fom::check::unit(*f, self.space).to_string(),
+                    unit: f.unit(self.space).to_string(),
                 })
                 .collect(),
             objective: self
@@ -346,7 +348,7 @@ impl Study {
 
     fn fill_figures(&self, row: &mut Row, figures: &Figures) {
         for (fig, obstacle) in self.figure_columns() {
-            if let Some(m) = fom::check::figure_value(figures, fig, obstacle.as_deref()) {
+            if let Some(m) = fig.value(figures, obstacle.as_deref()) {
                 let key = column_name(fig, obstacle.as_deref());
                 row.figures.insert(key.clone(), m.value);
                 row.errors.insert(key, m.error);
@@ -367,7 +369,10 @@ impl Study {
             .objective
             .iter()
             .map(|t| {
-                let m = fom::check::figure_value(f, t.value.figure, t.value.obstacle.as_deref())
+                let m = t
+                    .value
+                    .figure
+                    .value(f, t.value.obstacle.as_deref())
                     .unwrap_or(fom::Measure {
                         value: 0.0,
                         error: 0.0,

@@ -157,7 +157,7 @@ pub fn write(dir: &std::path::Path, o: &Optimum) -> Result<(), StudyError> {
         lines.push('\n');
     }
     let p = dir.join("optimiser.jsonl");
-    crate::spec::error::write_atomic(&p, lines.as_bytes()).map_err(io(p.clone()))?;
+    crate::spec::output::write_atomic(&p, lines.as_bytes()).map_err(io(p.clone()))?;
     let doc = serde_json::json!({
         "from_design": o.from_design,
         "evaluations": o.evaluations,
@@ -172,7 +172,7 @@ pub fn write(dir: &std::path::Path, o: &Optimum) -> Result<(), StudyError> {
         "{}\n",
         serde_json::to_string_pretty(&doc).expect("serialises")
     );
-    crate::spec::error::write_atomic(&p, text.as_bytes()).map_err(io(p.clone()))
+    crate::spec::output::write_atomic(&p, text.as_bytes()).map_err(io(p.clone()))
 }
 
 /// The optimiser's record in a run directory (`optimum.json` and `optimiser.jsonl`, as

@@ -37,10 +37,12 @@ pub struct RunOptions {
     pub threads: Option<usize>,
 }
 
-/// What a run did.
-#[derive(Debug, Clone, PartialEq)]
+/// What a run did: the study, the run directory, how many designs it has, how many were
+/// evaluated now and how many came from an earlier run's journal, and how many are ok.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct Summary {
+    pub study: String,
     pub dir: PathBuf,
     pub designs: usize,
     pub evaluated: usize,
@@ -307,6 +309,7 @@ pub fn run(
     let ok = rows.values().filter(|r| r.status == Status::Ok).count();
     write_results(&dir, &study.header(), &rows)?;
     Ok(Summary {
+        study: study.desc.name.clone(),
         dir,
         designs: mine.len(),
         evaluated: todo.len(),
@@ -430,7 +433,7 @@ fn csv(header: &Header, rows: &BTreeMap<usize, Row>) -> String {
 }
 
 fn atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
-    crate::spec::error::write_atomic(path, bytes).map_err(io(path))
+    crate::spec::output::write_atomic(path, bytes).map_err(io(path))
 }
 
 /// A results file: its header and rows, each checked to belong to it.
@@ -554,6 +557,7 @@ pub fn merge(dir: &Path) -> Result<Summary, StudyError> {
     let ok = rows.values().filter(|r| r.status == Status::Ok).count();
     write_results(dir, &header, &rows)?;
     Ok(Summary {
+        study: header.study.clone(),
         dir: dir.to_path_buf(),
         designs,
         evaluated: 0,

@@ -26,6 +26,15 @@ pub enum TorqueError {
     Options(String),
     #[error("{0}")]
     Integration(String),
+    #[error(
+        "{steps:.3e} control steps of {step} s over the {duration:.6} s motion; at most {} (raise the step)",
+        crate::resolve::track::MAX_FIXED_STEPS
+    )]
+    TooManySteps {
+        steps: f64,
+        step: f64,
+        duration: f64,
+    },
 }
 
 /// The acceleration-level resolution of one robot along one path.

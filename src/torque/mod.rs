@@ -21,8 +21,10 @@
 pub mod global;
 pub mod local;
 pub mod qp;
+pub mod sweep;
 
 pub use local::TorqueError;
+pub use sweep::{SweepError, SweepRow, sweep};
 
 use crate::model::Robot;
 use crate::task::TaskScratch;
@@ -219,7 +221,18 @@ pub fn run(
         Method::Upi | Method::Iwpi | Method::Uns | Method::Wns => {
             local::simulate(robot, path, q0, qdot0, opts)
         }
-        Method::Qp => qp::simulate(robot, path, q0, qdot0, opts),
+        Method::Qp => {
+            let duration = path.duration * path.cycles.max(1) as f64;
+            let steps = duration / opts.control_step;
+            if !(steps <= crate::resolve::track::MAX_FIXED_STEPS) {
+                return Err(TorqueError::TooManySteps {
+                    steps,
+                    step: opts.control_step,
+                    duration,
+                });
+            }
+            qp::simulate(robot, path, q0, qdot0, opts)
+        }
         Method::Global => {
             let mut starts = Vec::new();
             let mut info = Vec::new();

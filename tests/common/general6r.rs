@@ -8,7 +8,8 @@ use redarm::ik::closed_form::{ClosedForm, Family};
 use redarm::ik::{self, IkOptions, IkScratch, solve_closed_form};
 use redarm::kinematics::tool_pose;
 use redarm::model::joint_space::{posture_distance, random_configuration, rng, wrap_angle};
-use redarm::model::{Robot, Space, load_robot};
+use redarm::model::{Robot, Space};
+use redarm::spec::load_robot;
 use redarm::task::Goal;
 
 /// The ten real arms of `tests/data/general-6r` (see its generate.py for the sources).

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use std::sync::OnceLock;
 
-use redarm::model::{Robot, load_robot};
+use redarm::model::Robot;
+use redarm::spec::load_robot;
 use serde_json::Value;
 
 pub fn data(rel: &str) -> PathBuf {

@@ -1,0 +1,255 @@
+//! `ik` and `selfmotion`: the solutions found at a target, one per self-motion
+//! component, and per component its figures. Joint values in rad (revolute) and m
+//! (prismatic); positions in m, base frame; singularity measures unit-free.
+
+use serde::Serialize;
+
+use super::rows;
+use crate::collision::Scene;
+use crate::kinematics::tool_pose;
+use crate::model::Robot;
+use crate::selfmotion::{self, SearchReport, SelfMotion, Span, TracePoint, planar3r};
+use crate::task::{Goal, rotation_log};
+
+/// How the components were searched.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchSummary {
+    /// `closed form (...)`, `sweep (...)` or `multi-start`.
+    pub solver: String,
+    /// Starts tried (0 for a closed form).
+    pub starts: usize,
+    /// Components exactly one start found.
+    pub found_once: usize,
+    /// Components exactly two starts found.
+    pub found_twice: usize,
+    /// Chao's estimate of the components no start found.
+    pub estimated_missing: f64,
+}
+
+impl SearchSummary {
+    pub fn new(r: &SearchReport) -> Self {
+        Self {
+            solver: r.solver.name().to_string(),
+            starts: r.starts,
+            found_once: r.found_once,
+            found_twice: r.found_twice,
+            estimated_missing: r.estimated_missing(),
+        }
+    }
+}
+
+/// The goal solved for.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GoalReport {
+    /// Rows of the 6 x n geometric Jacobian the goal prescribes.
+    pub rows: Vec<usize>,
+    /// m.
+    pub position: Vec<f64>,
+    /// 3 x 3, base frame (for goals with an orientation).
+    pub rotation: Vec<Vec<f64>>,
+}
+
+/// One solution: a configuration on one component.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolutionReport {
+    pub component: usize,
+    pub q: Vec<f64>,
+    /// |tool position - goal|, m.
+    pub position_error: f64,
+    /// The rotation angle between the tool and the goal, rad (goals with an orientation).
+    pub orientation_error: Option<f64>,
+    pub sigma_min: f64,
+    pub manipulability: f64,
+}
+
+/// A traced curve's shape.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurveReport {
+    pub closed: bool,
+    /// Joint-space length, rad or m.
+    pub length: f64,
+    pub points: usize,
+}
+
+/// `redarm ik`: every distinct solution found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IkReport {
+    pub robot: String,
+    pub goal: GoalReport,
+    /// r = n - m.
+    pub redundancy: isize,
+    pub components: usize,
+    pub search: SearchSummary,
+    pub solutions: Vec<SolutionReport>,
+    /// r = 1: the traced curves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curves: Option<Vec<CurveReport>>,
+}
+
+impl IkReport {
+    /// The report of `solutions` (one per component, [`selfmotion::solutions`]).
+    pub fn new(
+        robot: &Robot,
+        goal: &Goal,
+        sm: &SelfMotion,
+        report: &SearchReport,
+        solutions: &[&TracePoint],
+    ) -> Self {
+        Self {
+            robot: robot.name.clone(),
+            goal: GoalReport {
+                rows: goal.rows.to_vec(),
+                position: goal.position.as_slice().to_vec(),
+                rotation: rows(&goal.rotation),
+            },
+            redundancy: robot.dof() as isize - goal.dim() as isize,
+            components: sm.components(),
+            search: SearchSummary::new(report),
+            solutions: solutions
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let t = tool_pose(&robot.chain, &p.q);
+                    SolutionReport {
+                        component: k,
+                        q: p.q.clone(),
+                        position_error: (t.pos - goal.position).norm(),
+                        orientation_error: goal
+                            .has_angular()
+                            .then(|| rotation_log(&(goal.rotation * t.rot.transpose())).norm()),
+                        sigma_min: p.sigma_min,
+                        manipulability: p.manipulability,
+                    }
+                })
+                .collect(),
+            curves: match sm {
+                SelfMotion::Curves(c) => Some(
+                    c.iter()
+                        .map(|c| CurveReport {
+                            closed: c.closed(),
+                            length: c.length,
+                            points: c.points.len(),
+                        })
+                        .collect(),
+                ),
+                _ => None,
+            },
+        }
+    }
+}
+
+/// One component of a self-motion set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComponentReport {
+    pub points: usize,
+    pub sigma_min: Span,
+    /// m; null without obstacles.
+    pub clearance: Option<Span>,
+    pub free_fraction: f64,
+    /// r = 1: whether the curve closes, how each end ended (`Closed`, `Limit(j)`,
+    /// `Stuck`, `Truncated`), its length (rad, m) and its local minima of sigma_min below
+    /// the trace's threshold.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ends: Option<Vec<String>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub singular_crossings: Option<usize>,
+    /// r > 1: the component is sampled; the walk's length (rad, m) and how many later
+    /// solutions landed on it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sampled: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub walk_length: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joined: Option<usize>,
+    /// The configurations, in order along the component.
+    pub q: Vec<Vec<f64>>,
+}
+
+/// `redarm selfmotion`: the self-motion set at a point or pose, component by component.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SelfMotionReport {
+    pub design: String,
+    /// m, base frame.
+    pub point: Vec<f64>,
+    pub redundancy: isize,
+    pub components: usize,
+    pub search: SearchSummary,
+    /// The planar 3R's closed-form count at this point (position goals of planar 3R
+    /// arms; null otherwise).
+    pub closed_form_components: Option<usize>,
+    pub self_motion: Vec<ComponentReport>,
+}
+
+impl SelfMotionReport {
+    /// `singular_eps`: the threshold of the singular crossings along traced curves.
+    pub fn new(
+        robot: &Robot,
+        scene: &Scene,
+        goal: &Goal,
+        sm: &SelfMotion,
+        report: &SearchReport,
+        singular_eps: f64,
+    ) -> Self {
+        let base = |points: &[TracePoint]| {
+            let f = selfmotion::summary::figures(robot, scene, points);
+            ComponentReport {
+                points: f.points,
+                sigma_min: f.sigma_min,
+                clearance: f.clearance,
+                free_fraction: f.free_fraction,
+                closed: None,
+                ends: None,
+                length: None,
+                singular_crossings: None,
+                sampled: None,
+                walk_length: None,
+                joined: None,
+                q: points.iter().map(|p| p.q.clone()).collect(),
+            }
+        };
+        let self_motion = match sm {
+            SelfMotion::Curves(c) => c
+                .iter()
+                .map(|c| ComponentReport {
+                    closed: Some(c.closed()),
+                    ends: Some(c.ends.iter().map(|e| format!("{e:?}")).collect()),
+                    length: Some(c.length),
+                    singular_crossings: Some(c.singular_crossings(singular_eps)),
+                    ..base(&c.points)
+                })
+                .collect(),
+            SelfMotion::Isolated(p) => p.iter().map(|p| base(std::slice::from_ref(p))).collect(),
+            // One entry per component counted: the random walk from its IK solution, then
+            // the later starts' solutions that landed on it.
+            SelfMotion::Sampled { walks, joined, .. } => walks
+                .iter()
+                .zip(joined)
+                .map(|(w, j)| {
+                    let samples: Vec<TracePoint> = w.iter().chain(j).cloned().collect();
+                    ComponentReport {
+                        sampled: Some(true),
+                        walk_length: Some(w.last().map_or(0.0, |p| p.arc)),
+                        joined: Some(j.len()),
+                        ..base(&samples)
+                    }
+                })
+                .collect(),
+        };
+        let x = goal.position;
+        Self {
+            design: robot.name.clone(),
+            point: x.as_slice().to_vec(),
+            redundancy: robot.dof() as isize - goal.dim() as isize,
+            components: sm.components(),
+            search: SearchSummary::new(report),
+            closed_form_components: planar3r::lengths(robot)
+                .filter(|_| goal.dim() == 2)
+                .map(|l| planar3r::component_count(l, (x - robot.chain.base_point()).norm())),
+            self_motion,
+        }
+    }
+}
