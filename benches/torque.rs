@@ -12,7 +12,7 @@ use redarm::kinematics::tool_pose;
 use redarm::spec::load_robot;
 use redarm::spec::path::PathDesc;
 use redarm::task::path::TaskPath;
-use redarm::torque::{Method, TorqueOptions, run};
+use redarm::torque::{TorqueMethod, TorqueOptions, solve as run};
 
 fn torque(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -25,7 +25,7 @@ fn torque(c: &mut Criterion) {
     g.bench_function("baseline_naive_fk", |b| {
         b.iter(|| tool_pose_naive(&robot.chain, black_box(&robot.home)))
     });
-    for method in Method::ALL {
+    for method in TorqueMethod::ALL {
         let opts = TorqueOptions {
             method,
             ..TorqueOptions::default()

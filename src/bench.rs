@@ -242,20 +242,20 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
     let mut torque_rows: Vec<(String, f64)> = Vec::new();
     if let Some(path) = bench_path(&robot) {
         let qdot0 = vec![0.0; n];
-        for method in torque::Method::LOCAL
+        for method in torque::TorqueMethod::LOCAL
             .into_iter()
-            .chain([torque::Method::Qp])
+            .chain([torque::TorqueMethod::Qp])
         {
             let opts = torque::TorqueOptions {
                 method,
                 ..torque::TorqueOptions::default()
             };
-            if torque::run(&robot, &path, &robot.home, &qdot0, &opts).is_err() {
+            if torque::solve(&robot, &path, &robot.home, &qdot0, &opts).is_err() {
                 continue;
             }
             let ns = time_ns(seconds, |_| {
                 black_box(
-                    torque::run(&robot, &path, &robot.home, &qdot0, &opts)
+                    torque::solve(&robot, &path, &robot.home, &qdot0, &opts)
                         .map(|r| r.int_tau2)
                         .ok(),
                 );

@@ -4,7 +4,8 @@
 //! first and is built in memory: [`model`] (validated robot, its builder) ->
 //! [`kinematics`] (forward, Jacobians, measures) -> [`task`] (task goals, the damped step,
 //! task paths in time) -> [`ik`] -> [`collision`] (obstacles and scenes, link clearance;
-//! the only parry user) -> [`dynamics`] -> [`selfmotion`] (tracing, sampling, the planar
+//! the only parry user) -> [`dynamics`] -> [`qp`] (the one clarabel wrapper) ->
+//! [`selfmotion`] (tracing, sampling, the planar
 //! 3R closed form) -> [`resolve`] (local redundancy resolution along a path) -> [`plan`]
 //! (velocity-optimal motions as boundary value problems) -> [`torque`] (torque-optimal
 //! resolution, local and global) -> [`fom`] (figures of merit on a grid, requirements) ->
@@ -29,6 +30,8 @@ pub mod ik;
 pub mod collision;
 
 pub mod dynamics;
+
+pub mod qp;
 
 pub mod selfmotion;
 

@@ -11,7 +11,9 @@ use redarm::model::Robot;
 use redarm::spec::load_robot;
 use redarm::spec::path::PathDesc;
 use redarm::task::path::TaskPath;
-use redarm::torque::{Method, Status, TorqueOptions, TorqueResult, Trouble, run};
+use redarm::torque::{
+    TorqueMethod, TorqueOptions, TorqueResult, TorqueStatus, Trouble, solve as run,
+};
 
 /// From home (tool at (2, 1)) straight toward (0.5, 2.0), `length` m, rest to rest with a
 /// quintic timing law in 1 s: the seed's experiment.
@@ -35,7 +37,7 @@ fn line(robot: &Robot, length: f64, dir: &tempfile::TempDir) -> TaskPath {
     TaskPath::new(&desc.def, robot, &start).unwrap()
 }
 
-fn torque(robot: &Robot, path: &TaskPath, method: Method, rest: bool) -> TorqueResult {
+fn torque(robot: &Robot, path: &TaskPath, method: TorqueMethod, rest: bool) -> TorqueResult {
     let opts = TorqueOptions {
         method,
         come_to_rest: rest,
@@ -56,9 +58,9 @@ fn local_methods_short_and_long_moves() {
     let robot = planar_3r();
     let dir = tempfile::tempdir().unwrap();
     let short = line(&robot, 0.4, &dir);
-    let [upi, iwpi, uns, wns] = Method::LOCAL.map(|m| torque(&robot, &short, m, false));
+    let [upi, iwpi, uns, wns] = TorqueMethod::LOCAL.map(|m| torque(&robot, &short, m, false));
     for r in [&upi, &iwpi, &uns, &wns] {
-        assert_eq!(r.status, Status::Ok, "{:?}: {:?}", r.method, r.events);
+        assert_eq!(r.status, TorqueStatus::Ok, "{:?}: {:?}", r.method, r.events);
         assert!(
             r.max_tracking_error < 1e-8,
             "{:?} tracks: {}",
@@ -84,16 +86,16 @@ fn local_methods_short_and_long_moves() {
     );
 
     let long = line(&robot, 2.2, &dir);
-    let upi = torque(&robot, &long, Method::Upi, false);
-    let uns = torque(&robot, &long, Method::Uns, false);
-    assert_eq!(upi.status, Status::Ok, "{:?}", upi.events);
+    let upi = torque(&robot, &long, TorqueMethod::Upi, false);
+    let uns = torque(&robot, &long, TorqueMethod::Uns, false);
+    assert_eq!(upi.status, TorqueStatus::Ok, "{:?}", upi.events);
     assert!(
         upi.peak_tau_ratio < 0.5 && upi.final_qdot < 1.0,
         "UPI bounded: {} {}",
         upi.peak_tau_ratio,
         upi.final_qdot
     );
-    assert_eq!(uns.status, Status::Unstable);
+    assert_eq!(uns.status, TorqueStatus::Unstable);
     let at = uns.unstable_at.expect("the time it blew up");
     assert!(at > 0.5 && at < 1.0, "late in the move: {at}");
     assert!(
@@ -128,10 +130,10 @@ fn global_beats_every_local_method_at_every_length() {
     let dir = tempfile::tempdir().unwrap();
     for length in [0.4, 1.0, 1.8, 2.2] {
         let path = line(&robot, length, &dir);
-        let g = torque(&robot, &path, Method::Global, false);
+        let g = torque(&robot, &path, TorqueMethod::Global, false);
         assert_eq!(
             g.status,
-            Status::Ok,
+            TorqueStatus::Ok,
             "L = {length}: {:?} {:?}",
             g.message,
             g.events
@@ -191,7 +193,7 @@ fn shooting_and_transcription_agree() {
         let mut gaps = Vec::new();
         for nodes in [20, 80] {
             let opts = TorqueOptions {
-                method: Method::Global,
+                method: TorqueMethod::Global,
                 nodes,
                 ..TorqueOptions::default()
             };
@@ -215,9 +217,9 @@ fn come_to_rest_ends_at_rest() {
     let robot = planar_3r();
     let dir = tempfile::tempdir().unwrap();
     let path = line(&robot, 1.0, &dir);
-    let free = torque(&robot, &path, Method::Global, false);
-    let rest = torque(&robot, &path, Method::Global, true);
-    assert_eq!(rest.status, Status::Ok, "{:?}", rest.message);
+    let free = torque(&robot, &path, TorqueMethod::Global, false);
+    let rest = torque(&robot, &path, TorqueMethod::Global, true);
+    assert_eq!(rest.status, TorqueStatus::Ok, "{:?}", rest.message);
     assert!(rest.global.as_ref().unwrap().shooting_converged);
     assert!(rest.final_qdot < 1e-6, "at rest: {}", rest.final_qdot);
     assert!(
@@ -240,8 +242,8 @@ fn qp_keeps_within_its_limits() {
     let tight = load_robot(&data("planar-3r-tight.yaml"), None).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = line(&tight, 1.8, &dir);
-    let r = torque(&tight, &path, Method::Qp, false);
-    let upi = torque(&tight, &path, Method::Upi, false);
+    let r = torque(&tight, &path, TorqueMethod::Qp, false);
+    let upi = torque(&tight, &path, TorqueMethod::Upi, false);
     assert!(
         upi.peak_tau_ratio > 1.2,
         "the limits bind: UPI needs {}",
@@ -265,13 +267,13 @@ fn qp_keeps_within_its_limits() {
             );
         }
     }
-    assert_eq!(r.status, Status::Unstable);
+    assert_eq!(r.status, TorqueStatus::Unstable);
     assert!(r.events.iter().any(|e| e.kind == Trouble::LeavesPath));
 
     let robot = planar_3r();
     let path = line(&robot, 1.0, &dir);
-    let r = torque(&robot, &path, Method::Qp, false);
-    assert_eq!(r.status, Status::Ok, "{:?}", r.events);
+    let r = torque(&robot, &path, TorqueMethod::Qp, false);
+    assert_eq!(r.status, TorqueStatus::Ok, "{:?}", r.events);
     assert!(r.max_tracking_error < 1e-2, "{}", r.max_tracking_error);
 }
 

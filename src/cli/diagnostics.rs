@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
+use crate::spec::yaml::FileKind;
 use crate::spec::{Location, SpecError};
 use crate::study::StudyError;
 
@@ -21,7 +22,7 @@ pub enum CliError {
     Failed(String),
     /// The evaluation could not run (too large a grid, bad options): exit code 2.
     #[error(transparent)]
-    Fom(#[from] crate::fom::FomError),
+    Fom(crate::fom::FomError),
     /// A study could not run (its directory, journal or shards): exit code 2.
     #[error(transparent)]
     Study(StudyError),
@@ -48,11 +49,42 @@ impl From<crate::check::CheckError> for CliError {
     }
 }
 
+impl From<crate::fom::FomError> for CliError {
+    fn from(e: crate::fom::FomError) -> Self {
+        match e {
+            crate::fom::FomError::TooLarge { .. } => {
+                CliError::Usage(format!("{e}: lower --resolution (or raise --max-memory)"))
+            }
+            other => CliError::Fom(other),
+        }
+    }
+}
+
 impl From<StudyError> for CliError {
     fn from(e: StudyError) -> Self {
+        use crate::study::{MergeError as M, RunError as R};
+        let advice = match &e {
+            StudyError::Run(R::InUse { .. }) => ": wait for it, or use another --out",
+            StudyError::Run(R::Foreign { .. }) => ": pass --force to replace it",
+            StudyError::Run(R::CorruptJournal { .. }) => {
+                " (remove the line, or run again with --force)"
+            }
+            StudyError::Run(R::Exists { .. }) => {
+                ": pass --resume to continue that run, or --force to replace it"
+            }
+            StudyError::Run(R::OtherStudy { .. }) => {
+                ": pass --force to replace them, or use another --out"
+            }
+            StudyError::Merge(M::Missing { .. }) => {
+                ": run them (redarm study ... --shard K/N) before merging"
+            }
+            StudyError::Merge(M::Unfinished { .. }) => ": resume it with --resume",
+            _ => "",
+        };
         match e {
             StudyError::Spec(s) => CliError::Spec(s),
             StudyError::Io { path, source } => CliError::Write { path, source },
+            other if !advice.is_empty() => CliError::Usage(format!("{other}{advice}")),
             other => CliError::Study(other),
         }
     }
@@ -85,8 +117,26 @@ impl CliError {
     /// Print to stderr: a located error with its source line, or a plain message.
     pub fn report(&self) {
         match self {
-            CliError::Spec(SpecError::Invalid { location, message }) => {
-                eprintln!("{:?}", located_report(location, message));
+            CliError::Spec(e @ SpecError::Invalid { location, .. }) => {
+                eprintln!("{:?}", located_report(location, &e.message()));
+            }
+            CliError::Spec(
+                e @ SpecError::WrongKind {
+                    location, found, ..
+                },
+            ) => {
+                let usage = match found {
+                    FileKind::Design => "give it as the DESIGN or ROBOT argument",
+                    FileKind::Scene => "give it with --obstacles",
+                    FileKind::Study => "run it with `redarm study`",
+                    FileKind::Path => "give it with --path",
+                };
+                let message = format!("{}: {usage}", e.message());
+                eprintln!("{:?}", located_report(location, &message));
+            }
+            CliError::Spec(e @ SpecError::AmbiguousTip { location, .. }) => {
+                let message = format!("{} (--tip, or `tip:` in a design file)", e.message());
+                eprintln!("{:?}", located_report(location, &message));
             }
             CliError::Failed(m) => eprintln!("{m}"),
             other => eprintln!("error: {other}"),

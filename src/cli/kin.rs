@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use super::args::RobotArg;
 use super::output::{flush, print_json_line};
 use super::{CliError, load};
-use crate::report::Kinematics;
+use crate::report::PerSample;
 use crate::spec::samples::read_samples;
 use crate::spec::{Location, SpecError};
 
@@ -33,7 +33,7 @@ pub struct DynArgs {
 pub fn kin(a: &KinArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
     let samples = read_samples(&a.at, robot.dof())?;
-    let mut k = Kinematics::new(&robot);
+    let mut k = PerSample::new(&robot);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (index, s) in samples.iter().enumerate() {
         print_json_line(&mut out, &k.kin(index, &s.q, s.v.as_deref()))?;
@@ -45,7 +45,7 @@ pub fn kin(a: &KinArgs) -> Result<ExitCode, CliError> {
 pub fn dynamics(a: &DynArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
     let samples = read_samples(&a.at, robot.dof())?;
-    let mut k = Kinematics::new(&robot);
+    let mut k = PerSample::new(&robot);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (index, s) in samples.iter().enumerate() {
         let (Some(v), Some(acc)) = (&s.v, &s.a) else {

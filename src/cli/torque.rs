@@ -11,7 +11,7 @@ use super::{CliError, output};
 use crate::model::Robot;
 use crate::report::{SweepReport, TorqueReport};
 use crate::task::path::TaskPath;
-use crate::torque::{Method, Status, TorqueError, TorqueOptions};
+use crate::torque::{TorqueError, TorqueMethod, TorqueOptions, TorqueStatus};
 
 #[derive(Debug, clap::Args)]
 pub struct TorqueArgs {
@@ -46,11 +46,11 @@ pub struct TorqueArgs {
     pub sweep: Option<String>,
 }
 
-fn methods(a: &TorqueArgs) -> Result<Vec<Method>, CliError> {
-    let all = || Method::ALL.map(|m| m.name()).join(", ");
+fn methods(a: &TorqueArgs) -> Result<Vec<TorqueMethod>, CliError> {
+    let all = || TorqueMethod::ALL.map(|m| m.name()).join(", ");
     let Some(text) = &a.method else {
         if a.sweep.is_some() {
-            return Ok(Method::ALL.to_vec());
+            return Ok(TorqueMethod::ALL.to_vec());
         }
         return Err(CliError::Usage(format!(
             "--method is required (one of {}) unless --sweep is given",
@@ -59,7 +59,7 @@ fn methods(a: &TorqueArgs) -> Result<Vec<Method>, CliError> {
     };
     let mut out = Vec::new();
     for t in text.split(',') {
-        let m = Method::parse(t.trim()).ok_or_else(|| {
+        let m = TorqueMethod::parse(t.trim()).ok_or_else(|| {
             CliError::Usage(format!("--method {text}: `{t}` is not one of {}", all()))
         })?;
         if !out.contains(&m) {
@@ -135,7 +135,7 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     let method = methods[0];
     let started = std::time::Instant::now();
     let opts = TorqueOptions { method, ..opts };
-    let r = crate::torque::run(&robot, &path, &q0, &qdot0, &opts).map_err(|e| usage(e, a))?;
+    let r = crate::torque::solve(&robot, &path, &q0, &qdot0, &opts).map_err(|e| usage(e, a))?;
     eprintln!(
         "torque: {} along {} in {:.3} s",
         method.name(),
@@ -152,7 +152,7 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
         let plots = crate::report::motion::torque_plots(&robot, &path.name, &[&r])?;
         output::write_files(dir, &plots)?;
     }
-    Ok(if r.status == Status::Ok {
+    Ok(if r.status == TorqueStatus::Ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
@@ -213,7 +213,7 @@ fn sweep(
     path: &TaskPath,
     q0: &[f64],
     lengths: &[f64],
-    methods: &[Method],
+    methods: &[TorqueMethod],
     opts: &TorqueOptions,
 ) -> Result<ExitCode, CliError> {
     let started = std::time::Instant::now();

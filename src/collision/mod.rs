@@ -1,4 +1,4 @@
-//! Stage 4: collision. The only user of parry: scenes are built in memory from validated
+//! Collision. The only user of parry: scenes are built in memory from validated
 //! obstacles ([`shape`]), turned into parry shapes once, and the arm's link capsules are
 //! measured against them.
 //!

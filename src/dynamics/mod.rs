@@ -1,4 +1,4 @@
-//! Stage 4: dynamics. Inverse dynamics by recursive Newton-Euler ([`mod@rnea`]), the inertia
+//! Dynamics. Inverse dynamics by recursive Newton-Euler ([`mod@rnea`]), the inertia
 //! matrix by the composite-rigid-body algorithm with its derivatives and the Coriolis
 //! matrix ([`crba`]), forward dynamics ([`forward`]), ODE integrators ([`mod@integrate`]),
 //! on the public spatial algebra of [`spatial`].

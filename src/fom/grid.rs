@@ -61,10 +61,10 @@ impl Grid {
         memory_limit: u64,
     ) -> Result<Self, FomError> {
         if resolution < Self::MIN_RESOLUTION {
-            return Err(FomError::Options(format!(
-                "resolution must be at least {} nodes per axis, got {resolution}",
-                Self::MIN_RESOLUTION
-            )));
+            return Err(FomError::Resolution {
+                resolution,
+                min: Self::MIN_RESOLUTION,
+            });
         }
         let space = robot.space;
         let dims = match space {
@@ -83,14 +83,9 @@ impl Grid {
                 limit: memory_limit,
             });
         }
-        let reach = robot.chain.reach().ok_or_else(|| {
-            FomError::Options(
-                "a prismatic joint has no limits, so the workspace is unbounded: give it limits"
-                    .to_string(),
-            )
-        })?;
+        let reach = robot.chain.reach().ok_or(FomError::Unbounded)?;
         if !(reach > 0.0) {
-            return Err(FomError::Options("the arm has no reach".to_string()));
+            return Err(FomError::NoReach);
         }
         let base = robot.chain.base_point();
         // Nodes 1 and n - 2 lie at (n - 3) / (n - 1) of the half-width: just beyond reach.

@@ -336,185 +336,21 @@ impl General {
             Link::Joint { j, .. } => j,
             Link::Fixed(_) => unreachable!(),
         };
-        let w = dft3();
-
-        // Right side: the prefix inverted, in its two angles (a, b).
-        let mut rhs = [[[0.0; 3]; 3]; 14];
-        let product = |links: &[Link], angles: &[(usize, f64)]| {
-            let mut f = Frame::IDENTITY;
-            for (k, l) in links.iter().enumerate() {
-                let a = angles
-                    .iter()
-                    .find(|(i, _)| *i == k)
-                    .map_or(0.0, |(_, v)| *v);
-                f = f.compose(&l.at(a));
-            }
-            f
-        };
-        let prefix = &seq[..split];
-        let suffix = &seq[split..];
         let (ka, kb) = (joints[0], joints[1]);
-        for (ia, ta) in SAMPLE.iter().enumerate() {
-            for (ib, tb) in SAMPLE.iter().enumerate() {
-                let inv = product(prefix, &[(ka, *ta), (kb, *tb)]).inverse();
-                let q = quantities(&inv.point(&of), &(inv.rot * hf));
-                for (r, v) in rhs.iter_mut().zip(q) {
-                    for (x, wa) in w.iter().enumerate() {
-                        for (y, wb) in w.iter().enumerate() {
-                            r[x][y] += wa[ia] * wb[ib] * v;
-                        }
-                    }
-                }
-            }
-        }
-        // Left side: the suffix, in its three angles (c hidden, d, e).
+        let rhs = prefix_coefficients(&seq[..split], (ka, kb), &of, &hf);
         let (kc, kd, ke) = (joints[2] - split, joints[3] - split, joints[4] - split);
-        let mut lhs = [[[[0.0; 3]; 3]; 3]; 14];
-        for (ic, tc) in SAMPLE.iter().enumerate() {
-            for (id, td) in SAMPLE.iter().enumerate() {
-                for (ie, te) in SAMPLE.iter().enumerate() {
-                    let f = product(suffix, &[(kc, *tc), (kd, *td), (ke, *te)]);
-                    let q = quantities(&f.point(&of), &(f.rot * hf));
-                    for (l, v) in lhs.iter_mut().zip(q) {
-                        for (x, wc) in w.iter().enumerate() {
-                            for (y, wd) in w.iter().enumerate() {
-                                let wcd = wc[ic] * wd[id] * v;
-                                for (z, we) in w.iter().enumerate() {
-                                    l[x][y][z] += wcd * we[ie];
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let mut lhs = suffix_coefficients(&seq[split..], (kc, kd, ke), &of, &hf);
         // The hidden joint first.
         let (kc, kd, ke) = match cut.hide {
             0 => (kc, kd, ke),
             1 => (kd, kc, ke),
             _ => (ke, kc, kd),
         };
-        if cut.hide > 0 {
-            let old = lhs;
-            for (l, o) in lhs.iter_mut().zip(&old) {
-                for x in 0..3 {
-                    for y in 0..3 {
-                        for z in 0..3 {
-                            l[x][y][z] = match cut.hide {
-                                1 => o[y][x][z],
-                                _ => o[y][z][x],
-                            };
-                        }
-                    }
-                }
-            }
-        }
-        // A(q_c) X = B Y with the right side's constant moved left.
-        let mut b = SMatrix::<f64, 14, 8>::zeros();
-        let mut a = [SMatrix::<f64, 14, 9>::zeros(); 3];
-        for k in 0..14 {
-            for y in 1..9 {
-                b[(k, y - 1)] = rhs[k][y / 3][y % 3];
-            }
-            for (c, ac) in a.iter_mut().enumerate() {
-                for x in 0..9 {
-                    ac[(k, x)] = lhs[k][c][x / 3][x % 3];
-                }
-            }
-            a[0][(k, 0)] -= rhs[k][0][0];
-        }
-        let qr = b.qr();
-        let r = qr.r();
-        let rdiag: Vec<f64> = (0..8).map(|i| r[(i, i)].abs()).collect();
-        let rmax = rdiag.iter().cloned().fold(0.0, f64::max);
-        let rmin = rdiag.iter().cloned().fold(f64::INFINITY, f64::min);
-        if !(rmin > 1e-7 * rmax) {
-            return Err(Degenerate);
-        }
-        // Sigma_c = the rows of Q^T A_c past the eighth.
-        let mut qa = a;
-        for m in qa.iter_mut() {
-            qr.q_tr_mul(m);
-        }
-        // Polynomial coefficients poly[i][dc][dd][de] of the six equations.
-        let mut poly = [[[[0.0; 3]; 3]; 3]; 6];
-        for (i, p) in poly.iter_mut().enumerate() {
-            // Along e, then d, then c.
-            let mut t = [[[0.0; 3]; 3]; 3]; // [c basis][d basis][e poly]
-            for (c, tc) in t.iter_mut().enumerate() {
-                for (d, td) in tc.iter_mut().enumerate() {
-                    let k = [0, 1, 2].map(|e| qa[c][(8 + i, d * 3 + e)]);
-                    *td = half_angle(k, OFFSETS[2]);
-                }
-            }
-            let mut u = [[[0.0; 3]; 3]; 3]; // [c basis][d poly][e poly]
-            for c in 0..3 {
-                for e in 0..3 {
-                    let k = [0, 1, 2].map(|d| t[c][d][e]);
-                    let hk = half_angle(k, OFFSETS[1]);
-                    for d in 0..3 {
-                        u[c][d][e] = hk[d];
-                    }
-                }
-            }
-            for d in 0..3 {
-                for e in 0..3 {
-                    let k = [0, 1, 2].map(|c| u[c][d][e]);
-                    let hk = half_angle(k, OFFSETS[0]);
-                    for c in 0..3 {
-                        p[c][d][e] = hk[c];
-                    }
-                }
-            }
-        }
-        // M(x_c): rows = the six equations and x_d times them; columns x_d^i x_e^j.
-        let mut m = [SMatrix::<f64, 12, 12>::zeros(); 3];
-        for (c, mc) in m.iter_mut().enumerate() {
-            for (i, p) in poly.iter().enumerate() {
-                for d in 0..3 {
-                    for e in 0..3 {
-                        mc[(i, d * 3 + e)] = p[c][d][e];
-                        mc[(6 + i, (d + 1) * 3 + e)] = p[c][d][e];
-                    }
-                }
-            }
-        }
-        let scale = m.iter().map(|x| x.amax()).fold(0.0, f64::max);
-        if !(scale > 0.0) {
-            return Err(Degenerate);
-        }
-        // A regular pencil: M(x) has full rank away from its roots (special geometry can
-        // make every M(x) singular; another cut or hidden joint avoids that).
-        let mut probe = m[0] + m[1] * PROBE + m[2] * (PROBE * PROBE);
-        if eliminate(&mut probe, 1e-10).1 < 12 {
-            return Err(Degenerate);
-        }
-        let lu = m[2].lu();
-        let (Some(x0), Some(x1)) = (lu.solve(&m[0]), lu.solve(&m[1])) else {
-            return Err(Degenerate);
-        };
-        if x0.amax() * 1e-12 > 1.0 || x1.amax() * 1e-12 > 1.0 {
-            return Err(Degenerate);
-        }
-        let mut comp = SMatrix::<f64, 24, 24>::zeros();
-        for i in 0..12 {
-            comp[(i, 12 + i)] = 1.0;
-            for j in 0..12 {
-                comp[(12 + i, j)] = -x0[(i, j)];
-                comp[(12 + i, 12 + j)] = -x1[(i, j)];
-            }
-        }
-        let schur = nalgebra::linalg::Schur::try_new(comp, 1e-14, 10_000).ok_or(Degenerate)?;
-        let eig = schur.complex_eigenvalues();
-        let mut xs: Vec<f64> = eig
-            .iter()
-            .filter(|z| z.im.abs() <= 1e-5 * (1.0 + z.re.abs()))
-            .map(|z| z.re)
-            .collect();
-        xs.sort_by(f64::total_cmp);
-        let r8 = r.fixed_view::<8, 8>(0, 0).into_owned();
+        hide_first(&mut lhs, cut.hide);
+        let (r8, qa) = eliminate_prefix(&rhs, &lhs)?;
+        let m = pencil(&qa)?;
         let mut pairs = Vec::with_capacity(4);
-        for &xc in &xs {
+        for xc in hidden_roots(&m)? {
             let mut mx = m[0] + m[1] * xc + m[2] * (xc * xc);
             // The null space: every pivot near zero (several where solutions share
             // the hidden angle, as in the FANUC CRX).
@@ -526,21 +362,7 @@ impl General {
                     from_half(xd, OFFSETS[1]),
                     from_half(xe, OFFSETS[2]),
                 );
-                // Y by least squares: R Y = (Q^T A(q_c) X)[..8].
-                let basis = |t: f64| [1.0, t.cos(), t.sin()];
-                let (bc, bd, be) = (basis(tc), basis(td), basis(te));
-                let mut x = SVector::<f64, 9>::zeros();
-                for d in 0..3 {
-                    for e in 0..3 {
-                        x[d * 3 + e] = bd[d] * be[e];
-                    }
-                }
-                let ax = qa[0] * x * bc[0] + qa[1] * x * bc[1] + qa[2] * x * bc[2];
-                let rhs8: SVector<f64, 8> = ax.fixed_rows::<8>(0).into_owned();
-                let y = r8.solve_upper_triangular(&rhs8).ok_or(Degenerate)?;
-                // Y index (a, b) -> 3 a + b - 1: (1, 0) cos a, (2, 0) sin a, (0, 1) cos b, (0, 2) sin b.
-                let ta = y[5].atan2(y[2]);
-                let tb = y[1].atan2(y[0]);
+                let (ta, tb) = prefix_angles(&r8, &qa, tc, td, te)?;
                 let mut q = [0.0; 6];
                 q[index(ka)] = ta;
                 q[index(kb)] = tb;
@@ -572,6 +394,247 @@ impl General {
 
 /// Gaussian elimination of `a` in place with full pivoting: `a` becomes upper
 /// triangular in the permuted order; returns the column order and the numerical rank
+
+/// The product of `links`, joint k at its angle in `angles` (0 otherwise).
+fn product(links: &[Link], angles: &[(usize, f64)]) -> Frame {
+    let mut f = Frame::IDENTITY;
+    for (k, l) in links.iter().enumerate() {
+        let a = angles
+            .iter()
+            .find(|(i, _)| *i == k)
+            .map_or(0.0, |(_, v)| *v);
+        f = f.compose(&l.at(a));
+    }
+    f
+}
+
+/// The right side: the 14 quantities of the free axis carried back through the prefix
+/// inverted, as Fourier coefficients in its two angles (joints `ka`, `kb` of it).
+fn prefix_coefficients(
+    prefix: &[Link],
+    (ka, kb): (usize, usize),
+    of: &Vector3<f64>,
+    hf: &Vector3<f64>,
+) -> [[[f64; 3]; 3]; 14] {
+    let w = dft3();
+    let mut rhs = [[[0.0; 3]; 3]; 14];
+    for (ia, ta) in SAMPLE.iter().enumerate() {
+        for (ib, tb) in SAMPLE.iter().enumerate() {
+            let inv = product(prefix, &[(ka, *ta), (kb, *tb)]).inverse();
+            let q = quantities(&inv.point(of), &(inv.rot * hf));
+            for (r, v) in rhs.iter_mut().zip(q) {
+                for (x, wa) in w.iter().enumerate() {
+                    for (y, wb) in w.iter().enumerate() {
+                        r[x][y] += wa[ia] * wb[ib] * v;
+                    }
+                }
+            }
+        }
+    }
+    rhs
+}
+
+/// The left side: the 14 quantities of the free axis carried through the suffix, as
+/// Fourier coefficients in its three angles (joints `kc`, `kd`, `ke` of it).
+fn suffix_coefficients(
+    suffix: &[Link],
+    (kc, kd, ke): (usize, usize, usize),
+    of: &Vector3<f64>,
+    hf: &Vector3<f64>,
+) -> [[[[f64; 3]; 3]; 3]; 14] {
+    let w = dft3();
+    let mut lhs = [[[[0.0; 3]; 3]; 3]; 14];
+    for (ic, tc) in SAMPLE.iter().enumerate() {
+        for (id, td) in SAMPLE.iter().enumerate() {
+            for (ie, te) in SAMPLE.iter().enumerate() {
+                let f = product(suffix, &[(kc, *tc), (kd, *td), (ke, *te)]);
+                let q = quantities(&f.point(of), &(f.rot * hf));
+                for (l, v) in lhs.iter_mut().zip(q) {
+                    for (x, wc) in w.iter().enumerate() {
+                        for (y, wd) in w.iter().enumerate() {
+                            let wcd = wc[ic] * wd[id] * v;
+                            for (z, we) in w.iter().enumerate() {
+                                l[x][y][z] += wcd * we[ie];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    lhs
+}
+
+/// Reorder the left side's angles so that the hidden one (`hide`: 0, 1 or 2 of the
+/// suffix's three) comes first.
+fn hide_first(lhs: &mut [[[[f64; 3]; 3]; 3]; 14], hide: usize) {
+    if hide == 0 {
+        return;
+    }
+    let old = *lhs;
+    for (l, o) in lhs.iter_mut().zip(&old) {
+        for x in 0..3 {
+            for y in 0..3 {
+                for z in 0..3 {
+                    l[x][y][z] = match hide {
+                        1 => o[y][x][z],
+                        _ => o[y][z][x],
+                    };
+                }
+            }
+        }
+    }
+}
+
+/// `A(q_c) X = B Y` with the right side's constant moved left: B's QR decomposition
+/// (refused when B is rank-deficient), its R's leading 8 x 8 block and Q^T A_c for the
+/// three Fourier terms of q_c (rows past the eighth are free of Y).
+#[allow(clippy::type_complexity)]
+fn eliminate_prefix(
+    rhs: &[[[f64; 3]; 3]; 14],
+    lhs: &[[[[f64; 3]; 3]; 3]; 14],
+) -> Result<(SMatrix<f64, 8, 8>, [SMatrix<f64, 14, 9>; 3]), Degenerate> {
+    let mut b = SMatrix::<f64, 14, 8>::zeros();
+    let mut a = [SMatrix::<f64, 14, 9>::zeros(); 3];
+    for k in 0..14 {
+        for y in 1..9 {
+            b[(k, y - 1)] = rhs[k][y / 3][y % 3];
+        }
+        for (c, ac) in a.iter_mut().enumerate() {
+            for x in 0..9 {
+                ac[(k, x)] = lhs[k][c][x / 3][x % 3];
+            }
+        }
+        a[0][(k, 0)] -= rhs[k][0][0];
+    }
+    let qr = b.qr();
+    let r = qr.r();
+    let rdiag: Vec<f64> = (0..8).map(|i| r[(i, i)].abs()).collect();
+    let rmax = rdiag.iter().cloned().fold(0.0, f64::max);
+    let rmin = rdiag.iter().cloned().fold(f64::INFINITY, f64::min);
+    if !(rmin > 1e-7 * rmax) {
+        return Err(Degenerate);
+    }
+    // Sigma_c = the rows of Q^T A_c past the eighth.
+    let mut qa = a;
+    for m in qa.iter_mut() {
+        qr.q_tr_mul(m);
+    }
+    Ok((r.fixed_view::<8, 8>(0, 0).into_owned(), qa))
+}
+
+/// The 12 x 12 matrix polynomial M(x_c) = M0 + x_c M1 + x_c^2 M2 of the six equations
+/// free of Y, in half-angle tangents, rows repeated once times x_d.
+fn pencil(qa: &[SMatrix<f64, 14, 9>; 3]) -> Result<[SMatrix<f64, 12, 12>; 3], Degenerate> {
+    // Polynomial coefficients poly[i][dc][dd][de] of the six equations.
+    let mut poly = [[[[0.0; 3]; 3]; 3]; 6];
+    for (i, p) in poly.iter_mut().enumerate() {
+        // Along e, then d, then c.
+        let mut t = [[[0.0; 3]; 3]; 3]; // [c basis][d basis][e poly]
+        for (c, tc) in t.iter_mut().enumerate() {
+            for (d, td) in tc.iter_mut().enumerate() {
+                let k = [0, 1, 2].map(|e| qa[c][(8 + i, d * 3 + e)]);
+                *td = half_angle(k, OFFSETS[2]);
+            }
+        }
+        let mut u = [[[0.0; 3]; 3]; 3]; // [c basis][d poly][e poly]
+        for c in 0..3 {
+            for e in 0..3 {
+                let k = [0, 1, 2].map(|d| t[c][d][e]);
+                let hk = half_angle(k, OFFSETS[1]);
+                for d in 0..3 {
+                    u[c][d][e] = hk[d];
+                }
+            }
+        }
+        for d in 0..3 {
+            for e in 0..3 {
+                let k = [0, 1, 2].map(|c| u[c][d][e]);
+                let hk = half_angle(k, OFFSETS[0]);
+                for c in 0..3 {
+                    p[c][d][e] = hk[c];
+                }
+            }
+        }
+    }
+    // M(x_c): rows = the six equations and x_d times them; columns x_d^i x_e^j.
+    let mut m = [SMatrix::<f64, 12, 12>::zeros(); 3];
+    for (c, mc) in m.iter_mut().enumerate() {
+        for (i, p) in poly.iter().enumerate() {
+            for d in 0..3 {
+                for e in 0..3 {
+                    mc[(i, d * 3 + e)] = p[c][d][e];
+                    mc[(6 + i, (d + 1) * 3 + e)] = p[c][d][e];
+                }
+            }
+        }
+    }
+    let scale = m.iter().map(|x| x.amax()).fold(0.0, f64::max);
+    if !(scale > 0.0) {
+        return Err(Degenerate);
+    }
+    Ok(m)
+}
+
+/// The real roots x_c of det M(x_c), ascending: the real eigenvalues of the 24 x 24
+/// companion matrix. Refused when the pencil is singular everywhere (special geometry;
+/// another cut or hidden joint avoids it) or M2 is ill-conditioned.
+fn hidden_roots(m: &[SMatrix<f64, 12, 12>; 3]) -> Result<Vec<f64>, Degenerate> {
+    // A regular pencil: M(x) has full rank away from its roots.
+    let mut probe = m[0] + m[1] * PROBE + m[2] * (PROBE * PROBE);
+    if eliminate(&mut probe, 1e-10).1 < 12 {
+        return Err(Degenerate);
+    }
+    let lu = m[2].lu();
+    let (Some(x0), Some(x1)) = (lu.solve(&m[0]), lu.solve(&m[1])) else {
+        return Err(Degenerate);
+    };
+    if x0.amax() * 1e-12 > 1.0 || x1.amax() * 1e-12 > 1.0 {
+        return Err(Degenerate);
+    }
+    let mut comp = SMatrix::<f64, 24, 24>::zeros();
+    for i in 0..12 {
+        comp[(i, 12 + i)] = 1.0;
+        for j in 0..12 {
+            comp[(12 + i, j)] = -x0[(i, j)];
+            comp[(12 + i, 12 + j)] = -x1[(i, j)];
+        }
+    }
+    let schur = nalgebra::linalg::Schur::try_new(comp, 1e-14, 10_000).ok_or(Degenerate)?;
+    let eig = schur.complex_eigenvalues();
+    let mut xs: Vec<f64> = eig
+        .iter()
+        .filter(|z| z.im.abs() <= 1e-5 * (1.0 + z.re.abs()))
+        .map(|z| z.re)
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    Ok(xs)
+}
+
+/// The prefix's two angles (q_a, q_b) from the other three: Y by least squares,
+/// R Y = (Q^T A(q_c) X)[..8].
+fn prefix_angles(
+    r8: &SMatrix<f64, 8, 8>,
+    qa: &[SMatrix<f64, 14, 9>; 3],
+    tc: f64,
+    td: f64,
+    te: f64,
+) -> Result<(f64, f64), Degenerate> {
+    let basis = |t: f64| [1.0, t.cos(), t.sin()];
+    let (bc, bd, be) = (basis(tc), basis(td), basis(te));
+    let mut x = SVector::<f64, 9>::zeros();
+    for d in 0..3 {
+        for e in 0..3 {
+            x[d * 3 + e] = bd[d] * be[e];
+        }
+    }
+    let ax = qa[0] * x * bc[0] + qa[1] * x * bc[1] + qa[2] * x * bc[2];
+    let rhs8: SVector<f64, 8> = ax.fixed_rows::<8>(0).into_owned();
+    let y = r8.solve_upper_triangular(&rhs8).ok_or(Degenerate)?;
+    // Y index (a, b) -> 3 a + b - 1: (1, 0) cos a, (2, 0) sin a, (0, 1) cos b, (0, 2) sin b.
+    Ok((y[5].atan2(y[2]), y[1].atan2(y[0])))
+}
+
 /// (the pivots above `tol` times the largest entry).
 fn eliminate(a: &mut SMatrix<f64, 12, 12>, tol: f64) -> ([usize; 12], usize) {
     let mut cols: [usize; 12] = std::array::from_fn(|i| i);

@@ -1,4 +1,4 @@
-//! Stage 3c: inverse kinematics. Damped Newton (Levenberg-Marquardt) within joint
+//! Inverse kinematics. Damped Newton (Levenberg-Marquardt) within joint
 //! limits, from one start or many, on the task layer ([`crate::task`]): the [`Goal`]
 //! says which tool coordinates to reach, its residual is unit-free (position / L,
 //! rotation vector in rad). A solve has converged when the position error is at most `tolerance` metres and the
@@ -245,7 +245,7 @@ pub fn solve(
 pub fn solve_all(
     robot: &Robot,
     goal: &Goal,
-    seeds: &[Vec<f64>],
+    seeds: &[&[f64]],
     opts: &IkOptions,
     distinct: f64,
     s: &mut IkScratch,
@@ -257,7 +257,7 @@ pub fn solve_all(
     let mut last_new: usize = 0;
     for k in 0..total {
         if k < seeds.len() {
-            q0.copy_from_slice(&seeds[k]);
+            q0.copy_from_slice(seeds[k]);
         } else {
             let random = k - seeds.len();
             if opts
@@ -371,8 +371,9 @@ pub fn into_limits(a: f64, lower: f64, upper: f64, near: f64) -> Option<f64> {
     Some((a + TAU * k).clamp(lower, upper))
 }
 
-/// The best of several starts: the first that converges, else the one with the smallest
-/// residual. Stops at the first success.
+/// The best of several starts: `seeds`, then `opts.starts` random ones drawn from `rng`
+/// (whose state moves on, so that successive calls draw new starts): the first that
+/// converges, else the one with the smallest residual. Stops at the first success.
 pub fn solve_first(
     robot: &Robot,
     goal: &Goal,

@@ -1,4 +1,4 @@
-//! Stage 3: kinematics. Joint frames and the tool pose ([`mod@forward`]), the geometric
+//! Kinematics. Joint frames and the tool pose ([`mod@forward`]), the geometric
 //! Jacobian and drift acceleration ([`mod@jacobian`]), the per-robot [`Data`] one forward
 //! pass fills for everyone downstream, a one-sided Jacobi SVD ([`svd`]) and the
 //! singularity measures of a decomposition ([`measures`]).

@@ -27,41 +27,10 @@
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
+use super::description::{Description, JointDesc};
 use super::error::ModelError;
 use super::validate::assemble;
-use super::{JointKind, Limits, RigidBody, Robot, Space, Task};
-
-/// One joint and the link it carries, as described (before validation). Frames as in
-/// [`super::Joint`]: `placement` is the joint frame in the previous joint frame (the base
-/// frame for the first) at q = 0; the joint turns about or slides along `axis` (joint
-/// frame, any non-zero length); `body` is the link's mass properties in the joint frame
-/// (None: massless). Units: m, rad, kg.
-#[derive(Debug, Clone, PartialEq)]
-pub struct JointDesc {
-    pub name: String,
-    pub kind: JointKind,
-    pub placement: Isometry3<f64>,
-    pub axis: Vector3<f64>,
-    pub limits: Limits,
-    /// Capsule radius of the link from this joint to the next one (or the tool), m.
-    pub radius: f64,
-    pub body: Option<RigidBody>,
-}
-
-impl JointDesc {
-    /// A joint of `kind` without limits, radius or mass.
-    pub fn new(name: &str, kind: JointKind, placement: Isometry3<f64>, axis: Vector3<f64>) -> Self {
-        Self {
-            name: name.to_string(),
-            kind,
-            placement,
-            axis,
-            limits: Limits::UNLIMITED,
-            radius: 0.0,
-            body: None,
-        }
-    }
-}
+use super::{JointKind, RigidBody, Robot, Space, Task};
 
 /// Builds a [`Robot`] joint by joint; [`RobotBuilder::build`] validates everything.
 ///
@@ -69,15 +38,20 @@ impl JointDesc {
 /// 0-based; an index past the last joint is ignored.
 #[derive(Debug, Clone)]
 pub struct RobotBuilder {
-    pub(super) name: String,
-    pub(super) space: Space,
-    pub(super) joints: Vec<JointDesc>,
-    pub(super) tool: Isometry3<f64>,
-    pub(super) home: Option<Vec<f64>>,
-    pub(super) task: Task,
-    pub(super) gravity: Option<Vector3<f64>>,
-    pub(super) characteristic_length: Option<f64>,
-    pub(super) notes: Vec<String>,
+    d: Description,
+}
+
+impl std::ops::Deref for RobotBuilder {
+    type Target = Description;
+    fn deref(&self) -> &Description {
+        &self.d
+    }
+}
+
+impl std::ops::DerefMut for RobotBuilder {
+    fn deref_mut(&mut self) -> &mut Description {
+        &mut self.d
+    }
 }
 
 impl RobotBuilder {
@@ -85,15 +59,17 @@ impl RobotBuilder {
     /// planar arm and -9.81 m/s^2 along base z for a spatial one).
     pub fn new(name: &str, space: Space) -> Self {
         Self {
-            name: name.to_string(),
-            space,
-            joints: Vec::new(),
-            tool: Isometry3::identity(),
-            home: None,
-            task: Task::Position,
-            gravity: None,
-            characteristic_length: None,
-            notes: Vec::new(),
+            d: Description {
+                name: name.to_string(),
+                space,
+                joints: Vec::new(),
+                tool: Isometry3::identity(),
+                home: None,
+                task: Task::Position,
+                gravity: None,
+                characteristic_length: None,
+                notes: Vec::new(),
+            },
         }
     }
 
@@ -154,16 +130,6 @@ impl RobotBuilder {
         self.joint(JointDesc::new(name, JointKind::Prismatic, placement, axis))
     }
 
-    /// The joints described so far.
-    pub fn joints(&self) -> &[JointDesc] {
-        &self.joints
-    }
-
-    /// The joints described so far, to edit in place.
-    pub fn joints_mut(&mut self) -> &mut [JointDesc] {
-        &mut self.joints
-    }
-
     fn edit(mut self, joint: usize, f: impl FnOnce(&mut JointDesc)) -> Self {
         if let Some(j) = self.joints.get_mut(joint) {
             f(j);
@@ -209,11 +175,6 @@ impl RobotBuilder {
         self
     }
 
-    /// The tool frame described so far.
-    pub fn tool_frame(&self) -> &Isometry3<f64> {
-        &self.tool
-    }
-
     /// Home configuration (rad, m); default: zero clamped into the limits.
     pub fn home(mut self, q: &[f64]) -> Self {
         self.home = Some(q.to_vec());
@@ -243,31 +204,9 @@ impl RobotBuilder {
         self
     }
 
-    /// The sum of the described link segments and bounded prismatic strokes, m (what
-    /// the characteristic length defaults to).
-    pub fn described_length(&self) -> f64 {
-        let n = self.joints.len();
-        (0..n)
-            .map(|i| {
-                let seg = if i + 1 < n {
-                    self.joints[i + 1].placement.translation.vector.norm()
-                } else {
-                    self.tool.translation.vector.norm()
-                };
-                let j = &self.joints[i];
-                let stroke = if j.kind == JointKind::Prismatic && j.limits.is_bounded() {
-                    j.limits.lower.abs().max(j.limits.upper.abs())
-                } else {
-                    0.0
-                };
-                seg + stroke
-            })
-            .sum()
-    }
-
     /// Validate and build.
     pub fn build(self) -> Result<Robot, ModelError> {
-        assemble(self)
+        assemble(self.d)
     }
 }
 

@@ -1,4 +1,4 @@
-//! Stage 2: the validated model. A [`Robot`] is a serial [`Chain`] of revolute and
+//! The validated model. A [`Robot`] is a serial [`Chain`] of revolute and
 //! prismatic joints with limits, link capsules and mass properties, plus the task it is
 //! asked to do. Once built, every value has been checked: axes are unit vectors, limits
 //! are ordered, inertias are physical, the home configuration is within limits.
@@ -9,6 +9,7 @@
 //! [`Chain::aligned`]). Units: SI, radians.
 
 mod builder;
+mod description;
 pub mod dh;
 mod error;
 pub mod frame;
@@ -16,7 +17,8 @@ pub mod joint_space;
 pub mod range;
 mod validate;
 
-pub use builder::{JointDesc, RobotBuilder};
+pub use builder::RobotBuilder;
+pub use description::{Description, JointDesc};
 pub use error::{ModelError, Part};
 pub use frame::Frame;
 

@@ -1,15 +1,15 @@
 //! The one place every value of a robot description is judged: [`assemble`] turns a
-//! [`RobotBuilder`]'s description into a [`Robot`] or says which rule it breaks.
+//! [`Description`] into a [`Robot`] or says which rule it breaks.
 
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Unit, Vector3};
 
-use super::builder::{JointDesc, RobotBuilder};
+use super::description::{Description, JointDesc};
 use super::error::{ModelError, Part};
 use super::range::{self, RangeError};
 use super::{Chain, Joint, JointKind, Limits, MAX_JOINTS, RigidBody, Robot, Space, Task};
 
 /// Validate the description and make the robot.
-pub(crate) fn assemble(b: RobotBuilder) -> Result<Robot, ModelError> {
+pub(crate) fn assemble(b: Description) -> Result<Robot, ModelError> {
     if b.joints.is_empty() {
         return Err(ModelError::NoJoints);
     }

@@ -1,4 +1,4 @@
-//! Stage 5c: globally optimal redundancy resolution (seed sections 3.2, 4.2, 4.3): the
+//! Globally optimal redundancy resolution (seed sections 3.2, 4.2, 4.3): the
 //! joint motion along a task path that minimises the integral of |qdot|^2, as boundary
 //! value problems solved by shooting over the initial value problems of [`ode`], every
 //! root enumerated and refined, checked against a direct transcription
@@ -25,7 +25,7 @@ pub mod shooting;
 mod solve;
 pub mod transcription;
 
-pub use ode::{Formulation, Kinematics, Motion};
+pub use ode::{Formulation, Motion, PlanOde};
 pub use solve::solve;
 
 /// Which boundary value problem.

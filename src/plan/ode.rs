@@ -78,11 +78,11 @@ pub struct Motion {
 }
 
 /// A joint-velocity field w(t, q) evaluated on the kinematics.
-type VelocityField<'f, 'a> = dyn FnMut(&mut Kinematics<'a>, f64, &[f64], &mut [f64]) + 'f;
+type VelocityField<'f, 'a> = dyn FnMut(&mut PlanOde<'a>, f64, &[f64], &mut [f64]) + 'f;
 
 /// The kinematics every formulation evaluates, for one robot and path.
 #[derive(Clone)]
-pub struct Kinematics<'a> {
+pub struct PlanOde<'a> {
     pub robot: &'a Robot,
     pub path: &'a TaskPath,
     pub task: TaskScratch,
@@ -102,7 +102,7 @@ pub struct Kinematics<'a> {
     qh: Vec<f64>,
 }
 
-impl<'a> Kinematics<'a> {
+impl<'a> PlanOde<'a> {
     pub fn new(robot: &'a Robot, path: &'a TaskPath) -> Result<Self, PlanError> {
         let goal = goal_at(robot, path, 0.0).0;
         let n = robot.dof();
@@ -445,7 +445,7 @@ pub fn goal_at(robot: &Robot, path: &TaskPath, t: f64) -> (Goal, PathSample) {
 }
 
 /// The minimum-norm joint velocity J^+ xdot at (t, q) (no feedback).
-pub fn pinv_velocity(k: &mut Kinematics, t: f64, q: &[f64], out: &mut [f64]) {
+pub fn pinv_velocity(k: &mut PlanOde, t: f64, q: &[f64], out: &mut [f64]) {
     let gain = k.k;
     k.k = 0.0;
     let (goal, _) = k.linearise(t, q);
@@ -464,7 +464,7 @@ pub fn pinv_velocity(k: &mut Kinematics, t: f64, q: &[f64], out: &mut [f64]) {
 /// Integrate a formulation from (q0, qdot0) over the path's duration. `record` keeps
 /// every accepted step.
 pub fn ibvp(
-    k: &mut Kinematics,
+    k: &mut PlanOde,
     form: Formulation,
     q0: &[f64],
     qdot0: &[f64],
@@ -549,7 +549,7 @@ pub fn ibvp(
 }
 
 /// The null basis at (t, q) continued from the anchored E (n x r).
-pub fn basis_at(k: &mut Kinematics, t: f64, q: &[f64]) -> DMatrix<f64> {
+pub fn basis_at(k: &mut PlanOde, t: f64, q: &[f64]) -> DMatrix<f64> {
     let (goal, _) = goal_at(k.robot, k.path, t);
     k.task.linearise(k.robot, &goal, q);
     k.update_basis();
@@ -559,7 +559,7 @@ pub fn basis_at(k: &mut Kinematics, t: f64, q: &[f64]) -> DMatrix<f64> {
 /// The pseudo-inverse motion qdot = J^+ (xdot + K e) from q0 over `cycles` cycles (the
 /// last cycle recorded); the cost of each cycle.
 pub fn pinv_motion(
-    k: &mut Kinematics,
+    k: &mut PlanOde,
     q0: &[f64],
     cycles: usize,
     settle: f64,

@@ -9,7 +9,7 @@
 
 use nalgebra::DMatrix;
 
-use super::ode::{Formulation, Kinematics, Motion, goal_at, ibvp, pinv_velocity};
+use super::ode::{Formulation, Motion, PlanOde, goal_at, ibvp, pinv_velocity};
 use super::{LandscapePoint, PlanError, Solution};
 use crate::dynamics::integrate::{Control, Integrator, OdeScratch, integrate};
 use crate::model::Robot;
@@ -22,14 +22,14 @@ use rayon::prelude::*;
 /// The self-motion components at the path's start, and postures along them by arc
 /// length.
 #[derive(Clone)]
-struct Postures {
+struct StartPostures {
     curves: Vec<Trace>,
     goal: Goal,
     task: TaskScratch,
     ode: OdeScratch,
 }
 
-impl Postures {
+impl StartPostures {
     fn new(robot: &Robot, path: &TaskPath, q0: &[f64]) -> Result<Self, PlanError> {
         let (goal, _) = goal_at(robot, path, 0.0);
         let mut s = SearchScratch::new(robot, &goal);
@@ -122,7 +122,7 @@ fn norm(v: &[f64]) -> f64 {
 }
 
 /// qdot(0) = J^+ xdot(0) + N alpha0 at q0 (N anchored at q0).
-fn start_velocity(k: &mut Kinematics, q0: &[f64], alpha0: &[f64]) -> Vec<f64> {
+fn start_velocity(k: &mut PlanOde, q0: &[f64], alpha0: &[f64]) -> Vec<f64> {
     let n = q0.len();
     let mut qd = vec![0.0; n];
     pinv_velocity(k, 0.0, q0, &mut qd);
@@ -217,7 +217,7 @@ fn polish(
 }
 
 pub(super) struct Shooter<'a, 'b> {
-    pub(super) k: &'b mut Kinematics<'a>,
+    pub(super) k: &'b mut PlanOde<'a>,
     pub(super) form: Formulation,
     pub(super) evaluations: usize,
     /// The scan's integrator (looser) and the refinement's.
@@ -307,7 +307,7 @@ pub(super) fn over_postures(
     if r != 1 {
         return Err(PlanError::NotRedundantByOne(r as isize));
     }
-    let mut postures = Postures::new(robot, path, q_start)?;
+    let mut postures = StartPostures::new(robot, path, q_start)?;
     let mut jobs = Vec::new();
     for c in 0..postures.curves.len() {
         let (len, closed) = (postures.curves[c].length, postures.curves[c].closed());
@@ -465,7 +465,7 @@ pub(super) fn over_alpha(
 fn periodic_roots(
     robot: &Robot,
     sh: &mut Shooter,
-    postures: &mut Postures,
+    postures: &mut StartPostures,
     c: usize,
     phis: &[f64],
     range: f64,
@@ -478,7 +478,7 @@ fn periodic_roots(
                     alpha: f64,
                     coarse: bool,
                     sh: &mut Shooter,
-                    postures: &mut Postures|
+                    postures: &mut StartPostures|
      -> Option<([f64; 2], f64, Vec<f64>, f64)> {
         let q0 = postures.at(robot, c, phi)?;
         let m = if coarse {
@@ -498,7 +498,7 @@ fn periodic_roots(
                   coarse: bool,
                   tol: f64,
                   sh: &mut Shooter,
-                  postures: &mut Postures|
+                  postures: &mut StartPostures|
      -> Option<(f64, f64)> {
         let (mut r, ..) = residual(phi, alpha, coarse, sh, postures)?;
         let scale = if coarse { 1e-5 } else { 1e-7 };
@@ -506,7 +506,7 @@ fn periodic_roots(
                   alpha: f64,
                   r: [f64; 2],
                   sh: &mut Shooter,
-                  postures: &mut Postures|
+                  postures: &mut StartPostures|
          -> Option<DMatrix<f64>> {
             let (hp, ha) = (scale * len.max(1.0), scale * (1.0 + alpha.abs()));
             let rp = residual(phi + hp, alpha, coarse, sh, postures)?.0;
@@ -664,7 +664,7 @@ fn periodic_roots(
 fn natural_component(
     robot: &Robot,
     sh: &mut Shooter,
-    postures: &mut Postures,
+    postures: &mut StartPostures,
     c: usize,
     phis: &[f64],
     len: f64,
@@ -675,7 +675,7 @@ fn natural_component(
     let mut landscape = Vec::new();
     let f = |phi: f64,
              sh: &mut Shooter,
-             postures: &mut Postures,
+             postures: &mut StartPostures,
              coarse: bool|
      -> Option<(f64, f64, Vec<f64>)> {
         let q0 = postures.at(robot, c, phi)?;

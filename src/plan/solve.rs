@@ -2,7 +2,7 @@
 //! the shooting of [`super::shooting`] for the problem asked, and the direct
 //! transcription ([`super::transcription`]) that checks the least-cost solution.
 
-use super::ode::{Formulation, Kinematics, pinv_motion};
+use super::ode::{Formulation, PlanOde, pinv_motion};
 use super::shooting::{self, Shooter};
 use super::transcription;
 use super::{Bvp, End, Plan, PlanError, PlanOptions, Solution};
@@ -35,7 +35,7 @@ pub fn solve(
     q_start: &[f64],
     opts: &PlanOptions,
 ) -> Result<Plan, PlanError> {
-    let mut k = Kinematics::new(robot, path)?;
+    let mut k = PlanOde::new(robot, path)?;
     k.integrator = Integrator::DormandPrince {
         rtol: opts.rtol,
         atol: opts.rtol * 1e-2,

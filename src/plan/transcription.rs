@@ -14,7 +14,7 @@ use argmin::core::{CostFunction, Error, Executor, Gradient};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 
-use super::ode::{Kinematics, Motion, goal_at};
+use super::ode::{Motion, PlanOde, goal_at};
 use super::{Bvp, PlanError};
 use crate::model::Robot;
 use crate::model::joint_space::wrap_if_unlimited;
@@ -126,7 +126,7 @@ impl Gradient for &Problem<'_> {
 
 /// The reference configuration at time t from a recorded motion: linear interpolation,
 /// corrected onto x(t).
-fn reference_at(k: &mut Kinematics, m: &Motion, t: f64, goal: &Goal) -> Vec<f64> {
+fn reference_at(k: &mut PlanOde, m: &Motion, t: f64, goal: &Goal) -> Vec<f64> {
     let i =
         m.t.partition_point(|&s| s <= t)
             .saturating_sub(1)
@@ -148,7 +148,7 @@ fn reference_at(k: &mut Kinematics, m: &Motion, t: f64, goal: &Goal) -> Vec<f64>
 }
 
 fn solve_at(
-    k: &mut Kinematics,
+    k: &mut PlanOde,
     bvp: &Bvp,
     reference: &Motion,
     q_start: &[f64],
@@ -217,7 +217,7 @@ fn solve_at(
 /// The transcription's optimal cost, extrapolated from `nodes` and 2 `nodes`, starting
 /// from `reference` (a recorded motion from `q_start`).
 pub fn solve(
-    k: &mut Kinematics,
+    k: &mut PlanOde,
     bvp: &Bvp,
     reference: &Motion,
     q_start: &[f64],

@@ -69,7 +69,7 @@ pub struct DynSample {
 }
 
 /// The scratch behind [`KinSample`] and [`DynSample`], reused from sample to sample.
-pub struct Kinematics<'a> {
+pub struct PerSample<'a> {
     robot: &'a Robot,
     goal: Goal,
     task: TaskScratch,
@@ -80,7 +80,7 @@ pub struct Kinematics<'a> {
     crba: CrbaScratch,
 }
 
-impl<'a> Kinematics<'a> {
+impl<'a> PerSample<'a> {
     pub fn new(robot: &'a Robot) -> Self {
         // The task's rows at whatever point the sample reaches: only the Jacobian is used.
         let goal = Goal::for_task(robot, Vector3::zeros(), None);

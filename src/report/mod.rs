@@ -28,7 +28,7 @@ pub use eval::{EvalReport, GridReport, SceneRef, unit as eval_unit};
 pub use ik::{
     ComponentReport, GoalReport, IkReport, SearchSummary, SelfMotionReport, SolutionReport,
 };
-pub use kin::{DynSample, KinSample, Kinematics, TaskMeasures};
+pub use kin::{DynSample, KinSample, PerSample, TaskMeasures};
 pub use plan::PlanReport;
 pub use torque::{SweepReport, SweepRow, TorqueReport};
 pub use track::TrackReport;

@@ -11,7 +11,7 @@ use crate::model::{JointKind, Robot, Space};
 use crate::plan::Plan;
 use crate::resolve::track::TrackResult;
 use crate::task::path::TaskPath;
-use crate::torque::{Method, Status, SweepRow, TorqueResult};
+use crate::torque::{SweepRow, TorqueMethod, TorqueResult, TorqueStatus};
 
 /// Distinct colours for series (joint 1, 2, ...).
 const PALETTE: [RGBColor; 8] = [
@@ -458,7 +458,7 @@ pub fn plan_plots(robot: &Robot, scene: &Scene, path: &str, p: &Plan) -> Result<
 pub fn sweep_plot(
     robot: &Robot,
     rows: &[SweepRow],
-    methods: &[Method],
+    methods: &[TorqueMethod],
 ) -> Result<Files, PlotError> {
     {
         let series: Vec<(String, Vec<(f64, f64)>)> = methods
@@ -468,7 +468,9 @@ pub fn sweep_plot(
                     .iter()
                     .filter(|row| row.method == *m)
                     .filter_map(|row| match &row.result {
-                        Ok(r) if r.status == Status::Ok => Some((row.length, r.int_tau2.log10())),
+                        Ok(r) if r.status == TorqueStatus::Ok => {
+                            Some((row.length, r.int_tau2.log10()))
+                        }
                         _ => None,
                     })
                     .collect();

@@ -1,4 +1,4 @@
-//! Stage 5b: local redundancy resolution (seed sections 3.1 and 4.1). Each method maps
+//! Local redundancy resolution (seed sections 3.1 and 4.1). Each method maps
 //! a task velocity to a joint velocity at one instant, on the task layer's unit-free
 //! task Jacobian J (linear rows divided by L); [`track`] integrates one along a task
 //! path with closed-loop correction of the task error.

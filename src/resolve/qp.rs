@@ -20,50 +20,14 @@
 // Small dense kernels: joint and row indices read clearer than iterator chains.
 #![allow(clippy::needless_range_loop)]
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
-
 use super::{ResolveError, Resolver, StepInfo, Weights};
 use crate::collision::{clearance, clearance_gradient};
 use crate::dynamics::inertia_matrix;
-
-/// A CSC matrix of a fixed pattern: `pattern(c)` lists the rows stored in column c
-/// (zeros included), so that later values can overwrite them in place.
-fn csc(
-    rows: usize,
-    cols: usize,
-    pattern: impl Fn(usize) -> Vec<usize>,
-    at: impl Fn(usize, usize) -> f64,
-) -> CscMatrix<f64> {
-    let mut colptr = Vec::with_capacity(cols + 1);
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    colptr.push(0);
-    for c in 0..cols {
-        for r in pattern(c) {
-            rowval.push(r);
-            nzval.push(at(r, c));
-        }
-        colptr.push(rowval.len());
-    }
-    CscMatrix::new(rows, cols, colptr, rowval, nzval)
-}
+use crate::qp::{Pattern, Qp};
 
 /// The solver, set up once per resolver with the problem's fixed pattern, then updated
-/// in place each step (clarabel keeps its symbolic factorisation).
-pub struct QpState {
-    solver: DefaultSolver<f64>,
-    p: Vec<f64>,
-    q: Vec<f64>,
-    a: Vec<f64>,
-    b: Vec<f64>,
-}
-
-impl std::fmt::Debug for QpState {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("QpState").finish_non_exhaustive()
-    }
-}
+/// in place each step.
+pub type QpState = Qp;
 
 /// The velocity bounds of joint i at q for a control step dt.
 pub fn bounds(r: &Resolver, q: &[f64], dt: f64, i: usize) -> (f64, f64) {
@@ -141,60 +105,18 @@ pub(super) fn step(
         b[n + i] = -lo[i];
     }
     b[2 * n] = damper_bound;
-    let p_pattern = |c: usize| (0..=c).collect::<Vec<usize>>();
-    let a_pattern = |c: usize| vec![c, n + c, 2 * n];
-    if let Some(state) = r.qp.as_mut() {
-        let mut k = 0;
-        for c in 0..n {
-            for i in p_pattern(c) {
-                state.p[k] = p_at(i, c);
-                k += 1;
-            }
+    let p_pattern = Pattern::from_columns(n, n, |c| (0..=c).collect());
+    let a_pattern = Pattern::from_columns(rows, n, |c| vec![c, n + c, 2 * n]);
+    let (pv, av) = (p_pattern.values(p_at), a_pattern.values(a_at));
+    let qp_error = |e: crate::qp::QpError| ResolveError::Qp(e.to_string());
+    match r.qp.as_mut() {
+        Some(state) => state.update(&pv, &qlin, &av, &b).map_err(qp_error)?,
+        None => {
+            r.qp = Some(Qp::new(&p_pattern, &pv, &qlin, &a_pattern, &av, &b).map_err(qp_error)?)
         }
-        let mut k = 0;
-        for c in 0..n {
-            for row in a_pattern(c) {
-                state.a[k] = a_at(row, c);
-                k += 1;
-            }
-        }
-        state.q.copy_from_slice(&qlin);
-        state.b.copy_from_slice(&b);
-        let update = |e: clarabel::solver::DataUpdateError| ResolveError::Qp(format!("{e:?}"));
-        state.solver.update_P(&state.p).map_err(update)?;
-        state.solver.update_q(&state.q).map_err(update)?;
-        state.solver.update_A(&state.a).map_err(update)?;
-        state.solver.update_b(&state.b).map_err(update)?;
-    } else {
-        let p = csc(n, n, p_pattern, p_at);
-        let a = csc(rows, n, a_pattern, a_at);
-        let cones = [NonnegativeConeT(rows)];
-        let settings = DefaultSettings {
-            verbose: false,
-            max_iter: 100,
-            presolve_enable: false,
-            input_sparse_dropzeros: false,
-            max_threads: 1,
-            iterative_refinement_enable: false,
-            ..DefaultSettings::default()
-        };
-        let solver = DefaultSolver::new(&p, &qlin, &a, &b, &cones, settings)
-            .map_err(|e| ResolveError::Qp(format!("{e:?}")))?;
-        r.qp = Some(QpState {
-            solver,
-            p: p.nzval.clone(),
-            q: qlin.clone(),
-            a: a.nzval.clone(),
-            b: b.clone(),
-        });
     }
     let state = r.qp.as_mut().expect("set up");
-    state.solver.solve();
-    match state.solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        other => return Err(ResolveError::Qp(format!("{other:?}"))),
-    }
-    let x = &state.solver.solution.x;
+    let x = state.solve().map_err(qp_error)?;
     for i in 0..n {
         // The solver meets the bounds to its tolerance: project onto them exactly.
         qdot[i] = x[i].clamp(lo[i], hi[i]);

@@ -179,7 +179,7 @@ pub enum TrackError {
     #[error("the start configuration has {found} values, the arm has {expected} joints")]
     StartLength { expected: usize, found: usize },
     #[error(
-        "{steps:.3e} steps of {step} s over the {duration:.6} s motion; at most {MAX_FIXED_STEPS:e} (raise the step)"
+        "{steps:.3e} steps over the {duration:.6} s motion; at most {MAX_FIXED_STEPS:e} (raise the step of {step} s)"
     )]
     TooManySteps {
         steps: f64,

@@ -1,4 +1,4 @@
-//! Stage 5: self-motion. For a task point x the self-motion set is every configuration
+//! Self-motion. For a task point x the self-motion set is every configuration
 //! within limits with f(q) = x (SPEC "Self-motion"). With r = 1 it is a union of closed
 //! curves, or arcs cut by joint limits: [`find_components`] finds them by multi-start IK
 //! and traces each by continuation ([`trace`]). With r > 1 it is sampled by random walks

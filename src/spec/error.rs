@@ -67,6 +67,23 @@ pub enum SpecError {
     /// The file is not well-formed, or a value is not of the expected form.
     #[error("{location}: {message}")]
     Invalid { location: Location, message: String },
+    /// A file of another kind than the one expected (a scene given as a design).
+    #[error("{location}: this is {}, not {}", .found.name(), .expected.name())]
+    WrongKind {
+        location: Location,
+        found: super::yaml::FileKind,
+        expected: super::yaml::FileKind,
+    },
+    /// A URDF with several leaf links and no tool link named.
+    #[error(
+        "{location}: the URDF has {} leaf links; name the tool link, one of: {}",
+        .leaves.len(),
+        .leaves.join(", ")
+    )]
+    AmbiguousTip {
+        location: Location,
+        leaves: Vec<String>,
+    },
 }
 
 impl SpecError {
@@ -80,14 +97,24 @@ impl SpecError {
     pub fn location(&self) -> Option<&Location> {
         match self {
             Self::Io { .. } => None,
-            Self::Invalid { location, .. } => Some(location),
+            Self::Invalid { location, .. }
+            | Self::WrongKind { location, .. }
+            | Self::AmbiguousTip { location, .. } => Some(location),
         }
     }
 
+    /// The message without its location.
     pub fn message(&self) -> String {
         match self {
             Self::Io { source, .. } => format!("cannot read: {source}"),
             Self::Invalid { message, .. } => message.clone(),
+            other => {
+                let text = other.to_string();
+                let at = other.location().map(|l| l.to_string()).unwrap_or_default();
+                text.strip_prefix(&format!("{at}: "))
+                    .unwrap_or(&text)
+                    .to_string()
+            }
         }
     }
 }

@@ -370,14 +370,10 @@ fn build_chain(
                 .collect();
             if leaves.len() != 1 {
                 leaves.sort_unstable();
-                return Err(SpecError::invalid(
-                    Location::start(pos.path),
-                    format!(
-                        "the URDF has {} leaf links; choose the tool with --tip (or `tip:`), one of: {}",
-                        leaves.len(),
-                        leaves.join(", ")
-                    ),
-                ));
+                return Err(SpecError::AmbiguousTip {
+                    location: Location::start(pos.path),
+                    leaves: leaves.iter().map(|l| l.to_string()).collect(),
+                });
             }
             leaves[0]
         }

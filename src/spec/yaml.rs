@@ -36,16 +36,6 @@ impl FileKind {
             FileKind::Path => "a path file (a task path)",
         }
     }
-
-    /// Where a file of this kind goes on the command line.
-    pub fn usage(&self) -> &'static str {
-        match self {
-            FileKind::Design => "give it as the DESIGN or ROBOT argument",
-            FileKind::Scene => "give it with --obstacles",
-            FileKind::Study => "run it with `redarm study`",
-            FileKind::Path => "give it with --path",
-        }
-    }
 }
 
 /// A YAML node as far as the scan needs it: numbers with where they are.
@@ -269,15 +259,11 @@ pub fn kind_of(text: &str) -> Option<FileKind> {
 /// Refuse a file of another kind than `expected`, naming what it is and where it goes.
 pub fn expect_kind(path: &Path, text: &str, expected: FileKind) -> Result<(), SpecError> {
     match kind_of(text) {
-        Some(k) if k != expected => Err(SpecError::invalid(
-            Location::start(path),
-            format!(
-                "this is {}, not {}: {}",
-                k.name(),
-                expected.name(),
-                k.usage()
-            ),
-        )),
+        Some(k) if k != expected => Err(SpecError::WrongKind {
+            location: Location::start(path),
+            found: k,
+            expected,
+        }),
         _ => Ok(()),
     }
 }

@@ -1,4 +1,4 @@
-//! Stage 7: design studies. A study varies parameters of a base design ([`space`]),
+//! Design studies. A study varies parameters of a base design ([`space`]),
 //! samples the space ([`sampler`]), evaluates every candidate's figures of merit in the
 //! study's scenes, scores it, and streams one typed [`row::Row`] per design ([`run`]);
 //! `merge` joins the parts of a study run as shards; [`optimise`] searches beyond the
@@ -16,7 +16,7 @@ pub mod sampler;
 pub mod space;
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::collision::Scene;
 use crate::fom::Figure;
@@ -34,16 +34,14 @@ use row::{Column, Header, ObjectiveTerm, ParameterColumn, ParetoAxis, Row, RowId
 pub enum StudyError {
     #[error(transparent)]
     Spec(#[from] crate::spec::SpecError),
+    /// The output directory, a journal or a results file does not fit this run.
     #[error(transparent)]
-    Collision(#[from] crate::collision::CollisionError),
-    /// The output directory or a journal does not fit this run.
-    #[error("{0}")]
-    Run(String),
+    Run(#[from] RunError),
     /// Shards that do not make one whole run.
-    #[error("{0}")]
-    Merge(String),
+    #[error(transparent)]
+    Merge(#[from] MergeError),
     #[error("optimiser: {0}")]
-    Optimiser(String),
+    Optimiser(#[from] OptimiserError),
     #[error("cannot start {threads} threads: {message}")]
     Threads { threads: usize, message: String },
     #[error("{path}: {source}")]
@@ -52,6 +50,91 @@ pub enum StudyError {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// A run directory, journal or results file that does not fit this run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    #[error("{} is in use by another run (process {pid})", .dir.display())]
+    InUse { dir: PathBuf, pid: String },
+    #[error("{}: cannot take the lock", .dir.display())]
+    Lock { dir: PathBuf },
+    #[error("{}:1: no study header line", .path.display())]
+    NoHeader { path: PathBuf },
+    #[error(
+        "{} belongs to another study or shard, or was written by another version of redarm (fingerprint {found}, shard {found_shard}; this run: {expected}, {expected_shard})",
+        .path.display()
+    )]
+    Foreign {
+        path: PathBuf,
+        found: String,
+        found_shard: String,
+        expected: String,
+        expected_shard: String,
+    },
+    #[error("{at}: {why}: the journal is corrupt")]
+    CorruptJournal { at: String, why: String },
+    #[error("{} exists", .journal.display())]
+    Exists { journal: PathBuf },
+    #[error("{} holds the results of another study", .dir.display())]
+    OtherStudy { dir: PathBuf },
+    #[error("design {design} has no row in {}", .journal.display())]
+    MissingRow { design: usize, journal: PathBuf },
+    /// A results or optimum file that cannot be read (`file:line`, and why).
+    #[error("{at}: {why}")]
+    BadFile { at: String, why: String },
+}
+
+/// Shards that do not make one whole run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MergeError {
+    #[error("{} has shards of {a} and of {b} parts: they are not one run", .dir.display())]
+    Mixed { dir: PathBuf, a: usize, b: usize },
+    #[error("{}: no shard-K-of-N directories", .dir.display())]
+    NoShards { dir: PathBuf },
+    #[error("{}: shards {missing:?} of {n} are missing", .dir.display())]
+    Missing {
+        dir: PathBuf,
+        missing: Vec<usize>,
+        n: usize,
+    },
+    #[error("shard {k} of {n} is not finished ({} missing)", .results.display())]
+    Unfinished {
+        k: usize,
+        n: usize,
+        results: PathBuf,
+    },
+    #[error("shard {k} belongs to another study (fingerprint {found} vs {first})")]
+    OtherStudy {
+        k: usize,
+        found: String,
+        first: String,
+    },
+    #[error("shard {k} of {n} holds design {design}, which belongs to shard {belongs}")]
+    WrongShard {
+        k: usize,
+        n: usize,
+        design: usize,
+        belongs: usize,
+    },
+    #[error("design {0} appears twice")]
+    Twice(usize),
+    #[error("design {design} of {designs} is in no shard")]
+    Uncovered { design: usize, designs: usize },
+}
+
+/// Why the optimiser cannot search.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OptimiserError {
+    #[error("it needs a continuous parameter (length or radius)")]
+    NoContinuous,
+    #[error("no feasible sampled design to start from")]
+    NoFeasible,
+    #[error("{0}")]
+    Search(String),
 }
 
 /// Why parameter values do not make a valid design.
@@ -139,7 +222,10 @@ impl Study {
             .map(|p| p.value.clone())
             .collect();
         let points = sampler::points(&desc.file.sampler.value, &params).map_err(|e| {
-            crate::spec::SpecError::invalid(desc.location_of(&desc.file.sampler.referenced), e)
+            crate::spec::SpecError::invalid(
+                desc.location_of(&desc.file.sampler.referenced),
+                e.to_string(),
+            )
         })?;
         let eval = EvalOptions {
             resolution: desc

@@ -26,7 +26,7 @@ use argmin::solver::neldermead::NelderMead;
 
 use super::row::{Row, RowId, Status, Value};
 use super::space;
-use super::{Study, StudyError};
+use super::{OptimiserError, RunError, Study, StudyError};
 use crate::fom::EvalOptions;
 use crate::spec::study::{OptimiserSpec, ParameterSpec};
 
@@ -184,7 +184,12 @@ pub fn read(dir: &std::path::Path) -> Result<Option<Optimum>, StudyError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(source) => return Err(StudyError::Io { path: p, source }),
     };
-    let bad = |what: String| StudyError::Run(format!("{}: {what}", p.display()));
+    let bad = |why: String| {
+        StudyError::from(RunError::BadFile {
+            at: p.display().to_string(),
+            why,
+        })
+    };
     let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
     let row = |k: &str| -> Result<Row, StudyError> {
         serde_json::from_value(doc[k].clone()).map_err(|e| bad(format!("{k}: {e}")))
@@ -208,10 +213,12 @@ pub fn read(dir: &std::path::Path) -> Result<Option<Optimum>, StudyError> {
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty())
         {
-            history.push(
-                serde_json::from_str(line)
-                    .map_err(|e| StudyError::Run(format!("{}:{}: {e}", h.display(), k + 1)))?,
-            );
+            history.push(serde_json::from_str(line).map_err(|e| {
+                StudyError::from(RunError::BadFile {
+                    at: format!("{}:{}", h.display(), k + 1),
+                    why: e.to_string(),
+                })
+            })?);
         }
     }
     Ok(Some(Optimum {
@@ -251,9 +258,7 @@ pub fn optimise(
         .map(|(i, _)| i)
         .collect();
     if continuous.is_empty() {
-        return Err(StudyError::Optimiser(
-            "it needs a continuous parameter (length or radius)".into(),
-        ));
+        return Err(OptimiserError::NoContinuous.into());
     }
     let mut ranked: Vec<&Row> = sampled
         .iter()
@@ -265,9 +270,7 @@ pub fn optimise(
             .then(a.design().cmp(&b.design()))
     });
     let Some(first) = ranked.first() else {
-        return Err(StudyError::Optimiser(
-            "no feasible sampled design to start from".into(),
-        ));
+        return Err(OptimiserError::NoFeasible.into());
     };
     let from_design = first.design().expect("sampled rows have indices");
     let d = continuous.len();
@@ -281,7 +284,7 @@ pub fn optimise(
     let spacing = (1.0 / (study.len().max(1) as f64).powf(1.0 / d as f64)).clamp(0.01, 0.25);
     let penalty = 10.0 * (first.score_or_worst().abs() + 1.0);
     let state = Mutex::new(State::default());
-    let fail = |e: Error| StudyError::Optimiser(e.to_string());
+    let fail = |e: Error| StudyError::from(OptimiserError::Search(e.to_string()));
     let mut spent = 0usize;
     for (k, &leader) in leaders.iter().enumerate() {
         // Half the budget on the best leader, the rest in equal parts.

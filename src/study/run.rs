@@ -23,7 +23,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::row::{Header, Row, Status};
-use super::{Study, StudyError};
+use super::{MergeError, RunError, Study, StudyError};
 
 /// How to run.
 #[derive(Debug, Clone, Default)]
@@ -114,11 +114,11 @@ impl Lock {
                     let pid: Option<u32> = holder.trim().parse().ok();
                     let alive = pid.is_some_and(|p| Path::new(&format!("/proc/{p}")).exists());
                     if alive {
-                        return Err(StudyError::Run(format!(
-                            "{} is in use by another run (process {}): wait for it, or use another --out",
-                            dir.display(),
-                            holder.trim()
-                        )));
+                        return Err(RunError::InUse {
+                            dir: dir.to_path_buf(),
+                            pid: holder.trim().to_string(),
+                        }
+                        .into());
                     }
                     // Left by a run that was killed: take it over.
                     let _ = std::fs::remove_file(&path);
@@ -126,10 +126,10 @@ impl Lock {
                 Err(e) => return Err(io(&path)(e)),
             }
         }
-        Err(StudyError::Run(format!(
-            "{}: cannot take the lock",
-            dir.display()
-        )))
+        Err(RunError::Lock {
+            dir: dir.to_path_buf(),
+        }
+        .into())
     }
 }
 
@@ -163,24 +163,27 @@ fn read_journal(
     let header: Header = lines
         .next()
         .and_then(|l| serde_json::from_str(l).ok())
-        .ok_or_else(|| StudyError::Run(format!("{}:1: no study header line", path.display())))?;
+        .ok_or_else(|| RunError::NoHeader {
+            path: path.to_path_buf(),
+        })?;
     if &header != expected {
-        return Err(StudyError::Run(format!(
-            "{} belongs to another study or shard, or was written by another version of redarm (fingerprint {}, shard {}; this run: {}, {}): pass --force to replace it",
-            path.display(),
-            header.fingerprint,
-            header.shard.as_deref().unwrap_or("none"),
-            expected.fingerprint,
-            expected.shard.as_deref().unwrap_or("none"),
-        )));
+        return Err(RunError::Foreign {
+            path: path.to_path_buf(),
+            found: header.fingerprint.clone(),
+            found_shard: header.shard.clone().unwrap_or_else(|| "none".into()),
+            expected: expected.fingerprint.clone(),
+            expected_shard: expected.shard.clone().unwrap_or_else(|| "none".into()),
+        }
+        .into());
     }
     let mut rows = BTreeMap::new();
     for (k, line) in lines.enumerate() {
         let at = format!("{}:{}", path.display(), k + 2);
         let bad = |why: String| {
-            StudyError::Run(format!(
-                "{at}: {why}: the journal is corrupt (remove the line, or run again with --force)"
-            ))
+            StudyError::from(RunError::CorruptJournal {
+                at: at.clone(),
+                why,
+            })
         };
         let entry: Entry =
             serde_json::from_str(line).map_err(|e| bad(format!("not a journal entry ({e})")))?;
@@ -237,10 +240,10 @@ pub fn run(
     }
     if journal.exists() {
         if !opts.resume {
-            return Err(StudyError::Run(format!(
-                "{} exists: pass --resume to continue that run, or --force to replace it",
-                journal.display()
-            )));
+            return Err(RunError::Exists {
+                journal: journal.clone(),
+            }
+            .into());
         }
         done = read_journal(&journal, &journal_header, opts.shard, true)?;
     } else {
@@ -252,10 +255,7 @@ pub fn run(
                 .next()
                 .and_then(|l| serde_json::from_str(l).ok());
             if theirs.is_none_or(|h| h.fingerprint != journal_header.fingerprint) {
-                return Err(StudyError::Run(format!(
-                    "{} holds the results of another study: pass --force to replace them, or use another --out",
-                    dir.display()
-                )));
+                return Err(RunError::OtherStudy { dir: dir.clone() }.into());
             }
         }
         // The header appears atomically: a kill now leaves no journal or a whole one.
@@ -301,10 +301,11 @@ pub fn run(
     drop(writer);
     let rows = read_journal(&journal, &journal_header, opts.shard, false)?;
     if let Some(missing) = mine.iter().find(|i| !rows.contains_key(i)) {
-        return Err(StudyError::Run(format!(
-            "design {missing} has no row in {}",
-            journal.display()
-        )));
+        return Err(RunError::MissingRow {
+            design: *missing,
+            journal: journal.clone(),
+        }
+        .into());
     }
     let ok = rows.values().filter(|r| r.status == Status::Ok).count();
     write_results(&dir, &study.header(), &rows)?;
@@ -449,28 +450,28 @@ pub fn parse_results(path: &Path, text: &str) -> Result<(Header, Vec<Row>), Stud
         .next()
         .and_then(|l| serde_json::from_str(l).ok())
         .ok_or_else(|| {
-            StudyError::Run(format!(
-                "{}:1: not a study results file: the first line is not its header",
-                path.display()
-            ))
+            StudyError::from(RunError::BadFile {
+                at: format!("{}:1", path.display()),
+                why: "not a study results file: the first line is not its header".into(),
+            })
         })?;
     let mut rows = Vec::new();
     for (k, l) in lines.enumerate() {
         let row: Row = serde_json::from_str(l).map_err(|e| {
-            StudyError::Run(format!(
-                "{}:{}: not a result row: {e}",
-                path.display(),
-                k + 2
-            ))
+            StudyError::from(RunError::BadFile {
+                at: format!("{}:{}", path.display(), k + 2),
+                why: format!("not a result row: {e}"),
+            })
         })?;
         if row.design().is_none_or(|i| i >= header.designs) {
-            return Err(StudyError::Run(format!(
-                "{}:{}: row {} is not a design of this study ({} designs)",
-                path.display(),
-                k + 2,
-                row.index,
-                header.designs
-            )));
+            return Err(RunError::BadFile {
+                at: format!("{}:{}", path.display(), k + 2),
+                why: format!(
+                    "row {} is not a design of this study ({} designs)",
+                    row.index, header.designs
+                ),
+            }
+            .into());
         }
         rows.push(row);
     }
@@ -495,64 +496,69 @@ pub fn merge(dir: &Path) -> Result<Summary, StudyError> {
             .and_then(|(k, n)| Some((k.parse::<usize>().ok()?, n.parse::<usize>().ok()?)));
         let Some((k, n)) = parsed else { continue };
         if *total.get_or_insert(n) != n {
-            return Err(StudyError::Merge(format!(
-                "{} has shards of {} and of {n} parts: they are not one run",
-                dir.display(),
-                total.unwrap_or(0)
-            )));
+            return Err(MergeError::Mixed {
+                dir: dir.to_path_buf(),
+                a: total.unwrap_or(0),
+                b: n,
+            }
+            .into());
         }
         shards.insert(k, (n, e.path()));
     }
     let n = total.ok_or_else(|| {
-        StudyError::Merge(format!("{}: no shard-K-of-N directories", dir.display()))
+        StudyError::from(MergeError::NoShards {
+            dir: dir.to_path_buf(),
+        })
     })?;
     let missing: Vec<usize> = (1..=n).filter(|k| !shards.contains_key(k)).collect();
     if !missing.is_empty() {
-        return Err(StudyError::Merge(format!(
-            "{}: shards {missing:?} of {n} are missing: run them (redarm study ... --shard K/{n}) before merging",
-            dir.display()
-        )));
+        return Err(MergeError::Missing {
+            dir: dir.to_path_buf(),
+            missing,
+            n,
+        }
+        .into());
     }
     let mut header: Option<Header> = None;
     let mut rows = BTreeMap::new();
     for (k, (_, path)) in &shards {
         let results = path.join("results.jsonl");
         if !results.exists() {
-            return Err(StudyError::Merge(format!(
-                "shard {k} of {n} is not finished ({} missing): resume it with --resume",
-                results.display()
-            )));
+            return Err(MergeError::Unfinished { k: *k, n, results }.into());
         }
         let (h, r) = read_results(&results)?;
         match &header {
             None => header = Some(h),
             Some(first) if *first != h => {
-                return Err(StudyError::Merge(format!(
-                    "shard {k} belongs to another study (fingerprint {} vs {})",
-                    h.fingerprint, first.fingerprint
-                )));
+                return Err(MergeError::OtherStudy {
+                    k: *k,
+                    found: h.fingerprint.clone(),
+                    first: first.fingerprint.clone(),
+                }
+                .into());
             }
             _ => {}
         }
         for row in r {
             let i = row.design().expect("checked by read_results");
             if i % n != k - 1 {
-                return Err(StudyError::Merge(format!(
-                    "shard {k} of {n} holds design {i}, which belongs to shard {}",
-                    i % n + 1
-                )));
+                return Err(MergeError::WrongShard {
+                    k: *k,
+                    n,
+                    design: i,
+                    belongs: i % n + 1,
+                }
+                .into());
             }
             if rows.insert(i, row).is_some() {
-                return Err(StudyError::Merge(format!("design {i} appears twice")));
+                return Err(MergeError::Twice(i).into());
             }
         }
     }
     let header = header.expect("at least one shard");
     let designs = header.designs;
     if let Some(i) = (0..designs).find(|i| !rows.contains_key(i)) {
-        return Err(StudyError::Merge(format!(
-            "design {i} of {designs} is in no shard"
-        )));
+        return Err(MergeError::Uncovered { design: i, designs }.into());
     }
     let ok = rows.values().filter(|r| r.status == Status::Ok).count();
     write_results(dir, &header, &rows)?;

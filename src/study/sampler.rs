@@ -10,8 +10,13 @@ use crate::spec::study::{ParameterSpec, SamplerKind, SamplerSpec};
 
 pub use crate::spec::study::MAX_DESIGNS;
 
+/// A sampler that would yield too many designs.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("the grid has more than {MAX_DESIGNS} designs: lower `levels`")]
+pub struct TooManyDesigns;
+
 /// Number of designs the sampler yields.
-pub fn count(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<usize, String> {
+pub fn count(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<usize, TooManyDesigns> {
     match s.kind {
         SamplerKind::Grid => {
             let levels = s.levels.unwrap_or(5);
@@ -21,16 +26,14 @@ pub fn count(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<usize, String>
                     acc.checked_mul(choices(p).unwrap_or(levels))
                 })
                 .filter(|&c| c <= MAX_DESIGNS)
-                .ok_or_else(|| {
-                    format!("the grid has more than {MAX_DESIGNS} designs: lower `levels`")
-                })
+                .ok_or(TooManyDesigns)
         }
         _ => Ok(s.count.unwrap_or(0)),
     }
 }
 
 /// Unit coordinates of every design, in index order.
-pub fn points(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<Vec<Vec<f64>>, String> {
+pub fn points(s: &SamplerSpec, params: &[ParameterSpec]) -> Result<Vec<Vec<f64>>, TooManyDesigns> {
     let n = count(s, params)?;
     let d = params.len();
     Ok(match s.kind {

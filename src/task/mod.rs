@@ -1,4 +1,4 @@
-//! Stage 3b: the task layer, the one place where a task's rows, scaling and residual
+//! The task layer, the one place where a task's rows, scaling and residual
 //! live. IK, the self-motion tracer and sampler, and every redundancy resolver are built
 //! on it.
 //!

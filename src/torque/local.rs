@@ -5,7 +5,7 @@
 
 use nalgebra::{DMatrix, Vector3};
 
-use super::{Event, Method, Status, TorqueOptions, TorqueResult, Trouble};
+use super::{Event, TorqueMethod, TorqueOptions, TorqueResult, TorqueStatus, Trouble};
 use crate::dynamics::integrate::{Control, IntegrateError, Integrator, OdeScratch, integrate};
 use crate::dynamics::{CrbaScratch, RneaScratch, inertia_matrix, rnea};
 use crate::model::Robot;
@@ -27,7 +27,7 @@ pub enum TorqueError {
     #[error("{0}")]
     Integration(String),
     #[error(
-        "{steps:.3e} control steps of {step} s over the {duration:.6} s motion; at most {} (raise the step)",
+        "{steps:.3e} steps over the {duration:.6} s motion; at most {:e} (raise the control step of {step} s)",
         crate::resolve::track::MAX_FIXED_STEPS
     )]
     TooManySteps {
@@ -124,13 +124,13 @@ impl<'a> Accel<'a> {
     /// The method's joint acceleration for `b` (after [`Accel::prepare`]).
     pub fn acceleration(
         &mut self,
-        method: Method,
+        method: TorqueMethod,
         b: &[f64],
         qddot: &mut [f64],
     ) -> Result<(), TorqueError> {
         let (m, n) = self.task.scaled.shape();
         match method {
-            Method::Upi | Method::Uns | Method::Wns => {
+            TorqueMethod::Upi | TorqueMethod::Uns | TorqueMethod::Wns => {
                 apply(
                     &self.task.scaled,
                     &b[..m],
@@ -139,7 +139,7 @@ impl<'a> Accel<'a> {
                     qddot,
                 );
             }
-            Method::Iwpi => {
+            TorqueMethod::Iwpi => {
                 self.l.copy_from(&self.h);
                 let l = self.l.as_mut_slice();
                 if !cholesky::factor(l, n, 1e-14) {
@@ -163,15 +163,15 @@ impl<'a> Accel<'a> {
                     qddot[c] = s / l[c * n + c];
                 }
             }
-            Method::Global | Method::Qp => {
+            TorqueMethod::Global | TorqueMethod::Qp => {
                 return Err(TorqueError::Options(format!(
                     "{} is not a local method",
                     method.name()
                 )));
             }
         }
-        if matches!(method, Method::Uns | Method::Wns) {
-            self.null_term(method == Method::Wns, qddot);
+        if matches!(method, TorqueMethod::Uns | TorqueMethod::Wns) {
+            self.null_term(method == TorqueMethod::Wns, qddot);
         }
         Ok(())
     }
@@ -258,7 +258,7 @@ pub(crate) struct Watch<'a> {
 }
 
 impl<'a> Watch<'a> {
-    pub fn new(robot: &'a Robot, method: Method) -> Self {
+    pub fn new(robot: &'a Robot, method: TorqueMethod) -> Self {
         let speed_limit = robot
             .chain
             .joints()
@@ -281,7 +281,7 @@ impl<'a> Watch<'a> {
             robot,
             out: TorqueResult {
                 method,
-                status: Status::Ok,
+                status: TorqueStatus::Ok,
                 message: None,
                 int_tau2: 0.0,
                 peak_tau: 0.0,
@@ -400,7 +400,7 @@ pub fn simulate(
 ) -> Result<TorqueResult, TorqueError> {
     let n = robot.dof();
     let m = goal_at(robot, path, 0.0).0.dim();
-    if m >= n && matches!(opts.method, Method::Uns | Method::Wns) {
+    if m >= n && matches!(opts.method, TorqueMethod::Uns | TorqueMethod::Wns) {
         return Err(TorqueError::NotRedundant(n as isize - m as isize));
     }
     let acc = std::cell::RefCell::new(Accel::new(robot, path, opts.kp, opts.kv));
@@ -465,7 +465,7 @@ pub fn simulate(
         Ok(_) => {}
         Err(IntegrateError::Rhs(e)) => return Err(e),
         Err(e) => {
-            out.status = Status::Failed;
+            out.status = TorqueStatus::Failed;
             out.message = Some(e.to_string());
             if out.unstable_at.is_none() {
                 out.unstable_at = out.t.last().copied();
@@ -474,8 +474,8 @@ pub fn simulate(
     }
     out.int_tau2 = y[2 * n];
     out.int_qdot2 = y[2 * n + 1];
-    if out.unstable_at.is_some() && out.status == Status::Ok {
-        out.status = Status::Unstable;
+    if out.unstable_at.is_some() && out.status == TorqueStatus::Ok {
+        out.status = TorqueStatus::Unstable;
     }
     Ok(out)
 }

@@ -1,16 +1,16 @@
-//! Stage 5d: torque-optimal redundancy resolution (seed section 5), local and global.
+//! Torque-optimal redundancy resolution (seed section 5), local and global.
 //!
 //! Every method resolves the task at the acceleration level with PD feedback on the
 //! task error: with b = xddot_d + Kv (xdot_d - J qdot) + Kp e - Jdot qdot (unit-free
 //! rows), the joint acceleration satisfies J qddot = b and the torques are
 //! tau = H qddot + c(q, qdot) + g(q) (RNEA):
 //!
-//! - [`Method::Upi`] (seed eq. 31): qddot = J^+ b, the least |qddot|;
-//! - [`Method::Iwpi`] (32): qddot = H^-1 J^T (J H^-1 J^T)^-1 b, the least qddot^T H qddot;
-//! - [`Method::Uns`] (33): qddot = J^+ b + N zeta with the null-space acceleration zeta
+//! - [`TorqueMethod::Upi`] (seed eq. 31): qddot = J^+ b, the least |qddot|;
+//! - [`TorqueMethod::Iwpi`] (32): qddot = H^-1 J^T (J H^-1 J^T)^-1 b, the least qddot^T H qddot;
+//! - [`TorqueMethod::Uns`] (33): qddot = J^+ b + N zeta with the null-space acceleration zeta
 //!   that brings tau nearest the middle of the torque ranges (tau+ + tau-) / 2, in the
 //!   least-squares sense;
-//! - [`Method::Wns`] (34): the same, each joint weighted by 1 / half its torque range
+//! - [`TorqueMethod::Wns`] (34): the same, each joint weighted by 1 / half its torque range
 //!   squared, so that joints with little torque to spare keep nearer their middle.
 //!
 //! For r = 1 the null-space term goes through the null vector n: zeta = (H n)^T d / |H n|^2
@@ -32,7 +32,7 @@ use crate::task::path::TaskPath;
 
 /// The torque methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
+pub enum TorqueMethod {
     Upi,
     Iwpi,
     Uns,
@@ -43,37 +43,42 @@ pub enum Method {
     Qp,
 }
 
-impl Method {
-    pub const ALL: [Method; 6] = [
-        Method::Upi,
-        Method::Iwpi,
-        Method::Uns,
-        Method::Wns,
-        Method::Global,
-        Method::Qp,
+impl TorqueMethod {
+    pub const ALL: [TorqueMethod; 6] = [
+        TorqueMethod::Upi,
+        TorqueMethod::Iwpi,
+        TorqueMethod::Uns,
+        TorqueMethod::Wns,
+        TorqueMethod::Global,
+        TorqueMethod::Qp,
     ];
-    pub const LOCAL: [Method; 4] = [Method::Upi, Method::Iwpi, Method::Uns, Method::Wns];
+    pub const LOCAL: [TorqueMethod; 4] = [
+        TorqueMethod::Upi,
+        TorqueMethod::Iwpi,
+        TorqueMethod::Uns,
+        TorqueMethod::Wns,
+    ];
 
     pub fn name(&self) -> &'static str {
         match self {
-            Method::Upi => "upi",
-            Method::Iwpi => "iwpi",
-            Method::Uns => "uns",
-            Method::Wns => "wns",
-            Method::Global => "global",
-            Method::Qp => "qp",
+            TorqueMethod::Upi => "upi",
+            TorqueMethod::Iwpi => "iwpi",
+            TorqueMethod::Uns => "uns",
+            TorqueMethod::Wns => "wns",
+            TorqueMethod::Global => "global",
+            TorqueMethod::Qp => "qp",
         }
     }
 
-    pub fn parse(s: &str) -> Option<Method> {
-        Method::ALL.iter().copied().find(|m| m.name() == s)
+    pub fn parse(s: &str) -> Option<TorqueMethod> {
+        TorqueMethod::ALL.iter().copied().find(|m| m.name() == s)
     }
 }
 
 /// Settings of the torque methods.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TorqueOptions {
-    pub method: Method,
+    pub method: TorqueMethod,
     /// Feedback on the task position error, 1/s^2.
     pub kp: f64,
     /// Feedback on the task velocity error, 1/s.
@@ -92,7 +97,7 @@ pub struct TorqueOptions {
 impl Default for TorqueOptions {
     fn default() -> Self {
         Self {
-            method: Method::Upi,
+            method: TorqueMethod::Upi,
             kp: 100.0,
             kv: 20.0,
             rtol: 1e-9,
@@ -139,7 +144,7 @@ pub struct Event {
 
 /// How a motion ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
+pub enum TorqueStatus {
     Ok,
     /// Speed, torque or the path blew up (see [`TorqueResult::unstable_at`]).
     Unstable,
@@ -147,12 +152,12 @@ pub enum Status {
     Failed,
 }
 
-impl Status {
+impl TorqueStatus {
     pub fn name(&self) -> &'static str {
         match self {
-            Status::Ok => "ok",
-            Status::Unstable => "unstable",
-            Status::Failed => "failed",
+            TorqueStatus::Ok => "ok",
+            TorqueStatus::Unstable => "unstable",
+            TorqueStatus::Failed => "failed",
         }
     }
 }
@@ -161,8 +166,8 @@ impl Status {
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct TorqueResult {
-    pub method: Method,
-    pub status: Status,
+    pub method: TorqueMethod,
+    pub status: TorqueStatus,
     pub message: Option<String>,
     /// Integral of |tau|^2 dt, N^2 m^2 s.
     pub int_tau2: f64,
@@ -200,17 +205,18 @@ pub struct GlobalInfo {
     /// transcription's motion, when the shooting did not converge).
     pub segments: usize,
     /// The local methods' costs it started from (method, int_tau2, status).
-    pub starts: Vec<(Method, f64, String)>,
+    pub starts: Vec<(TorqueMethod, f64, String)>,
     /// Whether the shooting converged (else the transcription's motion is reported).
     pub shooting_converged: bool,
 }
 
-/// Run one method from q0 with joint velocity qdot0 along the path.
+/// The motion of one method from q0 with joint velocity qdot0 along the path, with its
+/// torques.
 ///
 /// The global method first runs the four local ones from the same start (their motions
 /// start its transcription); it needs r = 1 and starts at rest in the null space
 /// (m^T qdot0 = 0, as any pseudo-inverse start is).
-pub fn run(
+pub fn solve(
     robot: &Robot,
     path: &TaskPath,
     q0: &[f64],
@@ -218,10 +224,10 @@ pub fn run(
     opts: &TorqueOptions,
 ) -> Result<TorqueResult, TorqueError> {
     match opts.method {
-        Method::Upi | Method::Iwpi | Method::Uns | Method::Wns => {
+        TorqueMethod::Upi | TorqueMethod::Iwpi | TorqueMethod::Uns | TorqueMethod::Wns => {
             local::simulate(robot, path, q0, qdot0, opts)
         }
-        Method::Qp => {
+        TorqueMethod::Qp => {
             let duration = path.duration * path.cycles.max(1) as f64;
             let steps = duration / opts.control_step;
             if !(steps <= crate::resolve::track::MAX_FIXED_STEPS) {
@@ -233,10 +239,10 @@ pub fn run(
             }
             qp::simulate(robot, path, q0, qdot0, opts)
         }
-        Method::Global => {
+        TorqueMethod::Global => {
             let mut starts = Vec::new();
             let mut info = Vec::new();
-            for m in Method::LOCAL {
+            for m in TorqueMethod::LOCAL {
                 let o = TorqueOptions {
                     method: m,
                     ..opts.clone()
@@ -244,7 +250,7 @@ pub fn run(
                 match local::simulate(robot, path, q0, qdot0, &o) {
                     Ok(r) => {
                         info.push((m, r.int_tau2, r.status.name().to_string()));
-                        if r.status == Status::Ok {
+                        if r.status == TorqueStatus::Ok {
                             starts.push((r.t, r.q));
                         }
                     }
@@ -263,8 +269,8 @@ pub fn run(
             let transcription_cost = outcome.transcription.as_ref().map_or(f64::NAN, |s| s.cost);
             let converged = outcome.shooting.is_some();
             let Some(sol) = outcome.shooting.or(outcome.transcription) else {
-                let mut out = local::Watch::new(robot, Method::Global).out;
-                out.status = Status::Failed;
+                let mut out = local::Watch::new(robot, TorqueMethod::Global).out;
+                out.status = TorqueStatus::Failed;
                 out.message = Some("the direct transcription found no motion along the path (no start could be evaluated)".into());
                 out.int_tau2 = f64::NAN;
                 out.global = Some(GlobalInfo {
@@ -278,7 +284,7 @@ pub fn run(
                 });
                 return Ok(out);
             };
-            let mut watch = local::Watch::new(robot, Method::Global);
+            let mut watch = local::Watch::new(robot, TorqueMethod::Global);
             let mut task = TaskScratch::new(robot, &local::goal_at(robot, path, 0.0).0);
             for k in 0..sol.t.len() {
                 let goal = local::goal_at(robot, path, sol.t[k]).0;
@@ -297,7 +303,7 @@ pub fn run(
             out.int_tau2 = sol.cost;
             out.int_qdot2 = trapezoid(&sol.t, &sol.qdot);
             if out.unstable_at.is_some() {
-                out.status = Status::Unstable;
+                out.status = TorqueStatus::Unstable;
             }
             if !converged {
                 out.message = Some("the shooting did not converge on up to 16 segments; the direct transcription's motion is reported".into());

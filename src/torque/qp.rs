@@ -16,12 +16,10 @@
 //! much was given up. When no acceleration meets every limit (the torques cannot stop
 //! the arm in time) the step fails and the run ends with that status.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
-
 use super::local::{Accel, TorqueError, Watch, goal_at};
-use super::{Method, Status, TorqueOptions, TorqueResult};
+use super::{TorqueMethod, TorqueOptions, TorqueResult, TorqueStatus};
 use crate::model::Robot;
+use crate::qp::{Pattern, Qp, QpError};
 use crate::task::path::TaskPath;
 use crate::task::step::MAX_TASK;
 
@@ -48,14 +46,16 @@ pub fn simulate(
         )));
     }
     let mut acc = Accel::new(robot, path, opts.kp, opts.kv);
-    let mut watch = Watch::new(robot, Method::Qp);
+    let mut watch = Watch::new(robot, TorqueMethod::Qp);
     let (mut q, mut qd) = (q0.to_vec(), qdot0.to_vec());
     let steps = (path.duration / dt).ceil() as usize;
     let h = path.duration / steps as f64;
     let mut b = [0.0; MAX_TASK];
     let mut qdd = vec![0.0; n];
     let mut tau = vec![0.0; n];
-    let mut solver: Option<DefaultSolver<f64>> = None;
+    let mut solver: Option<Qp> = None;
+    let p_pattern = Pattern::from_columns(n, n, |c| (0..=c).collect());
+    let a_pattern = Pattern::from_columns(4 * n, n, |_| (0..4 * n).collect());
     let mut cost = 0.0;
     let mut cost_v = 0.0;
     let joints = robot.chain.joints();
@@ -107,78 +107,34 @@ pub fn simulate(
                 0.0
             }
         };
-        let mut pv = Vec::new();
-        for c in 0..n {
-            for r in 0..=c {
-                pv.push(p_at(r, c));
-            }
-        }
-        let mut av = Vec::new();
-        for c in 0..n {
-            for r in 0..rows {
-                av.push(a_at(r, c));
-            }
-        }
+        let (pv, av) = (p_pattern.values(p_at), a_pattern.values(a_at));
         let rhs_clean: Vec<f64> = rhs
             .iter()
             .map(|v| if v.is_finite() { *v } else { 1e12 })
             .collect();
+        let integration = |e: QpError| TorqueError::Integration(e.to_string());
         match solver.as_mut() {
-            Some(s) => {
-                let fail = |e: clarabel::solver::DataUpdateError| {
-                    TorqueError::Integration(format!("QP update: {e:?}"))
-                };
-                s.update_P(&pv).map_err(fail)?;
-                s.update_q(&lin).map_err(fail)?;
-                s.update_A(&av).map_err(fail)?;
-                s.update_b(&rhs_clean).map_err(fail)?;
-            }
+            Some(s) => s.update(&pv, &lin, &av, &rhs_clean).map_err(integration)?,
             None => {
-                let colptr_p: Vec<usize> = (0..=n).map(|c| c * (c + 1) / 2).collect();
-                let rowval_p: Vec<usize> = (0..n).flat_map(|c| 0..=c).collect();
-                let p = CscMatrix::new(n, n, colptr_p, rowval_p, pv.clone());
-                let colptr_a: Vec<usize> = (0..=n).map(|c| c * rows).collect();
-                let rowval_a: Vec<usize> = (0..n).flat_map(|_| 0..rows).collect();
-                let a = CscMatrix::new(rows, n, colptr_a, rowval_a, av.clone());
-                let settings = DefaultSettings {
-                    verbose: false,
-                    max_iter: 100,
-                    presolve_enable: false,
-                    input_sparse_dropzeros: false,
-                    max_threads: 1,
-                    iterative_refinement_enable: false,
-                    ..DefaultSettings::default()
-                };
-                solver = Some(
-                    DefaultSolver::new(
-                        &p,
-                        &lin,
-                        &a,
-                        &rhs_clean,
-                        &[NonnegativeConeT(rows)],
-                        settings,
-                    )
-                    .map_err(|e| TorqueError::Integration(format!("QP setup: {e:?}")))?,
-                );
+                let s = Qp::new(&p_pattern, &pv, &lin, &a_pattern, &av, &rhs_clean);
+                solver = Some(s.map_err(integration)?);
             }
         }
         let s = solver.as_mut().expect("set up above");
-        s.solve();
-        if !matches!(
-            s.solution.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        ) {
-            let mut out = watch.out;
-            out.status = Status::Failed;
-            out.message = Some(format!(
-                "at t = {t:.4} s no acceleration meets every limit ({:?}): the torques cannot hold the arm within its limits",
-                s.solution.status
-            ));
-            out.int_tau2 = cost;
-            out.int_qdot2 = cost_v;
-            return Ok(out);
-        }
-        qdd.copy_from_slice(&s.solution.x[..n]);
+        let x = match s.solve() {
+            Ok(x) => x,
+            Err(e) => {
+                let mut out = watch.out;
+                out.status = TorqueStatus::Failed;
+                out.message = Some(format!(
+                    "at t = {t:.4} s no acceleration meets every limit ({e}): the torques cannot hold the arm within its limits"
+                ));
+                out.int_tau2 = cost;
+                out.int_qdot2 = cost_v;
+                return Ok(out);
+            }
+        };
+        qdd.copy_from_slice(&x[..n]);
         // Meet the bounds exactly (the solver meets them to its tolerance): clip the next
         // velocity into its box, and the torques into theirs.
         for i in 0..n {
@@ -208,7 +164,7 @@ pub fn simulate(
     out.int_tau2 = cost;
     out.int_qdot2 = cost_v;
     if out.unstable_at.is_some() {
-        out.status = Status::Unstable;
+        out.status = TorqueStatus::Unstable;
     }
     Ok(out)
 }

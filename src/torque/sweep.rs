@@ -2,7 +2,7 @@
 //! of L (m) from the start's tool point toward the path's end point, with the path's
 //! timing law and duration ([`TaskPath::line_toward_end`]), run by every method.
 
-use super::{Method, TorqueError, TorqueOptions, TorqueResult, run};
+use super::{TorqueError, TorqueMethod, TorqueOptions, TorqueResult, solve};
 use crate::kinematics::tool_pose;
 use crate::model::Robot;
 use crate::task::path::{PathError, TaskPath};
@@ -15,7 +15,7 @@ pub const MAX_LENGTHS: usize = 1000;
 pub struct SweepRow {
     /// m.
     pub length: f64,
-    pub method: Method,
+    pub method: TorqueMethod,
     pub result: Result<TorqueResult, TorqueError>,
 }
 
@@ -45,7 +45,7 @@ pub fn sweep(
     q0: &[f64],
     qdot0: &[f64],
     lengths: &[f64],
-    methods: &[Method],
+    methods: &[TorqueMethod],
     opts: &TorqueOptions,
     progress: &dyn Fn(f64),
 ) -> Result<Vec<SweepRow>, SweepError> {
@@ -71,7 +71,7 @@ pub fn sweep(
             rows.push(SweepRow {
                 length,
                 method,
-                result: run(robot, &line, q0, qdot0, &o),
+                result: solve(robot, &line, q0, qdot0, &o),
             });
         }
         progress(length);

@@ -1,0 +1,75 @@
+//! The refinement driver: a level at the coarsest lattice, then n -> 2n - 1 nodes per
+//! axis (the coarse nodes kept, their verdicts inherited in uniform cells) while an error
+//! estimate exceeds the tolerance and the next level fits the node budget; and what an
+//! evaluation produced.
+
+use super::evaluation::{Evaluation, next_fits};
+use super::grid::Grid;
+use super::level::{NodePostures, level};
+use super::{EvalOptions, FomError, inherit};
+use crate::collision::Scene;
+use crate::model::Robot;
+
+/// Evaluate `robot` in `scene`: at `opts.resolution` nodes per axis (raised to the next
+/// 4k + 1, [`Grid::nested_resolution`]), then refined
+/// (n -> 2n - 1) while an error estimate exceeds `opts.tolerance` and the next level
+/// fits `opts.max_nodes`. `progress(done, total)` is called as lines of nodes finish
+/// (from worker threads).
+pub fn evaluate(
+    robot: &Robot,
+    scene: &Scene,
+    opts: &EvalOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Evaluation, FomError> {
+    if robot.redundancy() < 0 {
+        return Err(FomError::TooFewJoints {
+            task: robot.task_dim(),
+            joints: robot.dof(),
+        });
+    }
+    if !(opts.eps > 0.0) {
+        return Err(FomError::Eps(opts.eps));
+    }
+    let go = || -> Result<Evaluation, FomError> {
+        let mut n = Grid::nested_resolution(opts.resolution);
+        let mut levels = Vec::new();
+        let mut searches = 0;
+        let mut coarse: Option<(Evaluation, NodePostures)> = None;
+        loop {
+            levels.push(n);
+            let prior = coarse.as_ref().map(|(e, postures)| inherit::Coarse {
+                grid: &e.grid,
+                cells: &e.cells,
+                shadow: &e.shadow,
+                postures,
+                dipped: &e.dipped,
+                eps: opts.eps,
+            });
+            let (mut e, postures) = level(robot, scene, opts, n, prior.as_ref(), progress)?;
+            searches += e.searches;
+            let within = opts
+                .tolerance
+                .is_none_or(|t| e.figures.within(t, robot.chain.reach().unwrap_or(0.0)));
+            let fits = next_fits(robot.space, n, opts.max_nodes);
+            if within || !fits {
+                e.levels = levels;
+                e.searches = searches;
+                e.converged = within;
+                return Ok(e);
+            }
+            coarse = Some((e, postures));
+            n = 2 * n - 1;
+        }
+    };
+    match opts.threads {
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t.max(1))
+            .build()
+            .map_err(|e| FomError::Threads {
+                threads: t,
+                message: e.to_string(),
+            })?
+            .install(go),
+        None => go(),
+    }
+}
