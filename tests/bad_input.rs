@@ -215,7 +215,7 @@ fn urdf_tip_not_found_and_ambiguous_leaves() {
         &f,
         1,
         1,
-        "choose the tool with --tip (or `tip:`), one of: a, b",
+        "name the tool link, one of: a, b (--tip, or `tip:` in a design file)",
     );
     // With a valid tip it works and says nothing about b's joint being on the chain.
     let out = Command::cargo_bin("redarm")

@@ -213,6 +213,8 @@ fn plan_cli() {
             repo("designs/paths/line-3r.yaml").to_str().unwrap(),
             "--bvp",
             "two-point",
+            "--scan",
+            "8",
             "--nodes",
             "20",
             "--json",

@@ -6,8 +6,7 @@ use std::path::PathBuf;
 use nalgebra::{Matrix3, Vector3};
 
 use super::CliError;
-use crate::model::frame::rotation_rpy;
-use crate::model::{Robot, Space};
+use crate::model::Robot;
 
 /// The robot a command works on.
 #[derive(Debug, Clone, clap::Args)]
@@ -62,76 +61,62 @@ impl StartsArgs {
     }
 }
 
-/// The search report as one line of text.
-pub fn search_line(r: &crate::selfmotion::SearchReport) -> String {
-    match r.solver {
-        crate::ik::Solver::ClosedForm(_) | crate::ik::Solver::Sweep(_) => {
-            format!("  solver: {}", r.solver.name())
-        }
-        crate::ik::Solver::MultiStart => format!(
-            "  solver: {} ({} starts; {} found by one start only, about {:.1} more may be missing)",
-            r.solver.name(),
-            r.starts,
-            r.found_once,
-            r.estimated_missing()
-        ),
+/// Comma-separated finite numbers of flag `flag`.
+pub(super) fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
+    crate::resolve::parse::numbers(text).map_err(|e| CliError::Usage(format!("{flag} {text}: {e}")))
+}
+
+/// A value of `T` parsed from text, for clap (`value_parser = parsed::<T>`).
+pub(super) fn parsed<T: std::str::FromStr>(text: &str) -> Result<T, String>
+where
+    T::Err: std::fmt::Display,
+{
+    text.parse::<T>().map_err(|e| e.to_string())
+}
+
+fn number_in(text: &str, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if ok(v) => Ok(v),
+        _ => Err(format!("expected {expected}")),
     }
 }
 
-/// Comma-separated finite numbers of flag `flag`.
-pub(super) fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
-    text.split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    CliError::Usage(format!("{flag} {text}: `{t}` is not a finite number"))
-                })
-        })
-        .collect()
+/// A finite number > 0 (clap value parser).
+pub(super) fn positive(text: &str) -> Result<f64, String> {
+    number_in(text, |v| v > 0.0 && v.is_finite(), "a number > 0")
+}
+
+/// A finite number >= 0 (clap value parser).
+pub(super) fn non_negative(text: &str) -> Result<f64, String> {
+    number_in(text, |v| v >= 0.0 && v.is_finite(), "a number >= 0")
+}
+
+/// A feedback gain in [0, 1e6] (clap value parser).
+pub(super) fn gain(text: &str) -> Result<f64, String> {
+    number_in(text, |v| (0.0..=1e6).contains(&v), "a gain in [0, 1e6]")
+}
+
+/// A relative integration tolerance in (0, 0.01) (clap value parser).
+pub(super) fn rtol(text: &str) -> Result<f64, String> {
+    number_in(text, |v| v > 0.0 && v < 1e-2, "a tolerance in (0, 0.01)")
+}
+
+/// A control step in (0, 1] s (clap value parser).
+pub(super) fn control_step(text: &str) -> Result<f64, String> {
+    number_in(text, |v| v > 0.0 && v <= 1.0, "a step in (0, 1] s")
 }
 
 /// `X,Y` (planar) or `X,Y,Z` (spatial), metres, base frame.
 pub fn point(robot: &Robot, text: &str) -> Result<Vector3<f64>, CliError> {
-    let v = numbers("--point", text)?;
-    match (robot.space, v.as_slice()) {
-        (Space::Planar, [x, y]) => Ok(Vector3::new(*x, *y, 0.0)),
-        (Space::Spatial, [x, y, z]) => Ok(Vector3::new(*x, *y, *z)),
-        (Space::Planar, _) => Err(CliError::Usage(format!(
-            "--point {text}: a planar arm takes X,Y (metres), got {} numbers",
-            v.len()
-        ))),
-        (Space::Spatial, _) => Err(CliError::Usage(format!(
-            "--point {text}: a spatial arm takes X,Y,Z (metres), got {} numbers",
-            v.len()
-        ))),
-    }
+    crate::task::point_of(robot.space, &numbers("--point", text)?)
+        .map_err(|e| CliError::Usage(format!("--point {text}: {e}")))
 }
 
 /// `X,Y,ANGLE` (planar, angle about z in radians) or `X,Y,Z,ROLL,PITCH,YAW` (spatial,
 /// URDF roll-pitch-yaw in radians).
 pub fn pose(robot: &Robot, text: &str) -> Result<(Vector3<f64>, Matrix3<f64>), CliError> {
-    let v = numbers("--pose", text)?;
-    match (robot.space, v.as_slice()) {
-        (Space::Planar, [x, y, a]) => Ok((
-            Vector3::new(*x, *y, 0.0),
-            *nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), *a).matrix(),
-        )),
-        (Space::Spatial, [x, y, z, r, p, w]) => Ok((
-            Vector3::new(*x, *y, *z),
-            *rotation_rpy([*r, *p, *w]).to_rotation_matrix().matrix(),
-        )),
-        (Space::Planar, _) => Err(CliError::Usage(format!(
-            "--pose {text}: a planar arm takes X,Y,ANGLE (metres, radians), got {} numbers",
-            v.len()
-        ))),
-        (Space::Spatial, _) => Err(CliError::Usage(format!(
-            "--pose {text}: a spatial arm takes X,Y,Z,ROLL,PITCH,YAW (metres, radians), got {} numbers",
-            v.len()
-        ))),
-    }
+    crate::task::pose_of(robot.space, &numbers("--pose", text)?)
+        .map_err(|e| CliError::Usage(format!("--pose {text}: {e}")))
 }
 
 /// A byte count: a number with an optional K, M, G or T suffix (powers of 1024).

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use super::args::RobotArg;
-use super::output::print_json;
+use super::output;
 use super::{CliError, load};
 use crate::report::BenchReport;
 
@@ -30,15 +30,6 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
     }
     let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
     let rows = crate::bench::run(&robot, a.seconds).map_err(|e| CliError::Usage(e.to_string()))?;
-    if a.json {
-        print_json(&BenchReport::new(&robot.name, robot.dof(), &rows))?;
-    } else {
-        let baseline = rows[0].1;
-        println!("{} ({} joints)", robot.name, robot.dof());
-        println!("{:<26} {:>12} {:>12}", "kernel", "ns/call", "x naive fk");
-        for (k, ns) in &rows {
-            println!("{k:<26} {ns:>12.1} {:>12.3}", ns / baseline);
-        }
-    }
+    output::print(&BenchReport::new(&robot.name, robot.dof(), &rows), a.json)?;
     Ok(ExitCode::SUCCESS)
 }

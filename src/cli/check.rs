@@ -13,8 +13,7 @@ use std::process::ExitCode;
 
 use super::{CliError, output};
 use crate::check::{CheckError, FileCheck, check_file};
-use crate::fom::Verdict;
-use crate::report::check::file_verdict;
+use crate::report::check as report_check;
 use crate::report::{CheckReport, junit, sarif};
 
 #[derive(Debug, clap::Args)]
@@ -73,62 +72,18 @@ pub fn run(a: &CheckArgs) -> Result<ExitCode, CliError> {
 
 fn print_file(name: &str, check: &FileCheck, strict: bool) {
     let github = std::env::var("GITHUB_ACTIONS").is_ok_and(|v| v == "true");
-    let n = check.outcomes.len();
-    let (met, unsure) = (check.count(Verdict::Pass), check.count(Verdict::Uncertain));
-    let tally = if n == 0 {
-        String::new()
-    } else if unsure > 0 {
-        format!(", {met} of {n} requirements met, {unsure} uncertain")
-    } else {
-        format!(", {met} of {n} requirements met")
-    };
-    let verdict = file_verdict(check, strict).to_uppercase();
-    println!("{verdict} {name}: {}{tally}", check.summary);
+    print!("{}", report_check::file_table(name, check, strict));
     for note in &check.notes {
         eprintln!("{note}");
     }
-    for c in &check.outcomes {
-        let (o, r) = (&c.outcome, &c.outcome.requirement);
-        println!(
-            "    {:<32} {:>28} {:<4} {:<18} {}",
-            r.label(),
-            format!("{:.6} ± {:.6}", o.value, o.error),
-            o.unit,
-            r.bound(),
-            o.verdict.name()
-        );
-    }
-    for c in check
-        .outcomes
-        .iter()
-        .filter(|o| o.outcome.verdict != Verdict::Pass)
-    {
-        let (o, r, at) = (&c.outcome, &c.outcome.requirement, &c.location);
-        let msg = format!(
-            "requirement {} {} {}: measured {:.6} ± {:.6} {}",
-            r.label(),
-            r.bound(),
-            if o.verdict == Verdict::Fail {
-                "not met"
-            } else {
-                "uncertain (the margin is within the error estimate)"
-            },
-            o.value,
-            o.error,
-            o.unit
-        );
-        let level = if o.verdict == Verdict::Fail || strict {
-            "error"
-        } else {
-            "warning"
-        };
+    for a in report_check::annotations(check, strict) {
+        let (level, at, msg) = (a.level, &a.location, &a.message);
         eprintln!("{at}: {level}: {msg}");
         if github {
+            let file = at.file.display();
             println!(
-                "::{level} file={},line={},col={}::{msg}",
-                at.file.display(),
-                at.line,
-                at.column
+                "::{level} file={file},line={},col={}::{msg}",
+                at.line, at.column
             );
         }
     }

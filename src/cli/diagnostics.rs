@@ -91,22 +91,6 @@ impl From<StudyError> for CliError {
 }
 
 impl CliError {
-    /// Where the problem is written, when it is in an input file.
-    pub fn location(&self) -> Option<&Location> {
-        match self {
-            CliError::Spec(e) => e.location(),
-            _ => None,
-        }
-    }
-
-    /// The message without its location.
-    pub fn message(&self) -> String {
-        match self {
-            CliError::Spec(e) => e.message(),
-            other => other.to_string(),
-        }
-    }
-
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Failed(_) => 1,
@@ -190,7 +174,7 @@ fn located_report(location: &Location, message: &str) -> miette::Report {
     });
     let span = text
         .as_ref()
-        .and_then(|t| offset_of(t, location.line, location.column))
+        .and_then(|t| location.offset_in(t))
         .map(|o| SourceSpan::from((o, 1)));
     let src = text.map(|t| NamedSource::new(location.file.display().to_string(), t));
     miette::Report::new(Located {
@@ -199,19 +183,4 @@ fn located_report(location: &Location, message: &str) -> miette::Report {
         src: if span.is_some() { src } else { None },
         span,
     })
-}
-
-fn offset_of(text: &str, line: u64, column: u64) -> Option<usize> {
-    let start = if line <= 1 {
-        0
-    } else {
-        text.match_indices('\n').nth((line - 2) as usize)?.0 + 1
-    };
-    let rest = &text[start..];
-    let col = rest
-        .char_indices()
-        .nth(column.saturating_sub(1) as usize)
-        .map_or(rest.len(), |(i, _)| i);
-    let o = start + col;
-    (o < text.len()).then_some(o)
 }

@@ -7,11 +7,11 @@ use std::process::ExitCode;
 use super::args::DesignArg;
 use super::progress::Progress;
 use super::{CliError, args, load, output};
-use crate::collision::{Scene, lint};
-use crate::fom::{self, EvalOptions, Evaluation, Measure};
+use crate::collision::Scene;
+use crate::fom::{self, EvalOptions};
 use crate::model::Robot;
 use crate::report::{EvalReport, SceneRef};
-use crate::spec::scene::{self, SceneDesc};
+use crate::spec::scene::SceneDesc;
 use crate::spec::tolerance::ToleranceSetting;
 
 #[derive(Debug, clap::Args)]
@@ -82,30 +82,9 @@ impl AccuracyArgs {
 /// Read the scene files and build the collision scene for `robot`, warning (with where
 /// it is written) of every obstacle out of the arm's reach.
 pub(super) fn scene(robot: &Robot, files: &[PathBuf]) -> Result<(Vec<SceneDesc>, Scene), CliError> {
-    let descs = files
-        .iter()
-        .map(|f| SceneDesc::read(f))
-        .collect::<Result<Vec<_>, _>>()?;
-    let scene = scene::scene(&descs, robot.space)?;
-    let locations: Vec<_> = descs.iter().flat_map(|d| &d.locations).collect();
-    for far in lint::far_obstacles(robot, &scene) {
-        let at = locations
-            .get(far.obstacle)
-            .map_or_else(String::new, |l| format!("{l}: "));
-        eprintln!("{at}warning: {far}");
-    }
+    let (descs, scene, warnings) = crate::spec::scene::read_for(robot, files)?;
+    warnings.iter().for_each(|w| eprintln!("{w}"));
     Ok((descs, scene))
-}
-
-/// The scenes as the report names them.
-pub(super) fn scene_refs(descs: &[SceneDesc]) -> Vec<SceneRef> {
-    descs
-        .iter()
-        .map(|s| SceneRef {
-            name: s.name.clone(),
-            file: s.path.display().to_string(),
-        })
-        .collect()
 }
 
 fn options(a: &EvalArgs, robot: &Robot) -> Result<EvalOptions, CliError> {
@@ -158,58 +137,14 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
         e.searches,
         started.elapsed().as_secs_f64()
     );
-    if a.json {
-        output::print_json(&EvalReport::new(&robot, scene_refs(&descs), &opts, &e))?;
-    } else {
-        print_table(&robot, &e);
-    }
+    output::print(
+        &EvalReport::new(&robot, SceneRef::of(&descs), &opts, &e),
+        a.json,
+    )?;
     if let Some(dir) = &a.svg {
         let arms = e.drawn_postures(&robot, &scene, &opts);
         let maps = crate::report::plot::workspace_maps(&robot, &scene, &e, &arms, &robot.name)?;
         output::write_files(dir, &maps)?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn print_table(robot: &Robot, e: &Evaluation) {
-    let f = &e.figures;
-    let u = crate::report::eval_unit(e.grid.space);
-    let row = |name: &str, m: &Measure| {
-        println!("  {name:<24} {:>12.5} ± {:<10.5} {u}", m.value, m.error)
-    };
-    println!(
-        "{}: {} nodes {:.4} m apart ({} per axis); errors from the two finest levels",
-        robot.name,
-        e.grid.len(),
-        e.grid.cell,
-        e.grid.resolution
-    );
-    row("W0", &f.w0);
-    row("W_free", &f.w_free);
-    row("excluded", &f.excluded);
-    row("occupied", &f.occupied);
-    row(
-        &format!("singular_interior({})", f.eps),
-        &f.singular_interior,
-    );
-    row(&format!("singular_trap({})", f.eps), &f.singular_trap);
-    for o in &f.obstacles {
-        println!("  {}:", o.name);
-        row("  shadow (within reach)", &o.shadow);
-        row("  reach_behind_area", &o.reach_behind_area);
-        println!(
-            "    {:<22} {:>12.5} ± {:<10.5} m",
-            "reach_behind_depth", o.reach_behind_depth.value, o.reach_behind_depth.error
-        );
-    }
-    if let Some(s) = &f.dexterity.sigma_min {
-        println!(
-            "  best sigma_min over W_free: median {:.4}, p10 {:.4}, min {:.4}",
-            s.median, s.p10, s.min
-        );
-    }
-    println!(
-        "  self-motion components per W0 cell: {:?}",
-        f.self_motion.components_histogram
-    );
 }

@@ -29,6 +29,16 @@ pub fn print_json_line(out: &mut impl Write, doc: &impl Serialize) -> Result<(),
         .map_err(stdout_error)
 }
 
+/// A report on stdout: one JSON document with `json`, else its text.
+pub fn print<R: Serialize + std::fmt::Display>(report: &R, json: bool) -> Result<(), CliError> {
+    if json {
+        print_json(report)
+    } else {
+        let mut out = std::io::stdout().lock();
+        write!(out, "{report}").map_err(stdout_error)
+    }
+}
+
 /// Flush buffered stdout.
 pub fn flush(out: &mut impl Write) -> Result<(), CliError> {
     out.flush().map_err(stdout_error)

@@ -7,34 +7,17 @@ use std::process::ExitCode;
 use super::progress::Progress;
 use super::{CliError, output};
 use crate::fom;
+use crate::report::compare;
 use crate::report::files::{self, ReportError, dir_of, is_html, read_results};
-use crate::report::{compare, plot};
 use crate::study::export::{ExportError, Which, export as export_design};
 use crate::study::run::{self, RunOptions};
 use crate::study::{Study, optimise};
 
-/// `K/N`, or `/N` with K from SLURM_ARRAY_TASK_ID (array indices 1..N).
-pub fn parse_shard(text: &str) -> Result<(usize, usize), CliError> {
-    let bad = |why: &str| {
-        CliError::Usage(format!(
-            "--shard {text}: {why}; expected K/N with 1 <= K <= N, or /N under a Slurm job array"
-        ))
-    };
-    let (k, n) = text.split_once('/').ok_or_else(|| bad("no `/`"))?;
-    let n: usize = n.trim().parse().map_err(|_| bad("N is not a number"))?;
-    let k: usize = if k.trim().is_empty() {
-        std::env::var("SLURM_ARRAY_TASK_ID")
-            .map_err(|_| bad("K is empty and SLURM_ARRAY_TASK_ID is not set"))?
-            .trim()
-            .parse()
-            .map_err(|_| bad("SLURM_ARRAY_TASK_ID is not a number"))?
-    } else {
-        k.trim().parse().map_err(|_| bad("K is not a number"))?
-    };
-    if n == 0 || k == 0 || k > n {
-        return Err(bad("out of range"));
-    }
-    Ok((k, n))
+/// `--shard K/N`, or `/N` with K from SLURM_ARRAY_TASK_ID.
+fn parse_shard(text: &str) -> Result<(usize, usize), CliError> {
+    let task = std::env::var("SLURM_ARRAY_TASK_ID").ok();
+    run::parse_shard(text, task.as_deref())
+        .map_err(|e| CliError::Usage(format!("--shard {text}: {e}")))
 }
 
 #[derive(Debug, clap::Args)]
@@ -167,24 +150,10 @@ fn optimiser(
     dir: &Path,
     o: &crate::spec::study::OptimiserSpec,
 ) -> Result<(), CliError> {
-    let results = read_results(dir)?;
     let bar = Progress::new("optimiser", 1);
-    let optimum = optimise::optimise(study, &results.rows, o, &|d, t| bar.update(d, t))?;
+    let optimum = optimise::optimise_run(study, dir, o, &|d, t| bar.update(d, t))?;
     bar.finish();
-    optimise::write(dir, &optimum)?;
-    eprintln!(
-        "optimiser: from design {} (score {} at {} cells per axis) to {} in {} evaluations{}",
-        optimum.from_design,
-        crate::report::study::fmt_score(&optimum.best_sample),
-        optimum.verification_resolution,
-        crate::report::study::fmt_score(&optimum.optimum),
-        optimum.evaluations,
-        if optimum.improved {
-            ": improved beyond the error estimates"
-        } else {
-            ": not beyond the error estimates (tied)"
-        }
-    );
+    eprintln!("{}", crate::report::study::optimiser_line(&optimum));
     Ok(())
 }
 
@@ -235,10 +204,7 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
     let stem = out
         .file_stem()
         .map_or("compare".into(), |s| s.to_string_lossy().into_owned());
-    let mut columns = Vec::new();
-    let mut images = Vec::new();
-    let mut space = crate::model::Space::Planar;
-    for (k, path) in [&args.a, &args.b].iter().enumerate() {
+    let load = |path: &Path| -> Result<_, CliError> {
         let robot = super::load(path, None)?;
         let (_, scene) = super::eval::scene(&robot, &args.obstacles)?;
         let mut opts = fom::EvalOptions {
@@ -247,17 +213,14 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
         };
         let tolerance = Some(fom::default_tolerance(robot.space));
         args.accuracy.apply(&mut opts, &robot, tolerance);
-        let e = fom::evaluate(&robot, &scene, &opts, &|_, _| {})?;
-        let home = std::slice::from_ref(&robot.home);
-        for (name, svg) in plot::workspace_maps(&robot, &scene, &e, home, &robot.name)? {
-            let file = format!("{stem}-{}-{name}", k + 1);
-            output::write_atomic(&dir_of(out).join(&file), svg.as_bytes())?;
-            images.push((file, format!("{}: {name}", robot.name), svg));
-        }
-        space = robot.space;
-        columns.push((robot.name.clone(), e.figures));
+        Ok((robot, scene, opts))
+    };
+    let (a, b) = (load(&args.a)?, load(&args.b)?);
+    let (columns, images, space) =
+        compare::evaluate([(&a.0, &a.1, &a.2), (&b.0, &b.1, &b.2)], &stem)?;
+    for (file, _, svg) in &images {
+        output::write_atomic(&dir_of(out).join(file), svg.as_bytes())?;
     }
-    let columns: [compare::Column; 2] = columns.try_into().expect("two designs");
     let md = compare::markdown(&columns, space, &images);
     let text = if html {
         compare::html(&columns, space, &images)
@@ -273,15 +236,10 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
 /// `check` evaluates as the study did.
 pub fn export(a: &ExportArgs) -> Result<ExitCode, CliError> {
     let study = Study::load(&a.study)?;
-    let which = match a.design.trim() {
-        "optimum" => Which::Optimum,
-        k => Which::Design(k.parse().map_err(|_| {
-            CliError::Usage(format!(
-                "DESIGN must be a design index or `optimum`, got `{}`",
-                a.design
-            ))
-        })?),
-    };
+    let which: Which = a
+        .design
+        .parse()
+        .map_err(|e: ExportError| CliError::Usage(e.to_string()))?;
     let run_dir = a
         .run
         .clone()

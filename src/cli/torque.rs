@@ -5,7 +5,7 @@
 
 use std::process::ExitCode;
 
-use super::args::numbers;
+use super::args::{self, numbers};
 use super::track::{PathArgs, setup};
 use super::{CliError, output};
 use crate::model::Robot;
@@ -19,25 +19,25 @@ pub struct TorqueArgs {
     pub path: PathArgs,
     /// upi | iwpi | uns | wns | global | qp, or a comma-separated list (default with
     /// --sweep: all of them).
-    #[arg(long, value_name = "M")]
-    pub method: Option<String>,
+    #[arg(long, value_name = "M", value_delimiter = ',', value_parser = args::parsed::<TorqueMethod>)]
+    pub method: Vec<TorqueMethod>,
     /// Feedback gain on the task position error, 1/s^2.
-    #[arg(long, default_value_t = 100.0, value_name = "K")]
+    #[arg(long, default_value_t = 100.0, value_name = "K", value_parser = args::gain)]
     pub kp: f64,
     /// Feedback gain on the task velocity error, 1/s.
-    #[arg(long, default_value_t = 20.0, value_name = "K")]
+    #[arg(long, default_value_t = 20.0, value_name = "K", value_parser = args::gain)]
     pub kv: f64,
     /// global: the arm must also come to rest at the end (qdot(T) = 0).
     #[arg(long)]
     pub come_to_rest: bool,
     /// global: intervals of the direct transcription that starts and checks the shooting.
-    #[arg(long, default_value_t = 40, value_name = "N")]
-    pub nodes: usize,
+    #[arg(long, default_value_t = 40, value_name = "N", value_parser = clap::value_parser!(u32).range(4..=10_000))]
+    pub nodes: u32,
     /// qp: the control step, s.
-    #[arg(long, default_value_t = 1e-3, value_name = "DT")]
+    #[arg(long, default_value_t = 1e-3, value_name = "DT", value_parser = args::control_step)]
     pub control_step: f64,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-9, value_name = "TOL")]
+    #[arg(long, default_value_t = 1e-9, value_name = "TOL", value_parser = args::rtol)]
     pub rtol: f64,
     /// Move lengths L1,L2,... (m): straight moves from the start toward the path's end
     /// point, each with the path's timing law and duration; prints the table across
@@ -47,70 +47,35 @@ pub struct TorqueArgs {
 }
 
 fn methods(a: &TorqueArgs) -> Result<Vec<TorqueMethod>, CliError> {
-    let all = || TorqueMethod::ALL.map(|m| m.name()).join(", ");
-    let Some(text) = &a.method else {
-        if a.sweep.is_some() {
-            return Ok(TorqueMethod::ALL.to_vec());
-        }
-        return Err(CliError::Usage(format!(
-            "--method is required (one of {}) unless --sweep is given",
-            all()
-        )));
-    };
-    let mut out = Vec::new();
-    for t in text.split(',') {
-        let m = TorqueMethod::parse(t.trim()).ok_or_else(|| {
-            CliError::Usage(format!("--method {text}: `{t}` is not one of {}", all()))
-        })?;
-        if !out.contains(&m) {
-            out.push(m);
+    let mut out: Vec<TorqueMethod> = Vec::new();
+    for m in &a.method {
+        if !out.contains(m) {
+            out.push(*m);
         }
     }
-    if out.len() > 1 && a.sweep.is_none() {
-        return Err(CliError::Usage(format!(
-            "--method {text}: give one method, or several with --sweep"
-        )));
+    match (out.len(), a.sweep.is_some()) {
+        (0, true) => Ok(TorqueMethod::ALL.to_vec()),
+        (0, false) => Err(CliError::Usage(
+            "--method is required (one of upi, iwpi, uns, wns, global, qp) unless --sweep is given"
+                .into(),
+        )),
+        (1, _) | (_, true) => Ok(out),
+        _ => Err(CliError::Usage(
+            "--method: give one method, or several with --sweep".into(),
+        )),
     }
-    Ok(out)
 }
 
-fn options(a: &TorqueArgs) -> Result<TorqueOptions, CliError> {
-    let gain = |v: f64, flag: &str| {
-        if (0.0..=1e6).contains(&v) {
-            Ok(v)
-        } else {
-            Err(CliError::Usage(format!(
-                "{flag} {v}: expected a gain in [0, 1e6]"
-            )))
-        }
-    };
-    if !(a.rtol > 0.0 && a.rtol < 1e-2) {
-        return Err(CliError::Usage(format!(
-            "--rtol {}: expected a tolerance in (0, 0.01)",
-            a.rtol
-        )));
-    }
-    if !(a.control_step > 0.0 && a.control_step <= 1.0) {
-        return Err(CliError::Usage(format!(
-            "--control-step {}: expected a step in (0, 1] s",
-            a.control_step
-        )));
-    }
-    if !(4..=10_000).contains(&a.nodes) {
-        return Err(CliError::Usage(format!(
-            "--nodes {}: expected 4 to 10000 intervals",
-            a.nodes
-        )));
-    }
-    Ok(TorqueOptions {
-        kp: gain(a.kp, "--kp")?,
-        kv: gain(a.kv, "--kv")?,
+fn options(a: &TorqueArgs) -> TorqueOptions {
+    TorqueOptions {
+        kp: a.kp,
+        kv: a.kv,
         rtol: a.rtol,
         come_to_rest: a.come_to_rest,
-        nodes: a.nodes,
+        nodes: a.nodes as usize,
         control_step: a.control_step,
         ..TorqueOptions::default()
-    })
+    }
 }
 
 /// The library's error, with the flag that would mend it.
@@ -126,7 +91,7 @@ fn usage(e: TorqueError, a: &TorqueArgs) -> CliError {
 pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     let (robot, path, q0, _scene) = setup(&a.path)?;
     let methods = methods(a)?;
-    let opts = options(a)?;
+    let opts = options(a);
     let qdot0 = vec![0.0; robot.dof()];
     if let Some(text) = &a.sweep {
         let lengths = numbers("--sweep", text)?;
@@ -142,12 +107,7 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
         path.name,
         started.elapsed().as_secs_f64()
     );
-    let report = TorqueReport::new(&robot, &path.name, &r);
-    if a.path.json {
-        output::print_json(&report)?;
-    } else {
-        summary(&report);
-    }
+    output::print(&TorqueReport::new(&robot, &path.name, &r), a.path.json)?;
     if let Some(dir) = &a.path.svg {
         let plots = crate::report::motion::torque_plots(&robot, &path.name, &[&r])?;
         output::write_files(dir, &plots)?;
@@ -157,54 +117,6 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     } else {
         ExitCode::from(1)
     })
-}
-
-fn summary(r: &TorqueReport) {
-    println!(
-        "{} along {}: {} -> {}{}",
-        r.design,
-        r.path,
-        r.method,
-        r.status,
-        r.message
-            .as_ref()
-            .map(|m| format!(" ({m})"))
-            .unwrap_or_default()
-    );
-    println!("  integral of |tau|^2 dt  {:.6e} N^2 m^2 s", r.int_tau2);
-    println!(
-        "  peak |tau_i|            {:.4} N m ({:.3} of the effort limit)",
-        r.peak_tau, r.peak_tau_ratio
-    );
-    println!("  |qdot| at the end       {:.4e} rad/s", r.final_qdot);
-    println!("  max tracking error      {:.3e} m", r.max_tracking_error);
-    match r.unstable_at {
-        Some(t) => println!("  unstable from t = {t:.4} s"),
-        None => println!("  stable throughout"),
-    }
-    for e in &r.events {
-        println!("  {} at t = {:.4} s ({})", e.kind, e.t, e.detail);
-    }
-    if let Some(g) = &r.global {
-        println!(
-            "  direct transcription {:.6e} N^2 m^2 s; shooting {} (phiddot(0) = {:.6}, phidddot(0) = {:.6}, end residual {:.1e})",
-            g.transcription_cost,
-            if g.shooting_converged {
-                format!("converged on {} segment(s)", g.segments)
-            } else {
-                "did not converge".to_string()
-            },
-            g.phi_ddot0,
-            g.phi_dddot0,
-            g.residual
-        );
-        for s in &g.starts {
-            println!(
-                "    start from {}: {:.6e} ({})",
-                s.method, s.int_tau2, s.status
-            );
-        }
-    }
 }
 
 fn sweep(
@@ -225,36 +137,8 @@ fn sweep(
         )
     })
     .map_err(|e| CliError::Usage(format!("--sweep {}: {e}", a.sweep.as_deref().unwrap_or(""))))?;
-    let report = SweepReport::new(robot, &path.name, &rows);
-    if a.path.json {
-        output::print_json(&report)?;
-    } else {
-        println!(
-            "{} from its start toward the end of {} ({} s moves)",
-            robot.name, path.name, path.duration
-        );
-        println!(
-            "{:>8} {:>7} {:>9} {:>14} {:>10} {:>12} {:>11}",
-            "L (m)", "method", "status", "int tau^2", "peak/lim", "|qdot(T)|", "unstable at"
-        );
-        for row in &rows {
-            let (l, m) = (row.length, row.method.name());
-            match &row.result {
-                Ok(r) => println!(
-                    "{l:>8.3} {m:>7} {:>9} {:>14.6e} {:>10.3} {:>12.4e} {:>11}",
-                    r.status.name(),
-                    r.int_tau2,
-                    r.peak_tau_ratio,
-                    r.final_qdot,
-                    r.unstable_at
-                        .map(|t| format!("{t:.4} s"))
-                        .unwrap_or_else(|| "-".into())
-                ),
-                Err(e) => println!("{l:>8.3} {m:>7} failed: {e}"),
-            }
-        }
-        println!("(int tau^2 in N^2 m^2 s, peak |tau_i| / effort limit, |qdot(T)| in rad/s)");
-    }
+    let report = SweepReport::new(robot, &path.name, path.duration, &rows);
+    output::print(&report, a.path.json)?;
     if let Some(dir) = &a.path.svg {
         output::write_files(
             dir,

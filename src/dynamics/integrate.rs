@@ -17,6 +17,22 @@ pub enum Integrator {
     DormandPrince { rtol: f64, atol: f64 },
 }
 
+impl Integrator {
+    /// The integrator of this name: `dp5` (Dormand-Prince with `rtol` and an absolute
+    /// tolerance of `rtol` / 100), `rk4` or `euler` (fixed `step`, s).
+    pub fn named(name: &str, step: f64, rtol: f64) -> Option<Integrator> {
+        match name {
+            "dp5" => Some(Integrator::DormandPrince {
+                rtol,
+                atol: rtol * 1e-2,
+            }),
+            "rk4" => Some(Integrator::Rk4 { step }),
+            "euler" => Some(Integrator::Euler { step }),
+            _ => None,
+        }
+    }
+}
+
 impl Default for Integrator {
     fn default() -> Self {
         Integrator::DormandPrince {

@@ -61,6 +61,18 @@ impl Formulation {
     }
 }
 
+/// A formulation name that is not one.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected direct, nullspace-velocity or reduced, found `{0}`")]
+pub struct UnknownFormulation(pub String);
+
+impl std::str::FromStr for Formulation {
+    type Err = UnknownFormulation;
+    fn from_str(s: &str) -> Result<Self, UnknownFormulation> {
+        Self::parse(s).ok_or_else(|| UnknownFormulation(s.to_string()))
+    }
+}
+
 /// A velocity-optimal motion candidate (one initial value problem).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {

@@ -20,6 +20,9 @@ pub struct BenchReport {
     pub dof: usize,
     /// By kernel name; `baseline_naive_fk` is the baseline.
     pub kernels: BTreeMap<String, KernelTime>,
+    /// The kernels in the order they were timed (for the text table).
+    #[serde(skip)]
+    pub order: Vec<String>,
 }
 
 impl BenchReport {
@@ -41,6 +44,7 @@ impl BenchReport {
                     )
                 })
                 .collect(),
+            order: rows.iter().map(|(k, _)| k.clone()).collect(),
         }
     }
 }

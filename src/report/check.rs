@@ -100,3 +100,70 @@ pub fn file_verdict(c: &FileCheck, strict: bool) -> &'static str {
         "pass"
     }
 }
+
+/// A requirement that did not pass, said where it is written: `error` (failed, or
+/// uncertain under `strict`) or `warning` (uncertain).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Annotation {
+    pub level: &'static str,
+    pub location: crate::spec::Location,
+    pub message: String,
+}
+
+/// Every requirement of `check` that did not pass.
+pub fn annotations(check: &FileCheck, strict: bool) -> Vec<Annotation> {
+    check
+        .outcomes
+        .iter()
+        .filter(|o| o.outcome.verdict != Verdict::Pass)
+        .map(|c| {
+            let (o, r) = (&c.outcome, &c.outcome.requirement);
+            let fail = o.verdict == Verdict::Fail;
+            Annotation {
+                level: if fail || strict { "error" } else { "warning" },
+                location: c.location.clone(),
+                message: format!(
+                    "requirement {} {} {}: measured {:.6} ± {:.6} {}",
+                    r.label(),
+                    r.bound(),
+                    if fail {
+                        "not met"
+                    } else {
+                        "uncertain (the margin is within the error estimate)"
+                    },
+                    o.value,
+                    o.error,
+                    o.unit
+                ),
+            }
+        })
+        .collect()
+}
+
+/// The file's verdict line (`PASS name: summary, k of n requirements met`) and its table
+/// of requirements (value, error estimate, unit, bound, verdict).
+pub fn file_table(name: &str, check: &FileCheck, strict: bool) -> String {
+    let n = check.outcomes.len();
+    let (met, unsure) = (check.count(Verdict::Pass), check.count(Verdict::Uncertain));
+    let tally = if n == 0 {
+        String::new()
+    } else if unsure > 0 {
+        format!(", {met} of {n} requirements met, {unsure} uncertain")
+    } else {
+        format!(", {met} of {n} requirements met")
+    };
+    let verdict = file_verdict(check, strict).to_uppercase();
+    let mut out = format!("{verdict} {name}: {}{tally}\n", check.summary);
+    for c in &check.outcomes {
+        let (o, r) = (&c.outcome, &c.outcome.requirement);
+        out.push_str(&format!(
+            "    {:<32} {:>28} {:<4} {:<18} {}\n",
+            r.label(),
+            format!("{:.6} ± {:.6}", o.value, o.error),
+            o.unit,
+            r.bound(),
+            o.verdict.name()
+        ));
+    }
+    out
+}

@@ -1,14 +1,39 @@
 //! Two designs side by side: a table of their figures of merit (value ± error, with
 //! units) and their workspace maps, as Markdown and as one self-contained HTML page.
 
-use crate::fom::{Figure, Figures, Measure};
-use crate::model::Space;
+use super::files::ReportError;
+use super::plot;
+use crate::collision::Scene;
+use crate::fom::{self, EvalOptions, Figure, Figures, Measure};
+use crate::model::{Robot, Space};
 
 /// A design's column: its name and figures.
 pub type Column = (String, Figures);
 
 /// An image of the comparison: file name, caption and SVG text.
 pub type Image = (String, String, String);
+
+/// Two designs evaluated, each in its scene: their columns and workspace maps (named
+/// `{stem}-{k}-{map}`).
+pub fn evaluate(
+    designs: [(&Robot, &Scene, &EvalOptions); 2],
+    stem: &str,
+) -> Result<([Column; 2], Vec<Image>, Space), ReportError> {
+    let mut columns = Vec::new();
+    let mut images = Vec::new();
+    for (k, (robot, scene, opts)) in designs.iter().enumerate() {
+        let e = fom::evaluate(robot, scene, opts, &|_, _| {})?;
+        let home = std::slice::from_ref(&robot.home);
+        for (name, svg) in plot::workspace_maps(robot, scene, &e, home, &robot.name)? {
+            let file = format!("{stem}-{}-{name}", k + 1);
+            images.push((file, format!("{}: {name}", robot.name), svg));
+        }
+        columns.push((robot.name.clone(), e.figures));
+    }
+    let space = designs[1].0.space;
+    let columns: [Column; 2] = columns.try_into().expect("two designs");
+    Ok((columns, images, space))
+}
 
 /// The rows of the table: (figure with unit, first design's value, second's).
 fn table(columns: &[Column; 2], space: Space) -> Vec<(String, String, String)> {

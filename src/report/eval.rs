@@ -15,6 +15,19 @@ pub struct SceneRef {
     pub file: String,
 }
 
+impl SceneRef {
+    /// The scenes of files read.
+    pub fn of(scenes: &[crate::spec::scene::SceneDesc]) -> Vec<SceneRef> {
+        scenes
+            .iter()
+            .map(|s| SceneRef {
+                name: s.name.clone(),
+                file: s.path.display().to_string(),
+            })
+            .collect()
+    }
+}
+
 /// The finest lattice and how it was reached.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GridReport {

@@ -84,6 +84,9 @@ pub struct IkReport {
     /// r = 1: the traced curves.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub curves: Option<Vec<CurveReport>>,
+    /// `rad`, or each joint's unit when some are prismatic (for the text table).
+    #[serde(skip)]
+    pub joint_units: String,
 }
 
 impl IkReport {
@@ -134,7 +137,26 @@ impl IkReport {
                 ),
                 _ => None,
             },
+            joint_units: joint_units(robot),
         }
+    }
+}
+
+/// `rad`, or each joint's unit when some are prismatic.
+fn joint_units(robot: &Robot) -> String {
+    let units: Vec<&str> = robot
+        .chain
+        .joints()
+        .iter()
+        .map(|j| match j.kind {
+            crate::model::JointKind::Prismatic => "m",
+            crate::model::JointKind::Revolute => "rad",
+        })
+        .collect();
+    if units.iter().all(|u| *u == "rad") {
+        "rad".to_string()
+    } else {
+        units.join(", ")
     }
 }
 

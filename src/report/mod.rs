@@ -19,6 +19,7 @@ mod eval;
 mod ik;
 mod kin;
 mod plan;
+mod text;
 mod torque;
 mod track;
 

@@ -73,6 +73,23 @@ impl StudyResults {
     }
 }
 
+/// What the optimiser did, in a line.
+pub fn optimiser_line(o: &Optimum) -> String {
+    format!(
+        "optimiser: from design {} (score {} at {} cells per axis) to {} in {} evaluations{}",
+        o.from_design,
+        fmt_score(&o.best_sample),
+        o.verification_resolution,
+        fmt_score(&o.optimum),
+        o.evaluations,
+        if o.improved {
+            ": improved beyond the error estimates"
+        } else {
+            ": not beyond the error estimates (tied)"
+        }
+    )
+}
+
 /// A row's score with its error (`v ± e`, or `v` without one), or its status when it
 /// has no score.
 pub fn fmt_score(r: &Row) -> String {

@@ -157,13 +157,17 @@ pub struct SweepReport {
     pub design: String,
     pub path: String,
     pub rows: Vec<SweepRow>,
+    /// Each move's duration, s (for the text table).
+    #[serde(skip)]
+    pub duration: f64,
 }
 
 impl SweepReport {
-    pub fn new(robot: &Robot, path: &str, rows: &[Row]) -> Self {
+    pub fn new(robot: &Robot, path: &str, duration: f64, rows: &[Row]) -> Self {
         Self {
             design: robot.name.clone(),
             path: path.to_string(),
+            duration,
             rows: rows
                 .iter()
                 .map(|row| match &row.result {

@@ -22,6 +22,7 @@ pub mod dls;
 pub mod extended;
 pub mod nullspace;
 pub mod objectives;
+pub mod parse;
 pub mod pinv;
 pub mod qp;
 pub mod track;

@@ -48,6 +48,24 @@ impl Location {
     }
 }
 
+impl Location {
+    /// The byte offset of this line and column in `text` (None past its end).
+    pub fn offset_in(&self, text: &str) -> Option<usize> {
+        let start = if self.line <= 1 {
+            0
+        } else {
+            text.match_indices('\n').nth((self.line - 2) as usize)?.0 + 1
+        };
+        let rest = &text[start..];
+        let col = rest
+            .char_indices()
+            .nth(self.column.saturating_sub(1) as usize)
+            .map_or(rest.len(), |(i, _)| i);
+        let o = start + col;
+        (o < text.len()).then_some(o)
+    }
+}
+
 impl fmt::Display for Location {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}:{}:{}", self.file.display(), self.line, self.column)

@@ -136,6 +136,15 @@ pub struct PathFile {
     pub cycles: Option<Spanned<usize>>,
 }
 
+/// A start configuration that does not fit the arm: the one given, or the file's.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    #[error("{0}")]
+    Given(String),
+    #[error(transparent)]
+    File(SpecError),
+}
+
 /// A path file read and validated: the domain's description, the start configuration,
 /// and where each part is written.
 #[derive(Debug, Clone)]
@@ -169,6 +178,30 @@ impl PathDesc {
     /// located in the file.
     pub fn task_path(&self, robot: &Robot, start: &Frame) -> Result<TaskPath, SpecError> {
         TaskPath::new(&self.def, robot, start).map_err(|e| self.locate(e))
+    }
+
+    /// The start configuration for `robot`: `given` (a command line's), else the file's,
+    /// else home; the file's is refused, where it is written, when its length is not the
+    /// arm's.
+    pub fn start(&self, robot: &Robot, given: Option<Vec<f64>>) -> Result<Vec<f64>, StartError> {
+        let (q0, from_file) = match (given, &self.start) {
+            (Some(q), _) => (q, false),
+            (None, Some(q)) => (q.clone(), true),
+            (None, None) => (robot.home.clone(), false),
+        };
+        if q0.len() == robot.dof() {
+            return Ok(q0);
+        }
+        let msg = format!(
+            "the start configuration has {} values, the arm has {} joints",
+            q0.len(),
+            robot.dof()
+        );
+        Err(if from_file {
+            StartError::File(SpecError::invalid(self.start_location.clone(), msg))
+        } else {
+            StartError::Given(msg)
+        })
     }
 
     pub fn read(path: &Path) -> Result<Self, SpecError> {

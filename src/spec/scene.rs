@@ -228,6 +228,30 @@ impl SceneDesc {
     }
 }
 
+/// The scene files at `files` read and joined for `robot`, with a warning (where it is
+/// written) for every obstacle out of the arm's reach ([`crate::collision::lint`]).
+pub fn read_for(
+    robot: &crate::model::Robot,
+    files: &[PathBuf],
+) -> Result<(Vec<SceneDesc>, Scene, Vec<String>), SpecError> {
+    let descs = files
+        .iter()
+        .map(|f| SceneDesc::read(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let scene = scene(&descs, robot.space)?;
+    let locations: Vec<&Location> = descs.iter().flat_map(|d| &d.locations).collect();
+    let warnings = crate::collision::lint::far_obstacles(robot, &scene)
+        .iter()
+        .map(|far| {
+            let at = locations
+                .get(far.obstacle)
+                .map_or_else(String::new, |l| format!("{l}: "));
+            format!("{at}warning: {far}")
+        })
+        .collect();
+    Ok((descs, scene, warnings))
+}
+
 /// The scene of every file in `scenes` together, for an arm moving in `space`: each file
 /// must be of the arm's kind (planar or spatial), and names unique across the files.
 pub fn scene(scenes: &[SceneDesc], space: Space) -> Result<Scene, SpecError> {

@@ -20,10 +20,26 @@ pub enum Which {
     Optimum,
 }
 
+impl std::str::FromStr for Which {
+    type Err = ExportError;
+    /// A design index, or `optimum`.
+    fn from_str(s: &str) -> Result<Self, ExportError> {
+        match s.trim() {
+            "optimum" => Ok(Which::Optimum),
+            k => k
+                .parse()
+                .map(Which::Design)
+                .map_err(|_| ExportError::Which(s.to_string())),
+        }
+    }
+}
+
 /// Why a design cannot be exported.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ExportError {
+    #[error("DESIGN must be a design index or `optimum`, got `{0}`")]
+    Which(String),
     #[error("design {index} does not exist: the study has designs 0 to {last}")]
     NoDesign { index: usize, last: usize },
     #[error("cannot read {path}: {message} (run the study with an optimiser first)")]

@@ -238,6 +238,20 @@ pub fn read(dir: &std::path::Path) -> Result<Option<Optimum>, StudyError> {
 
 /// Optimise from the sampled rows `sampled` (the study's results). `progress(done,
 /// total)` is called as candidates and verifications finish (the total is the budget
+/// The optimiser of a whole run in `dir`: from its results, with its record written
+/// there (`optimum.json`, `optimiser.jsonl`).
+pub fn optimise_run(
+    study: &Study,
+    dir: &std::path::Path,
+    o: &OptimiserSpec,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Optimum, StudyError> {
+    let (_, rows) = super::run::read_results(&dir.join("results.jsonl"))?;
+    let optimum = optimise(study, &rows, o, progress)?;
+    write(dir, &optimum)?;
+    Ok(optimum)
+}
+
 /// plus the verification runs: a search that converges early finishes below it).
 pub fn optimise(
     study: &Study,

@@ -37,6 +37,33 @@ pub struct RunOptions {
     pub threads: Option<usize>,
 }
 
+/// A shard argument that is not `K/N` with 1 <= K <= N.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{why}; expected K/N with 1 <= K <= N, or /N under a Slurm job array")]
+pub struct ShardError {
+    pub why: &'static str,
+}
+
+/// `K/N`, or `/N` with K from `task_id` (a Slurm array task's index, 1..N).
+pub fn parse_shard(text: &str, task_id: Option<&str>) -> Result<(usize, usize), ShardError> {
+    let bad = |why| ShardError { why };
+    let (k, n) = text.split_once('/').ok_or(bad("no `/`"))?;
+    let n: usize = n.trim().parse().map_err(|_| bad("N is not a number"))?;
+    let k: usize = if k.trim().is_empty() {
+        task_id
+            .ok_or(bad("K is empty and SLURM_ARRAY_TASK_ID is not set"))?
+            .trim()
+            .parse()
+            .map_err(|_| bad("SLURM_ARRAY_TASK_ID is not a number"))?
+    } else {
+        k.trim().parse().map_err(|_| bad("K is not a number"))?
+    };
+    if n == 0 || k == 0 || k > n {
+        return Err(bad("out of range"));
+    }
+    Ok((k, n))
+}
+
 /// What a run did: the study, the run directory, how many designs it has, how many were
 /// evaluated now and how many came from an earlier run's journal, and how many are ok.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

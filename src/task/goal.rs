@@ -188,3 +188,47 @@ mod tests {
         }
     }
 }
+
+/// Coordinates that do not make a point or a pose of an arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CoordinatesError {
+    #[error("a planar arm takes X,Y (metres), got {0} numbers")]
+    PlanarPoint(usize),
+    #[error("a spatial arm takes X,Y,Z (metres), got {0} numbers")]
+    SpatialPoint(usize),
+    #[error("a planar arm takes X,Y,ANGLE (metres, radians), got {0} numbers")]
+    PlanarPose(usize),
+    #[error("a spatial arm takes X,Y,Z,ROLL,PITCH,YAW (metres, radians), got {0} numbers")]
+    SpatialPose(usize),
+}
+
+/// A tool position from its coordinates: x, y (planar) or x, y, z (spatial), m, base
+/// frame.
+pub fn point_of(space: Space, v: &[f64]) -> Result<Vector3<f64>, CoordinatesError> {
+    match (space, v) {
+        (Space::Planar, [x, y]) => Ok(Vector3::new(*x, *y, 0.0)),
+        (Space::Spatial, [x, y, z]) => Ok(Vector3::new(*x, *y, *z)),
+        (Space::Planar, _) => Err(CoordinatesError::PlanarPoint(v.len())),
+        (Space::Spatial, _) => Err(CoordinatesError::SpatialPoint(v.len())),
+    }
+}
+
+/// A tool pose from its coordinates: x, y and the angle about z (planar), or x, y, z and
+/// URDF roll-pitch-yaw (spatial); m and rad, base frame.
+pub fn pose_of(space: Space, v: &[f64]) -> Result<(Vector3<f64>, Matrix3<f64>), CoordinatesError> {
+    match (space, v) {
+        (Space::Planar, [x, y, a]) => Ok((
+            Vector3::new(*x, *y, 0.0),
+            *nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), *a).matrix(),
+        )),
+        (Space::Spatial, [x, y, z, r, p, w]) => Ok((
+            Vector3::new(*x, *y, *z),
+            *crate::model::frame::rotation_rpy([*r, *p, *w])
+                .to_rotation_matrix()
+                .matrix(),
+        )),
+        (Space::Planar, _) => Err(CoordinatesError::PlanarPose(v.len())),
+        (Space::Spatial, _) => Err(CoordinatesError::SpatialPose(v.len())),
+    }
+}

@@ -14,7 +14,7 @@ mod goal;
 pub mod path;
 pub mod step;
 
-pub use goal::{Goal, Residual, rotation_log, task_rotation};
+pub use goal::{CoordinatesError, Goal, Residual, point_of, pose_of, rotation_log, task_rotation};
 pub use step::damped_min_norm_step;
 
 use nalgebra::{DMatrix, DVectorView};

@@ -75,6 +75,18 @@ impl TorqueMethod {
     }
 }
 
+/// A torque method name that is not one.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is not one of upi, iwpi, uns, wns, global, qp")]
+pub struct UnknownMethod(pub String);
+
+impl std::str::FromStr for TorqueMethod {
+    type Err = UnknownMethod;
+    fn from_str(s: &str) -> Result<Self, UnknownMethod> {
+        Self::parse(s.trim()).ok_or_else(|| UnknownMethod(s.to_string()))
+    }
+}
+
 /// Settings of the torque methods.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TorqueOptions {
