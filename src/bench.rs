@@ -100,13 +100,20 @@ fn configurations(robot: &Robot) -> Vec<Vec<f64>> {
 
 /// Time every kernel for about `seconds` each: `(kernel, ns per call)` rows, the naive
 /// baseline first.
+///
+/// ```no_run
+/// let robot = redarm::model::RobotBuilder::planar(&[1.0, 1.0, 1.0]).build()?;
+/// let rows = redarm::bench::run(robot, 0.1)?;
+/// assert_eq!(rows[0].0, "baseline_naive_fk");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError> {
     if !(seconds > 0.0 && seconds <= MAX_SECONDS) {
         return Err(BenchError::Seconds { seconds });
     }
     let chain = &robot.chain;
     let n = robot.dof();
-    let qs = configurations(&robot);
+    let qs = configurations(robot);
     let vs: Vec<Vec<f64>> = qs
         .iter()
         .map(|q| q.iter().map(|x| 0.3 * x - 0.1).collect())
@@ -157,10 +164,10 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
         .iter()
         .map(|q| {
             let t = tool_pose(chain, q);
-            Goal::for_task(&robot, t.pos, Some(t.rot))
+            Goal::for_task(robot, t.pos, Some(t.rot))
         })
         .collect();
-    let mut ik_scratch = IkScratch::new(&robot, &goals[0]);
+    let mut ik_scratch = IkScratch::new(robot, &goals[0]);
     let mut rng = rng(1);
     let ik_opts = IkOptions {
         starts: 40,
@@ -168,7 +175,7 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
     };
     let ik_ns = time_ns(seconds, |i| {
         black_box(ik::solve_first(
-            &robot,
+            robot,
             &goals[pick(i)],
             &[&robot.home],
             &ik_opts,
@@ -179,7 +186,7 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
 
     // Every posture of a full pose in closed form, where the arm has one.
     let mut closed_rows: Vec<(String, f64)> = Vec::new();
-    if let Some(cf) = ClosedForm::detect(&robot) {
+    if let Some(cf) = ClosedForm::detect(robot) {
         let poses: Vec<Goal> = qs
             .iter()
             .map(|q| {
@@ -187,7 +194,7 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
                 Goal::pose(Space::Spatial, t.pos, t.rot)
             })
             .collect();
-        let mut ps = IkScratch::with_dim(&robot, 6);
+        let mut ps = IkScratch::with_dim(robot, 6);
         let mut raw = Vec::with_capacity(8);
         let bare = time_ns(seconds, |i| {
             let g = &poses[pick(i)];
@@ -195,7 +202,7 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
         });
         let polished = time_ns(seconds, |i| {
             black_box(ik::solve_closed_form(
-                &robot,
+                robot,
                 &poses[pick(i)],
                 &cf,
                 &IkOptions::default(),
@@ -226,13 +233,13 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
             },
             ..Options::default()
         };
-        let Ok(mut r) = Resolver::new(&robot, &goals[0], opts, None) else {
+        let Ok(mut r) = Resolver::new(robot, &goals[0], opts, None) else {
             continue;
         };
         let mut qdot = vec![0.0; n];
         let ns = time_ns(seconds, |i| {
             let k = pick(i);
-            r.task.linearise(&robot, &goals[k], black_box(&qs[k]));
+            r.task.linearise(robot, &goals[k], black_box(&qs[k]));
             let _ = black_box(r.velocity(&goals[k], &qs[k], &v[..m], 1e-3, &mut qdot));
         });
         resolve_rows.push((format!("resolve_{}", method.name().replace('-', "_")), ns));
@@ -240,7 +247,7 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
     // A whole torque-resolved motion (local methods and the QP): 0.2 s rest to rest along
     // a straight line of 5 % of the reach from the home tool point.
     let mut torque_rows: Vec<(String, f64)> = Vec::new();
-    if let Some(path) = bench_path(&robot) {
+    if let Some(path) = bench_path(robot) {
         let qdot0 = vec![0.0; n];
         for method in torque::TorqueMethod::LOCAL
             .into_iter()
@@ -250,12 +257,12 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
                 method,
                 ..torque::TorqueOptions::default()
             };
-            if torque::solve(&robot, &path, &robot.home, &qdot0, &opts).is_err() {
+            if torque::solve(robot, &path, &robot.home, &qdot0, &opts).is_err() {
                 continue;
             }
             let ns = time_ns(seconds, |_| {
                 black_box(
-                    torque::solve(&robot, &path, &robot.home, &qdot0, &opts)
+                    torque::solve(robot, &path, &robot.home, &qdot0, &opts)
                         .map(|r| r.int_tau2)
                         .ok(),
                 );

@@ -84,6 +84,12 @@ impl FileCheck {
 
 /// Validate a design file, URDF or study file and check the requirements a design
 /// states.
+///
+/// ```no_run
+/// let c = redarm::check::check_file(std::path::Path::new("designs/planar-3r.yaml"))?;
+/// assert_eq!(c.count(redarm::fom::Verdict::Fail), 0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn check_file(file: &Path) -> Result<FileCheck, CheckError> {
     let is_study = !is_urdf(file)
         && std::fs::read_to_string(file).is_ok_and(|t| kind_of(&t) == Some(FileKind::Study));

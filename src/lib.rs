@@ -9,7 +9,7 @@
 //! 3R closed form) -> [`resolve`] (local redundancy resolution along a path) -> [`plan`]
 //! (velocity-optimal motions as boundary value problems) -> [`torque`] (torque-optimal
 //! resolution, local and global) -> [`fom`] (figures of merit on a grid, requirements) ->
-//! [`bench`] (kernel timings).
+//! [`mod@bench`] (kernel timings).
 //! File formats are an adapter on top: [`spec`] (designs, URDF, scenes, paths, samples,
 //! studies; every error located by file, line and column). Then the work that reads
 //! files: [`study`] (sampler, optimiser, journal, shards, export) -> [`check`] (design

@@ -77,6 +77,8 @@ pub enum QpError {
 /// the values, which clarabel's in-place updates read).
 pub struct Qp {
     solver: DefaultSolver<f64>,
+    p_pattern: Pattern,
+    a_pattern: Pattern,
     p: Vec<f64>,
     q: Vec<f64>,
     a: Vec<f64>,
@@ -89,14 +91,26 @@ impl std::fmt::Debug for Qp {
     }
 }
 
+/// Overwrite `values` with `at(row, col)` at every stored entry of `pattern`.
+fn fill(pattern: &Pattern, at: impl Fn(usize, usize) -> f64, values: &mut [f64]) {
+    let mut k = 0;
+    for c in 0..pattern.cols {
+        for &r in &pattern.rowval[pattern.colptr[c]..pattern.colptr[c + 1]] {
+            values[k] = at(r, c);
+            k += 1;
+        }
+    }
+}
+
 impl Qp {
-    /// Set up with P (upper triangle) and A of their patterns and values, q and b.
+    /// Set up with P (upper triangle) and A of their patterns, their entries from
+    /// `p_at(row, col)` and `a_at(row, col)`, and q and b.
     pub fn new(
-        p: &Pattern,
-        pv: &[f64],
+        p_pattern: Pattern,
+        p_at: impl Fn(usize, usize) -> f64,
         q: &[f64],
-        a: &Pattern,
-        av: &[f64],
+        a_pattern: Pattern,
+        a_at: impl Fn(usize, usize) -> f64,
         b: &[f64],
     ) -> Result<Self, QpError> {
         let settings = DefaultSettings {
@@ -108,24 +122,41 @@ impl Qp {
             iterative_refinement_enable: false,
             ..DefaultSettings::default()
         };
-        let cones = [NonnegativeConeT(a.rows)];
-        let solver = DefaultSolver::new(&p.matrix(pv), q, &a.matrix(av), b, &cones, settings)
-            .map_err(|e| QpError::Setup(format!("{e:?}")))?;
+        let p = p_pattern.values(p_at);
+        let a = a_pattern.values(a_at);
+        let cones = [NonnegativeConeT(a_pattern.rows)];
+        let solver = DefaultSolver::new(
+            &p_pattern.matrix(&p),
+            q,
+            &a_pattern.matrix(&a),
+            b,
+            &cones,
+            settings,
+        )
+        .map_err(|e| QpError::Setup(format!("{e:?}")))?;
         Ok(Self {
             solver,
-            p: pv.to_vec(),
+            p_pattern,
+            a_pattern,
+            p,
             q: q.to_vec(),
-            a: av.to_vec(),
+            a,
             b: b.to_vec(),
         })
     }
 
-    /// New values of the same patterns (each slice as long as at setup).
-    pub fn update(&mut self, pv: &[f64], q: &[f64], av: &[f64], b: &[f64]) -> Result<(), QpError> {
+    /// New values of the same patterns (q and b as long as at setup). Allocation-free.
+    pub fn update(
+        &mut self,
+        p_at: impl Fn(usize, usize) -> f64,
+        q: &[f64],
+        a_at: impl Fn(usize, usize) -> f64,
+        b: &[f64],
+    ) -> Result<(), QpError> {
         let fail = |e: clarabel::solver::DataUpdateError| QpError::Update(format!("{e:?}"));
-        self.p.copy_from_slice(pv);
+        fill(&self.p_pattern, p_at, &mut self.p);
+        fill(&self.a_pattern, a_at, &mut self.a);
         self.q.copy_from_slice(q);
-        self.a.copy_from_slice(av);
         self.b.copy_from_slice(b);
         self.solver.update_P(&self.p).map_err(fail)?;
         self.solver.update_q(&self.q).map_err(fail)?;
@@ -154,15 +185,14 @@ mod tests {
     fn a_small_qp_solves_and_resolves_in_place() {
         let p = Pattern::from_columns(2, 2, |c| (0..=c).collect());
         let a = Pattern::from_columns(1, 2, |_| vec![0]);
-        let pv = p.values(|r, c| f64::from(u8::from(r == c)));
-        let av = a.values(|_, _| 1.0);
-        let mut qp = Qp::new(&p, &pv, &[-1.0, -1.0], &a, &av, &[1.0]).unwrap();
+        let p_at = |r: usize, c: usize| f64::from(u8::from(r == c));
+        let mut qp = Qp::new(p, p_at, &[-1.0, -1.0], a, |_, _| 1.0, &[1.0]).unwrap();
         let x = qp.solve().unwrap();
         assert!(
             (x[0] - 0.5).abs() < 1e-6 && (x[1] - 0.5).abs() < 1e-6,
             "{x:?}"
         );
-        qp.update(&pv, &[-1.0, -1.0], &av, &[3.0]).unwrap();
+        qp.update(p_at, &[-1.0, -1.0], |_, _| 1.0, &[3.0]).unwrap();
         let x = qp.solve().unwrap();
         assert!(
             (x[0] - 1.0).abs() < 1e-6 && (x[1] - 1.0).abs() < 1e-6,

@@ -43,6 +43,8 @@ pub enum CollisionError {
     EmptyName,
     #[error(transparent)]
     Range(RangeError),
+    #[error(transparent)]
+    Shape(#[from] ShapeError),
     #[error(
         "obstacle `{name}`: a planar obstacle's pose is a rotation about z and a translation in the xy-plane"
     )]

@@ -51,7 +51,7 @@ pub const DEFAULT_MAX_NODES: usize = 300_000;
 #[derive(Debug, Clone)]
 pub struct EvalOptions {
     /// Nodes per axis of the coarsest level (raised to the next 4k + 1,
-    /// [`Grid::nested_resolution`]).
+    /// [`super::Grid::nested_resolution`]).
     pub resolution: usize,
     /// Refine (n -> 2n - 1 nodes per axis) until every error estimate is within this;
     /// None: evaluate at `resolution` only.

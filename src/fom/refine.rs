@@ -15,6 +15,24 @@ use crate::model::Robot;
 /// (n -> 2n - 1) while an error estimate exceeds `opts.tolerance` and the next level
 /// fits `opts.max_nodes`. `progress(done, total)` is called as lines of nodes finish
 /// (from worker threads).
+///
+/// ```
+/// use redarm::collision::Scene;
+/// use redarm::fom::{EvalOptions, Tolerance, evaluate};
+/// use redarm::model::{RobotBuilder, Space};
+///
+/// // A planar 2R of links 1.5 and 1 m without limits reaches the annulus 0.5 <= r <= 2.5.
+/// let robot = RobotBuilder::planar(&[1.5, 1.0]).build()?;
+/// let opts = EvalOptions {
+///     resolution: 33,
+///     tolerance: Some(Tolerance::Relative(0.001)),
+///     ..EvalOptions::default()
+/// };
+/// let e = evaluate(&robot, &Scene::empty(Space::Planar), &opts, &|_, _| {})?;
+/// let annulus = std::f64::consts::PI * (2.5f64.powi(2) - 0.5f64.powi(2));
+/// assert!((e.figures.w0.value - annulus).abs() <= e.figures.w0.error.max(1e-3));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn evaluate(
     robot: &Robot,
     scene: &Scene,

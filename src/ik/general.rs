@@ -392,9 +392,6 @@ impl General {
     }
 }
 
-/// Gaussian elimination of `a` in place with full pivoting: `a` becomes upper
-/// triangular in the permuted order; returns the column order and the numerical rank
-
 /// The product of `links`, joint k at its angle in `angles` (0 otherwise).
 fn product(links: &[Link], angles: &[(usize, f64)]) -> Frame {
     let mut f = Frame::IDENTITY;
@@ -635,6 +632,8 @@ fn prefix_angles(
     Ok((y[5].atan2(y[2]), y[1].atan2(y[0])))
 }
 
+/// Gaussian elimination of `a` in place with full pivoting: `a` becomes upper
+/// triangular in the permuted order; returns the column order and the numerical rank
 /// (the pivots above `tol` times the largest entry).
 fn eliminate(a: &mut SMatrix<f64, 12, 12>, tol: f64) -> ([usize; 12], usize) {
     let mut cols: [usize; 12] = std::array::from_fn(|i| i);

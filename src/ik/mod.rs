@@ -242,6 +242,21 @@ pub fn solve(
 /// two solutions are the same when their [`joint_distance`] is below `distinct`.
 /// Solutions come in the order found (deterministic for a given seed), with revolute
 /// joints without limits wrapped into (-pi, pi].
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use redarm::ik::{IkOptions, IkScratch, solve_all};
+/// use redarm::model::RobotBuilder;
+/// use redarm::task::Goal;
+///
+/// // A planar 2R reaches a point inside its annulus with the elbow up and down.
+/// let robot = RobotBuilder::planar(&[1.0, 1.0]).build()?;
+/// let goal = Goal::for_task(&robot, Vector3::new(1.2, 0.6, 0.0), None);
+/// let mut s = IkScratch::new(&robot, &goal);
+/// let found = solve_all(&robot, &goal, &[], &IkOptions::default(), 1e-6, &mut s);
+/// assert_eq!(found.len(), 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn solve_all(
     robot: &Robot,
     goal: &Goal,

@@ -39,6 +39,16 @@ fn step(parent: &Frame, joint: &AlignedJoint, q: f64) -> Frame {
 /// The tool pose in the base frame. Allocation-free; needs no scratch.
 ///
 /// Panics if `q.len()` differs from the chain's joint count.
+///
+/// ```
+/// use redarm::kinematics::tool_pose;
+/// use redarm::model::RobotBuilder;
+///
+/// let robot = RobotBuilder::planar(&[1.0, 1.0]).build()?;
+/// let t = tool_pose(&robot.chain, &[0.0, std::f64::consts::FRAC_PI_2]);
+/// assert!((t.pos.x - 1.0).abs() < 1e-15 && (t.pos.y - 1.0).abs() < 1e-15);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn tool_pose(chain: &Chain, q: &[f64]) -> Frame {
     let joints = chain.aligned();
     assert_eq!(q.len(), joints.len(), "q has the wrong length");

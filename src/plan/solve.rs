@@ -29,6 +29,24 @@ fn pinv_end(robot: &Robot, path: &TaskPath, q_start: &[f64]) -> Result<Vec<f64>,
 }
 
 /// Solve the boundary value problem of `opts` along `path` from `q_start`.
+///
+/// ```
+/// use redarm::kinematics::tool_pose;
+/// use redarm::model::RobotBuilder;
+/// use redarm::plan::{Bvp, PlanOptions, solve};
+/// use redarm::task::path::{Law, PathDef, TaskPath};
+///
+/// // The natural problem (both ends free on their self-motions) beats the pseudo-inverse.
+/// let robot = RobotBuilder::planar(&[1.0, 1.0, 1.0])
+///     .home(&[0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2])
+///     .build()?;
+/// let def = PathDef::new("line", Law::Quintic, 1.0).line(&[0.5, 2.0]);
+/// let path = TaskPath::new(&def, &robot, &tool_pose(&robot.chain, &robot.home))?;
+/// let opts = PlanOptions { bvp: Bvp::Natural, scan: 8, transcription_nodes: 0, ..PlanOptions::default() };
+/// let plan = solve(&robot, &path, &robot.home, &opts)?;
+/// assert!(plan.solutions[0].cost < plan.pinv_cost);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn solve(
     robot: &Robot,
     path: &TaskPath,

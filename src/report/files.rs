@@ -147,13 +147,14 @@ pub fn write_run_report(study: &Study, dir: &Path) -> Result<(), ReportError> {
     Ok(())
 }
 
+/// Images already beside a report (file name, caption), and files to copy beside it
+/// (file name, bytes).
+pub type Extras = (Vec<(String, String)>, Vec<(String, Vec<u8>)>);
+
 /// The maps of the best designs a study run left in `run_dir` (`study --report`), as
 /// (name, caption) for a report written to `out`, with the bytes to copy beside it when
 /// it goes to another directory.
-pub fn run_maps(
-    run_dir: &Path,
-    out: &Path,
-) -> Result<(Vec<(String, String)>, Vec<(String, Vec<u8>)>), ReportError> {
+pub fn run_maps(run_dir: &Path, out: &Path) -> Result<Extras, ReportError> {
     let mut maps: Vec<String> = std::fs::read_dir(run_dir)
         .map(|d| {
             d.filter_map(|e| e.ok())

@@ -105,14 +105,13 @@ pub(super) fn step(
         b[n + i] = -lo[i];
     }
     b[2 * n] = damper_bound;
-    let p_pattern = Pattern::from_columns(n, n, |c| (0..=c).collect());
-    let a_pattern = Pattern::from_columns(rows, n, |c| vec![c, n + c, 2 * n]);
-    let (pv, av) = (p_pattern.values(p_at), a_pattern.values(a_at));
     let qp_error = |e: crate::qp::QpError| ResolveError::Qp(e.to_string());
     match r.qp.as_mut() {
-        Some(state) => state.update(&pv, &qlin, &av, &b).map_err(qp_error)?,
+        Some(state) => state.update(p_at, &qlin, a_at, &b).map_err(qp_error)?,
         None => {
-            r.qp = Some(Qp::new(&p_pattern, &pv, &qlin, &a_pattern, &av, &b).map_err(qp_error)?)
+            let p = Pattern::from_columns(n, n, |c| (0..=c).collect());
+            let a = Pattern::from_columns(rows, n, |c| vec![c, n + c, 2 * n]);
+            r.qp = Some(Qp::new(p, p_at, &qlin, a, a_at, &b).map_err(qp_error)?);
         }
     }
     let state = r.qp.as_mut().expect("set up");

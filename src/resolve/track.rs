@@ -221,6 +221,23 @@ fn task_velocity(
 }
 
 /// Track `path` from `q0` (whose tool pose must be the path's start).
+///
+/// ```
+/// use redarm::kinematics::tool_pose;
+/// use redarm::model::RobotBuilder;
+/// use redarm::resolve::track::{TrackOptions, TrackStatus, track};
+/// use redarm::task::path::{Law, PathDef, TaskPath};
+///
+/// let robot = RobotBuilder::planar(&[1.0, 1.0, 1.0])
+///     .home(&[0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2])
+///     .build()?;
+/// let def = PathDef::new("line", Law::Quintic, 1.0).line(&[0.5, 2.0]);
+/// let path = TaskPath::new(&def, &robot, &tool_pose(&robot.chain, &robot.home))?;
+/// let r = track(&robot, &path, &robot.home, &TrackOptions::default(), None)?;
+/// assert_eq!(r.status, TrackStatus::Ok);
+/// assert!(r.max_position_error < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn track(
     robot: &Robot,
     path: &TaskPath,

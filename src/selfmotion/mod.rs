@@ -194,6 +194,22 @@ pub fn find_components(
 /// is a new one. Last, any two components whose nearest samples are joined so are
 /// merged. With `opts.keep_apart` a solution goes to the first component a
 /// sample is near or a chord joins, and nothing merges (see [`SearchOptions`]).
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use redarm::model::RobotBuilder;
+/// use redarm::selfmotion::{SearchOptions, SearchScratch, search};
+/// use redarm::task::Goal;
+///
+/// // The unit planar 3R at 0.5 m from its base: two closed self-motion curves (the
+/// // closed form of `planar3r` says the same).
+/// let robot = RobotBuilder::planar(&[1.0, 1.0, 1.0]).build()?;
+/// let goal = Goal::for_task(&robot, Vector3::new(0.5, 0.0, 0.0), None);
+/// let mut s = SearchScratch::new(&robot, &goal);
+/// let (sm, _) = search(&robot, &goal, &[&robot.home], &SearchOptions::default(), &mut s);
+/// assert_eq!(sm.components(), 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn search(
     robot: &Robot,
     goal: &Goal,

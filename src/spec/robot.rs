@@ -69,6 +69,15 @@ impl Sites {
 
 /// Load a robot from a design YAML or a URDF. `tip` selects the URDF tool link (for a
 /// design file that names a URDF, its `urdf.tip` is used unless `tip` is given).
+///
+/// ```
+/// let robot = redarm::spec::load_robot(std::path::Path::new("designs/planar-3r.yaml"), None)?;
+/// assert_eq!((robot.name.as_str(), robot.dof()), ("planar-3r", 3));
+/// // An error says where: file, line and column.
+/// let e = redarm::spec::load_robot(std::path::Path::new("obstacles/wall.yaml"), None).unwrap_err();
+/// assert!(e.to_string().starts_with("obstacles/wall.yaml:1:1: this is a scene file"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, SpecError> {
     if is_urdf(path) {
         let (chain, notes) = urdf::read_chain_with_notes(path, tip)?;

@@ -245,6 +245,17 @@ fn read_journal(
 }
 
 /// Run (or resume) a study. `progress(done, total)` is called as designs finish.
+///
+/// ```no_run
+/// use redarm::study::Study;
+/// use redarm::study::run::{RunOptions, run};
+///
+/// let study = Study::load(std::path::Path::new("designs/study-planar-wall.yaml"))?;
+/// let opts = RunOptions { out: "studies/planar-wall".into(), shard: None, resume: true, force: false, threads: None };
+/// let summary = run(&study, &opts, &|done, total| eprintln!("{done}/{total}"))?;
+/// println!("{} designs, {} ok, in {}", summary.designs, summary.ok, summary.dir.display());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn run(
     study: &Study,
     opts: &RunOptions,

@@ -228,6 +228,30 @@ pub struct GlobalInfo {
 /// The global method first runs the four local ones from the same start (their motions
 /// start its transcription); it needs r = 1 and starts at rest in the null space
 /// (m^T qdot0 = 0, as any pseudo-inverse start is).
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use redarm::kinematics::tool_pose;
+/// use redarm::model::RobotBuilder;
+/// use redarm::task::path::{Law, PathDef, TaskPath};
+/// use redarm::torque::{TorqueMethod, TorqueOptions, TorqueStatus, solve};
+///
+/// // A planar 3R of 1 kg slender links, a short rest-to-rest move by UNS.
+/// let mut b = RobotBuilder::planar(&[1.0, 1.0, 1.0])
+///     .home(&[0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2]);
+/// for j in 0..3 {
+///     let inertia = Matrix3::from_diagonal(&Vector3::new(1e-4, 1.0 / 12.0, 1.0 / 12.0));
+///     b = b.body(j, 1.0, Vector3::new(0.5, 0.0, 0.0), inertia).rates(j, 3.0, 100.0);
+/// }
+/// let robot = b.build()?;
+/// let def = PathDef::new("line", Law::Quintic, 1.0).line(&[1.6, 1.3]);
+/// let path = TaskPath::new(&def, &robot, &tool_pose(&robot.chain, &robot.home))?;
+/// let opts = TorqueOptions { method: TorqueMethod::Uns, ..TorqueOptions::default() };
+/// let r = solve(&robot, &path, &robot.home, &[0.0; 3], &opts)?;
+/// assert_eq!(r.status, TorqueStatus::Ok);
+/// assert!(r.int_tau2 > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn solve(
     robot: &Robot,
     path: &TaskPath,

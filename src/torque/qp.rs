@@ -54,8 +54,6 @@ pub fn simulate(
     let mut qdd = vec![0.0; n];
     let mut tau = vec![0.0; n];
     let mut solver: Option<Qp> = None;
-    let p_pattern = Pattern::from_columns(n, n, |c| (0..=c).collect());
-    let a_pattern = Pattern::from_columns(4 * n, n, |_| (0..4 * n).collect());
     let mut cost = 0.0;
     let mut cost_v = 0.0;
     let joints = robot.chain.joints();
@@ -107,16 +105,19 @@ pub fn simulate(
                 0.0
             }
         };
-        let (pv, av) = (p_pattern.values(p_at), a_pattern.values(a_at));
         let rhs_clean: Vec<f64> = rhs
             .iter()
             .map(|v| if v.is_finite() { *v } else { 1e12 })
             .collect();
         let integration = |e: QpError| TorqueError::Integration(e.to_string());
         match solver.as_mut() {
-            Some(s) => s.update(&pv, &lin, &av, &rhs_clean).map_err(integration)?,
+            Some(s) => s
+                .update(p_at, &lin, a_at, &rhs_clean)
+                .map_err(integration)?,
             None => {
-                let s = Qp::new(&p_pattern, &pv, &lin, &a_pattern, &av, &rhs_clean);
+                let p = Pattern::from_columns(n, n, |c| (0..=c).collect());
+                let a = Pattern::from_columns(rows, n, |_| (0..rows).collect());
+                let s = Qp::new(p, p_at, &lin, a, a_at, &rhs_clean);
                 solver = Some(s.map_err(integration)?);
             }
         }
