@@ -103,7 +103,7 @@ fn configurations(robot: &Robot) -> Vec<Vec<f64>> {
 ///
 /// ```no_run
 /// let robot = redarm::model::RobotBuilder::planar(&[1.0, 1.0, 1.0]).build()?;
-/// let rows = redarm::bench::run(robot, 0.1)?;
+/// let rows = redarm::bench::run(&robot, 0.1)?;
 /// assert_eq!(rows[0].0, "baseline_naive_fk");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```

@@ -17,9 +17,6 @@ pub enum CliError {
     /// Bad arguments that clap could not catch: exit code 2.
     #[error("{0}")]
     Usage(String),
-    /// A check or requirement failed: exit code 1 (already reported).
-    #[error("{0}")]
-    Failed(String),
     /// The evaluation could not run (too large a grid, bad options): exit code 2.
     #[error(transparent)]
     Fom(crate::fom::FomError),
@@ -91,11 +88,10 @@ impl From<StudyError> for CliError {
 }
 
 impl CliError {
+    /// Every error is bad input or a failure to run: exit code 2 (a check or
+    /// requirement that fails is a result, exit code 1, not an error).
     pub fn exit_code(&self) -> u8 {
-        match self {
-            CliError::Failed(_) => 1,
-            _ => 2,
-        }
+        2
     }
 
     /// Print to stderr: a located error with its source line, or a plain message.
@@ -122,7 +118,6 @@ impl CliError {
                 let message = format!("{} (--tip, or `tip:` in a design file)", e.message());
                 eprintln!("{:?}", located_report(location, &message));
             }
-            CliError::Failed(m) => eprintln!("{m}"),
             other => eprintln!("error: {other}"),
         }
     }
