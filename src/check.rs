@@ -140,16 +140,12 @@ pub fn check_design(file: &Path) -> Result<FileCheck, CheckError> {
         r.check_obstacle(&scene)
             .map_err(|e| SpecError::invalid(loc.clone(), e.to_string()))?;
     }
+    let single = EvalOptions::single(robot.space);
     let opts = EvalOptions {
-        resolution: requirements
-            .resolution
-            .unwrap_or_else(|| fom::default_resolution(robot.space)),
-        tolerance: requirements
-            .tolerance
-            .unwrap_or(Some(fom::default_tolerance(robot.space))),
+        resolution: requirements.resolution.unwrap_or(single.resolution),
+        tolerance: requirements.tolerance.unwrap_or(single.tolerance),
         eps: requirements.eps.unwrap_or(fom::DEFAULT_EPS),
-        memory_limit: fom::available_memory(),
-        ..EvalOptions::default()
+        ..single
     };
     let e = fom::evaluate(&robot, &scene, &opts, &|_, _| {})?;
     let outcomes = fom::requirement::check(&e.figures, &requirements.items, robot.space)

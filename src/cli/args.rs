@@ -1,5 +1,5 @@
-//! Arguments shared by several commands, and parsing of the small argument formats:
-//! points, poses, byte sizes.
+//! Arguments shared by several commands, and the value parsers of the small argument
+//! formats: lists of numbers, bounded numbers, thread counts.
 
 use std::path::PathBuf;
 
@@ -49,21 +49,31 @@ pub struct StartsArgs {
 }
 
 impl StartsArgs {
-    pub fn ik_options(&self) -> crate::ik::IkOptions {
-        crate::ik::IkOptions {
-            starts: self.starts,
-            seed: self.seed,
-            adaptive: (self.patience > 0).then_some(crate::ik::Adaptive {
-                patience: self.patience,
-            }),
-            ..crate::ik::IkOptions::default()
-        }
+    /// A complete self-motion search with these starts and seed.
+    pub fn options(&self) -> crate::selfmotion::SearchOptions {
+        let mut opts = crate::selfmotion::SearchOptions {
+            complete: true,
+            ..Default::default()
+        };
+        opts.ik.starts = self.starts;
+        opts.ik.seed = self.seed;
+        opts.ik.adaptive = (self.patience > 0).then_some(crate::ik::Adaptive {
+            patience: self.patience,
+        });
+        opts.sample.seed = self.seed;
+        opts
     }
 }
 
-/// Comma-separated finite numbers of flag `flag`.
-pub(super) fn numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
-    crate::resolve::parse::numbers(text).map_err(|e| CliError::Usage(format!("{flag} {text}: {e}")))
+/// Comma-separated finite numbers, as one argument (clap value parser: `value_parser =
+/// numbers`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Numbers(pub Vec<f64>);
+
+pub(super) fn numbers(text: &str) -> Result<Numbers, String> {
+    crate::resolve::parse::numbers(text)
+        .map(Numbers)
+        .map_err(|e| e.to_string())
 }
 
 /// A value of `T` parsed from text, for clap (`value_parser = parsed::<T>`).
@@ -74,72 +84,36 @@ where
     text.parse::<T>().map_err(|e| e.to_string())
 }
 
-fn number_in(text: &str, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f64, String> {
-    match text.trim().parse::<f64>() {
-        Ok(v) if ok(v) => Ok(v),
-        _ => Err(format!("expected {expected}")),
+/// A finite number for which `ok` holds, `range` saying which (clap value parser), e.g.
+/// `within("(0, 1]", |v| v > 0.0 && v <= 1.0)`.
+pub(super) fn within(
+    range: &'static str,
+    ok: fn(f64) -> bool,
+) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |text| {
+        let v = text
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && ok(*v));
+        v.ok_or_else(|| format!("expected a number in {range}"))
     }
 }
 
 /// A finite number > 0 (clap value parser).
 pub(super) fn positive(text: &str) -> Result<f64, String> {
-    number_in(text, |v| v > 0.0 && v.is_finite(), "a number > 0")
-}
-
-/// A finite number >= 0 (clap value parser).
-pub(super) fn non_negative(text: &str) -> Result<f64, String> {
-    number_in(text, |v| v >= 0.0 && v.is_finite(), "a number >= 0")
-}
-
-/// A feedback gain in [0, 1e6] (clap value parser).
-pub(super) fn gain(text: &str) -> Result<f64, String> {
-    number_in(text, |v| (0.0..=1e6).contains(&v), "a gain in [0, 1e6]")
-}
-
-/// A relative integration tolerance in (0, 0.01) (clap value parser).
-pub(super) fn rtol(text: &str) -> Result<f64, String> {
-    number_in(text, |v| v > 0.0 && v < 1e-2, "a tolerance in (0, 0.01)")
-}
-
-/// A control step in (0, 1] s (clap value parser).
-pub(super) fn control_step(text: &str) -> Result<f64, String> {
-    number_in(text, |v| v > 0.0 && v <= 1.0, "a step in (0, 1] s")
+    within("(0, inf)", |v| v > 0.0)(text)
 }
 
 /// `X,Y` (planar) or `X,Y,Z` (spatial), metres, base frame.
-pub fn point(robot: &Robot, text: &str) -> Result<Vector3<f64>, CliError> {
-    crate::task::point_of(robot.space, &numbers("--point", text)?)
-        .map_err(|e| CliError::Usage(format!("--point {text}: {e}")))
+pub fn point(robot: &Robot, p: &[f64]) -> Result<Vector3<f64>, CliError> {
+    crate::task::point_of(robot.space, p).map_err(|e| CliError::Usage(format!("--point: {e}")))
 }
 
 /// `X,Y,ANGLE` (planar, angle about z in radians) or `X,Y,Z,ROLL,PITCH,YAW` (spatial,
 /// URDF roll-pitch-yaw in radians).
-pub fn pose(robot: &Robot, text: &str) -> Result<(Vector3<f64>, Matrix3<f64>), CliError> {
-    crate::task::pose_of(robot.space, &numbers("--pose", text)?)
-        .map_err(|e| CliError::Usage(format!("--pose {text}: {e}")))
-}
-
-/// A byte count: a number with an optional K, M, G or T suffix (powers of 1024).
-pub fn bytes(text: &str) -> Result<u64, CliError> {
-    let t = text.trim();
-    let (digits, scale) = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
-        Some('K') => (&t[..t.len() - 1], 1u64 << 10),
-        Some('M') => (&t[..t.len() - 1], 1 << 20),
-        Some('G') => (&t[..t.len() - 1], 1 << 30),
-        Some('T') => (&t[..t.len() - 1], 1 << 40),
-        _ => (t, 1),
-    };
-    digits
-        .trim()
-        .parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite() && *v >= 0.0)
-        .map(|v| (v * scale as f64) as u64)
-        .ok_or_else(|| {
-            CliError::Usage(format!(
-                "--max-memory {text}: expected a byte count such as 512M or 4G"
-            ))
-        })
+pub fn pose(robot: &Robot, p: &[f64]) -> Result<(Vector3<f64>, Matrix3<f64>), CliError> {
+    crate::task::pose_of(robot.space, p).map_err(|e| CliError::Usage(format!("--pose: {e}")))
 }
 
 /// Worker threads at most (`--threads`).

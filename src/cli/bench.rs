@@ -16,18 +16,11 @@ pub struct BenchArgs {
     #[arg(long)]
     pub json: bool,
     /// Seconds spent timing each kernel (0 < S <= 60).
-    #[arg(long, default_value_t = 0.5, value_name = "S")]
+    #[arg(long, default_value_t = 0.5, value_name = "S", value_parser = super::args::within("(0, 60]", |v| v > 0.0 && v <= crate::bench::MAX_SECONDS))]
     pub seconds: f64,
 }
 
 pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
-    if !(a.seconds > 0.0 && a.seconds <= crate::bench::MAX_SECONDS) {
-        return Err(CliError::Usage(format!(
-            "--seconds {}: expected a time in (0, {}] s per kernel",
-            a.seconds,
-            crate::bench::MAX_SECONDS
-        )));
-    }
     let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
     let rows = crate::bench::run(&robot, a.seconds).map_err(|e| CliError::Usage(e.to_string()))?;
     output::print(&BenchReport::new(&robot.name, robot.dof(), &rows), a.json)?;

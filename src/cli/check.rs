@@ -1,12 +1,7 @@
-//! `redarm check FILES... [--junit FILE] [--sarif FILE] [--strict] [--json]`: validate
-//! design, study and URDF files and check the requirements designs state on their
-//! figures of merit ([`crate::check`]). Every file is checked (one bad file hides no
-//! other). Output: a `PASS`/`FAIL`/`UNCERTAIN` line per file, a table of its
-//! requirements (value, error estimate, unit, bound, verdict), and for each failed or
-//! uncertain requirement one line `file:line:column: error|warning: ...` that CI logs
-//! can annotate (under GitHub Actions also a workflow command). Exit code 2 when a file
-//! is invalid, else 1 when a requirement fails (or, under `--strict`, is uncertain),
-//! else 0.
+//! `redarm check FILES... [--junit FILE] [--sarif FILE] [--strict] [--json]`: every
+//! file validated and its requirements checked ([`crate::check`]); a table per file and
+//! `file:line:column: error|warning: ...` lines for CI logs. Exit code 2 when a file is
+//! invalid, else 1 when a requirement fails (under `--strict`, also when uncertain).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -54,11 +49,7 @@ pub fn run(a: &CheckArgs) -> Result<ExitCode, CliError> {
                 Ok(c) => print_file(name, c, a.strict),
             }
         }
-        let files = results.len();
-        println!(
-            "{files} files: {} passed, {} uncertain, {} failed requirements, {} invalid",
-            report.passed, report.uncertain, report.failed, report.invalid
-        );
+        println!("{}", report.summary());
     }
     if let Some(path) = &a.junit {
         let xml = junit::report(&results, a.strict).map_err(CliError::Usage)?;

@@ -88,37 +88,28 @@ impl From<StudyError> for CliError {
 }
 
 impl CliError {
-    /// Every error is bad input or a failure to run: exit code 2 (a check or
-    /// requirement that fails is a result, exit code 1, not an error).
-    pub fn exit_code(&self) -> u8 {
-        2
-    }
-
-    /// Print to stderr: a located error with its source line, or a plain message.
+    /// Print to stderr: a located error with its source line (and advice on the flag
+    /// that mends it), or a plain message.
     pub fn report(&self) {
-        match self {
-            CliError::Spec(e @ SpecError::Invalid { location, .. }) => {
-                eprintln!("{:?}", located_report(location, &e.message()));
-            }
-            CliError::Spec(
-                e @ SpecError::WrongKind {
-                    location, found, ..
-                },
-            ) => {
-                let usage = match found {
-                    FileKind::Design => "give it as the DESIGN or ROBOT argument",
-                    FileKind::Scene => "give it with --obstacles",
-                    FileKind::Study => "run it with `redarm study`",
-                    FileKind::Path => "give it with --path",
-                };
-                let message = format!("{}: {usage}", e.message());
-                eprintln!("{:?}", located_report(location, &message));
-            }
-            CliError::Spec(e @ SpecError::AmbiguousTip { location, .. }) => {
-                let message = format!("{} (--tip, or `tip:` in a design file)", e.message());
-                eprintln!("{:?}", located_report(location, &message));
-            }
-            other => eprintln!("error: {other}"),
+        let CliError::Spec(e) = self else {
+            return eprintln!("error: {self}");
+        };
+        let advice = match e {
+            SpecError::WrongKind { found, .. } => match found {
+                FileKind::Design => ": give it as the DESIGN or ROBOT argument",
+                FileKind::Scene => ": give it with --obstacles",
+                FileKind::Study => ": run it with `redarm study`",
+                FileKind::Path => ": give it with --path",
+            },
+            SpecError::AmbiguousTip { .. } => " (--tip, or `tip:` in a design file)",
+            _ => "",
+        };
+        match e.location() {
+            Some(at) => eprintln!(
+                "{:?}",
+                located_report(at, &format!("{}{advice}", e.message()))
+            ),
+            None => eprintln!("error: {self}"),
         }
     }
 }

@@ -18,9 +18,8 @@ use crate::spec::tolerance::ToleranceSetting;
 pub struct EvalArgs {
     #[command(flatten)]
     pub design: DesignArg,
-    /// Scene files (YAML); obstacle names must be unique across them.
-    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
-    pub obstacles: Vec<PathBuf>,
+    #[command(flatten)]
+    pub scenes: SceneArgs,
     #[command(flatten)]
     pub accuracy: AccuracyArgs,
     /// Threshold on sigma_min of singular_interior (unit-free).
@@ -34,8 +33,8 @@ pub struct EvalArgs {
     pub threads: Option<usize>,
     /// Refuse grids needing more memory than this (e.g. 512M, 4G; default: what is
     /// available).
-    #[arg(long, value_name = "BYTES")]
-    pub max_memory: Option<String>,
+    #[arg(long, value_name = "BYTES", value_parser = args::parsed::<fom::ByteSize>)]
+    pub max_memory: Option<fom::ByteSize>,
     /// Print one JSON document instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -66,85 +65,81 @@ pub struct AccuracyArgs {
 }
 
 impl AccuracyArgs {
-    /// Apply to `opts` for `robot`, with `tolerance` the default.
-    pub fn apply(&self, opts: &mut EvalOptions, robot: &Robot, tolerance: Option<fom::Tolerance>) {
-        opts.resolution = self
-            .resolution
-            .unwrap_or_else(|| fom::default_resolution(robot.space));
-        opts.tolerance = self.tolerance.map_or(tolerance, |t| t.0);
+    /// The settings of a single evaluation in `space`, with these applied.
+    pub fn options(&self, space: crate::model::Space) -> EvalOptions {
+        let mut opts = EvalOptions::single(space);
+        opts.resolution = self.resolution.unwrap_or(opts.resolution);
+        opts.tolerance = self.tolerance.map_or(opts.tolerance, |t| t.0);
         opts.max_nodes = self.max_nodes;
-        if let Some(n) = self.starts {
-            opts.search.ik.starts = n;
-        }
+        opts.search.ik.starts = self.starts.unwrap_or(opts.search.ik.starts);
+        opts
     }
 }
 
-/// Read the scene files and build the collision scene for `robot`, warning (with where
-/// it is written) of every obstacle out of the arm's reach.
-pub(super) fn scene(robot: &Robot, files: &[PathBuf]) -> Result<(Vec<SceneDesc>, Scene), CliError> {
-    let (descs, scene, warnings) = crate::spec::scene::read_for(robot, files)?;
-    warnings.iter().for_each(|w| eprintln!("{w}"));
-    Ok((descs, scene))
+/// The obstacles a command works among.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SceneArgs {
+    /// Scene files (YAML) of obstacles, their names unique across the files.
+    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
+    pub obstacles: Vec<PathBuf>,
 }
 
-fn options(a: &EvalArgs, robot: &Robot) -> Result<EvalOptions, CliError> {
+impl SceneArgs {
+    /// The scene files read, and their collision scene for `robot`, warning (with where
+    /// it is written) of every obstacle out of the arm's reach.
+    pub fn read(&self, robot: &Robot) -> Result<(Vec<SceneDesc>, Scene), CliError> {
+        let (descs, scene, warnings) = crate::spec::scene::read_for(robot, &self.obstacles)?;
+        warnings.iter().for_each(|w| eprintln!("{w}"));
+        Ok((descs, scene))
+    }
+
+    /// The collision scene for `robot`.
+    pub fn load(&self, robot: &Robot) -> Result<Scene, CliError> {
+        Ok(self.read(robot)?.1)
+    }
+}
+
+fn options(a: &EvalArgs, robot: &Robot) -> EvalOptions {
     let mut opts = EvalOptions {
         eps: a.eps,
         seed: a.seed,
         threads: a.threads,
-        memory_limit: match a.max_memory.as_deref() {
-            Some(m) => args::bytes(m)?,
-            None => fom::available_memory(),
-        },
-        ..EvalOptions::default()
+        ..a.accuracy.options(robot.space)
     };
+    opts.memory_limit = a.max_memory.map_or(opts.memory_limit, |m| m.0);
     opts.search.ik.seed = a.seed;
-    a.accuracy
-        .apply(&mut opts, robot, Some(fom::default_tolerance(robot.space)));
-    let nodes = fom::Grid::nested_resolution(opts.resolution);
-    if nodes != opts.resolution {
+    let (n, nodes) = (
+        opts.resolution,
+        fom::Grid::nested_resolution(opts.resolution),
+    );
+    if nodes != n {
         eprintln!(
-            "note: --resolution {} taken as {nodes} nodes per axis (a lattice of 4k + 1 nodes, so that the error estimate's sub-lattices of every other and every fourth node span it)",
-            opts.resolution
+            "note: --resolution {n} taken as {nodes} nodes per axis (a lattice of 4k + 1 nodes, so that the error estimate's sub-lattices of every other and every fourth node span it)"
         );
     }
-    Ok(opts)
+    opts
 }
 
 pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.design.design, a.design.tip.as_deref())?;
-    let (descs, scene) = scene(&robot, &a.obstacles)?;
-    let opts = options(a, &robot)?;
+    let (descs, scene) = a.scenes.read(&robot)?;
+    let opts = options(a, &robot);
     let progress = Progress::new("eval", 1);
     let started = std::time::Instant::now();
     let e = fom::evaluate(&robot, &scene, &opts, &|d, t| progress.update(d, t))?;
     progress.finish();
-    eprintln!(
-        "eval: {} nodes per axis ({}), {} self-motion searches in {:.2} s",
-        e.levels
-            .iter()
-            .map(|n| n.to_string())
-            .collect::<Vec<_>>()
-            .join(" -> "),
-        match (opts.tolerance, e.converged) {
-            (None, _) => "no refinement".to_string(),
-            (Some(t), true) => format!("every error within {t}"),
-            (Some(t), false) => format!(
-                "NOT every error within {t}: the next level would pass --max-nodes {}",
-                opts.max_nodes
-            ),
-        },
-        e.searches,
-        started.elapsed().as_secs_f64()
-    );
-    output::print(
-        &EvalReport::new(&robot, SceneRef::of(&descs), &opts, &e),
-        a.json,
-    )?;
-    if let Some(dir) = &a.svg {
-        let arms = e.drawn_postures(&robot, &scene, &opts);
-        let maps = crate::report::plot::workspace_maps(&robot, &scene, &e, &arms, &robot.name)?;
-        output::write_files(dir, &maps)?;
+    let report = EvalReport::new(&robot, SceneRef::of(&descs), &opts, &e);
+    let seconds = started.elapsed().as_secs_f64();
+    eprintln!("eval: {} in {seconds:.2} s", report.grid.summary());
+    if !e.converged && opts.tolerance.is_some() {
+        eprintln!(
+            "note: raise --max-nodes (now {}) to refine further",
+            opts.max_nodes
+        );
     }
+    output::emit(&report, a.json, a.svg.as_deref(), || {
+        let arms = e.drawn_postures(&robot, &scene, &opts);
+        crate::report::plot::workspace_maps(&robot, &scene, &e, &arms, &robot.name)
+    })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -5,11 +5,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::args::{DesignArg, RobotArg, StartsArgs, point, pose};
+use super::args::{DesignArg, Numbers, RobotArg, StartsArgs, numbers, point, pose};
 use super::{CliError, load, output};
 use crate::model::{Robot, Task};
 use crate::report::{IkReport, SelfMotionReport};
-use crate::selfmotion::{self, SearchOptions, SearchScratch};
+use crate::selfmotion::{self, SearchScratch};
 use crate::task::Goal;
 
 /// Where to solve: a point or a pose, and how hard to search.
@@ -17,11 +17,11 @@ use crate::task::Goal;
 pub struct TargetArgs {
     /// Tool position X,Y (planar) or X,Y,Z (spatial), m, at the task's fixed orientation
     /// where it has one.
-    #[arg(long, allow_hyphen_values = true, value_name = "X,Y[,Z]")]
-    pub point: Option<String>,
+    #[arg(long, allow_hyphen_values = true, value_name = "X,Y[,Z]", value_parser = numbers)]
+    pub point: Option<Numbers>,
     /// Tool pose X,Y,ANGLE (planar) or X,Y,Z,ROLL,PITCH,YAW (spatial), m and rad.
-    #[arg(long, allow_hyphen_values = true, value_name = "POSE")]
-    pub pose: Option<String>,
+    #[arg(long, allow_hyphen_values = true, value_name = "POSE", value_parser = numbers)]
+    pub pose: Option<Numbers>,
     #[command(flatten)]
     pub search: StartsArgs,
     /// Print one JSON document instead of a table.
@@ -43,41 +43,35 @@ pub struct SelfMotionArgs {
     pub design: DesignArg,
     #[command(flatten)]
     pub target: TargetArgs,
-    /// Scene files (YAML) for the clearance along each component.
-    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
-    pub obstacles: Vec<PathBuf>,
+    // Obstacles, for the clearance along each component.
+    #[command(flatten)]
+    pub scenes: super::eval::SceneArgs,
     /// SVG file for the self-motion plot.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
 }
 
-/// The goal of `--point` (through `from_point`) or `--pose`, and the flag as given.
+/// The goal of `--point` (through `from_point`) or `--pose`, and the flag.
 fn goal(
     robot: &Robot,
     t: &TargetArgs,
     from_point: impl Fn(nalgebra::Vector3<f64>) -> Goal,
-) -> Result<(Goal, String), CliError> {
-    let goal = match (t.point.as_deref(), t.pose.as_deref()) {
-        (Some(p), None) => (from_point(point(robot, p)?), format!("--point {p}")),
+) -> Result<(Goal, &'static str), CliError> {
+    let (goal, flag) = match (&t.point, &t.pose) {
+        (Some(p), None) => (from_point(point(robot, &p.0)?), "--point"),
         (None, Some(p)) => {
-            let (x, r) = pose(robot, p)?;
-            (Goal::pose(robot.space, x, r), format!("--pose {p}"))
+            let (x, r) = pose(robot, &p.0)?;
+            (Goal::pose(robot.space, x, r), "--pose")
         }
-        _ => {
-            return Err(CliError::Usage(
-                "give exactly one of --point or --pose".into(),
-            ));
-        }
+        _ => return Err(CliError::Usage("give one of --point or --pose".into())),
     };
-    if goal.0.dim() > robot.dof() {
-        return Err(CliError::Usage(format!(
-            "{}: the goal prescribes {} coordinates but the arm has only {} joints",
-            goal.1,
-            goal.0.dim(),
-            robot.dof()
-        )));
+    if goal.dim() > robot.dof() {
+        let (n, dof) = (goal.dim(), robot.dof());
+        let message =
+            format!("{flag}: the goal prescribes {n} coordinates; the arm has {dof} joints");
+        return Err(CliError::Usage(message));
     }
-    Ok(goal)
+    Ok((goal, flag))
 }
 
 pub fn ik(a: &IkArgs) -> Result<ExitCode, CliError> {
@@ -90,11 +84,7 @@ pub fn ik(a: &IkArgs) -> Result<ExitCode, CliError> {
             Goal::for_task(&robot, x, None)
         }
     })?;
-    let opts = SearchOptions {
-        ik: a.target.search.ik_options(),
-        complete: true,
-        ..SearchOptions::default()
-    };
+    let opts = a.target.search.options();
     let mut s = SearchScratch::new(&robot, &goal);
     let (sm, report) = selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s);
     let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
@@ -106,17 +96,9 @@ pub fn ik(a: &IkArgs) -> Result<ExitCode, CliError> {
 
 pub fn selfmotion(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.design.design, a.design.tip.as_deref())?;
-    let scene = super::eval::scene(&robot, &a.obstacles)?.1;
+    let scene = a.scenes.load(&robot)?;
     let (goal, flag) = goal(&robot, &a.target, |x| Goal::for_task(&robot, x, None))?;
-    let opts = SearchOptions {
-        ik: a.target.search.ik_options(),
-        complete: true,
-        sample: selfmotion::SampleOptions {
-            seed: a.target.search.seed,
-            ..Default::default()
-        },
-        ..SearchOptions::default()
-    };
+    let opts = a.target.search.options();
     let mut s = SearchScratch::new(&robot, &goal);
     let (sm, report) = selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s);
     if sm.is_empty() {

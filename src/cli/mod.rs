@@ -33,9 +33,9 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Forward kinematics per sample: tool pose, joint frames, Jacobian, drift, measures.
-    Kin(kin::KinArgs),
+    Kin(kin::SamplesArgs),
     /// Inverse dynamics per sample: tau, inertia matrix, gravity torques.
-    Dyn(kin::DynArgs),
+    Dyn(kin::SamplesArgs),
     /// Time the kernels (ns per call), with ratios against a naive baseline.
     Bench(bench::BenchArgs),
     /// Inverse kinematics: every distinct solution found (one per self-motion component).
@@ -44,15 +44,11 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// The self-motion set at a task point: components, lengths, singularity, clearance.
     Selfmotion(ik::SelfMotionArgs),
-    /// Follow a task path with a local redundancy resolution: drift, cost, singularity,
-    /// limits.
+    /// Follow a task path by a local redundancy resolution: drift, cost, singularity, limits.
     Track(Box<track::TrackArgs>),
-    /// Velocity-optimal motions along a task path as boundary value problems (shooting,
-    /// checked by a direct transcription).
+    /// Velocity-optimal motions along a task path: boundary value problems, shooting.
     Plan(Box<plan::PlanArgs>),
-    /// Joint torques along a task path under torque-oriented redundancy resolution
-    /// (local methods, the global optimum, a torque-limited QP), with instability
-    /// detection; --sweep over move lengths.
+    /// Joint torques along a task path under torque-oriented resolutions; --sweep lengths.
     Torque(Box<torque::TorqueArgs>),
     /// Run a design study: sample, evaluate every design, stream rows (JSON lines, CSV).
     Study(study::StudyArgs),
@@ -60,8 +56,7 @@ pub enum Command {
     Report(study::ReportArgs),
     /// Two designs (evaluated in the same scenes) or two studies, side by side.
     Compare(study::CompareArgs),
-    /// Write one design of a study (by index, or its optimum) as a design YAML that
-    /// `eval` and `check` accept, with the study's scenes and accuracy as requirements.
+    /// Write one design of a study (by index, or its optimum) as a design YAML to check.
     Export(study::ExportArgs),
     /// Merge the shards of a study run (checks completeness and that they are one study).
     Merge(study::MergeArgs),
@@ -83,9 +78,11 @@ pub fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(code) => code,
+        // Every error is bad input or a failure to run (a failed check or requirement
+        // is a result, exit code 1, not an error).
         Err(e) => {
             e.report();
-            ExitCode::from(e.exit_code())
+            ExitCode::from(2)
         }
     }
 }

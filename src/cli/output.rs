@@ -8,22 +8,24 @@ use serde::Serialize;
 
 use super::CliError;
 
-fn value(doc: &impl Serialize) -> serde_json::Value {
-    serde_json::to_value(doc).expect("a report serialises")
-}
-
-/// Print one JSON document (pretty) on stdout.
+/// Print one JSON document on stdout (pretty), its object keys sorted.
 pub fn print_json(doc: &impl Serialize) -> Result<(), CliError> {
-    let mut out = std::io::stdout().lock();
-    serde_json::to_writer_pretty(&mut out, &value(doc))
-        .map_err(std::io::Error::from)
-        .and_then(|()| writeln!(out))
-        .map_err(stdout_error)
+    write_json(&mut std::io::stdout().lock(), doc, true)
 }
 
-/// Print one JSON document on a single line (for per-sample output).
-pub fn print_json_line(out: &mut impl Write, doc: &impl Serialize) -> Result<(), CliError> {
-    serde_json::to_writer(&mut *out, &value(doc))
+/// Write one JSON document (on a single line unless `pretty`), its object keys sorted.
+pub fn write_json(
+    out: &mut impl Write,
+    doc: &impl Serialize,
+    pretty: bool,
+) -> Result<(), CliError> {
+    let value = serde_json::to_value(doc).expect("a report serialises");
+    let written = if pretty {
+        serde_json::to_writer_pretty(&mut *out, &value)
+    } else {
+        serde_json::to_writer(&mut *out, &value)
+    };
+    written
         .map_err(std::io::Error::from)
         .and_then(|()| writeln!(out))
         .map_err(stdout_error)
@@ -49,6 +51,25 @@ fn stdout_error(source: std::io::Error) -> CliError {
         path: "<stdout>".into(),
         source,
     }
+}
+
+/// A report on stdout ([`print`]), and into `svg` (when given) the plots `plots` draws.
+pub fn emit<R: Serialize + std::fmt::Display>(
+    report: &R,
+    json: bool,
+    svg: Option<&Path>,
+    plots: impl FnOnce() -> Result<Vec<(String, String)>, crate::report::plot::PlotError>,
+) -> Result<(), CliError> {
+    print(report, json)?;
+    match svg {
+        Some(dir) => write_files(dir, &plots()?),
+        None => Ok(()),
+    }
+}
+
+/// Exit code 0 when the result is ok, else 1 (a result, not an error).
+pub fn status(ok: bool) -> std::process::ExitCode {
+    std::process::ExitCode::from(if ok { 0 } else { 1 })
 }
 
 /// Write `bytes` to `path` atomically.

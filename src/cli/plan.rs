@@ -5,7 +5,7 @@
 
 use std::process::ExitCode;
 
-use super::args::numbers;
+use super::args::{Numbers, numbers};
 use super::track::{PathArgs, setup};
 use super::{CliError, output};
 use crate::plan::{Bvp, End, Formulation, PlanOptions};
@@ -19,16 +19,11 @@ pub struct PlanArgs {
     #[arg(long, value_name = "BVP", value_enum)]
     pub bvp: BvpName,
     /// two-point: the end configuration q1,q2,... (rad, m); default where pinv ends.
-    #[arg(long, allow_hyphen_values = true, value_name = "Q")]
-    pub end: Option<String>,
+    #[arg(long, allow_hyphen_values = true, value_name = "Q", value_parser = numbers)]
+    pub end: Option<Numbers>,
     /// initial: the initial null-space velocity (rad/s, r values).
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        default_value = "0",
-        value_name = "A"
-    )]
-    pub alpha0: String,
+    #[arg(long, allow_hyphen_values = true, default_value = "0", value_name = "A", value_parser = numbers)]
+    pub alpha0: Numbers,
     /// direct | nullspace-velocity | reduced: the form of the optimality condition.
     #[arg(long, default_value = "direct", value_name = "F", value_parser = super::args::parsed::<Formulation>)]
     pub formulation: Formulation,
@@ -39,7 +34,7 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 80, value_name = "N")]
     pub nodes: usize,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-10, value_name = "TOL", value_parser = super::args::rtol)]
+    #[arg(long, default_value_t = 1e-10, value_name = "TOL", value_parser = super::args::within("(0, 0.01)", |v| v > 0.0 && v < 0.01))]
     pub rtol: f64,
 }
 
@@ -52,33 +47,30 @@ pub enum BvpName {
     Periodic,
 }
 
-fn options(a: &PlanArgs) -> Result<PlanOptions, CliError> {
+fn options(a: &PlanArgs) -> PlanOptions {
     let bvp = match a.bvp {
         BvpName::Initial => Bvp::Initial {
-            alpha0: numbers("--alpha0", &a.alpha0)?,
+            alpha0: a.alpha0.0.clone(),
         },
         BvpName::Natural => Bvp::Natural,
         BvpName::Periodic => Bvp::Periodic,
         BvpName::TwoPoint => Bvp::TwoPoint {
-            end: match &a.end {
-                Some(e) => End::At(numbers("--end", e)?),
-                None => End::WherePinvEnds,
-            },
+            end: a.end.clone().map_or(End::WherePinvEnds, |e| End::At(e.0)),
         },
     };
-    Ok(PlanOptions {
+    PlanOptions {
         bvp,
         formulation: a.formulation,
         scan: a.scan.clamp(4, 100_000),
         transcription_nodes: a.nodes.min(100_000),
         rtol: a.rtol,
         ..PlanOptions::default()
-    })
+    }
 }
 
 pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let (robot, path, q0, scene) = setup(&a.path)?;
-    let opts = options(a)?;
+    let opts = options(a);
     let started = std::time::Instant::now();
     let p = crate::plan::solve(&robot, &path, &q0, &opts)
         .map_err(|e| CliError::Usage(e.to_string()))?;
@@ -88,14 +80,8 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
         started.elapsed().as_secs_f64()
     );
     let r = PlanReport::new(&robot, &path.name, &p, opts.formulation);
-    output::print(&r, a.path.json)?;
-    if let Some(dir) = &a.path.svg {
-        let plots = crate::report::motion::plan_plots(&robot, &scene, &path.name, &p)?;
-        output::write_files(dir, &plots)?;
-    }
-    Ok(if p.solutions.is_empty() {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
+    output::emit(&r, a.path.json, a.path.svg.as_deref(), || {
+        crate::report::motion::plan_plots(&robot, &scene, &path.name, &p)
+    })?;
+    Ok(output::status(!p.solutions.is_empty()))
 }

@@ -49,16 +49,13 @@ impl Progress {
                 if tenth > *last {
                     *last = tenth;
                     let elapsed = self.start.elapsed().as_secs_f64();
-                    let left = elapsed * (total.saturating_sub(done)) as f64 / done.max(1) as f64;
-                    if done < total {
-                        eprintln!(
-                            "{}: {}% ({done}/{total}, about {left:.0} s left)",
-                            self.what,
-                            tenth * 10
-                        );
+                    let left = elapsed * total.saturating_sub(done) as f64 / done.max(1) as f64;
+                    let eta = if done < total {
+                        format!(", about {left:.0} s left")
                     } else {
-                        eprintln!("{}: 100% ({total}/{total})", self.what);
-                    }
+                        String::new()
+                    };
+                    eprintln!("{}: {}% ({done}/{total}{eta})", self.what, tenth * 10);
                 }
             }
         }

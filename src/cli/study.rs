@@ -6,18 +6,15 @@ use std::process::ExitCode;
 
 use super::progress::Progress;
 use super::{CliError, output};
-use crate::fom;
-use crate::report::compare;
-use crate::report::files::{self, ReportError, dir_of, is_html, read_results};
+use crate::report::files::{self, ReportError, is_html, read_results};
 use crate::study::export::{ExportError, Which, export as export_design};
 use crate::study::run::{self, RunOptions};
 use crate::study::{Study, optimise};
 
-/// `--shard K/N`, or `/N` with K from SLURM_ARRAY_TASK_ID.
-fn parse_shard(text: &str) -> Result<(usize, usize), CliError> {
+/// `--shard K/N`, or `/N` with K from SLURM_ARRAY_TASK_ID (clap value parser).
+fn shard(text: &str) -> Result<(usize, usize), String> {
     let task = std::env::var("SLURM_ARRAY_TASK_ID").ok();
-    run::parse_shard(text, task.as_deref())
-        .map_err(|e| CliError::Usage(format!("--shard {text}: {e}")))
+    run::parse_shard(text, task.as_deref()).map_err(|e| e.to_string())
 }
 
 #[derive(Debug, clap::Args)]
@@ -30,8 +27,8 @@ pub struct StudyArgs {
     pub out: Option<PathBuf>,
     /// Run part K of N (designs with index % N == K - 1); `/N` takes K from
     /// SLURM_ARRAY_TASK_ID.
-    #[arg(long, value_name = "K/N")]
-    pub shard: Option<String>,
+    #[arg(long, value_name = "K/N", value_parser = shard)]
+    pub shard: Option<(usize, usize)>,
     /// Continue an interrupted run in the same directory.
     #[arg(long)]
     pub resume: bool,
@@ -68,9 +65,8 @@ pub struct CompareArgs {
     /// Second design YAML (or study results/run directory).
     #[arg(value_name = "B")]
     pub b: PathBuf,
-    /// Scene files both designs are evaluated in.
-    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
-    pub obstacles: Vec<PathBuf>,
+    #[command(flatten)]
+    pub scenes: super::eval::SceneArgs,
     #[command(flatten)]
     pub accuracy: super::eval::AccuracyArgs,
     /// The comparison: .md for Markdown, .html for HTML.
@@ -85,8 +81,8 @@ pub struct ExportArgs {
     pub study: PathBuf,
     /// Design index (as in results.jsonl), or `optimum` (read from the run directory's
     /// optimum.json).
-    #[arg(value_name = "DESIGN")]
-    pub design: String,
+    #[arg(value_name = "DESIGN", value_parser = super::args::parsed::<Which>)]
+    pub design: Which,
     /// The study's run directory, for `optimum` (default: `studies/<name>`).
     #[arg(long, value_name = "DIR")]
     pub run: Option<PathBuf>,
@@ -105,11 +101,8 @@ pub struct MergeArgs {
 pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     let study = Study::load(&a.study)?;
     let opts = RunOptions {
-        out: a
-            .out
-            .clone()
-            .unwrap_or_else(|| Path::new("studies").join(&study.desc.name)),
-        shard: a.shard.as_deref().map(parse_shard).transpose()?,
+        out: a.out.clone().unwrap_or_else(|| study.default_dir()),
+        shard: a.shard,
         resume: a.resume,
         force: a.force,
         threads: a.threads,
@@ -119,7 +112,11 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     let summary = run::run(&study, &opts, &|d, t| progress.update(d, t))?;
     progress.finish();
     if let (Some(o), None) = (&study.desc.file.optimiser, opts.shard) {
-        optimiser(&study, &summary.dir, &o.value)?;
+        let bar = Progress::new("optimiser", 1);
+        let optimum =
+            optimise::optimise_run(&study, &summary.dir, &o.value, &|d, t| bar.update(d, t))?;
+        bar.finish();
+        eprintln!("{}", crate::report::study::optimiser_line(&optimum));
     }
     if a.report && opts.shard.is_some() {
         eprintln!("note: a shard writes no report: merge the shards, then run `redarm report`");
@@ -127,14 +124,10 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
         files::write_run_report(&study, &summary.dir)?;
         eprintln!("wrote the report in {}", summary.dir.display());
     }
+    let seconds = started.elapsed().as_secs_f64();
     eprintln!(
-        "study {}: {} designs ({} evaluated now, {} from an earlier run), {} ok, in {:.1} s",
-        study.desc.name,
-        summary.designs,
-        summary.evaluated,
-        summary.resumed,
-        summary.ok,
-        started.elapsed().as_secs_f64()
+        "{} in {seconds:.1} s",
+        crate::report::study::run_line(&summary)
     );
     if a.json {
         output::print_json(&summary)?;
@@ -144,27 +137,10 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The optimiser over the run in `dir`, its record written there.
-fn optimiser(
-    study: &Study,
-    dir: &Path,
-    o: &crate::spec::study::OptimiserSpec,
-) -> Result<(), CliError> {
-    let bar = Progress::new("optimiser", 1);
-    let optimum = optimise::optimise_run(study, dir, o, &|d, t| bar.update(d, t))?;
-    bar.finish();
-    eprintln!("{}", crate::report::study::optimiser_line(&optimum));
-    Ok(())
-}
-
 pub fn merge(a: &MergeArgs) -> Result<ExitCode, CliError> {
-    let s = run::merge(&a.dir)?;
-    println!(
-        "merged {} designs ({} ok) into {}",
-        s.designs,
-        s.ok,
-        a.dir.join("results.jsonl").display()
-    );
+    let (s, rows) = (run::merge(&a.dir)?, a.dir.join("results.jsonl"));
+    let (designs, ok) = (s.designs, s.ok);
+    println!("merged {designs} designs ({ok} ok) into {}", rows.display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -177,13 +153,7 @@ pub fn report(a: &ReportArgs) -> Result<ExitCode, CliError> {
         .iter()
         .map(|p| read_results(p))
         .collect::<Result<Vec<_>, _>>()?;
-    let first = &a.results[0];
-    let run_dir = if first.is_dir() {
-        first.as_path()
-    } else {
-        dir_of(first)
-    };
-    let (extra, copies) = files::run_maps(run_dir, &a.out)?;
+    let (extra, copies) = files::run_maps(&a.results[0], &a.out)?;
     let plots = files::write_report(&studies, &a.out, &extra, &copies)?;
     eprintln!("wrote {} and {plots} plots", a.out.display());
     Ok(ExitCode::SUCCESS)
@@ -194,40 +164,21 @@ pub fn report(a: &ReportArgs) -> Result<ExitCode, CliError> {
 /// side (a table of their figures and their workspace maps).
 pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
     let out = args.out.as_path();
-    let html = is_html(out)?;
+    is_html(out)?;
     let is_results = |p: &Path| p.is_dir() || p.extension().is_some_and(|e| e == "jsonl");
     if is_results(&args.a) && is_results(&args.b) {
         let studies = [read_results(&args.a)?, read_results(&args.b)?];
         files::write_report(&studies, out, &[], &[])?;
         return Ok(ExitCode::SUCCESS);
     }
-    let stem = out
-        .file_stem()
-        .map_or("compare".into(), |s| s.to_string_lossy().into_owned());
     let load = |path: &Path| -> Result<_, CliError> {
         let robot = super::load(path, None)?;
-        let (_, scene) = super::eval::scene(&robot, &args.obstacles)?;
-        let mut opts = fom::EvalOptions {
-            memory_limit: fom::available_memory(),
-            ..fom::EvalOptions::default()
-        };
-        let tolerance = Some(fom::default_tolerance(robot.space));
-        args.accuracy.apply(&mut opts, &robot, tolerance);
+        let scene = args.scenes.load(&robot)?;
+        let opts = args.accuracy.options(robot.space);
         Ok((robot, scene, opts))
     };
     let (a, b) = (load(&args.a)?, load(&args.b)?);
-    let (columns, images, space) =
-        compare::evaluate([(&a.0, &a.1, &a.2), (&b.0, &b.1, &b.2)], &stem)?;
-    for (file, _, svg) in &images {
-        output::write_atomic(&dir_of(out).join(file), svg.as_bytes())?;
-    }
-    let md = compare::markdown(&columns, space, &images);
-    let text = if html {
-        compare::html(&columns, space, &images)
-    } else {
-        md.clone()
-    };
-    output::write_atomic(out, text.as_bytes())?;
+    let md = files::write_comparison([(&a.0, &a.1, &a.2), (&b.0, &b.1, &b.2)], out)?;
     print!("{md}");
     Ok(ExitCode::SUCCESS)
 }
@@ -236,15 +187,8 @@ pub fn compare(args: &CompareArgs) -> Result<ExitCode, CliError> {
 /// `check` evaluates as the study did.
 pub fn export(a: &ExportArgs) -> Result<ExitCode, CliError> {
     let study = Study::load(&a.study)?;
-    let which: Which = a
-        .design
-        .parse()
-        .map_err(|e: ExportError| CliError::Usage(e.to_string()))?;
-    let run_dir = a
-        .run
-        .clone()
-        .unwrap_or_else(|| Path::new("studies").join(&study.desc.name));
-    let text = export_design(&study, &which, &run_dir, &a.out).map_err(|e| match e {
+    let run_dir = a.run.clone().unwrap_or_else(|| study.default_dir());
+    let text = export_design(&study, &a.design, &run_dir, &a.out).map_err(|e| match e {
         ExportError::NoOptimum { .. } => CliError::Usage(format!("{e}, or pass --run DIR")),
         other => CliError::Usage(other.to_string()),
     })?;

@@ -5,7 +5,7 @@
 
 use std::process::ExitCode;
 
-use super::args::{self, numbers};
+use super::args::{self, Numbers, numbers};
 use super::track::{PathArgs, setup};
 use super::{CliError, output};
 use crate::model::Robot;
@@ -19,13 +19,13 @@ pub struct TorqueArgs {
     pub path: PathArgs,
     /// upi | iwpi | uns | wns | global | qp, or a comma-separated list (default with
     /// --sweep: all of them).
-    #[arg(long, value_name = "M", value_delimiter = ',', value_parser = args::parsed::<TorqueMethod>)]
+    #[arg(long, value_name = "M", value_delimiter = ',', value_parser = args::parsed::<TorqueMethod>, required_unless_present = "sweep")]
     pub method: Vec<TorqueMethod>,
     /// Feedback gain on the task position error, 1/s^2.
-    #[arg(long, default_value_t = 100.0, value_name = "K", value_parser = args::gain)]
+    #[arg(long, default_value_t = 100.0, value_name = "K", value_parser = args::within("[0, 1e6]", |v| (0.0..=1e6).contains(&v)))]
     pub kp: f64,
     /// Feedback gain on the task velocity error, 1/s.
-    #[arg(long, default_value_t = 20.0, value_name = "K", value_parser = args::gain)]
+    #[arg(long, default_value_t = 20.0, value_name = "K", value_parser = args::within("[0, 1e6]", |v| (0.0..=1e6).contains(&v)))]
     pub kv: f64,
     /// global: the arm must also come to rest at the end (qdot(T) = 0).
     #[arg(long)]
@@ -34,16 +34,16 @@ pub struct TorqueArgs {
     #[arg(long, default_value_t = 40, value_name = "N", value_parser = clap::value_parser!(u32).range(4..=10_000))]
     pub nodes: u32,
     /// qp: the control step, s.
-    #[arg(long, default_value_t = 1e-3, value_name = "DT", value_parser = args::control_step)]
+    #[arg(long, default_value_t = 1e-3, value_name = "DT", value_parser = args::within("(0, 1] s", |v| v > 0.0 && v <= 1.0))]
     pub control_step: f64,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-9, value_name = "TOL", value_parser = args::rtol)]
+    #[arg(long, default_value_t = 1e-9, value_name = "TOL", value_parser = args::within("(0, 0.01)", |v| v > 0.0 && v < 0.01))]
     pub rtol: f64,
     /// Move lengths L1,L2,... (m): straight moves from the start toward the path's end
     /// point, each with the path's timing law and duration; prints the table across
     /// methods and lengths.
-    #[arg(long, value_name = "LENGTHS")]
-    pub sweep: Option<String>,
+    #[arg(long, value_name = "LENGTHS", value_parser = numbers)]
+    pub sweep: Option<Numbers>,
 }
 
 fn methods(a: &TorqueArgs) -> Result<Vec<TorqueMethod>, CliError> {
@@ -54,11 +54,7 @@ fn methods(a: &TorqueArgs) -> Result<Vec<TorqueMethod>, CliError> {
         }
     }
     match (out.len(), a.sweep.is_some()) {
-        (0, true) => Ok(TorqueMethod::ALL.to_vec()),
-        (0, false) => Err(CliError::Usage(
-            "--method is required (one of upi, iwpi, uns, wns, global, qp) unless --sweep is given"
-                .into(),
-        )),
+        (0, _) => Ok(TorqueMethod::ALL.to_vec()),
         (1, _) | (_, true) => Ok(out),
         _ => Err(CliError::Usage(
             "--method: give one method, or several with --sweep".into(),
@@ -78,45 +74,32 @@ fn options(a: &TorqueArgs) -> TorqueOptions {
     }
 }
 
-/// The library's error, with the flag that would mend it.
-fn usage(e: TorqueError, a: &TorqueArgs) -> CliError {
-    match e {
-        TorqueError::TooManySteps { .. } => {
-            CliError::Usage(format!("--control-step {}: {e}", a.control_step))
-        }
-        other => CliError::Usage(other.to_string()),
-    }
-}
-
 pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     let (robot, path, q0, _scene) = setup(&a.path)?;
     let methods = methods(a)?;
     let opts = options(a);
     let qdot0 = vec![0.0; robot.dof()];
-    if let Some(text) = &a.sweep {
-        let lengths = numbers("--sweep", text)?;
-        return sweep(a, &robot, &path, &q0, &lengths, &methods, &opts);
+    if let Some(lengths) = &a.sweep {
+        return sweep(a, &robot, &path, &q0, &lengths.0, &methods, &opts);
     }
     let method = methods[0];
     let started = std::time::Instant::now();
     let opts = TorqueOptions { method, ..opts };
-    let r = crate::torque::solve(&robot, &path, &q0, &qdot0, &opts).map_err(|e| usage(e, a))?;
+    let r = crate::torque::solve(&robot, &path, &q0, &qdot0, &opts).map_err(|e| {
+        let flag = matches!(e, TorqueError::TooManySteps { .. }).then_some("--control-step: ");
+        CliError::Usage(format!("{}{e}", flag.unwrap_or_default()))
+    })?;
     eprintln!(
         "torque: {} along {} in {:.3} s",
         method.name(),
         path.name,
         started.elapsed().as_secs_f64()
     );
-    output::print(&TorqueReport::new(&robot, &path.name, &r), a.path.json)?;
-    if let Some(dir) = &a.path.svg {
-        let plots = crate::report::motion::torque_plots(&robot, &path.name, &[&r])?;
-        output::write_files(dir, &plots)?;
-    }
-    Ok(if r.status == TorqueStatus::Ok {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    let report = TorqueReport::new(&robot, &path.name, &r);
+    output::emit(&report, a.path.json, a.path.svg.as_deref(), || {
+        crate::report::motion::torque_plots(&robot, &path.name, &[&r])
+    })?;
+    Ok(output::status(r.status == TorqueStatus::Ok))
 }
 
 fn sweep(
@@ -136,14 +119,10 @@ fn sweep(
             started.elapsed().as_secs_f64()
         )
     })
-    .map_err(|e| CliError::Usage(format!("--sweep {}: {e}", a.sweep.as_deref().unwrap_or(""))))?;
+    .map_err(|e| CliError::Usage(format!("--sweep: {e}")))?;
     let report = SweepReport::new(robot, &path.name, path.duration, &rows);
-    output::print(&report, a.path.json)?;
-    if let Some(dir) = &a.path.svg {
-        output::write_files(
-            dir,
-            &crate::report::motion::sweep_plot(robot, &rows, methods)?,
-        )?;
-    }
+    output::emit(&report, a.path.json, a.path.svg.as_deref(), || {
+        crate::report::motion::sweep_plot(robot, &rows, methods)
+    })?;
     Ok(ExitCode::SUCCESS)
 }

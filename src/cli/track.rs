@@ -5,11 +5,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::args::{self, DesignArg, numbers};
+use super::args::{self, DesignArg, Numbers, numbers};
 use super::{CliError, load, output};
 use crate::collision::Scene;
 use crate::dynamics::Integrator;
-use crate::kinematics::tool_pose;
 use crate::model::Robot;
 use crate::report::TrackReport;
 use crate::resolve::track::{TrackOptions, TrackStatus, track};
@@ -26,12 +25,11 @@ pub struct PathArgs {
     #[arg(long, value_name = "FILE")]
     pub path: PathBuf,
     /// Start configuration q1,q2,... (rad, m), instead of the path's.
-    #[arg(long, allow_hyphen_values = true, value_name = "Q")]
-    pub start: Option<String>,
-    /// Scene files (YAML): clearance along the motion, and the obstacles the methods
-    /// avoid.
-    #[arg(long = "obstacles", num_args = 1.., value_name = "SCENE")]
-    pub obstacles: Vec<PathBuf>,
+    #[arg(long, allow_hyphen_values = true, value_name = "Q", value_parser = numbers)]
+    pub start: Option<Numbers>,
+    // Obstacles: the clearance along the motion, and what the methods avoid.
+    #[command(flatten)]
+    pub scenes: super::eval::SceneArgs,
     /// Print one JSON document instead of a summary.
     #[arg(long)]
     pub json: bool,
@@ -45,13 +43,13 @@ pub struct TrackArgs {
     #[command(flatten)]
     pub path: PathArgs,
     /// pinv | dls | nullspace | wpinv | extended-jacobian | qp.
-    #[arg(long, value_name = "M")]
-    pub method: String,
+    #[arg(long, value_name = "M", value_parser = args::parsed::<Method>)]
+    pub method: Method,
     /// Cycles of the (closed) path, instead of the path's count.
     #[arg(long, value_name = "K")]
     pub cycles: Option<usize>,
     /// Feedback gain on the task error, 1/s.
-    #[arg(long, default_value_t = 10.0, value_name = "K", value_parser = args::non_negative)]
+    #[arg(long, default_value_t = 10.0, value_name = "K", value_parser = args::within("[0, 1e6]", |v| (0.0..=1e6).contains(&v)))]
     pub gain: f64,
     /// Singular values of the unit-free task Jacobian below this count as zero.
     #[arg(long, default_value_t = 1e-6, value_name = "TOL", value_parser = args::positive)]
@@ -72,8 +70,8 @@ pub struct TrackArgs {
     #[arg(long, value_name = "W", value_parser = args::parsed::<Weights>)]
     pub weights: Option<Weights>,
     /// extended-jacobian: H = 1/2 sum w_i q_i^2, as w1,w2,... (default all 1).
-    #[arg(long, value_name = "W")]
-    pub objective_weights: Option<String>,
+    #[arg(long, value_name = "W", value_parser = numbers)]
+    pub objective_weights: Option<Numbers>,
     /// extended-jacobian: a linear constraint a1,...,an:b (a . q = b) instead of H.
     #[arg(long, allow_hyphen_values = true, value_name = "A:B", value_parser = args::parsed::<Constraint>)]
     pub constraint: Option<Constraint>,
@@ -98,42 +96,29 @@ pub struct TrackArgs {
 /// The robot, the path from the start configuration, that configuration, and the scene.
 pub(super) fn setup(a: &PathArgs) -> Result<(Robot, TaskPath, Vec<f64>, Scene), CliError> {
     let robot = load(&a.design.design, a.design.tip.as_deref())?;
-    let desc = PathDesc::read(&a.path)?;
-    let given = a
-        .start
-        .as_deref()
-        .map(|s| numbers("--start", s))
-        .transpose()?;
-    let q0 = desc.start(&robot, given).map_err(|e| match e {
+    let given = a.start.clone().map(|s| s.0);
+    let (path, q0) = PathDesc::load(&a.path, &robot, given).map_err(|e| match e {
         StartError::Given(m) => CliError::Usage(format!("--start: {m}")),
         StartError::File(e) => e.into(),
     })?;
-    let path = desc.task_path(&robot, &tool_pose(&robot.chain, &q0))?;
-    let (_, scene) = super::eval::scene(&robot, &a.obstacles)?;
+    let scene = a.scenes.load(&robot)?;
     Ok((robot, path, q0, scene))
 }
 
-fn options(a: &TrackArgs, robot: &Robot) -> Result<TrackOptions, CliError> {
-    let method = Method::parse(&a.method).ok_or_else(|| {
-        CliError::Usage(format!(
-            "--method {}: expected one of {}",
-            a.method,
-            Method::ALL.map(|m| m.name()).join(", ")
-        ))
-    })?;
+fn options(a: &TrackArgs, robot: &Robot) -> TrackOptions {
     let step = a.step.unwrap_or(a.control_step);
     let constraint = match (&a.constraint, &a.objective_weights) {
         (Some(c), _) => c.clone(),
         (None, Some(w)) => Constraint::Optimal {
-            weights: numbers("--objective-weights", w)?,
+            weights: w.0.clone(),
         },
         (None, None) => Constraint::Optimal {
             weights: vec![1.0; robot.dof()],
         },
     };
-    Ok(TrackOptions {
+    TrackOptions {
         resolve: Options {
-            method,
+            method: a.method,
             rank_tol: a.rank_tol,
             dls_threshold: a.dls_threshold,
             dls_lambda: a.dls_lambda,
@@ -153,12 +138,12 @@ fn options(a: &TrackArgs, robot: &Robot) -> Result<TrackOptions, CliError> {
         control_step: a.control_step,
         cycles: a.cycles,
         ..TrackOptions::default()
-    })
+    }
 }
 
 pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {
     let (robot, path, q0, scene) = setup(&a.path)?;
-    let opts = options(a, &robot)?;
+    let opts = options(a, &robot);
     let step_flag = if a.step.is_some() || opts.integrator.is_some() {
         "--step"
     } else {
@@ -173,14 +158,8 @@ pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {
     })?;
     let method = opts.resolve.method.name();
     let r = TrackReport::new(&robot, &path, method, &result);
-    output::print(&r, a.path.json)?;
-    if let Some(dir) = &a.path.svg {
-        let plots = crate::report::motion::track_plots(&robot, &scene, &path, &result, method)?;
-        output::write_files(dir, &plots)?;
-    }
-    Ok(if result.status == TrackStatus::Ok {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    output::emit(&r, a.path.json, a.path.svg.as_deref(), || {
+        crate::report::motion::track_plots(&robot, &scene, &path, &result, method)
+    })?;
+    Ok(output::status(result.status == TrackStatus::Ok))
 }

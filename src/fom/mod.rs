@@ -48,8 +48,8 @@ pub use figure::{Figure, Quantity};
 pub use figures::{Dexterity, Figures, Measure, ObstacleFom, SelfMotionSummary, Stats};
 pub use grid::{Grid, available_memory};
 pub use options::{
-    DEFAULT_EPS, DEFAULT_MAX_NODES, EvalOptions, FIGURES_VERSION, STUDY_TOLERANCE,
-    default_resolution, default_tolerance, study_resolution,
+    ByteSize, ByteSizeError, DEFAULT_EPS, DEFAULT_MAX_NODES, EvalOptions, FIGURES_VERSION,
+    STUDY_TOLERANCE, default_resolution, default_tolerance, study_resolution,
 };
 pub use refine::evaluate;
 pub use requirement::{Outcome, Requirement, RequirementError, Verdict};

@@ -73,6 +73,52 @@ pub struct EvalOptions {
     pub threads: Option<usize>,
 }
 
+impl EvalOptions {
+    /// The settings of a single evaluation of a design in `space` (`eval`, `check`,
+    /// `compare`): [`default_resolution`], [`default_tolerance`], and the memory
+    /// [`available`](super::available_memory) as the limit.
+    pub fn single(space: crate::model::Space) -> Self {
+        Self {
+            resolution: default_resolution(space),
+            tolerance: Some(default_tolerance(space)),
+            memory_limit: super::available_memory(),
+            ..Self::default()
+        }
+    }
+}
+
+/// A byte count, from text: a number with an optional K, M, G or T suffix (powers of
+/// 1024), e.g. `512M`, `4G`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ByteSize(pub u64);
+
+/// Text that is not a byte count.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a byte count such as 512M or 4G, found `{0}`")]
+pub struct ByteSizeError(pub String);
+
+impl std::str::FromStr for ByteSize {
+    type Err = ByteSizeError;
+    fn from_str(text: &str) -> Result<Self, ByteSizeError> {
+        let t = text.trim();
+        let shift = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
+            Some('K') => 10,
+            Some('M') => 20,
+            Some('G') => 30,
+            Some('T') => 40,
+            _ => 0,
+        };
+        let digits = if shift > 0 { &t[..t.len() - 1] } else { t };
+        digits
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && *v >= 0.0 && *v * ((1u64 << shift) as f64) < 1.8e19)
+            .map(|v| ByteSize((v * (1u64 << shift) as f64) as u64))
+            .ok_or_else(|| ByteSizeError(text.to_string()))
+    }
+}
+
 impl Default for EvalOptions {
     fn default() -> Self {
         let mut search = SearchOptions::default();
@@ -97,6 +143,22 @@ impl Default for EvalOptions {
             search,
             memory_limit: 4 << 30,
             threads: None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ByteSize;
+
+    #[test]
+    fn byte_sizes_parse_with_binary_suffixes() {
+        assert_eq!("512M".parse(), Ok(ByteSize(512 << 20)));
+        assert_eq!("4g".parse(), Ok(ByteSize(4 << 30)));
+        assert_eq!("1.5K".parse(), Ok(ByteSize(1536)));
+        assert_eq!("100".parse(), Ok(ByteSize(100)));
+        for bad in ["", "G", "-1G", "4Q", "nan", "1e30T"] {
+            assert!(bad.parse::<ByteSize>().is_err(), "{bad}");
         }
     }
 }

@@ -39,6 +39,13 @@ pub struct CheckReport {
 }
 
 impl CheckReport {
+    /// The last line of the text output: files and requirements by verdict.
+    pub fn summary(&self) -> String {
+        let (p, u, f, i) = (self.passed, self.uncertain, self.failed, self.invalid);
+        let n = self.files.len();
+        format!("{n} files: {p} passed, {u} uncertain, {f} failed requirements, {i} invalid")
+    }
+
     pub fn new(results: &[(String, Result<FileCheck, CheckError>)], strict: bool) -> Self {
         let files: Vec<FileReport> = results
             .iter()

@@ -91,6 +91,23 @@ impl EvalReport {
     }
 }
 
+impl GridReport {
+    /// One line on the refinement: the levels, whether every error came within the
+    /// tolerance, and the self-motion searches it took.
+    pub fn summary(&self) -> String {
+        let levels: Vec<String> = self.levels.iter().map(|n| n.to_string()).collect();
+        let outcome = match (self.tolerance.as_str(), self.converged) {
+            ("none", _) => "no refinement".to_string(),
+            (t, true) => format!("every error within {t}"),
+            (t, false) => {
+                format!("NOT every error within {t}: the next level would pass the node cap")
+            }
+        };
+        let (levels, searches) = (levels.join(" -> "), self.searches);
+        format!("{levels} nodes per axis ({outcome}), {searches} self-motion searches")
+    }
+}
+
 /// `m^2` in the plane, `m^3` in space.
 pub fn unit(space: Space) -> &'static str {
     match space {

@@ -114,6 +114,36 @@ pub fn write_report(
     Ok(r.svgs.len())
 }
 
+/// Two designs, each evaluated in its scene, compared in `out` (Markdown or HTML by its
+/// extension) with their workspace maps beside it; gives the Markdown.
+pub fn write_comparison(
+    designs: [(
+        &crate::model::Robot,
+        &crate::collision::Scene,
+        &fom::EvalOptions,
+    ); 2],
+    out: &Path,
+) -> Result<String, ReportError> {
+    let html = is_html(out)?;
+    let stem = out
+        .file_stem()
+        .map_or("compare".into(), |s| s.to_string_lossy().into_owned());
+    let (columns, images, space) = super::compare::evaluate(designs, &stem)?;
+    let mut files = FileSet::default();
+    for (file, _, svg) in &images {
+        let p = dir_of(out).join(file);
+        files.write(&p, svg.as_bytes()).map_err(io(&p))?;
+    }
+    let md = super::compare::markdown(&columns, space, &images);
+    let text = if html {
+        super::compare::html(&columns, space, &images)
+    } else {
+        md.clone()
+    };
+    files.write(out, text.as_bytes()).map_err(io(out))?;
+    Ok(md)
+}
+
 /// After a whole (unsharded) run: report.md and report.html in the run directory, with
 /// workspace maps of the three best designs.
 pub fn write_run_report(study: &Study, dir: &Path) -> Result<(), ReportError> {
@@ -151,10 +181,16 @@ pub fn write_run_report(study: &Study, dir: &Path) -> Result<(), ReportError> {
 /// (file name, bytes).
 pub type Extras = (Vec<(String, String)>, Vec<(String, Vec<u8>)>);
 
-/// The maps of the best designs a study run left in `run_dir` (`study --report`), as
-/// (name, caption) for a report written to `out`, with the bytes to copy beside it when
-/// it goes to another directory.
-pub fn run_maps(run_dir: &Path, out: &Path) -> Result<Extras, ReportError> {
+/// The maps of the best designs a study run left in `results` (its run directory, or
+/// the directory of its results file; `study --report`), as (name, caption) for a
+/// report written to `out`, with the bytes to copy beside it when it goes to another
+/// directory.
+pub fn run_maps(results: &Path, out: &Path) -> Result<Extras, ReportError> {
+    let run_dir = if results.is_dir() {
+        results
+    } else {
+        dir_of(results)
+    };
     let mut maps: Vec<String> = std::fs::read_dir(run_dir)
         .map(|d| {
             d.filter_map(|e| e.ok())

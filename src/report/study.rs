@@ -73,6 +73,14 @@ impl StudyResults {
     }
 }
 
+/// What a study run did, in a line.
+pub fn run_line(s: &crate::study::run::Summary) -> String {
+    format!(
+        "study {}: {} designs ({} evaluated now, {} from an earlier run), {} ok",
+        s.study, s.designs, s.evaluated, s.resumed, s.ok
+    )
+}
+
 /// What the optimiser did, in a line.
 pub fn optimiser_line(o: &Optimum) -> String {
     format!(

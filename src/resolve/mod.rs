@@ -66,10 +66,6 @@ impl Method {
             Method::Qp => "qp",
         }
     }
-
-    pub fn parse(name: &str) -> Option<Method> {
-        Method::ALL.iter().copied().find(|m| m.name() == name)
-    }
 }
 
 /// Joint weights of the weighted pseudo-inverse and the QP's velocity norm.

@@ -3,7 +3,7 @@
 
 use std::str::FromStr;
 
-use super::{Constraint, Objectives, Weights};
+use super::{Constraint, Method, Objectives, Weights};
 
 /// Text that is not an option of the expected form.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -17,6 +17,21 @@ pub enum ParseError {
     Objective(String),
     #[error("expected a1,...,an:b, found `{0}`")]
     Constraint(String),
+    #[error(
+        "unknown method `{0}`: expected one of pinv, dls, nullspace, wpinv, extended-jacobian, qp"
+    )]
+    Method(String),
+}
+
+/// A method by its name: `pinv`, `dls`, `nullspace`, `wpinv`, `extended-jacobian`, `qp`.
+impl FromStr for Method {
+    type Err = ParseError;
+    fn from_str(name: &str) -> Result<Self, ParseError> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == name.trim())
+            .ok_or_else(|| ParseError::Method(name.to_string()))
+    }
 }
 
 /// Comma-separated finite numbers.
@@ -107,5 +122,9 @@ mod tests {
             }
         );
         assert_eq!(numbers("1,nan"), Err(ParseError::Number("nan".into())));
+        for m in Method::ALL {
+            assert_eq!(m.name().parse::<Method>(), Ok(m));
+        }
+        assert!("pseudo".parse::<Method>().is_err());
     }
 }

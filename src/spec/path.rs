@@ -204,6 +204,21 @@ impl PathDesc {
         })
     }
 
+    /// The path file at `path` read for `robot` and started at [`PathDesc::start`]'s
+    /// configuration: the task path and that configuration.
+    pub fn load(
+        path: &Path,
+        robot: &Robot,
+        given: Option<Vec<f64>>,
+    ) -> Result<(TaskPath, Vec<f64>), StartError> {
+        let desc = Self::read(path).map_err(StartError::File)?;
+        let q0 = desc.start(robot, given)?;
+        let pose = crate::kinematics::tool_pose(&robot.chain, &q0);
+        let task = desc.task_path(robot, &pose).map_err(StartError::File)?;
+        Ok((task, q0))
+    }
+
+    /// Read and validate a path file.
     pub fn read(path: &Path) -> Result<Self, SpecError> {
         let text = read_text(path)?;
         expect_kind(path, &text, FileKind::Path)?;

@@ -84,3 +84,26 @@ fn json_error(path: &Path, e: &serde_json::Error) -> SpecError {
         format!("not valid JSON: {e}"),
     )
 }
+
+/// A sample with all three of q, v and a (for dynamics).
+#[derive(Debug, Clone)]
+pub struct MotionSample {
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    pub a: Vec<f64>,
+}
+
+/// Read samples as [`read_samples`] does, each of which must also give `v` and `a`.
+pub fn read_motion_samples(path: &Path, dof: usize) -> Result<Vec<MotionSample>, SpecError> {
+    read_samples(path, dof)?
+        .into_iter()
+        .enumerate()
+        .map(|(i, s)| match (s.v, s.a) {
+            (Some(v), Some(a)) => Ok(MotionSample { q: s.q, v, a }),
+            _ => Err(SpecError::invalid(
+                Location::start(path),
+                format!("sample {i}: dynamics needs `v` and `a` besides `q`"),
+            )),
+        })
+        .collect()
+}

@@ -180,6 +180,12 @@ fn fnv(texts: &[&str]) -> String {
 }
 
 impl Study {
+    /// The run directory a study writes to by default: `studies/<name>` (relative to
+    /// the working directory).
+    pub fn default_dir(&self) -> PathBuf {
+        Path::new("studies").join(&self.desc.name)
+    }
+
     pub fn load(path: &Path) -> Result<Self, StudyError> {
         let desc = StudyDesc::read(path)?;
         let base = LoadedDesign::read(&desc.base)?;
