@@ -149,6 +149,19 @@ pub fn bars(
     Ok(svg)
 }
 
+/// The arm drawn at nine postures spread over the motion `qs`, with the tool's trace.
+fn arm_plot(robot: &Robot, scene: &Scene, qs: &[&[f64]], title: &str) -> Result<String, PlotError> {
+    let tool: Vec<[f64; 3]> = qs
+        .iter()
+        .map(|q| tool_pose(&robot.chain, q).pos.into())
+        .collect();
+    let k = qs.len();
+    let snaps: Vec<Vec<f64>> = (0..=8)
+        .map(|j| qs[(j * (k.max(1) - 1)) / 8].to_vec())
+        .collect();
+    arm_along_path(robot, scene, &tool, &snaps, title)
+}
+
 /// The tool path (and the arm at `snapshots`) in the scene: the xy-plane for planar
 /// arms, the xz-plane for spatial ones (obstacles as their outlines where known).
 pub fn arm_along_path(
@@ -316,24 +329,11 @@ pub fn track_plots(
             )],
         )?,
     ));
-    let tool: Vec<[f64; 3]> = r
-        .samples
-        .iter()
-        .map(|s| tool_pose(&robot.chain, &s.q).pos.into())
-        .collect();
-    let k = r.samples.len();
-    let snaps: Vec<Vec<f64>> = (0..=8)
-        .map(|j| r.samples[(j * (k.max(1) - 1)) / 8].q.clone())
-        .collect();
+    let qs: Vec<&[f64]> = r.samples.iter().map(|s| s.q.as_slice()).collect();
+    let title_arm = format!("{title}: the arm along the path");
     out.push((
         "arm.svg".to_string(),
-        arm_along_path(
-            robot,
-            scene,
-            &tool,
-            &snaps,
-            &format!("{title}: the arm along the path"),
-        )?,
+        arm_plot(robot, scene, &qs, &title_arm)?,
     ));
     if !r.cycles.is_empty() {
         let drift: Vec<(String, f64)> = r
@@ -429,25 +429,11 @@ pub fn plan_plots(robot: &Robot, scene: &Scene, path: &str, p: &Plan) -> Result<
             ));
         }
         if let Some(best) = p.solutions.first() {
-            let tool: Vec<[f64; 3]> = best
-                .motion
-                .q
-                .iter()
-                .map(|q| tool_pose(&robot.chain, q).pos.into())
-                .collect();
-            let k = best.motion.q.len();
-            let snaps: Vec<Vec<f64>> = (0..=8)
-                .map(|j| best.motion.q[(j * (k.max(1) - 1)) / 8].clone())
-                .collect();
+            let qs: Vec<&[f64]> = best.motion.q.iter().map(|q| q.as_slice()).collect();
+            let title_arm = format!("{title}: least-cost solution");
             files.push((
                 "arm.svg".to_string(),
-                arm_along_path(
-                    robot,
-                    scene,
-                    &tool,
-                    &snaps,
-                    &format!("{title}: least-cost solution"),
-                )?,
+                arm_plot(robot, scene, &qs, &title_arm)?,
             ));
         }
         Ok(files)
