@@ -53,7 +53,7 @@ fn stdout_error(source: std::io::Error) -> CliError {
     }
 }
 
-/// A report on stdout ([`print`]), and into `svg` (when given) the plots `plots` draws.
+/// A report on stdout ([`print()`]), and into `svg` (when given) the plots `plots` draws.
 pub fn emit<R: Serialize + std::fmt::Display>(
     report: &R,
     json: bool,
