@@ -13,11 +13,30 @@ macro_rules! parry_obstacles {
         /// Obstacles as parry shapes with their poses, base frame.
         pub(super) struct Obstacles {
             shapes: Vec<($parry::math::Pose, $parry::shape::SharedShape)>,
+            /// Per obstacle: one convex shape (a ray meets it in one stretch).
+            convex: Vec<bool>,
+            /// Per obstacle: a closed triangle mesh used exactly, whose inside parry's
+            /// shape queries (surface queries) do not see.
+            solid_surface: Vec<bool>,
         }
 
         impl Obstacles {
+            /// Obstacles of convex shapes.
             fn from_shapes(shapes: Vec<($parry::math::Pose, $parry::shape::SharedShape)>) -> Self {
-                Self { shapes }
+                let n = shapes.len();
+                Self {
+                    shapes,
+                    convex: vec![true; n],
+                    solid_surface: vec![false; n],
+                }
+            }
+
+            /// Whether `p` is inside the closed exact mesh k (false for other shapes).
+            fn inside_surface(&self, k: usize, p: &nalgebra::Vector3<f64>) -> bool {
+                self.solid_surface[k] && {
+                    let (pose, shape) = &self.shapes[k];
+                    shape.contains_point(pose, to_parry(p))
+                }
             }
         }
 
@@ -46,6 +65,9 @@ macro_rules! parry_obstacles {
 
             fn contains(&self, k: usize, p: &nalgebra::Vector3<f64>) -> bool {
                 let (pose, shape) = &self.shapes[k];
+                if !self.convex[k] && !self.solid_surface[k] && shape.as_trimesh().is_some() {
+                    return false; // a surface has no inside
+                }
                 shape.contains_point(pose, to_parry(p))
             }
 
@@ -78,7 +100,20 @@ macro_rules! parry_obstacles {
                 let c = with_link(a, b, radius, |at, link| {
                     $parry::query::contact(at, link, pose, shape.as_ref(), prediction)
                 });
-                let c = c.ok().flatten()?;
+                let c = c.ok().flatten();
+                if self.inside_surface(k, a) && c.is_none_or(|c| c.dist > 0.0) {
+                    // Wholly inside a closed mesh's surface: as deep as `a` is from it.
+                    let proj = shape.project_point(pose, to_parry(a), false).point;
+                    let on = from_parry(proj);
+                    let normal = (on - a).try_normalize(1e-15).unwrap_or_else(nalgebra::Vector3::z);
+                    return Some(super::Proximity {
+                        distance: -(on - a).norm() - radius,
+                        on_link: a - normal * radius,
+                        on_obstacle: on,
+                        normal,
+                    });
+                }
+                let c = c?;
                 Some(super::Proximity {
                     distance: c.dist,
                     on_link: from_parry(c.point1),
@@ -97,6 +132,21 @@ macro_rules! parry_obstacles {
                 let (pose, shape) = &self.shapes[k];
                 let (o, d) = (to_parry(origin), to_parry(dir));
                 let entry = shape.cast_ray(pose, &Ray::new(o, d), f64::MAX, true)?;
+                if !self.convex[k] {
+                    // The first stretch inside: from the entry to the next crossing of the
+                    // surface (none for a surface without inside).
+                    let aabb = shape.compute_aabb(pose);
+                    let step = 1e-9 * (aabb.maxs - aabb.mins).length().max(1e-9);
+                    let from = o + d * (entry + step);
+                    let inside = shape.contains_point(pose, from) || self.inside_surface(k, &from_parry(from));
+                    if !inside {
+                        return Some((entry, entry));
+                    }
+                    let exit = shape
+                        .cast_ray(pose, &Ray::new(from, d), f64::MAX, false)
+                        .map_or(entry, |t| entry + step + t);
+                    return Some((entry, exit));
+                }
                 // The exit is the entry of the reversed ray from beyond the far side.
                 let aabb = shape.compute_aabb(pose);
                 let far = entry + (aabb.maxs - aabb.mins).length() + 1.0;
@@ -106,6 +156,11 @@ macro_rules! parry_obstacles {
 
             fn interior_point(&self, k: usize) -> nalgebra::Vector3<f64> {
                 let (pose, shape) = &self.shapes[k];
+                if !self.convex[k] && !self.solid_surface[k] && shape.as_compound().is_none() {
+                    // A surface has no mass: the middle of its bounds.
+                    let aabb = shape.compute_aabb(pose);
+                    return from_parry((aabb.mins + aabb.maxs) / 2.0);
+                }
                 from_parry(pose * shape.mass_properties(1.0).local_com)
             }
 
@@ -121,7 +176,7 @@ macro_rules! parry_obstacles {
                     $parry::query::intersection_test(at, link, pose, shape.as_ref())
                 });
                 // A pair parry cannot test is taken as touching (never counted free).
-                hit.map_or(true, |h| h.intersecting)
+                hit.map_or(true, |h| h.intersecting) || self.inside_surface(k, a)
             }
 
             fn bounds(&self, k: usize) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {

@@ -14,12 +14,16 @@
 //! smaller than the best clearance found so far (branch and bound), so far obstacles cost
 //! a box test.
 
+mod arm;
 mod backend;
 pub mod lint;
+mod mesh;
 mod planar;
 pub mod shape;
 mod spatial;
 
+pub use arm::{AllowedPair, Allowance, Arm, arm};
+pub use mesh::{MeshShapeError, approximation_gap};
 pub use shape::{Obstacle, Obstacles, PlanarShape, ShapeError, SpatialShape, planar_pose};
 
 use nalgebra::Vector3;
@@ -51,6 +55,14 @@ pub enum CollisionError {
     NotPlanar { obstacle: usize, name: String },
     #[error("obstacle `{name}`: its shape is degenerate")]
     Degenerate { obstacle: usize, name: String },
+    #[error("obstacle `{name}`: {why}")]
+    Mesh {
+        obstacle: usize,
+        name: String,
+        why: String,
+    },
+    #[error("obstacle `{name}`: a mesh is a spatial obstacle (a planar scene takes outlines)")]
+    PlanarMesh { obstacle: usize, name: String },
 }
 
 /// Closest approach between a link capsule and an obstacle.
@@ -67,15 +79,29 @@ pub struct Proximity {
     pub normal: Vector3<f64>,
 }
 
+/// The other body of a self-contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Other {
+    /// The fixed base.
+    Base,
+    /// Link j (carried by joint j, 0-based).
+    Link(usize),
+}
+
 /// The smallest clearance of a configuration and where it is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clearance {
-    /// min over link-obstacle pairs of (distance - margin), m; capped at the horizon the
-    /// query was asked with when nothing is closer.
+    /// min over link-obstacle pairs of (distance - margin) and over checked link-link
+    /// pairs of their distance, m; capped at the horizon the query was asked with when
+    /// nothing is closer.
     pub value: f64,
-    /// The active pair (None when nothing was within the horizon).
+    /// The active pair (None when nothing was within the horizon): link `link` and
+    /// either obstacle `obstacle` or, for a self-contact, the `other` body (then the
+    /// proximity's `on_obstacle` is on that body, and its normal points from it to the
+    /// link).
     pub link: Option<usize>,
     pub obstacle: Option<usize>,
+    pub other: Option<Other>,
     pub proximity: Option<Proximity>,
 }
 
@@ -349,6 +375,7 @@ impl Scene {
             value: horizon,
             link: None,
             obstacle: None,
+            other: None,
             proximity: None,
         };
         let g = self.backend.geometry();
@@ -371,6 +398,7 @@ impl Scene {
                             value,
                             link: Some(i),
                             obstacle: Some(k),
+                            other: None,
                             proximity: Some(p),
                         };
                     }
@@ -414,6 +442,54 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// [`Scene::clearance`] of the arm's collision bodies (spatial arms only).
+    fn clearance_bodies(&self, robot: &Robot, arm: &Arm, data: &Data, horizon: f64) -> Clearance {
+        let mut best = Clearance {
+            value: horizon,
+            link: None,
+            obstacle: None,
+            other: None,
+            proximity: None,
+        };
+        let Backend::Spatial(g) = &self.backend else {
+            return best;
+        };
+        for (b, body) in arm.bodies.iter().enumerate().skip(1) {
+            if body.radius < 0.0 {
+                continue;
+            }
+            let w = arm::body_pose(robot, data, b);
+            let c = w * parry3d_f64::math::Vector::new(body.centre.x, body.centre.y, body.centre.z);
+            let c = Vector3::new(c.x, c.y, c.z);
+            let rv = Vector3::repeat(body.radius);
+            let (lo, hi) = (c - rv, c + rv);
+            for (k, o) in self.info.iter().enumerate() {
+                let gap = box_gap(&lo, &hi, &o.lower, &o.upper);
+                if gap > 0.0 && gap >= best.value {
+                    continue;
+                }
+                for (pose, shape) in &body.parts {
+                    let at = w * *pose;
+                    if let Some(p) = g.part_proximity(k, &at, shape.as_ref(), best.value + o.margin) {
+                        let value = p.distance - o.margin;
+                        if value < best.value {
+                            best = Clearance {
+                                value,
+                                link: Some(b - 1),
+                                obstacle: Some(k),
+                                other: None,
+                                proximity: Some(p),
+                            };
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
 /// Clearance (m) a configuration must exceed to count as collision-free: ten times the
 /// IK's position tolerance, so that a posture that reaches its target only to within
 /// the solver's tolerance is never counted free while touching (or just inside) an
@@ -434,15 +510,108 @@ fn box_gap(lo1: &Vector3<f64>, hi1: &Vector3<f64>, lo2: &Vector3<f64>, hi2: &Vec
     s.sqrt()
 }
 
-/// Clearance of the configuration whose kinematics are in `data` (see
-/// [`Scene::clearance`]); the link radii come from the chain.
+/// Clearance of the configuration whose kinematics are in `data`: to the scene (see
+/// [`Scene::clearance`]) and between the arm's checked link pairs ([`arm`]).
 pub fn clearance(robot: &Robot, scene: &Scene, data: &Data, horizon: f64) -> Clearance {
-    scene.clearance_links(&robot.chain, &data.points, horizon)
+    let arm = arm(robot);
+    let mut best = if arm.has_bodies() {
+        scene.clearance_bodies(robot, &arm, data, horizon)
+    } else {
+        scene.clearance_links(&robot.chain, &data.points, horizon)
+    };
+    if let Some((a, b, p)) = arm::self_clearance(robot, &arm, data, best.value) {
+        best = Clearance {
+            value: p.distance,
+            link: Some(a - 1),
+            obstacle: None,
+            other: Some(if b == 0 { Other::Base } else { Other::Link(b - 1) }),
+            proximity: Some(p),
+        };
+    }
+    best
 }
 
-/// Whether the configuration whose kinematics are in `data` is collision-free.
+/// Whether the configuration whose kinematics are in `data` is collision-free: clear of
+/// the scene and of itself.
 pub fn is_free(robot: &Robot, scene: &Scene, data: &Data) -> bool {
-    scene.is_free_links(&robot.chain, &data.points)
+    let arm = arm(robot);
+    let scene_free = if arm.has_bodies() {
+        scene.is_empty() || scene.clearance_bodies(robot, &arm, data, 1.0).is_free()
+    } else {
+        scene.is_free_links(&robot.chain, &data.points)
+    };
+    scene_free && arm::self_free(robot, &arm, data, CONTACT_TOLERANCE)
+}
+
+/// Whether [`is_free`] can ever be false: the scene has obstacles or the arm checks
+/// pairs of its own links (else every posture is free, and callers may skip the test).
+pub fn checks_anything(robot: &Robot, scene: &Scene) -> bool {
+    !scene.is_empty() || arm(robot).checks_self()
+}
+
+/// One pair in contact (distance at most [`CONTACT_TOLERANCE`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    pub link: usize,
+    pub obstacle: Option<usize>,
+    pub other: Option<Other>,
+    pub proximity: Proximity,
+}
+
+/// Every pair in contact at the configuration in `data`: links with obstacles (the
+/// closest contact of each pair), then checked link pairs.
+pub fn contacts(robot: &Robot, scene: &Scene, data: &Data) -> Vec<Contact> {
+    let arm = arm(robot);
+    let mut out = Vec::new();
+    let links = robot.dof();
+    for link in 0..links {
+        for k in 0..scene.len() {
+            let c = single_pair(robot, &arm, scene, data, link, k);
+            if let Some(p) = c
+                && p.distance - scene.info[k].margin <= CONTACT_TOLERANCE
+            {
+                out.push(Contact {
+                    link,
+                    obstacle: Some(k),
+                    other: None,
+                    proximity: p,
+                });
+            }
+        }
+    }
+    for (a, b, p) in arm::self_contacts(robot, &arm, data, CONTACT_TOLERANCE) {
+        out.push(Contact {
+            link: a - 1,
+            obstacle: None,
+            other: Some(if b == 0 { Other::Base } else { Other::Link(b - 1) }),
+            proximity: p,
+        });
+    }
+    out
+}
+
+/// Closest approach of one link to one obstacle (within 1 m beyond its margin).
+fn single_pair(robot: &Robot, arm: &Arm, scene: &Scene, data: &Data, link: usize, k: usize) -> Option<Proximity> {
+    let horizon = scene.info[k].margin + CONTACT_TOLERANCE;
+    if arm.has_bodies() {
+        let Backend::Spatial(g) = &scene.backend else {
+            return None;
+        };
+        let w = arm::body_pose(robot, data, link + 1);
+        let mut best: Option<Proximity> = None;
+        for (pose, shape) in &arm.bodies[link + 1].parts {
+            let limit = best.map_or(horizon, |p| p.distance);
+            if let Some(p) = g.part_proximity(k, &(w * *pose), shape.as_ref(), limit)
+                && best.is_none_or(|b| p.distance < b.distance)
+            {
+                best = Some(p);
+            }
+        }
+        best
+    } else {
+        let r = robot.chain.joints()[link].radius;
+        scene.capsule_proximity(k, &data.points[link], &data.points[link + 1], r, horizon)
+    }
 }
 
 /// The gradient of the clearance with respect to q at the active pair of `c` (computed
@@ -454,18 +623,22 @@ pub fn clearance_gradient(robot: &Robot, c: &Clearance, data: &Data, grad: &mut 
     let (Some(link), Some(p)) = (c.link, c.proximity) else {
         return;
     };
-    for (j, (f, joint)) in data
-        .frames
-        .iter()
-        .zip(robot.chain.aligned())
-        .enumerate()
-        .take(link + 1)
-    {
+    // The witness on the link moves with joints 1..=link; for a self-contact the other
+    // body's witness moves with joints 1..=other, the other way along the normal.
+    let velocity = |j: usize, at: &Vector3<f64>| {
+        let (f, joint) = (&data.frames[j], &robot.chain.aligned()[j]);
         let axis = f.rot.column(2).into_owned();
-        let v = match joint.kind {
-            JointKind::Revolute => axis.cross(&(p.on_link - f.pos)),
+        match joint.kind {
+            JointKind::Revolute => axis.cross(&(at - f.pos)),
             JointKind::Prismatic => axis,
-        };
-        grad[j] = p.normal.dot(&v);
+        }
+    };
+    for (j, g) in grad.iter_mut().enumerate().take(link + 1) {
+        *g = p.normal.dot(&velocity(j, &p.on_link));
+    }
+    if let Some(Other::Link(other)) = c.other {
+        for (j, g) in grad.iter_mut().enumerate().take(other + 1) {
+            *g -= p.normal.dot(&velocity(j, &p.on_obstacle));
+        }
     }
 }

@@ -2,6 +2,7 @@
 //! the queries are [`super::backend`]'s.
 
 use nalgebra::Vector3;
+
 use parry3d_f64::math::{Pose, Rot3, Vector};
 use parry3d_f64::shape::SharedShape;
 
@@ -32,6 +33,7 @@ parry_obstacles!(parry3d_f64);
 
 impl Obstacles {
     pub(super) fn new(obstacles: &[Obstacle<SpatialShape>]) -> Result<Self, CollisionError> {
+        let mut kinds = Vec::new();
         let shapes = obstacles
             .iter()
             .enumerate()
@@ -59,6 +61,17 @@ impl Obstacles {
                             .collect::<Vec<_>>(),
                     )
                     .ok_or_else(|| degenerate(k, o))?,
+                    SpatialShape::Mesh { mesh, mode } => {
+                        let m = super::mesh::shape(mesh, *mode).map_err(|e| {
+                            CollisionError::Mesh {
+                                obstacle: k,
+                                name: o.name().to_string(),
+                                why: e.to_string(),
+                            }
+                        })?;
+                        kinds.push((k, m.convex, m.solid_surface));
+                        m.shape
+                    }
                 };
                 // parry's cylinder runs along y; the scene's along z.
                 let pose = match o.shape() {
@@ -72,6 +85,48 @@ impl Obstacles {
                 Ok((pose, shape))
             })
             .collect::<Result<_, CollisionError>>()?;
-        Ok(Self::from_shapes(shapes))
+        let mut o = Self::from_shapes(shapes);
+        for (k, convex, solid) in kinds {
+            o.convex[k] = convex;
+            o.solid_surface[k] = solid;
+        }
+        Ok(o)
+    }
+
+    /// Closest approach of a body part (`shape` at `pose`, base frame) to obstacle k when
+    /// closer than `prediction`.
+    pub(super) fn part_proximity(
+        &self,
+        k: usize,
+        pose: &Pose,
+        shape: &dyn parry3d_f64::shape::Shape,
+        prediction: f64,
+    ) -> Option<super::Proximity> {
+        let (opose, oshape) = &self.shapes[k];
+        let c = parry3d_f64::query::contact(pose, shape, opose, oshape.as_ref(), prediction)
+            .ok()
+            .flatten();
+        let centre = {
+            let b = shape.compute_aabb(pose);
+            from_parry((b.mins + b.maxs) / 2.0)
+        };
+        if self.inside_surface(k, &centre) && c.is_none_or(|c| c.dist > 0.0) {
+            let proj = oshape.project_point(opose, to_parry(&centre), false).point;
+            let on = from_parry(proj);
+            let normal = (on - centre).try_normalize(1e-15).unwrap_or_else(Vector3::z);
+            return Some(super::Proximity {
+                distance: -(on - centre).norm(),
+                on_link: centre,
+                on_obstacle: on,
+                normal,
+            });
+        }
+        let c = c?;
+        Some(super::Proximity {
+            distance: c.dist,
+            on_link: from_parry(c.point1),
+            on_obstacle: from_parry(c.point2),
+            normal: -from_parry(c.normal1),
+        })
     }
 }

@@ -69,6 +69,8 @@ impl RobotBuilder {
                 gravity: None,
                 characteristic_length: None,
                 notes: Vec::new(),
+                geometry: Default::default(),
+                self_collision: Default::default(),
             },
         }
     }

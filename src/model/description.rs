@@ -4,7 +4,7 @@
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::{JointKind, Limits, RigidBody, Space, Task};
+use super::{JointKind, LinkGeometry, Limits, RigidBody, SelfCollision, Space, Task};
 
 /// One joint and the link it carries, as described (before validation). Frames as in
 /// [`super::Joint`]: `placement` is the joint frame in the previous joint frame (the base
@@ -55,6 +55,11 @@ pub struct Description {
     pub characteristic_length: Option<f64>,
     /// Things noticed while describing the arm.
     pub notes: Vec<String>,
+    /// The shapes that collide (default: the link capsules of the joint radii).
+    pub geometry: LinkGeometry,
+    /// Which link pairs are checked against each other (default: every pair that can
+    /// touch, computed).
+    pub self_collision: SelfCollision,
 }
 
 impl Description {

@@ -95,6 +95,17 @@ pub enum ModelError {
     LeavesPlane { joint: usize, name: String },
     #[error("the tool point leaves the xy-plane")]
     ToolLeavesPlane,
+    #[error("expected {expected} collision bodies (the base and one per joint), found {found}")]
+    BodyCount { expected: usize, found: usize },
+    #[error("a planar arm's links are capsules: collision bodies need a spatial arm")]
+    PlanarBodies,
+    #[error("self-collision pair [{a}, {b}]: `{unknown}` names no link; links are: {known}")]
+    UnknownPairName {
+        a: String,
+        b: String,
+        unknown: String,
+        known: String,
+    },
 }
 
 impl ModelError {
@@ -113,6 +124,7 @@ impl ModelError {
             E::HomeLength { .. } | E::HomeOutsideLimits { .. } => Part::Home,
             E::TaskMismatch { .. } => Part::Task,
             E::ToolLeavesPlane => Part::Tool,
+            E::BodyCount { .. } | E::PlanarBodies | E::UnknownPairName { .. } => Part::Chain,
         }
     }
 

@@ -13,14 +13,20 @@ mod description;
 pub mod dh;
 mod error;
 pub mod frame;
+pub mod geometry;
 pub mod joint_space;
+pub mod mesh;
 pub mod range;
+pub mod shape;
 mod validate;
 
 pub use builder::RobotBuilder;
 pub use description::{Description, JointDesc};
 pub use error::{ModelError, Part};
 pub use frame::Frame;
+pub use geometry::{Body, BodyPart, LinkGeometry, SelfCollision};
+pub use mesh::{Mesh, MeshError, MeshMode};
+pub use shape::{ShapeError, SpatialShape};
 
 /// Movable joints per arm at most: a bound that keeps every per-joint table small,
 /// refused with a clear error beyond it.
@@ -359,9 +365,44 @@ pub struct Robot {
     pub characteristic_length: f64,
     /// Things noticed while loading (locked joints), for stderr.
     pub notes: Vec<String>,
+    /// The shapes that collide (link capsules, or bodies of shapes).
+    pub geometry: LinkGeometry,
+    /// Which pairs of links are checked against each other.
+    pub self_collision: SelfCollision,
+    /// What the collision layer derives from the geometry once (its shapes, the pairs
+    /// it checks); empty again in a clone, so an edited copy never sees stale shapes.
+    pub cache: Cache,
+}
+
+/// A value derived from a [`Robot`] once, by a later layer, and kept with it.
+#[derive(Default)]
+pub struct Cache(std::sync::OnceLock<std::sync::Arc<dyn std::any::Any + Send + Sync>>);
+
+impl Cache {
+    /// The value, made by `make` the first time.
+    pub fn get_or_init<T: std::any::Any + Send + Sync>(&self, make: impl FnOnce() -> T) -> std::sync::Arc<T> {
+        let any = self.0.get_or_init(|| std::sync::Arc::new(make())).clone();
+        any.downcast::<T>().expect("a robot's cache holds one type")
+    }
+}
+
+impl Clone for Cache {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for Cache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() { "Cache(filled)" } else { "Cache(empty)" })
+    }
 }
 
 impl Robot {
+    /// The names of the collision bodies: the base's, then one per joint.
+    pub fn body_names(&self) -> Vec<String> {
+        validate::body_names(&self.chain, &self.geometry)
+    }
     pub fn dof(&self) -> usize {
         self.chain.dof()
     }

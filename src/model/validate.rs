@@ -6,7 +6,10 @@ use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Unit, Vector3};
 use super::description::{Description, JointDesc};
 use super::error::{ModelError, Part};
 use super::range::{self, RangeError};
-use super::{Chain, Joint, JointKind, Limits, MAX_JOINTS, RigidBody, Robot, Space, Task};
+use super::{
+    Chain, Joint, JointKind, Limits, LinkGeometry, MAX_JOINTS, RigidBody, Robot, SelfCollision,
+    Space, Task,
+};
 
 /// Validate the description and make the robot.
 pub(crate) fn assemble(b: Description) -> Result<Robot, ModelError> {
@@ -103,7 +106,11 @@ pub(crate) fn assemble(b: Description) -> Result<Robot, ModelError> {
             o.x, o.y, o.z, n.x, n.y, n.z
         ));
     }
+    check_geometry(&chain, space, &b.geometry, &b.self_collision)?;
     Ok(Robot {
+        geometry: b.geometry,
+        self_collision: b.self_collision,
+        cache: Default::default(),
         name: b.name,
         chain,
         space,
@@ -113,6 +120,49 @@ pub(crate) fn assemble(b: Description) -> Result<Robot, ModelError> {
         characteristic_length,
         notes,
     })
+}
+
+/// The geometry has a body per joint (and the base), and every named pair names links.
+fn check_geometry(
+    chain: &Chain,
+    space: Space,
+    geometry: &LinkGeometry,
+    self_collision: &SelfCollision,
+) -> Result<(), ModelError> {
+    let names = body_names(chain, geometry);
+    if let LinkGeometry::Bodies(bodies) = geometry {
+        if space == Space::Planar {
+            return Err(ModelError::PlanarBodies);
+        }
+        if bodies.len() != chain.dof() + 1 {
+            return Err(ModelError::BodyCount {
+                expected: chain.dof() + 1,
+                found: bodies.len(),
+            });
+        }
+    }
+    for [a, b] in self_collision.allow.iter().chain(&self_collision.check) {
+        if let Some(unknown) = [a, b].into_iter().find(|n| !names.contains(n)) {
+            return Err(ModelError::UnknownPairName {
+                a: a.clone(),
+                b: b.clone(),
+                unknown: unknown.clone(),
+                known: names.join(", "),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The names of the collision bodies: the base's, then one per joint (for capsule
+/// links, `base` and the joint names).
+pub fn body_names(chain: &Chain, geometry: &LinkGeometry) -> Vec<String> {
+    match geometry {
+        LinkGeometry::Bodies(bodies) => bodies.iter().map(|b| b.name.clone()).collect(),
+        LinkGeometry::Capsules => std::iter::once("base".to_string())
+            .chain(chain.joints().iter().map(|j| j.name.clone()))
+            .collect(),
+    }
 }
 
 fn placed(iso: &Isometry3<f64>, what: &str, part: Part) -> Result<(), ModelError> {
