@@ -149,7 +149,7 @@ pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {
     } else {
         "--control-step"
     };
-    let scene_ref = (!scene.is_empty()).then_some(&scene);
+    let scene_ref = crate::collision::checks_anything(&robot, &scene).then_some(&scene);
     let result = track(&robot, &path, &q0, &opts, scene_ref).map_err(|e| match e {
         crate::resolve::track::TrackError::TooManySteps { step, .. } => {
             CliError::Usage(format!("{step_flag} {step}: {e}"))

@@ -61,6 +61,54 @@ pub fn far_obstacles(robot: &Robot, scene: &Scene) -> Vec<FarObstacle> {
         .collect()
 }
 
+/// A mesh obstacle far larger than the arm: most often a file in millimetres read as
+/// metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HugeMesh {
+    pub obstacle: usize,
+    pub name: String,
+    pub file: String,
+    /// The mesh's largest extent, m.
+    pub size: f64,
+    pub reach: f64,
+}
+
+/// A mesh over this many times the arm's reach draws a warning.
+pub const HUGE_MESH_RATIO: f64 = 100.0;
+
+impl std::fmt::Display for HugeMesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "obstacle `{}`: mesh {} spans {:.4} m, over {HUGE_MESH_RATIO} times the arm's reach of {:.4} m: is it in millimetres? give `scale: 0.001`",
+            self.name, self.file, self.size, self.reach
+        )
+    }
+}
+
+/// Every mesh obstacle over [`HUGE_MESH_RATIO`] times the arm's reach.
+pub fn huge_meshes(robot: &Robot, scene: &Scene) -> Vec<HugeMesh> {
+    let (Some(reach), super::Obstacles::Spatial(all)) = (robot.chain.reach(), scene.description())
+    else {
+        return Vec::new();
+    };
+    all.iter()
+        .enumerate()
+        .filter_map(|(k, o)| match o.shape() {
+            super::SpatialShape::Mesh { mesh, .. } if mesh.size() > HUGE_MESH_RATIO * reach => {
+                Some(HugeMesh {
+                    obstacle: k,
+                    name: o.name().to_string(),
+                    file: mesh.name().to_string(),
+                    size: mesh.size(),
+                    reach,
+                })
+            }
+            _ => None,
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -61,8 +61,6 @@ pub enum CollisionError {
         name: String,
         why: String,
     },
-    #[error("obstacle `{name}`: a mesh is a spatial obstacle (a planar scene takes outlines)")]
-    PlanarMesh { obstacle: usize, name: String },
 }
 
 /// Closest approach between a link capsule and an obstacle.

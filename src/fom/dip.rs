@@ -416,7 +416,7 @@ impl<'a> Follower<'a> {
         };
         let enter = self.end(start, 1.0)?;
         // Collision-free where the band starts: a configuration the trap can count.
-        if !self.lat.scene.is_empty() {
+        if self.lat.checks {
             self.s.data.forward(&self.robot.chain, &enter.q);
             if !collision::is_free(self.robot, self.lat.scene, &self.s.data) {
                 return None;
@@ -563,6 +563,7 @@ mod tests {
         let lat = Lattice {
             grid: &grid,
             scene: &scene,
+            checks: collision::checks_anything(&robot, &scene),
             cells: &[],
             postures: &[],
             interior: &[],

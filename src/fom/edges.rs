@@ -81,6 +81,8 @@ pub fn step(grid: &Grid, i: usize, o: [usize; 3], stride: usize) -> Option<usize
 pub(super) struct Lattice<'a> {
     pub grid: &'a Grid,
     pub scene: &'a Scene,
+    /// Whether a posture can collide at all (obstacles, or checked link pairs).
+    pub checks: bool,
     pub cells: &'a [Cell],
     pub postures: &'a [Vec<Vec<f64>>],
     pub interior: &'a [bool],
@@ -272,7 +274,7 @@ pub(super) fn crossings<'r>(
     // quarter points of its stretch outside it (`gap`).
     let n_off = offsets(grid).len();
     let w0 = lat.sets.iter().position(|&x| x == Set::W0).unwrap();
-    let probes: Vec<(usize, [u64; 3])> = if grid.dims() == 2 && !lat.scene.is_empty() {
+    let probes: Vec<(usize, [u64; 3])> = if grid.dims() == 2 && lat.checks {
         edge_keys(grid, |a, b, o| {
             if probed(lat, a, b, o) {
                 return Some(PROBES);

@@ -142,10 +142,11 @@ impl<'a> PointEval<'a> {
         let (mut best_s, mut best_m) = (f64::NAN, f64::NAN);
         let data = &mut self.scratch.trace.data;
         let scene = self.scene;
+        let checks = collision::checks_anything(robot, scene);
         // A tool point inside an obstacle is in contact whatever the posture.
         let mut is_free = |p: &TracePoint| {
             !occupied
-                && (scene.is_empty() || {
+                && (!checks || {
                     data.forward(&robot.chain, &p.q);
                     collision::is_free(robot, scene, data)
                 })
@@ -186,7 +187,7 @@ impl<'a> PointEval<'a> {
         // Nothing free among the samples: look for a free window between a curve's
         // samples (`window`), or climb a sampled component's clearance from its
         // clearest samples (`climb`).
-        if free == 0 && !occupied && !scene.is_empty() {
+        if free == 0 && !occupied && checks {
             for (k, verdict) in verdicts.iter_mut().enumerate() {
                 let s = &mut self.scratch.trace;
                 let hit = match &sm {

@@ -66,7 +66,7 @@ pub(super) fn level(
         &thorough,
         stream_seed(opts.seed, u64::MAX / 3),
     );
-    let (spread_searches, turned) = if scene.is_empty() {
+    let (spread_searches, turned) = if !crate::collision::checks_anything(robot, scene) {
         (0, Vec::new())
     } else {
         spread::spread(
@@ -94,6 +94,7 @@ pub(super) fn level(
     let mut lat = edges::Lattice {
         grid: &grid,
         scene,
+        checks: crate::collision::checks_anything(robot, scene),
         cells: &cells,
         postures: &postures,
         interior: &interior,

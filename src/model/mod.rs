@@ -25,7 +25,7 @@ pub use description::{Description, JointDesc};
 pub use error::{ModelError, Part};
 pub use frame::Frame;
 pub use geometry::{Body, BodyPart, LinkGeometry, SelfCollision};
-pub use mesh::{Mesh, MeshError, MeshMode};
+pub use mesh::{MAX_MESH_TRIANGLES, Mesh, MeshError, MeshMode};
 pub use shape::{ShapeError, SpatialShape};
 
 /// Movable joints per arm at most: a bound that keeps every per-joint table small,

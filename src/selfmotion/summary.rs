@@ -118,7 +118,7 @@ pub fn figures(robot: &Robot, scene: &Scene, points: &[TracePoint]) -> Component
                 .fold(f64::INFINITY, f64::min),
             max: points.iter().map(|p| p.sigma_min).fold(0.0, f64::max),
         },
-        clearance: (!scene.is_empty()).then(|| Span {
+        clearance: collision::checks_anything(robot, scene).then(|| Span {
             min: clear.clone().fold(f64::INFINITY, f64::min),
             max: clear.fold(f64::NEG_INFINITY, f64::max),
         }),

@@ -64,10 +64,60 @@ pub struct DesignFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<f64>")]
     pub characteristic_length: Option<Spanned<f64>>,
+    /// The shapes that collide for a URDF arm: `urdf` (its `<collision>` elements) or
+    /// `capsules` (the joint radii). Default: `urdf` when the URDF has collision
+    /// elements and every mesh is found, else `capsules` (with a note saying why).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<CollisionSource>")]
+    pub collision: Option<Spanned<CollisionSource>>,
+    /// How link meshes become collision shapes: `hull`, `parts` (the default: the
+    /// convex hull of each connected piece), `decomposition` or `exact`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<String>")]
+    pub mesh_mode: Option<crate::model::MeshMode>,
+    /// Which pairs of links are checked against each other (default: every pair that
+    /// is not adjacent and that touches sometimes, but not always, over a sample of the
+    /// joint space).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<SelfCollisionSpec>")]
+    pub self_collision: Option<Spanned<SelfCollisionSpec>>,
     /// Requirements on the figures of merit, checked by `redarm check`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<super::requirements::RequirementsSpec>")]
     pub requirements: Option<Spanned<super::requirements::RequirementsSpec>>,
+}
+
+/// Where a URDF arm's collision shapes come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionSource {
+    /// The URDF's `<collision>` elements.
+    Urdf,
+    /// Capsules of the joint radii.
+    Capsules,
+}
+
+/// Self-collision settings. Link names are the URDF's (for capsule links, the joint
+/// names, and `base`).
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SelfCollisionSpec {
+    /// Check pairs of links against each other (default true).
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Pairs never checked, besides the computed ones.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub allow: Vec<[String; 2]>,
+    /// Pairs checked even when the sample would allow them (never adjacent ones).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub check: Vec<[String; 2]>,
+    /// Joint-space samples the allowed pairs are computed from (default 2000).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<usize>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// Revolute or prismatic.
@@ -287,6 +337,11 @@ pub struct JointOverride {
     pub limits: Option<LimitsSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
+    /// How the meshes of the link this joint carries are used (default: the design's
+    /// `mesh_mode`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<String>")]
+    pub mesh_mode: Option<crate::model::MeshMode>,
 }
 
 /// The tool coordinates a task prescribes.
@@ -564,6 +619,7 @@ impl PlanarArm {
             tool: translation(previous_length, 0.0, 0.0),
             planar: true,
             location: whole.clone(),
+            bodies: None,
         })
     }
 }
@@ -678,7 +734,17 @@ impl SpatialArm {
             tool: carried * tool_spec,
             planar: false,
             location: whole.clone(),
+            bodies: None,
         })
+    }
+}
+
+/// Use every mesh of `body` as `mode` says.
+fn set_mesh_mode(body: &mut crate::model::Body, mode: crate::model::MeshMode) {
+    for p in &mut body.parts {
+        if let crate::model::SpatialShape::Mesh { mode: m, .. } = &mut p.shape {
+            *m = mode;
+        }
     }
 }
 
@@ -752,6 +818,9 @@ impl LoadedDesign {
         let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&arm.file);
         let (mut chain, notes) =
             urdf::read_chain_with_notes(&urdf_path, tip.or(arm.tip.as_deref()))?;
+        if let (Some(mode), Some(Ok(bodies))) = (f.mesh_mode, &mut chain.bodies) {
+            bodies.iter_mut().for_each(|b| set_mesh_mode(b, mode));
+        }
         for (name, over) in &arm.joints {
             let location = at(path, &over.referenced);
             let joint = chain
@@ -779,6 +848,12 @@ impl LoadedDesign {
                     ));
                 }
                 joint.radius = r;
+            }
+            if let Some(mode) = over.value.mesh_mode {
+                let i = chain.joints.iter().position(|j| &j.name == name).expect("found above");
+                if let Some(Ok(bodies)) = &mut chain.bodies {
+                    set_mesh_mode(&mut bodies[i + 1], mode);
+                }
             }
         }
         chain.planar = arm.planar;

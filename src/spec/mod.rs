@@ -7,6 +7,7 @@
 
 pub mod design;
 pub mod error;
+pub mod mesh;
 pub mod output;
 pub mod path;
 pub mod requirements;
@@ -19,6 +20,7 @@ pub mod urdf;
 pub mod yaml;
 
 pub use error::{Location, SpecError};
+pub use mesh::set_package_path;
 pub use robot::{build_robot, load_robot};
 
 /// Movable joints per arm at most (designs, URDF chains and study joint counts).

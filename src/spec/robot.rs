@@ -6,10 +6,13 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::design::{LoadedDesign, TaskSpec};
+use super::design::{CollisionSource, LoadedDesign, TaskSpec};
 use super::error::{Location, SpecError};
 use super::{is_urdf, urdf};
-use crate::model::{JointDesc, JointKind, ModelError, Part, Robot, RobotBuilder, Space, Task};
+use crate::model::{
+    Body, JointDesc, JointKind, LinkGeometry, ModelError, Part, Robot, RobotBuilder,
+    SelfCollision, Space, SpatialShape, Task,
+};
 
 /// A chain as read from a file: the model's joint descriptions, where each joint is
 /// written, the tool frame (in the last joint frame) and whether the file describes a
@@ -23,6 +26,11 @@ pub struct ChainDesc {
     pub planar: bool,
     /// Where the chain as a whole is written.
     pub location: Location,
+    /// Collision bodies read from the file (a URDF's `<collision>` elements): the base,
+    /// then one per joint; None when the file has none.
+    /// Err: why they cannot be used (where, and what), said when the design asks for
+    /// them and noted when it falls back to capsules.
+    pub bodies: Option<Result<Vec<crate::model::Body>, (Location, String)>>,
 }
 
 /// Where each part of a robot description is written.
@@ -88,10 +96,12 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, SpecError> {
             joints: chain.locations.clone(),
             ..Sites::all_at(chain.location.clone(), 0)
         };
+        let bodies = chain.bodies.clone();
         let mut b = builder_of(&name, Space::Spatial, chain);
         for n in notes {
             b = b.note(n);
         }
+        b = with_geometry(b, bodies, None)?;
         // A bare URDF cannot state L; a chain with no length gets 1 m, said on stderr.
         if !(b.described_length() > 1e-12) {
             b = b
@@ -101,6 +111,55 @@ pub fn load_robot(path: &Path, tip: Option<&str>) -> Result<Robot, SpecError> {
         return b.build().map_err(|e| sites.locate(e));
     }
     build_robot(&LoadedDesign::read(path)?, tip)
+}
+
+/// A mesh this many times the arm's size draws a warning (a file in millimetres is 1000
+/// times too large).
+pub const SUSPICIOUS_MESH_RATIO: f64 = 100.0;
+
+/// The builder with the collision geometry `source` asks for (None: the URDF's when it
+/// has collision elements that can all be read, else capsules, with a note saying why).
+fn with_geometry(
+    mut b: RobotBuilder,
+    bodies: Option<Result<Vec<Body>, (Location, String)>>,
+    source: Option<(CollisionSource, Location)>,
+) -> Result<RobotBuilder, SpecError> {
+    let bodies = match (source, bodies) {
+        (Some((CollisionSource::Capsules, _)), _) | (None, None) => return Ok(b),
+        (Some((CollisionSource::Urdf, at)), None) => {
+            return Err(SpecError::invalid(
+                at,
+                "collision: urdf needs a URDF arm with <collision> elements; this arm has none (use capsules and joint radii)",
+            ));
+        }
+        (Some((CollisionSource::Urdf, _)), Some(Err((at, why)))) => {
+            return Err(SpecError::invalid(at, why));
+        }
+        (None, Some(Err((at, why)))) => {
+            return Ok(b.note(format!(
+                "{at}: {why}: the links are capsules of the joint radii instead (write `collision: urdf` to make this an error)"
+            )));
+        }
+        (_, Some(Ok(bodies))) => bodies,
+    };
+    let size = b.described_length().max(1e-3);
+    for body in &bodies {
+        for p in &body.parts {
+            if let SpatialShape::Mesh { mesh, .. } = &p.shape
+                && mesh.size() > SUSPICIOUS_MESH_RATIO * size
+            {
+                b = b.note(format!(
+                    "warning: mesh {} of link `{}` spans {:.4} m, over {SUSPICIOUS_MESH_RATIO} times the arm's {:.4} m: is it in millimetres? give its scale (0.001)",
+                    mesh.name(),
+                    body.name,
+                    mesh.size(),
+                    size
+                ));
+            }
+        }
+    }
+    b.geometry = LinkGeometry::Bodies(bodies);
+    Ok(b)
 }
 
 fn builder_of(name: &str, space: Space, chain: ChainDesc) -> RobotBuilder {
@@ -147,9 +206,24 @@ pub fn build_robot(design: &LoadedDesign, tip: Option<&str>) -> Result<Robot, Sp
         path.file_stem()
             .map_or("design".into(), |s| s.to_string_lossy().into_owned())
     });
+    let bodies = chain.bodies.clone();
     let mut b = builder_of(&name, space, chain);
     for n in notes {
         b = b.note(n);
+    }
+    let source = f
+        .collision
+        .as_ref()
+        .map(|c| (c.value, design.location_of(&c.referenced)));
+    b = with_geometry(b, bodies, source)?;
+    if let Some(s) = &f.self_collision {
+        let s = &s.value;
+        b.self_collision = SelfCollision {
+            enabled: s.enabled,
+            allow: s.allow.clone(),
+            check: s.check.clone(),
+            samples: s.samples.unwrap_or(SelfCollision::default().samples),
+        };
     }
     if let Some(h) = design.home(&kinds)? {
         b = b.home(&h);

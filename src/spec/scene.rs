@@ -25,7 +25,7 @@ use super::yaml::{FileKind, expect_kind, parse_yaml};
 use crate::collision::{
     CollisionError, Obstacle, Obstacles, PlanarShape, Scene, SpatialShape, planar_pose,
 };
-use crate::model::{Space, range};
+use crate::model::{MeshMode, Space, range};
 
 /// A scene file.
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -118,6 +118,37 @@ pub enum SpatialShapeSpec {
     Capsule { length: f64, radius: f64 },
     /// The convex hull of these points (at least four, not all in one plane).
     ConvexHull { points: Vec<[f64; 3]> },
+    /// A triangle mesh from a file (STL, OBJ, PLY or Collada), relative to this scene
+    /// file (or `package://`, `file://`), times `scale` (one factor or one per axis;
+    /// 0.001 for a file in millimetres), used as `mode` says (default `parts`: the
+    /// convex hull of each connected piece).
+    Mesh {
+        file: String,
+        #[serde(default)]
+        #[schemars(with = "Option<serde_json::Value>")]
+        scale: Option<ScaleSpec>,
+        #[serde(default)]
+        #[schemars(with = "Option<String>")]
+        mode: Option<MeshMode>,
+    },
+}
+
+/// A mesh's scale: one factor, or one per axis.
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum ScaleSpec {
+    Uniform(f64),
+    PerAxis([f64; 3]),
+}
+
+impl ScaleSpec {
+    pub fn factors(scale: Option<ScaleSpec>) -> [f64; 3] {
+        match scale {
+            None => [1.0; 3],
+            Some(ScaleSpec::Uniform(s)) => [s; 3],
+            Some(ScaleSpec::PerAxis(s)) => s,
+        }
+    }
 }
 
 /// A scene file read and validated: its obstacles (the domain's) and where each is
@@ -240,14 +271,20 @@ pub fn read_for(
         .collect::<Result<Vec<_>, _>>()?;
     let scene = scene(&descs, robot.space)?;
     let locations: Vec<&Location> = descs.iter().flat_map(|d| &d.locations).collect();
-    let warnings = crate::collision::lint::far_obstacles(robot, &scene)
+    let at = |k: usize| {
+        locations
+            .get(k)
+            .map_or_else(String::new, |l| format!("{l}: "))
+    };
+    let lint = crate::collision::lint::far_obstacles(robot, &scene);
+    let warnings = lint
         .iter()
-        .map(|far| {
-            let at = locations
-                .get(far.obstacle)
-                .map_or_else(String::new, |l| format!("{l}: "));
-            format!("{at}warning: {far}")
-        })
+        .map(|far| format!("{}warning: {far}", at(far.obstacle)))
+        .chain(
+            crate::collision::lint::huge_meshes(robot, &scene)
+                .iter()
+                .map(|m| format!("{}warning: {m}", at(m.obstacle))),
+        )
         .collect();
     Ok((descs, scene, warnings))
 }
@@ -369,6 +406,13 @@ impl SpatialObstacleSpec {
             }
             SpatialShapeSpec::Capsule { length, radius } => SpatialShape::capsule(*length, *radius),
             SpatialShapeSpec::ConvexHull { points } => SpatialShape::convex_hull(points),
+            SpatialShapeSpec::Mesh { file, scale, mode } => {
+                let here = at(path, &self.shape.referenced);
+                let near = path.parent().unwrap_or(Path::new("."));
+                let file = super::mesh::resolve(file, near, &here)?;
+                let mesh = super::mesh::read_mesh(&file, ScaleSpec::factors(*scale), &here)?;
+                Ok(SpatialShape::mesh(mesh, mode.unwrap_or_default()))
+            }
         }
         .located(&at(path, &self.shape.referenced))?;
         range::point(&self.pose.xyz, "pose xyz").located(location)?;

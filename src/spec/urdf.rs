@@ -8,17 +8,24 @@
 //!   the chain link they hang from (reported in the notes);
 //! - bodies before the first movable joint belong to the fixed base and are dropped;
 //! - continuous joints are revolute without position limits;
-//! - floating and planar joints are refused; meshes and other geometry are ignored.
+//! - floating and planar joints are refused;
+//! - `<collision>` elements (boxes, cylinders, spheres, capsules, meshes; several per
+//!   link, each with its origin and a mesh's scale) become the collision bodies: the
+//!   base's (every link before the first movable joint) and one per movable joint (its
+//!   child link and everything rigidly attached), in that joint's frame; mesh files are
+//!   found as [`super::mesh`] says; `<visual>` is ignored.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
-use super::error::{Location, SpecError, read_text};
+use super::error::{Located, Location, SpecError, read_text};
 use super::robot::ChainDesc;
 use crate::model::frame::pose_xyz_rpy;
-use crate::model::{JointDesc, JointKind, Limits, MAX_JOINTS, RigidBody};
+use crate::model::{
+    Body, BodyPart, JointDesc, JointKind, Limits, MAX_JOINTS, MeshMode, RigidBody, SpatialShape,
+};
 
 /// What reading a URDF chain noticed that a user should hear about (printed on stderr).
 pub type Notes = Vec<String>;
@@ -389,6 +396,9 @@ fn build_chain(
     let on_path: BTreeSet<&str> = path_joints.iter().map(|j| j.name.as_str()).collect();
 
     let mut notes = Notes::new();
+    // (body, link name, link pose in the body's frame): body 0 the base, i + 1 the one
+    // movable joint i carries.
+    let placed = std::cell::RefCell::new(Vec::<(usize, String, Isometry3<f64>)>::new());
     let mut joints: Vec<JointDesc> = Vec::new();
     let mut locations: Vec<Location> = Vec::new();
     // Pose of the current link in the current segment frame (last movable joint frame).
@@ -404,6 +414,7 @@ fn build_chain(
         // The link itself and every off-chain descendant, rigidly, at q = 0.
         let mut stack = vec![(name.to_string(), *t)];
         while let Some((lname, lt)) = stack.pop() {
+            placed.borrow_mut().push((joints.len(), lname.clone(), lt));
             if let Some(l) = links.get(lname.as_str()) {
                 // Bodies before the first movable joint belong to the fixed base.
                 if !joints.is_empty() {
@@ -525,6 +536,14 @@ fn build_chain(
     if let Some(last) = joints.last_mut() {
         last.body = have_body.then_some(segment_body);
     }
+    let bodies = collision_bodies(pos, &links, &placed.into_inner(), &joints, roots[0])
+        .map_err(|e| {
+            (
+                e.location().cloned().unwrap_or_else(|| Location::start(pos.path)),
+                e.message(),
+            )
+        })
+        .transpose();
     Ok((
         ChainDesc {
             joints,
@@ -532,7 +551,69 @@ fn build_chain(
             tool: t,
             planar: false,
             location: Location::start(pos.path),
+            bodies,
         },
         notes,
     ))
+}
+
+/// The collision bodies of the chain (None when no link has a `<collision>`): the base
+/// named after the root link, each movable joint's after its child link.
+fn collision_bodies(
+    pos: &Positions,
+    links: &BTreeMap<&str, &urdf_rs::Link>,
+    placed: &[(usize, String, Isometry3<f64>)],
+    joints: &[JointDesc],
+    root: &str,
+) -> Result<Option<Vec<Body>>, SpecError> {
+    if !links.values().any(|l| !l.collision.is_empty()) {
+        return Ok(None);
+    }
+    let mut bodies: Vec<Body> = (0..=joints.len())
+        .map(|_| Body {
+            name: String::new(),
+            parts: Vec::new(),
+        })
+        .collect();
+    let near = pos.path.parent().unwrap_or(Path::new("."));
+    for (b, name, lt) in placed {
+        let body = &mut bodies[*b];
+        if body.name.is_empty() {
+            body.name = if *b == 0 { root.to_string() } else { name.clone() };
+        }
+        let Some(link) = links.get(name.as_str()) else {
+            continue;
+        };
+        let node = pos.links.get(name).copied();
+        let at = node.map_or_else(|| Location::start(pos.path), |n| pos.at(n));
+        for (c, col) in link.collision.iter().enumerate() {
+            // Where this collision element is written, for its errors.
+            let here = node
+                .and_then(|n| n.children().filter(|e| e.has_tag_name("collision")).nth(c))
+                .map_or_else(|| at.clone(), |e| pos.at(e));
+            let origin = lt * pose_xyz_rpy(col.origin.xyz.0, col.origin.rpy.0);
+            use urdf_rs::Geometry as G;
+            let shape = match &col.geometry {
+                G::Box { size } => SpatialShape::cuboid(size.0),
+                G::Cylinder { radius, length } => SpatialShape::cylinder(*radius, *length),
+                G::Capsule { radius, length } => SpatialShape::capsule(*length, *radius),
+                G::Sphere { radius } => SpatialShape::sphere(*radius),
+                G::Mesh { filename, scale } => {
+                    let file = super::mesh::resolve(filename, near, &here)?;
+                    let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
+                    let mesh = super::mesh::read_mesh(&file, scale, &here)?;
+                    Ok(SpatialShape::mesh(mesh, MeshMode::default()))
+                }
+            }
+            .located(&here)?;
+            body.parts.push(BodyPart { origin, shape });
+        }
+    }
+    // Bodies reached by no link (a movable joint whose child is bare) keep a name.
+    for (b, body) in bodies.iter_mut().enumerate() {
+        if body.name.is_empty() {
+            body.name = if b == 0 { root.to_string() } else { joints[b - 1].name.clone() };
+        }
+    }
+    Ok(Some(bodies))
 }
