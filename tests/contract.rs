@@ -320,15 +320,17 @@ fn torque_global() {
 
 #[test]
 fn study_summary_and_rows() {
+    // Copies beside the study, named relatively: the study's fingerprint hashes its
+    // text, which must not depend on where the checkout is.
     let dir = tempfile::tempdir().unwrap();
+    for f in ["designs/planar-3r.yaml", "obstacles/wall.yaml"] {
+        std::fs::create_dir_all(dir.path().join(f).parent().unwrap()).unwrap();
+        std::fs::copy(repo(f), dir.path().join(f)).unwrap();
+    }
     let study = dir.path().join("small.yaml");
     std::fs::write(
         &study,
-        format!(
-            "name: small\nbase: {}\nscenes: [{}]\nparameters:\n  - {{ name: l1, type: length, joint: 1, min: 0.6, max: 1.4 }}\n  - {{ name: t3, type: joint_type, joint: 3, choices: [revolute, prismatic] }}\nobjective:\n  - {{ figure: w_free, weight: 1.0 }}\n  - {{ figure: reach_behind_area, obstacle: wall, weight: 2.0 }}\npareto:\n  - {{ figure: w_free, sense: max }}\n  - {{ figure: excluded, sense: min }}\nconstraints: {{ total_length: {{ max: 3.4 }} }}\nsampler: {{ type: sobol, count: 4, seed: 3 }}\nevaluation: {{ resolution: 9, tolerance: none }}\n",
-            repo("designs/planar-3r.yaml").display(),
-            repo("obstacles/wall.yaml").display()
-        ),
+        "name: small\nbase: designs/planar-3r.yaml\nscenes: [obstacles/wall.yaml]\nparameters:\n  - { name: l1, type: length, joint: 1, min: 0.6, max: 1.4 }\n  - { name: t3, type: joint_type, joint: 3, choices: [revolute, prismatic] }\nobjective:\n  - { figure: w_free, weight: 1.0 }\n  - { figure: reach_behind_area, obstacle: wall, weight: 2.0 }\npareto:\n  - { figure: w_free, sense: max }\n  - { figure: excluded, sense: min }\nconstraints: { total_length: { max: 3.4 } }\nsampler: { type: sobol, count: 4, seed: 3 }\nevaluation: { resolution: 9, tolerance: none }\n",
     )
     .unwrap();
     let out = dir.path().join("run");

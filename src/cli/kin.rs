@@ -1,6 +1,7 @@
 //! `redarm kin` and `redarm dyn`: per-sample kinematics and dynamics as JSON lines,
 //! keys as in the reference data.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -27,6 +28,35 @@ pub fn kin(a: &SamplesArgs) -> Result<ExitCode, CliError> {
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (index, s) in samples.iter().enumerate() {
         write_json(&mut out, &k.kin(index, &s.q, s.v.as_deref()), false)?;
+    }
+    flush(&mut out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ClearanceArgs {
+    #[command(flatten)]
+    pub samples: SamplesArgs,
+    #[command(flatten)]
+    pub scene: super::eval::SceneArgs,
+    /// JSON lines (one object per sample) instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn clearance(a: &ClearanceArgs) -> Result<ExitCode, CliError> {
+    let robot = load(&a.samples.robot.robot, a.samples.robot.tip.as_deref())?;
+    let scene = a.scene.load(&robot)?;
+    let samples = read_samples(&a.samples.at, robot.dof())?;
+    crate::collision::arm(&robot).notes.iter().for_each(|n| eprintln!("note: {n}"));
+    let mut data = crate::kinematics::Data::new(&robot.chain);
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for (index, s) in samples.iter().enumerate() {
+        let r = crate::report::ClearanceReport::new(&robot, &scene, index, &s.q, &mut data);
+        match a.json {
+            true => write_json(&mut out, &r, false)?,
+            false => writeln!(out, "{r}").map_err(super::output::stdout_error)?,
+        }
     }
     flush(&mut out)?;
     Ok(ExitCode::SUCCESS)

@@ -28,6 +28,10 @@ pub use diagnostics::CliError;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Directories searched first for `package://NAME/` meshes (then ROS_PACKAGE_PATH,
+    /// then the URDF's own directory and its parents).
+    #[arg(long, global = true, value_name = "DIR")]
+    pub package_path: Vec<std::path::PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -38,6 +42,8 @@ pub enum Command {
     Dyn(kin::SamplesArgs),
     /// Time the kernels (ns per call), with ratios against a naive baseline.
     Bench(bench::BenchArgs),
+    /// Per sample: least distance to the scene and to itself, closest pair, contacts.
+    Clearance(kin::ClearanceArgs),
     /// Inverse kinematics: every distinct solution found (one per self-motion component).
     Ik(ik::IkArgs),
     /// Figures of merit of a design in obstacle scenes, on a grid over the workspace.
@@ -89,8 +95,10 @@ pub fn main() -> ExitCode {
 
 /// Run one parsed command.
 pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
+    crate::spec::set_package_path(cli.package_path);
     match cli.command {
         Command::Kin(a) => kin::kin(&a),
+        Command::Clearance(a) => kin::clearance(&a),
         Command::Dyn(a) => kin::dynamics(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Ik(a) => ik::ik(&a),

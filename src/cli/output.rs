@@ -46,7 +46,7 @@ pub fn flush(out: &mut impl Write) -> Result<(), CliError> {
     out.flush().map_err(stdout_error)
 }
 
-fn stdout_error(source: std::io::Error) -> CliError {
+pub(super) fn stdout_error(source: std::io::Error) -> CliError {
     CliError::Write {
         path: "<stdout>".into(),
         source,

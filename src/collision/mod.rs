@@ -511,22 +511,41 @@ fn box_gap(lo1: &Vector3<f64>, hi1: &Vector3<f64>, lo2: &Vector3<f64>, hi2: &Vec
 /// Clearance of the configuration whose kinematics are in `data`: to the scene (see
 /// [`Scene::clearance`]) and between the arm's checked link pairs ([`arm`]).
 pub fn clearance(robot: &Robot, scene: &Scene, data: &Data, horizon: f64) -> Clearance {
+    let best = scene_clearance(robot, scene, data, horizon);
+    let own = self_clearance(robot, data, best.value);
+    if own.link.is_some() { own } else { best }
+}
+
+/// The clearance of the arm to the scene alone (no self-contacts).
+pub fn scene_clearance(robot: &Robot, scene: &Scene, data: &Data, horizon: f64) -> Clearance {
     let arm = arm(robot);
-    let mut best = if arm.has_bodies() {
+    if arm.has_bodies() {
         scene.clearance_bodies(robot, &arm, data, horizon)
     } else {
         scene.clearance_links(&robot.chain, &data.points, horizon)
-    };
-    if let Some((a, b, p)) = arm::self_clearance(robot, &arm, data, best.value) {
-        best = Clearance {
+    }
+}
+
+/// The least distance between the arm's checked link pairs, if below `horizon` (else
+/// the horizon, with no pair).
+pub fn self_clearance(robot: &Robot, data: &Data, horizon: f64) -> Clearance {
+    let arm = arm(robot);
+    match arm::self_clearance(robot, &arm, data, horizon) {
+        Some((a, b, p)) => Clearance {
             value: p.distance,
             link: Some(a - 1),
             obstacle: None,
             other: Some(if b == 0 { Other::Base } else { Other::Link(b - 1) }),
             proximity: Some(p),
-        };
+        },
+        None => Clearance {
+            value: horizon,
+            link: None,
+            obstacle: None,
+            other: None,
+            proximity: None,
+        },
     }
-    best
 }
 
 /// Whether the configuration whose kinematics are in `data` is collision-free: clear of

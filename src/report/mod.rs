@@ -15,6 +15,7 @@
 
 mod bench;
 pub mod check;
+mod clearance;
 mod eval;
 mod ik;
 mod kin;
@@ -25,6 +26,7 @@ mod track;
 
 pub use bench::{BenchReport, KernelTime};
 pub use check::{CheckReport, FileReport};
+pub use clearance::{ClearanceReport, PairReport};
 pub use eval::{EvalReport, GridReport, SceneRef, unit as eval_unit};
 pub use ik::{
     ComponentReport, GoalReport, IkReport, SearchSummary, SelfMotionReport, SolutionReport,
