@@ -13,6 +13,11 @@ spatial:
     - { name: wrist_2, dh: { d: 0.09465, alpha_deg: -90 }, limits: { lower_deg: -360, upper_deg: 360, velocity: 3.2, effort: 28 }, radius: 0.04 }
     - { name: wrist_3, dh: { d: 0.0823 }, limits: { lower_deg: -360, upper_deg: 360, velocity: 3.2, effort: 28 }, radius: 0.04 }
 home_deg: [0, -90, 90, -90, -90, 0]
+# The capsules lie along the Denavit-Hartenberg segments, not the links: they give the
+# clearance to obstacles, but the real wrist is offset from the forearm, so checked
+# against each other they would call free postures colliding. Its URDF's meshes
+# (tests/data/robots/ur5.urdf) are the model for self-collision.
+self_collision: { enabled: false }
 task:
   type: position_orientation
   rpy_deg: [180, 0, 0]

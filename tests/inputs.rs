@@ -72,7 +72,10 @@ fn tree() -> &'static Tree {
                 }
                 let to = dir.path().join(sub).join(p.file_name().unwrap());
                 std::fs::copy(&p, &to).unwrap();
-                let text = std::fs::read_to_string(&p).unwrap();
+                // Mesh files (a scene's STL) come along, but only text inputs mutate.
+                let Ok(text) = std::fs::read_to_string(&p) else {
+                    continue;
+                };
                 let kind = kind.unwrap_or(if text.contains("\nparameters:") {
                     Kind::Study
                 } else {

@@ -42,7 +42,6 @@ pub struct AllowedPair {
 /// phase (centre in the body frame, radius; radius < 0 when the body has no shape).
 pub(super) struct BodyShapes {
     pub parts: Vec<(Pose, SharedShape)>,
-    /// Per part: an exact closed mesh whose inside parry's surface queries miss.
     pub centre: Vector3<f64>,
     pub radius: f64,
 }
@@ -230,16 +229,14 @@ fn body_shapes(body: &crate::model::Body, notes: &mut Vec<String>) -> BodyShapes
             }
             SpatialShape::Mesh { mesh: m, mode } => match mesh::shape(m, *mode) {
                 Ok(s) => {
-                    if let Ok(gap) = mesh::approximation_gap(m, *mode) {
-                        notes.push(format!(
-                            "link `{}`: mesh `{}` ({} triangles) as {}: its surface is within {:.2} mm of the mesh",
-                            body.name,
-                            m.name(),
-                            m.triangles().len(),
-                            mode.name(),
-                            gap * 1e3
-                        ));
-                    }
+                    notes.push(format!(
+                        "link `{}`: mesh `{}` ({} triangles) as {}: its surface is within {:.2} mm of the mesh",
+                        body.name,
+                        m.name(),
+                        m.triangles().len(),
+                        mode.name(),
+                        mesh::gap_of(m, &s) * 1e3
+                    ));
                     (s.shape, Pose::IDENTITY)
                 }
                 Err(e) => {
@@ -296,7 +293,8 @@ pub(super) fn pair_distance(
     for (pa, sa) in &ba.parts {
         for (pb, sb) in &bb.parts {
             let limit = best.map_or(prediction, |p| p.distance.min(prediction));
-            let c = parry3d_f64::query::contact(&(wa * *pa), sa.as_ref(), &(wb * *pb), sb.as_ref(), limit);
+            let c = parry3d_f64::query::contact(&(wa * *pa), sa.as_ref(), &(wb * *pb), sb.as_ref(), limit.max(0.0))
+                .map(|c| c.filter(|c| c.dist <= limit));
             if let Ok(Some(c)) = c
                 && best.is_none_or(|p| c.dist < p.distance)
             {

@@ -98,9 +98,10 @@ macro_rules! parry_obstacles {
             ) -> Option<super::Proximity> {
                 let (pose, shape) = &self.shapes[k];
                 let c = with_link(a, b, radius, |at, link| {
-                    $parry::query::contact(at, link, pose, shape.as_ref(), prediction)
+                    // parry grows bounding boxes by the prediction: never by less than 0.
+                    $parry::query::contact(at, link, pose, shape.as_ref(), prediction.max(0.0))
                 });
-                let c = c.ok().flatten();
+                let c = c.ok().flatten().filter(|c| c.dist <= prediction);
                 if self.inside_surface(k, a) && c.is_none_or(|c| c.dist > 0.0) {
                     // Wholly inside a closed mesh's surface: as deep as `a` is from it.
                     let proj = shape.project_point(pose, to_parry(a), false).point;

@@ -104,16 +104,22 @@ pub(super) fn shape(mesh: &Mesh, mode: MeshMode) -> Result<MeshShape, MeshShapeE
     })
 }
 
-/// How far the surface of `approx` strays from the exact mesh: the largest distance
-/// from a point of the approximation's triangles (vertices, edge midpoints, centroids)
-/// to the mesh's triangles, m. 0 for the exact mode.
+/// How far the surface of `mesh` used as `mode` strays from the exact mesh: the largest
+/// distance from a point of the approximation's convex pieces (their vertices, edge
+/// midpoints and face centroids) to the mesh's triangles, m; 0 for the exact mode.
 pub fn approximation_gap(mesh: &Mesh, mode: MeshMode) -> Result<f64, MeshShapeError> {
-    if mode == MeshMode::Exact {
-        return Ok(0.0);
+    Ok(gap_of(mesh, &shape(mesh, mode)?))
+}
+
+/// [`approximation_gap`] of a shape already built.
+pub(super) fn gap_of(mesh: &Mesh, approx: &MeshShape) -> f64 {
+    if approx.solid_surface || approx.shape.as_trimesh().is_some() {
+        return 0.0;
     }
-    let approx = shape(mesh, mode)?;
     let all: Vec<usize> = (0..mesh.triangles().len()).collect();
-    let exact = trimesh(mesh, &all, false)?;
+    let Ok(exact) = trimesh(mesh, &all, false) else {
+        return f64::NAN;
+    };
     let mut gap = 0.0_f64;
     let mut measure = |p: Vector| {
         gap = gap.max(exact.distance_to_local_point(p, false));
@@ -138,5 +144,5 @@ pub fn approximation_gap(mesh: &Mesh, mode: MeshMode) -> Result<f64, MeshShapeEr
         }
         None => visit(approx.shape.as_ref(), &Pose::IDENTITY),
     }
-    Ok(gap)
+    gap
 }

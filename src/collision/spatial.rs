@@ -103,9 +103,11 @@ impl Obstacles {
         prediction: f64,
     ) -> Option<super::Proximity> {
         let (opose, oshape) = &self.shapes[k];
-        let c = parry3d_f64::query::contact(pose, shape, opose, oshape.as_ref(), prediction)
+        // parry grows bounding boxes by the prediction: never by less than 0.
+        let c = parry3d_f64::query::contact(pose, shape, opose, oshape.as_ref(), prediction.max(0.0))
             .ok()
-            .flatten();
+            .flatten()
+            .filter(|c| c.dist <= prediction);
         let centre = {
             let b = shape.compute_aabb(pose);
             from_parry((b.mins + b.maxs) / 2.0)

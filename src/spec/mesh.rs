@@ -112,32 +112,49 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>)
         .unwrap_or_default();
     match ext.as_str() {
         "ply" => parse_ply(bytes),
-        "stl" | "obj" | "dae" => {
-            let loader = mesh_loader::Loader::default().merge_meshes(true);
-            let scene = match ext.as_str() {
-                "stl" => loader.load_stl_from_slice(bytes, path),
-                "obj" => loader.load_obj_from_slice(bytes, path),
-                _ => loader.load_collada_from_slice(bytes, path),
+        "stl" if bytes.len() >= 84 && !bytes.starts_with(b"solid") => {
+            // Binary STL: refuse an oversized triangle count before reading it.
+            let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+            if count > MAX_MESH_TRIANGLES {
+                return Err(format!(
+                    "the file declares {count} triangles, more than the {MAX_MESH_TRIANGLES} a mesh may have: simplify it (or give its convex hull)"
+                ));
             }
-            .map_err(|e| format!("not a readable {} file: {e}", ext.to_uppercase()))?;
-            let mut vertices = Vec::new();
-            let mut triangles = Vec::new();
-            for m in scene.meshes {
-                let base = u32::try_from(vertices.len()).map_err(|_| "too many vertices".to_string())?;
-                if triangles.len() + m.faces.len() > MAX_MESH_TRIANGLES {
-                    return Err(format!(
-                        "more than the {MAX_MESH_TRIANGLES} triangles a mesh may have: simplify it (or give its convex hull)"
-                    ));
-                }
-                vertices.extend(m.vertices.iter().map(|v| v.map(f64::from)));
-                triangles.extend(m.faces.iter().map(|f| f.map(|i| i + base)));
-            }
-            Ok((vertices, triangles))
+            load_with_mesh_loader(path, bytes, &ext)
         }
+        "stl" | "obj" | "dae" => load_with_mesh_loader(path, bytes, &ext),
         _ => Err(format!(
             "unknown mesh format `.{ext}`: expected .stl, .obj, .dae or .ply"
         )),
     }
+}
+
+/// Vertices and triangles of an STL, OBJ or Collada file, its meshes merged.
+fn load_with_mesh_loader(
+    path: &Path,
+    bytes: &[u8],
+    ext: &str,
+) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
+    let loader = mesh_loader::Loader::default().merge_meshes(true);
+    let scene = match ext {
+        "stl" => loader.load_stl_from_slice(bytes, path),
+        "obj" => loader.load_obj_from_slice(bytes, path),
+        _ => loader.load_collada_from_slice(bytes, path),
+    }
+    .map_err(|e| format!("not a readable {} file: {e}", ext.to_uppercase()))?;
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for m in scene.meshes {
+        let base = u32::try_from(vertices.len()).map_err(|_| "too many vertices".to_string())?;
+        if triangles.len() + m.faces.len() > MAX_MESH_TRIANGLES {
+            return Err(format!(
+                "more than the {MAX_MESH_TRIANGLES} triangles a mesh may have: simplify it (or give its convex hull)"
+            ));
+        }
+        vertices.extend(m.vertices.iter().map(|v| v.map(f64::from)));
+        triangles.extend(m.faces.iter().map(|f| f.map(|i| i + base)));
+    }
+    Ok((vertices, triangles))
 }
 
 /// PLY, ASCII or binary little-endian: `vertex` elements with x, y, z (float or double)
