@@ -821,7 +821,9 @@ fn mesh_scene(dir: &Path, file: &str) -> PathBuf {
     write(
         dir,
         "cell.yaml",
-        &format!("name: cell\nspatial:\n  - name: part\n    shape: {{ type: mesh, file: {file} }}\n"),
+        &format!(
+            "name: cell\nspatial:\n  - name: part\n    shape: {{ type: mesh, file: {file} }}\n"
+        ),
     )
 }
 
@@ -829,7 +831,14 @@ fn clearance_rejects(dir: &Path, scene: &Path, phrase: &str) {
     let design = concat!(env!("CARGO_MANIFEST_DIR"), "/designs/spatial-4r.yaml");
     let at = write(dir, "at.json", "[{\"q\": [0, 0, 0, 0]}]");
     rejected(
-        &["clearance", design, "--obstacles", scene.to_str().unwrap(), "--at", at.to_str().unwrap()],
+        &[
+            "clearance",
+            design,
+            "--obstacles",
+            scene.to_str().unwrap(),
+            "--at",
+            at.to_str().unwrap(),
+        ],
         scene,
         4,
         12,
@@ -844,7 +853,11 @@ fn bad_meshes() {
     // Empty; a NaN vertex; three triangles on one edge; more triangles than allowed.
     let cases: [(&str, Vec<u8>, &str); 4] = [
         ("empty.stl", stl(&[], 0), "no triangles"),
-        ("nan.stl", stl(&[[tri[0], tri[1], [f32::NAN, 1.0, 0.0]]], 1), "not a finite number"),
+        (
+            "nan.stl",
+            stl(&[[tri[0], tri[1], [f32::NAN, 1.0, 0.0]]], 1),
+            "not a finite number",
+        ),
         (
             "fan.stl",
             stl(
@@ -867,10 +880,18 @@ fn bad_meshes() {
         clearance_rejects(d.path(), &scene, name);
     }
     std::fs::write(d.path().join("model.step"), b"ISO-10303-21;").unwrap();
-    clearance_rejects(d.path(), &mesh_scene(d.path(), "model.step"), "expected .stl, .obj, .dae or .ply");
+    clearance_rejects(
+        d.path(),
+        &mesh_scene(d.path(), "model.step"),
+        "expected .stl, .obj, .dae or .ply",
+    );
     let scene = mesh_scene(d.path(), "missing.stl");
     clearance_rejects(d.path(), &scene, "not found (tried");
-    clearance_rejects(d.path(), &scene, &d.path().join("missing.stl").display().to_string());
+    clearance_rejects(
+        d.path(),
+        &scene,
+        &d.path().join("missing.stl").display().to_string(),
+    );
 }
 
 #[test]
@@ -881,11 +902,31 @@ fn missing_package_meshes_name_the_search_path() {
         "arm.urdf",
         "<robot name=\"a\">\n  <link name=\"base\"/>\n  <link name=\"l1\">\n    <collision><geometry><mesh filename=\"package://nopkg/meshes/l1.stl\"/></geometry></collision>\n  </link>\n  <joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n</robot>\n",
     );
-    let design = write(d.path(), "arm.yaml", "name: a\nurdf: { file: arm.urdf }\ncollision: urdf\ncharacteristic_length: 1\n");
-    rejected(&["check", design.to_str().unwrap()], &urdf, 4, 5, "no package `nopkg`");
-    rejected(&["check", design.to_str().unwrap()], &urdf, 4, 5, "--package-path");
+    let design = write(
+        d.path(),
+        "arm.yaml",
+        "name: a\nurdf: { file: arm.urdf }\ncollision: urdf\ncharacteristic_length: 1\n",
+    );
+    rejected(
+        &["check", design.to_str().unwrap()],
+        &urdf,
+        4,
+        5,
+        "no package `nopkg`",
+    );
+    rejected(
+        &["check", design.to_str().unwrap()],
+        &urdf,
+        4,
+        5,
+        "--package-path",
+    );
     // Without `collision: urdf` the arm falls back to capsules, and says why.
-    let bare = write(d.path(), "bare.yaml", "name: a\nurdf: { file: arm.urdf }\ncharacteristic_length: 1\n");
+    let bare = write(
+        d.path(),
+        "bare.yaml",
+        "name: a\nurdf: { file: arm.urdf }\ncharacteristic_length: 1\n",
+    );
     let out = Command::cargo_bin("redarm")
         .unwrap()
         .args(["check", bare.to_str().unwrap()])
@@ -893,7 +934,10 @@ fn missing_package_meshes_name_the_search_path() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
-    assert!(stderr.contains("capsules of the joint radii instead"), "{stderr}");
+    assert!(
+        stderr.contains("capsules of the joint radii instead"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -905,14 +949,31 @@ fn a_mesh_in_millimetres_draws_a_warning() {
         let s = |b: usize| if i & b == 0 { c - h } else { c + h };
         [s(4), s(2), s(1)]
     };
-    let faces = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1), (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)];
+    let faces = [
+        (0, 1, 3),
+        (0, 3, 2),
+        (4, 6, 7),
+        (4, 7, 5),
+        (0, 4, 5),
+        (0, 5, 1),
+        (2, 3, 7),
+        (2, 7, 6),
+        (0, 2, 6),
+        (0, 6, 4),
+        (1, 5, 7),
+        (1, 7, 3),
+    ];
     let tris: Vec<[[f32; 3]; 3]> = faces.iter().map(|&(a, b, e)| [v(a), v(b), v(e)]).collect();
     std::fs::write(d.path().join("cube-mm.stl"), stl(&tris, 12)).unwrap();
     let scene = mesh_scene(d.path(), "cube-mm.stl");
     let at = write(d.path(), "at.json", "[{\"q\": [0, 0, 0, 0]}]");
     let out = Command::cargo_bin("redarm")
         .unwrap()
-        .args(["clearance", concat!(env!("CARGO_MANIFEST_DIR"), "/designs/spatial-4r.yaml"), "--obstacles"])
+        .args([
+            "clearance",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/designs/spatial-4r.yaml"),
+            "--obstacles",
+        ])
         .arg(&scene)
         .arg("--at")
         .arg(&at)
@@ -920,5 +981,8 @@ fn a_mesh_in_millimetres_draws_a_warning() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
-    assert!(stderr.contains("millimetres") && stderr.contains("scale: 0.001"), "{stderr}");
+    assert!(
+        stderr.contains("millimetres") && stderr.contains("scale: 0.001"),
+        "{stderr}"
+    );
 }

@@ -77,7 +77,10 @@ fn a_folding_3r_loses_free_workspace_near_its_base_as_a_brute_force_count_says()
     let without = eval(&build(SelfCollision::off()), &scene, 65);
     // Only links 1 and 3 are checked (1-2 and 2-3 are adjacent).
     let arm = collision::arm(&build(SelfCollision::default()));
-    assert_eq!(arm.checked_pairs(), vec![["j1".to_string(), "j3".to_string()]]);
+    assert_eq!(
+        arm.checked_pairs(),
+        vec![["j1".to_string(), "j3".to_string()]]
+    );
     let w0 = 9.0 * std::f64::consts::PI;
     assert!((with.w0.value - w0).abs() < 1e-3 && (without.w_free.value - w0).abs() < 1e-3);
     // The arm is symmetric about its base: a radius is excluded whole or not at all.
@@ -102,15 +105,31 @@ fn a_folding_3r_loses_free_workspace_near_its_base_as_a_brute_force_count_says()
 /// A closed box as binary STL triangles (outward normals), centre c, half sizes h.
 fn box_stl(boxes: &[([f64; 3], [f64; 3])]) -> Vec<u8> {
     let faces = [
-        (0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
-        (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3),
+        (0, 1, 3),
+        (0, 3, 2),
+        (4, 6, 7),
+        (4, 7, 5),
+        (0, 4, 5),
+        (0, 5, 1),
+        (2, 3, 7),
+        (2, 7, 6),
+        (0, 2, 6),
+        (0, 6, 4),
+        (1, 5, 7),
+        (1, 7, 3),
     ];
     let mut out = vec![b' '; 80];
     out.extend(((faces.len() * boxes.len()) as u32).to_le_bytes());
     for (c, h) in boxes {
         let v: Vec<[f32; 3]> = (0..8)
             .map(|i| {
-                let s = |bit: usize, k: usize| if i & bit == 0 { c[k] - h[k] } else { c[k] + h[k] };
+                let s = |bit: usize, k: usize| {
+                    if i & bit == 0 {
+                        c[k] - h[k]
+                    } else {
+                        c[k] + h[k]
+                    }
+                };
                 [s(4, 0) as f32, s(2, 1) as f32, s(1, 2) as f32]
             })
             .collect();
@@ -146,14 +165,21 @@ fn the_shelf_as_stl_boxes_has_the_figures_of_the_primitive_shelf() {
     let scene_file = d.path().join("shelf-mesh.yaml");
     std::fs::write(&scene_file, yaml).unwrap();
     let robot = redarm::spec::load_robot(&repo("designs/spatial-4r.yaml"), None).unwrap();
-    let read = |p: &Path| redarm::spec::scene::read_for(&robot, &[p.to_path_buf()]).unwrap().1;
+    let read = |p: &Path| {
+        redarm::spec::scene::read_for(&robot, &[p.to_path_buf()])
+            .unwrap()
+            .1
+    };
     let opts = EvalOptions {
         resolution: 13,
         tolerance: Some(Tolerance::Relative(0.05)),
         ..EvalOptions::default()
     };
     let run = |s: &Scene| evaluate(&robot, s, &opts, &|_, _| {}).unwrap().figures;
-    let (a, b) = (run(&read(&repo("obstacles/shelf.yaml"))), run(&read(&scene_file)));
+    let (a, b) = (
+        run(&read(&repo("obstacles/shelf.yaml"))),
+        run(&read(&scene_file)),
+    );
     let pairs = |f: &redarm::fom::Figures| {
         let mut v = vec![
             ("w0", f.w0),
@@ -233,7 +259,9 @@ fn panda_mesh_clearances_agree_with_parry_on_the_meshes_themselves() {
         )
         .unwrap();
         let robot = redarm::spec::load_robot(&design, None).unwrap();
-        let scene = redarm::spec::scene::read_for(&robot, &[scene_file]).unwrap().1;
+        let scene = redarm::spec::scene::read_for(&robot, &[scene_file])
+            .unwrap()
+            .1;
         let LinkGeometry::Bodies(bodies) = &robot.geometry else {
             panic!("the Panda has collision meshes");
         };
@@ -262,7 +290,9 @@ fn panda_mesh_clearances_agree_with_parry_on_the_meshes_themselves() {
                                 shape(v, t)
                             }
                             // The fingers' pads.
-                            SpatialShape::Box { half_extents: [x, y, z] } => SharedShape::cuboid(*x, *y, *z),
+                            SpatialShape::Box {
+                                half_extents: [x, y, z],
+                            } => SharedShape::cuboid(*x, *y, *z),
                             other => panic!("a Panda part of another shape: {other:?}"),
                         };
                         let o = p.origin;
@@ -295,38 +325,72 @@ fn panda_mesh_clearances_agree_with_parry_on_the_meshes_themselves() {
                 }
                 let f = &data.frames[b - 1];
                 let r = f.rot * robot.chain.aligned()[b - 1].align.transpose();
-                let rq = nalgebra::UnitQuaternion::from_matrix(&r).into_inner().coords;
-                Pose::from_parts(Vector::new(f.pos.x, f.pos.y, f.pos.z), Rot3::from_xyzw(rq.x, rq.y, rq.z, rq.w)) * *local
+                let rq = nalgebra::UnitQuaternion::from_matrix(&r)
+                    .into_inner()
+                    .coords;
+                Pose::from_parts(
+                    Vector::new(f.pos.x, f.pos.y, f.pos.z),
+                    Rot3::from_xyzw(rq.x, rq.y, rq.z, rq.w),
+                ) * *local
             };
             // The scene: the least distance of the moving links' parts to the shelf.
             let mut least = f64::INFINITY;
             for (b, ps) in parts.iter().enumerate().skip(1) {
                 for (local, s) in ps {
-                    let dist = parry3d_f64::query::distance(&world(b, local), s.as_ref(), &Pose::IDENTITY, obstacle.as_ref()).unwrap();
+                    let dist = parry3d_f64::query::distance(
+                        &world(b, local),
+                        s.as_ref(),
+                        &Pose::IDENTITY,
+                        obstacle.as_ref(),
+                    )
+                    .unwrap();
                     least = least.min(dist.distance);
                 }
             }
             let ours = collision::scene_clearance(&robot, &scene, &data, 10.0);
             if least > 1e-6 {
-                assert!((ours.value - least).abs() < 1e-6, "{mode:?} at {q:?}: {} vs parry {least}", ours.value);
+                assert!(
+                    (ours.value - least).abs() < 1e-6,
+                    "{mode:?} at {q:?}: {} vs parry {least}",
+                    ours.value
+                );
                 compared += 1;
             } else {
-                assert!(ours.value < 1e-6, "{mode:?}: touching by parry, {} by redarm", ours.value);
+                assert!(
+                    ours.value < 1e-6,
+                    "{mode:?}: touching by parry, {} by redarm",
+                    ours.value
+                );
             }
             // Self-collision: the verdict on every checked pair.
             let touching = checked.iter().any(|[a, b]| {
                 let (a, b) = (index(a), index(b));
                 parts[a].iter().any(|(la, sa)| {
                     parts[b].iter().any(|(lb, sb)| {
-                        parry3d_f64::query::intersection_test(&world(a, la), sa.as_ref(), &world(b, lb), sb.as_ref()).unwrap().intersecting
+                        parry3d_f64::query::intersection_test(
+                            &world(a, la),
+                            sa.as_ref(),
+                            &world(b, lb),
+                            sb.as_ref(),
+                        )
+                        .unwrap()
+                        .intersecting
                     })
                 })
             });
             let own = collision::self_clearance(&robot, &data, 1.0);
-            assert_eq!(touching, !own.is_free(), "{mode:?} at {q:?}: self distance {}", own.value);
+            assert_eq!(
+                touching,
+                !own.is_free(),
+                "{mode:?} at {q:?}: self distance {}",
+                own.value
+            );
             agreed += 1;
         }
-        eprintln!("{mode:?}: {compared} clearances compared to 1e-6 m, {agreed} self verdicts agree, {} pairs checked", checked.len());
+        eprintln!(
+            "{mode:?}: {compared} clearances compared to 1e-6 m, {agreed} self verdicts agree, {} pairs checked",
+            checked.len()
+        );
         assert!(compared > 300);
     }
 }
@@ -356,6 +420,10 @@ fn link_and_obstacle_clearance_gradients_match_finite_differences() {
         data.forward(&robot.chain, &qp);
         let down = collision::clearance(&robot, &scene, &data, 10.0).value;
         let fd = (up - down) / (2.0 * h);
-        assert!((fd - grad[j]).abs() < 1e-6, "joint {j}: {} vs fd {fd}", grad[j]);
+        assert!(
+            (fd - grad[j]).abs() < 1e-6,
+            "joint {j}: {} vs fd {fd}",
+            grad[j]
+        );
     }
 }

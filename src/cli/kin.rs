@@ -48,7 +48,10 @@ pub fn clearance(a: &ClearanceArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.samples.robot.robot, a.samples.robot.tip.as_deref())?;
     let scene = a.scene.load(&robot)?;
     let samples = read_samples(&a.samples.at, robot.dof())?;
-    crate::collision::arm(&robot).notes.iter().for_each(|n| eprintln!("note: {n}"));
+    crate::collision::arm(&robot)
+        .notes
+        .iter()
+        .for_each(|n| eprintln!("note: {n}"));
     let mut data = crate::kinematics::Data::new(&robot.chain);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (index, s) in samples.iter().enumerate() {

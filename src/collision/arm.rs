@@ -94,7 +94,10 @@ pub(super) fn pose_of(rot: &Matrix3<f64>, pos: &Vector3<f64>) -> Pose {
 fn iso_pose(iso: &nalgebra::Isometry3<f64>) -> Pose {
     let t = iso.translation.vector;
     let q = iso.rotation.into_inner().coords;
-    Pose::from_parts(Vector::new(t.x, t.y, t.z), Rot3::from_xyzw(q.x, q.y, q.z, q.w))
+    Pose::from_parts(
+        Vector::new(t.x, t.y, t.z),
+        Rot3::from_xyzw(q.x, q.y, q.z, q.w),
+    )
 }
 
 /// Body `b`'s frame in the base frame at the configuration in `data`.
@@ -112,10 +115,7 @@ fn build(robot: &Robot) -> Arm {
     let mut notes = Vec::new();
     let bodies: Vec<BodyShapes> = match &robot.geometry {
         LinkGeometry::Capsules => Vec::new(),
-        LinkGeometry::Bodies(bodies) => bodies
-            .iter()
-            .map(|b| body_shapes(b, &mut notes))
-            .collect(),
+        LinkGeometry::Bodies(bodies) => bodies.iter().map(|b| body_shapes(b, &mut notes)).collect(),
     };
     let n = names.len();
     let has_shape = |b: usize| match &robot.geometry {
@@ -136,9 +136,8 @@ fn build(robot: &Robot) -> Arm {
         return arm;
     }
     let listed = |list: &[[String; 2]], a: usize, b: usize| {
-        list.iter().any(|[x, y]| {
-            (x == &names[a] && y == &names[b]) || (x == &names[b] && y == &names[a])
-        })
+        list.iter()
+            .any(|[x, y]| (x == &names[a] && y == &names[b]) || (x == &names[b] && y == &names[a]))
     };
     let mut candidates = Vec::new();
     for (ia, &a) in shaped.iter().enumerate() {
@@ -209,14 +208,21 @@ fn body_shapes(body: &crate::model::Body, notes: &mut Vec<String>) -> BodyShapes
         let origin = iso_pose(&p.origin);
         let (shape, local) = match &p.shape {
             SpatialShape::Sphere { radius } => (SharedShape::ball(*radius), Pose::IDENTITY),
-            SpatialShape::Box { half_extents: [x, y, z] } => {
-                (SharedShape::cuboid(*x, *y, *z), Pose::IDENTITY)
-            }
-            SpatialShape::Capsule { half_length, radius } => {
-                (SharedShape::capsule_z(*half_length, *radius), Pose::IDENTITY)
-            }
+            SpatialShape::Box {
+                half_extents: [x, y, z],
+            } => (SharedShape::cuboid(*x, *y, *z), Pose::IDENTITY),
+            SpatialShape::Capsule {
+                half_length,
+                radius,
+            } => (
+                SharedShape::capsule_z(*half_length, *radius),
+                Pose::IDENTITY,
+            ),
             // parry's cylinder runs along y, the model's (and URDF's) along z.
-            SpatialShape::Cylinder { radius, half_length } => (
+            SpatialShape::Cylinder {
+                radius,
+                half_length,
+            } => (
                 SharedShape::cylinder(*half_length, *radius),
                 Pose::from_rotation(Rot3::from_rotation_x(std::f64::consts::FRAC_PI_2)),
             ),
@@ -248,7 +254,10 @@ fn body_shapes(body: &crate::model::Body, notes: &mut Vec<String>) -> BodyShapes
         parts.push((origin * local, shape));
     }
     // A bounding sphere of all parts (centre of their joint bounds).
-    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
     for (pose, s) in &parts {
         let b = s.compute_aabb(pose);
         lo = lo.inf(&Vector3::new(b.mins.x, b.mins.y, b.mins.z));
@@ -293,8 +302,14 @@ pub(super) fn pair_distance(
     for (pa, sa) in &ba.parts {
         for (pb, sb) in &bb.parts {
             let limit = best.map_or(prediction, |p| p.distance.min(prediction));
-            let c = parry3d_f64::query::contact(&(wa * *pa), sa.as_ref(), &(wb * *pb), sb.as_ref(), limit.max(0.0))
-                .map(|c| c.filter(|c| c.dist <= limit));
+            let c = parry3d_f64::query::contact(
+                &(wa * *pa),
+                sa.as_ref(),
+                &(wb * *pb),
+                sb.as_ref(),
+                limit.max(0.0),
+            )
+            .map(|c| c.filter(|c| c.dist <= limit));
             if let Ok(Some(c)) = c
                 && best.is_none_or(|p| c.dist < p.distance)
             {
@@ -312,7 +327,12 @@ pub(super) fn pair_distance(
 
 /// Closest points of segments p1-q1 and p2-q2 (Ericson, Real-Time Collision Detection
 /// 5.1.9): parameters (s, t) in [0, 1].
-fn segment_params(p1: &Vector3<f64>, q1: &Vector3<f64>, p2: &Vector3<f64>, q2: &Vector3<f64>) -> (f64, f64) {
+fn segment_params(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> (f64, f64) {
     let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
     let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
     const EPS: f64 = 1e-300;
@@ -396,13 +416,18 @@ pub(super) fn self_clearance(
 
 /// Whether every checked pair is apart by more than `tolerance`.
 pub(super) fn self_free(robot: &Robot, arm: &Arm, data: &Data, tolerance: f64) -> bool {
-    arm.pairs
-        .iter()
-        .all(|&(a, b)| pair_distance(robot, arm, data, a, b, tolerance).is_none_or(|p| p.distance > tolerance))
+    arm.pairs.iter().all(|&(a, b)| {
+        pair_distance(robot, arm, data, a, b, tolerance).is_none_or(|p| p.distance > tolerance)
+    })
 }
 
 /// Every checked pair closer than `tolerance`, by body index.
-pub(super) fn self_contacts(robot: &Robot, arm: &Arm, data: &Data, tolerance: f64) -> Vec<(usize, usize, Proximity)> {
+pub(super) fn self_contacts(
+    robot: &Robot,
+    arm: &Arm,
+    data: &Data,
+    tolerance: f64,
+) -> Vec<(usize, usize, Proximity)> {
     arm.pairs
         .iter()
         .filter_map(|&(a, b)| {
@@ -421,23 +446,67 @@ mod tests {
     fn capsule_distances_match_closed_forms() {
         let v = Vector3::new;
         // Crossing at right angles, 1 apart along z.
-        let p = capsule_capsule(&v(-1.0, 0.0, 0.0), &v(1.0, 0.0, 0.0), 0.1, &v(0.0, -1.0, 1.0), &v(0.0, 1.0, 1.0), 0.2, 10.0).unwrap();
+        let p = capsule_capsule(
+            &v(-1.0, 0.0, 0.0),
+            &v(1.0, 0.0, 0.0),
+            0.1,
+            &v(0.0, -1.0, 1.0),
+            &v(0.0, 1.0, 1.0),
+            0.2,
+            10.0,
+        )
+        .unwrap();
         assert!((p.distance - 0.7).abs() < 1e-15);
         assert!((p.normal - v(0.0, 0.0, -1.0)).norm() < 1e-15);
         // Parallel, overlapping: 0.5 apart.
-        let p = capsule_capsule(&v(0.0, 0.0, 0.0), &v(1.0, 0.0, 0.0), 0.1, &v(0.5, 0.5, 0.0), &v(2.0, 0.5, 0.0), 0.1, 10.0).unwrap();
+        let p = capsule_capsule(
+            &v(0.0, 0.0, 0.0),
+            &v(1.0, 0.0, 0.0),
+            0.1,
+            &v(0.5, 0.5, 0.0),
+            &v(2.0, 0.5, 0.0),
+            0.1,
+            10.0,
+        )
+        .unwrap();
         assert!((p.distance - 0.3).abs() < 1e-15);
         // End to end, 1 apart.
-        let p = capsule_capsule(&v(0.0, 0.0, 0.0), &v(1.0, 0.0, 0.0), 0.0, &v(2.0, 0.0, 0.0), &v(3.0, 0.0, 0.0), 0.0, 10.0).unwrap();
+        let p = capsule_capsule(
+            &v(0.0, 0.0, 0.0),
+            &v(1.0, 0.0, 0.0),
+            0.0,
+            &v(2.0, 0.0, 0.0),
+            &v(3.0, 0.0, 0.0),
+            0.0,
+            10.0,
+        )
+        .unwrap();
         assert!((p.distance - 1.0).abs() < 1e-15);
-        assert!(capsule_capsule(&v(0.0, 0.0, 0.0), &v(1.0, 0.0, 0.0), 0.0, &v(2.0, 0.0, 0.0), &v(3.0, 0.0, 0.0), 0.0, 0.5).is_none());
+        assert!(
+            capsule_capsule(
+                &v(0.0, 0.0, 0.0),
+                &v(1.0, 0.0, 0.0),
+                0.0,
+                &v(2.0, 0.0, 0.0),
+                &v(3.0, 0.0, 0.0),
+                0.0,
+                0.5
+            )
+            .is_none()
+        );
     }
 
     #[test]
     fn segment_params_agree_with_a_fine_search() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         for _ in 0..200 {
-            let mut r = || Vector3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>());
+            let mut r = || {
+                Vector3::new(
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                )
+            };
             let (p1, q1, p2, q2) = (r(), r(), r(), r());
             let (s, t) = segment_params(&p1, &q1, &p2, &q2);
             let d = ((p1 + (q1 - p1) * s) - (p2 + (q2 - p2) * t)).norm();

@@ -106,7 +106,9 @@ macro_rules! parry_obstacles {
                     // Wholly inside a closed mesh's surface: as deep as `a` is from it.
                     let proj = shape.project_point(pose, to_parry(a), false).point;
                     let on = from_parry(proj);
-                    let normal = (on - a).try_normalize(1e-15).unwrap_or_else(nalgebra::Vector3::z);
+                    let normal = (on - a)
+                        .try_normalize(1e-15)
+                        .unwrap_or_else(nalgebra::Vector3::z);
                     return Some(super::Proximity {
                         distance: -(on - a).norm() - radius,
                         on_link: a - normal * radius,
@@ -139,7 +141,8 @@ macro_rules! parry_obstacles {
                     let aabb = shape.compute_aabb(pose);
                     let step = 1e-9 * (aabb.maxs - aabb.mins).length().max(1e-9);
                     let from = o + d * (entry + step);
-                    let inside = shape.contains_point(pose, from) || self.inside_surface(k, &from_parry(from));
+                    let inside = shape.contains_point(pose, from)
+                        || self.inside_surface(k, &from_parry(from));
                     if !inside {
                         return Some((entry, entry));
                     }

@@ -131,7 +131,15 @@ pub(super) fn gap_of(mesh: &Mesh, approx: &MeshShape) -> f64 {
         let (vs, ts) = convex.to_trimesh();
         for t in ts {
             let [a, b, c] = t.map(|i| pose * vs[i as usize]);
-            for p in [a, b, c, (a + b) / 2.0, (b + c) / 2.0, (c + a) / 2.0, (a + b + c) / 3.0] {
+            for p in [
+                a,
+                b,
+                c,
+                (a + b) / 2.0,
+                (b + c) / 2.0,
+                (c + a) / 2.0,
+                (a + b + c) / 3.0,
+            ] {
                 measure(p);
             }
         }

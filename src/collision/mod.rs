@@ -22,7 +22,7 @@ mod planar;
 pub mod shape;
 mod spatial;
 
-pub use arm::{AllowedPair, Allowance, Arm, arm};
+pub use arm::{Allowance, AllowedPair, Arm, arm};
 pub use mesh::{MeshShapeError, approximation_gap};
 pub use shape::{Obstacle, Obstacles, PlanarShape, ShapeError, SpatialShape, planar_pose};
 
@@ -469,7 +469,8 @@ impl Scene {
                 }
                 for (pose, shape) in &body.parts {
                     let at = w * *pose;
-                    if let Some(p) = g.part_proximity(k, &at, shape.as_ref(), best.value + o.margin) {
+                    if let Some(p) = g.part_proximity(k, &at, shape.as_ref(), best.value + o.margin)
+                    {
                         let value = p.distance - o.margin;
                         if value < best.value {
                             best = Clearance {
@@ -535,7 +536,11 @@ pub fn self_clearance(robot: &Robot, data: &Data, horizon: f64) -> Clearance {
             value: p.distance,
             link: Some(a - 1),
             obstacle: None,
-            other: Some(if b == 0 { Other::Base } else { Other::Link(b - 1) }),
+            other: Some(if b == 0 {
+                Other::Base
+            } else {
+                Other::Link(b - 1)
+            }),
             proximity: Some(p),
         },
         None => Clearance {
@@ -600,7 +605,11 @@ pub fn contacts(robot: &Robot, scene: &Scene, data: &Data) -> Vec<Contact> {
         out.push(Contact {
             link: a - 1,
             obstacle: None,
-            other: Some(if b == 0 { Other::Base } else { Other::Link(b - 1) }),
+            other: Some(if b == 0 {
+                Other::Base
+            } else {
+                Other::Link(b - 1)
+            }),
             proximity: p,
         });
     }
@@ -608,7 +617,14 @@ pub fn contacts(robot: &Robot, scene: &Scene, data: &Data) -> Vec<Contact> {
 }
 
 /// Closest approach of one link to one obstacle (within 1 m beyond its margin).
-fn single_pair(robot: &Robot, arm: &Arm, scene: &Scene, data: &Data, link: usize, k: usize) -> Option<Proximity> {
+fn single_pair(
+    robot: &Robot,
+    arm: &Arm,
+    scene: &Scene,
+    data: &Data,
+    link: usize,
+    k: usize,
+) -> Option<Proximity> {
     let horizon = scene.info[k].margin + CONTACT_TOLERANCE;
     if arm.has_bodies() {
         let Backend::Spatial(g) = &scene.backend else {

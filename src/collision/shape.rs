@@ -20,8 +20,8 @@
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
 
 use super::CollisionError;
-pub use crate::model::shape::{ShapeError, SpatialShape};
 use crate::model::range::{self, RangeError};
+pub use crate::model::shape::{ShapeError, SpatialShape};
 
 /// A planar shape in its own frame (xy-plane).
 #[derive(Debug, Clone, PartialEq)]

@@ -62,13 +62,12 @@ impl Obstacles {
                     )
                     .ok_or_else(|| degenerate(k, o))?,
                     SpatialShape::Mesh { mesh, mode } => {
-                        let m = super::mesh::shape(mesh, *mode).map_err(|e| {
-                            CollisionError::Mesh {
+                        let m =
+                            super::mesh::shape(mesh, *mode).map_err(|e| CollisionError::Mesh {
                                 obstacle: k,
                                 name: o.name().to_string(),
                                 why: e.to_string(),
-                            }
-                        })?;
+                            })?;
                         kinds.push((k, m.convex, m.solid_surface));
                         m.shape
                     }
@@ -104,10 +103,11 @@ impl Obstacles {
     ) -> Option<super::Proximity> {
         let (opose, oshape) = &self.shapes[k];
         // parry grows bounding boxes by the prediction: never by less than 0.
-        let c = parry3d_f64::query::contact(pose, shape, opose, oshape.as_ref(), prediction.max(0.0))
-            .ok()
-            .flatten()
-            .filter(|c| c.dist <= prediction);
+        let c =
+            parry3d_f64::query::contact(pose, shape, opose, oshape.as_ref(), prediction.max(0.0))
+                .ok()
+                .flatten()
+                .filter(|c| c.dist <= prediction);
         let centre = {
             let b = shape.compute_aabb(pose);
             from_parry((b.mins + b.maxs) / 2.0)
@@ -115,7 +115,9 @@ impl Obstacles {
         if self.inside_surface(k, &centre) && c.is_none_or(|c| c.dist > 0.0) {
             let proj = oshape.project_point(opose, to_parry(&centre), false).point;
             let on = from_parry(proj);
-            let normal = (on - centre).try_normalize(1e-15).unwrap_or_else(Vector3::z);
+            let normal = (on - centre)
+                .try_normalize(1e-15)
+                .unwrap_or_else(Vector3::z);
             return Some(super::Proximity {
                 distance: -(on - centre).norm(),
                 on_link: centre,

@@ -4,7 +4,7 @@
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::{JointKind, LinkGeometry, Limits, RigidBody, SelfCollision, Space, Task};
+use super::{JointKind, Limits, LinkGeometry, RigidBody, SelfCollision, Space, Task};
 
 /// One joint and the link it carries, as described (before validation). Frames as in
 /// [`super::Joint`]: `placement` is the joint frame in the previous joint frame (the base

@@ -100,7 +100,10 @@ impl Mesh {
                 triangles: triangles.len(),
             });
         }
-        if let Some(v) = vertices.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+        if let Some(v) = vertices
+            .iter()
+            .position(|v| v.iter().any(|c| !c.is_finite()))
+        {
             return Err(MeshError::NotFinite { vertex: v });
         }
         for (t, tri) in triangles.iter().enumerate() {
@@ -275,8 +278,18 @@ mod tests {
             })
             .collect();
         let t = vec![
-            [0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4],
-            [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5],
+            [0, 2, 3],
+            [0, 3, 1],
+            [4, 5, 7],
+            [4, 7, 6],
+            [0, 1, 5],
+            [0, 5, 4],
+            [2, 6, 7],
+            [2, 7, 3],
+            [0, 4, 6],
+            [0, 6, 2],
+            [1, 3, 7],
+            [1, 7, 5],
         ];
         (v, t)
     }
@@ -317,12 +330,21 @@ mod tests {
         assert_eq!(Mesh::new("flat", &v, &[[0, 0, 1]]), Err(MeshError::Empty));
         let mut bad = v.clone();
         bad[3][1] = f64::NAN;
-        assert_eq!(Mesh::new("nan", &bad, &t), Err(MeshError::NotFinite { vertex: 3 }));
-        assert!(matches!(Mesh::new("idx", &v, &[[0, 1, 9]]), Err(MeshError::BadIndex { index: 9, .. })));
+        assert_eq!(
+            Mesh::new("nan", &bad, &t),
+            Err(MeshError::NotFinite { vertex: 3 })
+        );
+        assert!(matches!(
+            Mesh::new("idx", &v, &[[0, 1, 9]]),
+            Err(MeshError::BadIndex { index: 9, .. })
+        ));
         let open = Mesh::new("open", &v, &t[..11]).unwrap();
         assert!(!open.is_closed());
         t.push([0, 3, 4]);
         t.push([0, 3, 5]);
-        assert!(matches!(Mesh::new("fan", &v, &t), Err(MeshError::NonManifold { count: 4, .. })));
+        assert!(matches!(
+            Mesh::new("fan", &v, &t),
+            Err(MeshError::NonManifold { count: 4, .. })
+        ));
     }
 }

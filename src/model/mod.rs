@@ -380,7 +380,10 @@ pub struct Cache(std::sync::OnceLock<std::sync::Arc<dyn std::any::Any + Send + S
 
 impl Cache {
     /// The value, made by `make` the first time.
-    pub fn get_or_init<T: std::any::Any + Send + Sync>(&self, make: impl FnOnce() -> T) -> std::sync::Arc<T> {
+    pub fn get_or_init<T: std::any::Any + Send + Sync>(
+        &self,
+        make: impl FnOnce() -> T,
+    ) -> std::sync::Arc<T> {
         let any = self.0.get_or_init(|| std::sync::Arc::new(make())).clone();
         any.downcast::<T>().expect("a robot's cache holds one type")
     }
@@ -394,7 +397,11 @@ impl Clone for Cache {
 
 impl std::fmt::Debug for Cache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(if self.0.get().is_some() { "Cache(filled)" } else { "Cache(empty)" })
+        f.write_str(if self.0.get().is_some() {
+            "Cache(filled)"
+        } else {
+            "Cache(empty)"
+        })
     }
 }
 

@@ -81,8 +81,8 @@ impl ClearanceReport {
         let colliding = collision::contacts(robot, scene, data)
             .into_iter()
             .filter_map(|c| {
-                let value = c.proximity.distance
-                    - c.obstacle.map_or(0.0, |k| scene.obstacles()[k].margin);
+                let value =
+                    c.proximity.distance - c.obstacle.map_or(0.0, |k| scene.obstacles()[k].margin);
                 pair(
                     scene,
                     &names,

@@ -850,7 +850,11 @@ impl LoadedDesign {
                 joint.radius = r;
             }
             if let Some(mode) = over.value.mesh_mode {
-                let i = chain.joints.iter().position(|j| &j.name == name).expect("found above");
+                let i = chain
+                    .joints
+                    .iter()
+                    .position(|j| &j.name == name)
+                    .expect("found above");
                 if let Some(Ok(bodies)) = &mut chain.bodies {
                     set_mesh_mode(&mut bodies[i + 1], mode);
                 }

@@ -20,6 +20,9 @@ use crate::model::{MAX_MESH_TRIANGLES, Mesh};
 /// of [`MAX_MESH_TRIANGLES`] triangles is 50 MB).
 pub const MAX_MESH_BYTES: u64 = 256 << 20;
 
+/// A mesh file's vertices (m, before scaling) and triangles (indices into them).
+pub type Triangles = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
 static PACKAGE_PATH: OnceLock<Vec<PathBuf>> = OnceLock::new();
 
 /// Directories searched first for `package://` meshes (set once, before any file is
@@ -81,9 +84,15 @@ pub fn resolve(reference: &str, near: &Path, at: &Location) -> Result<PathBuf, S
 
 /// Read the mesh at `path`, scaled by `scale` per axis (each > 0), named by its path.
 pub fn read_mesh(path: &Path, scale: [f64; 3], at: &Location) -> Result<Mesh, SpecError> {
-    let refuse = |why: String| SpecError::invalid(at.clone(), format!("mesh {}: {why}", path.display()));
-    if let Some(s) = scale.iter().find(|s| !(s.is_finite() && **s > 0.0 && **s <= 1e6)) {
-        return Err(refuse(format!("scale {s}: expected a factor > 0 and at most 1e6")));
+    let refuse =
+        |why: String| SpecError::invalid(at.clone(), format!("mesh {}: {why}", path.display()));
+    if let Some(s) = scale
+        .iter()
+        .find(|s| !(s.is_finite() && **s > 0.0 && **s <= 1e6))
+    {
+        return Err(refuse(format!(
+            "scale {s}: expected a factor > 0 and at most 1e6"
+        )));
     }
     let size = std::fs::metadata(path)
         .map_err(|e| refuse(format!("cannot read: {e}")))?
@@ -104,7 +113,7 @@ pub fn read_mesh(path: &Path, scale: [f64; 3], at: &Location) -> Result<Mesh, Sp
 
 /// Vertices and triangles of a mesh file's bytes (by extension; `path` names it in
 /// messages).
-pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Triangles, String> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -134,7 +143,7 @@ fn load_with_mesh_loader(
     path: &Path,
     bytes: &[u8],
     ext: &str,
-) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
+) -> Result<Triangles, String> {
     let loader = mesh_loader::Loader::default().merge_meshes(true);
     let scene = match ext {
         "stl" => loader.load_stl_from_slice(bytes, path),
@@ -160,7 +169,7 @@ fn load_with_mesh_loader(
 /// PLY, ASCII or binary little-endian: `vertex` elements with x, y, z (float or double)
 /// and `face` elements with a vertex-index list (polygons are fanned into triangles);
 /// other properties are skipped.
-fn parse_ply(bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
+fn parse_ply(bytes: &[u8]) -> Result<Triangles, String> {
     let end = bytes
         .windows(11)
         .position(|w| w == b"end_header\n" || w.starts_with(b"end_header\r"))
@@ -188,7 +197,9 @@ fn parse_ply(bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
             ["format", f, _] => format = Some(f.to_string()),
             ["element", name, count] => elements.push(Element {
                 name: name.to_string(),
-                count: count.parse().map_err(|_| format!("PLY: bad element count `{count}`"))?,
+                count: count
+                    .parse()
+                    .map_err(|_| format!("PLY: bad element count `{count}`"))?,
                 props: Vec::new(),
             }),
             ["property", "list", ct, t, name] => elements
@@ -207,18 +218,27 @@ fn parse_ply(bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
     let ascii = match format.as_deref() {
         Some("ascii") => true,
         Some("binary_little_endian") => false,
-        other => return Err(format!("PLY format {other:?}: expected ascii or binary_little_endian")),
+        other => {
+            return Err(format!(
+                "PLY format {other:?}: expected ascii or binary_little_endian"
+            ));
+        }
     };
     let total: usize = elements.iter().map(|e| e.count).sum();
     if total > 4 * MAX_MESH_TRIANGLES {
         return Err(format!("PLY: {total} elements, more than a mesh may have"));
     }
-    let mut tokens = std::str::from_utf8(body).ok().filter(|_| ascii).map(|t| t.split_ascii_whitespace());
+    let mut tokens = std::str::from_utf8(body)
+        .ok()
+        .filter(|_| ascii)
+        .map(|t| t.split_ascii_whitespace());
     let mut pos = 0usize;
     let mut read = |t: &str| -> Result<f64, String> {
         if let Some(tok) = tokens.as_mut() {
             let s = tok.next().ok_or("PLY: the data ends early")?;
-            return s.parse::<f64>().map_err(|_| format!("PLY: `{s}` is not a number"));
+            return s
+                .parse::<f64>()
+                .map_err(|_| format!("PLY: `{s}` is not a number"));
         }
         let n = match t {
             "char" | "int8" | "uchar" | "uint8" => 1,
@@ -278,7 +298,9 @@ fn parse_ply(bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
             }
         }
         if triangles.len() > MAX_MESH_TRIANGLES {
-            return Err(format!("more than the {MAX_MESH_TRIANGLES} triangles a mesh may have"));
+            return Err(format!(
+                "more than the {MAX_MESH_TRIANGLES} triangles a mesh may have"
+            ));
         }
     }
     Ok((vertices, triangles))

@@ -10,8 +10,8 @@ use super::design::{CollisionSource, LoadedDesign, TaskSpec};
 use super::error::{Location, SpecError};
 use super::{is_urdf, urdf};
 use crate::model::{
-    Body, JointDesc, JointKind, LinkGeometry, ModelError, Part, Robot, RobotBuilder,
-    SelfCollision, Space, SpatialShape, Task,
+    Body, JointDesc, JointKind, LinkGeometry, ModelError, Part, Robot, RobotBuilder, SelfCollision,
+    Space, SpatialShape, Task,
 };
 
 /// A chain as read from a file: the model's joint descriptions, where each joint is

@@ -539,7 +539,9 @@ fn build_chain(
     let bodies = collision_bodies(pos, &links, &placed.into_inner(), &joints, roots[0])
         .map_err(|e| {
             (
-                e.location().cloned().unwrap_or_else(|| Location::start(pos.path)),
+                e.location()
+                    .cloned()
+                    .unwrap_or_else(|| Location::start(pos.path)),
                 e.message(),
             )
         })
@@ -579,7 +581,11 @@ fn collision_bodies(
     for (b, name, lt) in placed {
         let body = &mut bodies[*b];
         if body.name.is_empty() {
-            body.name = if *b == 0 { root.to_string() } else { name.clone() };
+            body.name = if *b == 0 {
+                root.to_string()
+            } else {
+                name.clone()
+            };
         }
         let Some(link) = links.get(name.as_str()) else {
             continue;
@@ -612,7 +618,11 @@ fn collision_bodies(
     // Bodies reached by no link (a movable joint whose child is bare) keep a name.
     for (b, body) in bodies.iter_mut().enumerate() {
         if body.name.is_empty() {
-            body.name = if b == 0 { root.to_string() } else { joints[b - 1].name.clone() };
+            body.name = if b == 0 {
+                root.to_string()
+            } else {
+                joints[b - 1].name.clone()
+            };
         }
     }
     Ok(Some(bodies))
