@@ -1,14 +1,13 @@
-//! `redarm kin` and `redarm dyn`: per-sample kinematics and dynamics as JSON lines,
-//! keys as in the reference data.
+//! `redarm kin`, `redarm dyn` and `redarm clearance`: per-sample kinematics, dynamics
+//! and clearances as JSON lines (keys as in the reference data), clearances also as text.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::args::RobotArg;
-use super::output::{flush, write_json};
+use super::output::{json_lines, text_lines};
 use super::{CliError, load};
-use crate::report::PerSample;
+use crate::report::{ClearanceReport, PerSample};
 use crate::spec::samples::{read_motion_samples, read_samples};
 
 #[derive(Debug, clap::Args)]
@@ -25,12 +24,16 @@ pub fn kin(a: &SamplesArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
     let samples = read_samples(&a.at, robot.dof())?;
     let mut k = PerSample::new(&robot);
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for (index, s) in samples.iter().enumerate() {
-        write_json(&mut out, &k.kin(index, &s.q, s.v.as_deref()), false)?;
-    }
-    flush(&mut out)?;
-    Ok(ExitCode::SUCCESS)
+    let each = samples.iter().enumerate();
+    json_lines(each.map(|(i, s)| k.kin(i, &s.q, s.v.as_deref())))
+}
+
+pub fn dynamics(a: &SamplesArgs) -> Result<ExitCode, CliError> {
+    let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
+    let samples = read_motion_samples(&a.at, robot.dof())?;
+    let mut k = PerSample::new(&robot);
+    let each = samples.iter().enumerate();
+    json_lines(each.map(|(i, s)| k.dynamics(i, &s.q, &s.v, &s.a)))
 }
 
 #[derive(Debug, clap::Args)]
@@ -48,31 +51,12 @@ pub fn clearance(a: &ClearanceArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.samples.robot.robot, a.samples.robot.tip.as_deref())?;
     let scene = a.scene.load(&robot)?;
     let samples = read_samples(&a.samples.at, robot.dof())?;
-    crate::collision::arm(&robot)
-        .notes
-        .iter()
-        .for_each(|n| eprintln!("note: {n}"));
+    (crate::collision::arm(&robot).notes.iter()).for_each(|n| eprintln!("note: {n}"));
     let mut data = crate::kinematics::Data::new(&robot.chain);
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for (index, s) in samples.iter().enumerate() {
-        let r = crate::report::ClearanceReport::new(&robot, &scene, index, &s.q, &mut data);
-        match a.json {
-            true => write_json(&mut out, &r, false)?,
-            false => writeln!(out, "{r}").map_err(super::output::stdout_error)?,
-        }
+    let each = samples.iter().enumerate();
+    let reports = each.map(|(i, s)| ClearanceReport::new(&robot, &scene, i, &s.q, &mut data));
+    match a.json {
+        true => json_lines(reports),
+        false => text_lines(reports),
     }
-    flush(&mut out)?;
-    Ok(ExitCode::SUCCESS)
-}
-
-pub fn dynamics(a: &SamplesArgs) -> Result<ExitCode, CliError> {
-    let robot = load(&a.robot.robot, a.robot.tip.as_deref())?;
-    let samples = read_motion_samples(&a.at, robot.dof())?;
-    let mut k = PerSample::new(&robot);
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for (index, s) in samples.iter().enumerate() {
-        write_json(&mut out, &k.dynamics(index, &s.q, &s.v, &s.a), false)?;
-    }
-    flush(&mut out)?;
-    Ok(ExitCode::SUCCESS)
 }

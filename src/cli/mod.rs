@@ -28,8 +28,7 @@ pub use diagnostics::CliError;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
-    /// Directories searched first for `package://NAME/` meshes (then ROS_PACKAGE_PATH,
-    /// then the URDF's own directory and its parents).
+    /// Directories searched first for `package://NAME/` meshes (then ROS_PACKAGE_PATH, the URDF's directory and its parents).
     #[arg(long, global = true, value_name = "DIR")]
     pub package_path: Vec<std::path::PathBuf>,
 }
@@ -126,8 +125,6 @@ pub(crate) fn load(
     tip: Option<&str>,
 ) -> Result<crate::model::Robot, CliError> {
     let robot = crate::spec::load_robot(path, tip)?;
-    for note in &robot.notes {
-        eprintln!("note: {}: {note}", path.display());
-    }
+    (robot.notes.iter()).for_each(|n| eprintln!("note: {}: {n}", path.display()));
     Ok(robot)
 }

@@ -3,6 +3,7 @@
 
 use std::io::Write;
 use std::path::Path;
+use std::process::ExitCode;
 
 use serde::Serialize;
 
@@ -41,12 +42,32 @@ pub fn print<R: Serialize + std::fmt::Display>(report: &R, json: bool) -> Result
     }
 }
 
+/// Reports on stdout as JSON lines.
+pub fn json_lines<R: Serialize>(reports: impl Iterator<Item = R>) -> Result<ExitCode, CliError> {
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for r in reports {
+        write_json(&mut out, &r, false)?;
+    }
+    flush(&mut out).map(|()| ExitCode::SUCCESS)
+}
+
+/// Reports on stdout as text, one per line.
+pub fn text_lines<R: std::fmt::Display>(
+    reports: impl Iterator<Item = R>,
+) -> Result<ExitCode, CliError> {
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for r in reports {
+        writeln!(out, "{r}").map_err(stdout_error)?;
+    }
+    flush(&mut out).map(|()| ExitCode::SUCCESS)
+}
+
 /// Flush buffered stdout.
 pub fn flush(out: &mut impl Write) -> Result<(), CliError> {
     out.flush().map_err(stdout_error)
 }
 
-pub(super) fn stdout_error(source: std::io::Error) -> CliError {
+fn stdout_error(source: std::io::Error) -> CliError {
     CliError::Write {
         path: "<stdout>".into(),
         source,

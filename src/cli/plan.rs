@@ -8,16 +8,16 @@ use std::process::ExitCode;
 use super::args::{Numbers, numbers};
 use super::track::{PathArgs, setup};
 use super::{CliError, output};
-use crate::plan::{Bvp, End, Formulation, PlanOptions};
+use crate::plan::{Bvp, BvpKind, Formulation, PlanOptions};
 use crate::report::PlanReport;
 
 #[derive(Debug, clap::Args)]
 pub struct PlanArgs {
     #[command(flatten)]
     pub path: PathArgs,
-    /// The boundary value problem.
-    #[arg(long, value_name = "BVP", value_enum)]
-    pub bvp: BvpName,
+    /// initial | natural | two-point | periodic: the boundary value problem.
+    #[arg(long, value_name = "BVP", value_parser = super::args::parsed::<BvpKind>)]
+    pub bvp: BvpKind,
     /// two-point: the end configuration q1,q2,... (rad, m); default where pinv ends.
     #[arg(long, allow_hyphen_values = true, value_name = "Q", value_parser = numbers)]
     pub end: Option<Numbers>,
@@ -38,26 +38,8 @@ pub struct PlanArgs {
     pub rtol: f64,
 }
 
-/// The boundary value problems by name.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum BvpName {
-    Initial,
-    Natural,
-    TwoPoint,
-    Periodic,
-}
-
 fn options(a: &PlanArgs) -> PlanOptions {
-    let bvp = match a.bvp {
-        BvpName::Initial => Bvp::Initial {
-            alpha0: a.alpha0.0.clone(),
-        },
-        BvpName::Natural => Bvp::Natural,
-        BvpName::Periodic => Bvp::Periodic,
-        BvpName::TwoPoint => Bvp::TwoPoint {
-            end: a.end.clone().map_or(End::WherePinvEnds, |e| End::At(e.0)),
-        },
-    };
+    let bvp = Bvp::of(a.bvp, &a.alpha0.0, a.end.as_ref().map(|e| e.0.as_slice()));
     PlanOptions {
         bvp,
         formulation: a.formulation,
@@ -74,11 +56,8 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let started = std::time::Instant::now();
     let p = crate::plan::solve(&robot, &path, &q0, &opts)
         .map_err(|e| CliError::Usage(e.to_string()))?;
-    eprintln!(
-        "plan: {} initial value problems in {:.3} s",
-        p.evaluations,
-        started.elapsed().as_secs_f64()
-    );
+    let (n, secs) = (p.evaluations, started.elapsed().as_secs_f64());
+    eprintln!("plan: {n} initial value problems in {secs:.3} s");
     let r = PlanReport::new(&robot, &path.name, &p, opts.formulation);
     output::emit(&r, a.path.json, a.path.svg.as_deref(), || {
         crate::report::motion::plan_plots(&robot, &scene, &path.name, &p)

@@ -47,19 +47,8 @@ pub struct TorqueArgs {
 }
 
 fn methods(a: &TorqueArgs) -> Result<Vec<TorqueMethod>, CliError> {
-    let mut out: Vec<TorqueMethod> = Vec::new();
-    for m in &a.method {
-        if !out.contains(m) {
-            out.push(*m);
-        }
-    }
-    match (out.len(), a.sweep.is_some()) {
-        (0, _) => Ok(TorqueMethod::ALL.to_vec()),
-        (1, _) | (_, true) => Ok(out),
-        _ => Err(CliError::Usage(
-            "--method: give one method, or several with --sweep".into(),
-        )),
-    }
+    TorqueMethod::selection(&a.method, a.sweep.is_some())
+        .ok_or_else(|| CliError::Usage("--method: give one method, or several with --sweep".into()))
 }
 
 fn options(a: &TorqueArgs) -> TorqueOptions {
@@ -89,12 +78,8 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
         let flag = matches!(e, TorqueError::TooManySteps { .. }).then_some("--control-step: ");
         CliError::Usage(format!("{}{e}", flag.unwrap_or_default()))
     })?;
-    eprintln!(
-        "torque: {} along {} in {:.3} s",
-        method.name(),
-        path.name,
-        started.elapsed().as_secs_f64()
-    );
+    let (name, secs) = (method.name(), started.elapsed().as_secs_f64());
+    eprintln!("torque: {name} along {} in {secs:.3} s", path.name);
     let report = TorqueReport::new(&robot, &path.name, &r);
     output::emit(&report, a.path.json, a.path.svg.as_deref(), || {
         crate::report::motion::torque_plots(&robot, &path.name, &[&r])

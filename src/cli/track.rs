@@ -107,15 +107,8 @@ pub(super) fn setup(a: &PathArgs) -> Result<(Robot, TaskPath, Vec<f64>, Scene), 
 
 fn options(a: &TrackArgs, robot: &Robot) -> TrackOptions {
     let step = a.step.unwrap_or(a.control_step);
-    let constraint = match (&a.constraint, &a.objective_weights) {
-        (Some(c), _) => c.clone(),
-        (None, Some(w)) => Constraint::Optimal {
-            weights: w.0.clone(),
-        },
-        (None, None) => Constraint::Optimal {
-            weights: vec![1.0; robot.dof()],
-        },
-    };
+    let weights = a.objective_weights.as_ref().map(|w| w.0.as_slice());
+    let constraint = Constraint::or_optimal(a.constraint.as_ref(), weights, robot.dof());
     TrackOptions {
         resolve: Options {
             method: a.method,

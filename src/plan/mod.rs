@@ -44,6 +44,50 @@ pub enum Bvp {
     Periodic,
 }
 
+/// Which boundary value problem, by name (`initial`, `natural`, `two-point`,
+/// `periodic`), before its data is given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BvpKind {
+    Initial,
+    Natural,
+    TwoPoint,
+    Periodic,
+}
+
+impl std::str::FromStr for BvpKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "initial" => Self::Initial,
+            "natural" => Self::Natural,
+            "two-point" => Self::TwoPoint,
+            "periodic" => Self::Periodic,
+            _ => {
+                return Err(format!(
+                    "`{s}`: expected initial, natural, two-point or periodic"
+                ));
+            }
+        })
+    }
+}
+
+impl Bvp {
+    /// The problem of `kind`: `alpha0` for an initial-value one, `end` (None: where the
+    /// pseudo-inverse ends) for a two-point one.
+    pub fn of(kind: BvpKind, alpha0: &[f64], end: Option<&[f64]>) -> Self {
+        match kind {
+            BvpKind::Initial => Bvp::Initial {
+                alpha0: alpha0.to_vec(),
+            },
+            BvpKind::Natural => Bvp::Natural,
+            BvpKind::Periodic => Bvp::Periodic,
+            BvpKind::TwoPoint => Bvp::TwoPoint {
+                end: end.map_or(End::WherePinvEnds, |e| End::At(e.to_vec())),
+            },
+        }
+    }
+}
+
 /// The end configuration of a two-point problem.
 #[derive(Debug, Clone, PartialEq)]
 pub enum End {

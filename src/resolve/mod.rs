@@ -113,6 +113,15 @@ pub enum Constraint {
     Linear { a: Vec<f64>, b: f64 },
 }
 
+impl Constraint {
+    /// `given`, else H stationary with `weights` (else all 1 over `dof` joints).
+    pub fn or_optimal(given: Option<&Constraint>, weights: Option<&[f64]>, dof: usize) -> Self {
+        given.cloned().unwrap_or_else(|| Constraint::Optimal {
+            weights: weights.map_or_else(|| vec![1.0; dof], <[f64]>::to_vec),
+        })
+    }
+}
+
 /// Settings of the QP method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QpOptions {

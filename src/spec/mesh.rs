@@ -139,11 +139,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Triangles, String> {
 }
 
 /// Vertices and triangles of an STL, OBJ or Collada file, its meshes merged.
-fn load_with_mesh_loader(
-    path: &Path,
-    bytes: &[u8],
-    ext: &str,
-) -> Result<Triangles, String> {
+fn load_with_mesh_loader(path: &Path, bytes: &[u8], ext: &str) -> Result<Triangles, String> {
     let loader = mesh_loader::Loader::default().merge_meshes(true);
     let scene = match ext {
         "stl" => loader.load_stl_from_slice(bytes, path),

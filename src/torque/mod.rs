@@ -44,6 +44,22 @@ pub enum TorqueMethod {
 }
 
 impl TorqueMethod {
+    /// The methods asked for, each once in the order given; all of them when none is
+    /// given. None when several are given but `several` is false.
+    pub fn selection(given: &[TorqueMethod], several: bool) -> Option<Vec<TorqueMethod>> {
+        let mut out: Vec<TorqueMethod> = Vec::new();
+        for m in given {
+            if !out.contains(m) {
+                out.push(*m);
+            }
+        }
+        match out.len() {
+            0 => Some(Self::ALL.to_vec()),
+            1 => Some(out),
+            _ => several.then_some(out),
+        }
+    }
+
     pub const ALL: [TorqueMethod; 6] = [
         TorqueMethod::Upi,
         TorqueMethod::Iwpi,
