@@ -1,8 +1,11 @@
 name: panda-urdf
-description: The reference Panda URDF to its TCP, with capsule radii for collision checks.
+description: >-
+  The reference Panda URDF to its TCP, colliding as capsules of these radii (its
+  collision meshes are designs/panda-meshes.yaml).
 urdf:
   file: ../tests/data/robots/panda.urdf
   tip: panda_hand_tcp
+collision: capsules
   joints:
     panda_joint1: { radius: 0.06 }
     panda_joint2: { radius: 0.06 }

@@ -118,6 +118,33 @@ fn targets() -> Vec<Target> {
             command: |p| vec!["check".into(), s(p)],
         },
         Target {
+            name: "mesh",
+            ext: "stl",
+            seeds: vec![
+                root().join("obstacles/shelf.stl"),
+                root().join("tests/data/meshes/tetra-ascii.stl"),
+            ],
+            command: |p| {
+                // A scene beside the mutant that names it, measured at two postures.
+                let scene = p.with_extension("yaml");
+                let name = p.file_name().map(|n| n.to_string_lossy().into_owned());
+                let text = format!(
+                    "name: m\nspatial:\n  - {{ name: m, shape: {{ type: mesh, file: \"{}\" }} }}\n",
+                    name.unwrap_or_default()
+                );
+                let _ = std::fs::write(&scene, text);
+                vec![
+                    "clearance".into(),
+                    s(&root().join("designs/spatial-4r.yaml")),
+                    "--obstacles".into(),
+                    s(&scene),
+                    "--at".into(),
+                    s(&root().join("tests/data/meshes/spatial-4r-samples.json")),
+                    "--json".into(),
+                ]
+            },
+        },
+        Target {
             name: "samples",
             ext: "json",
             seeds: samples,

@@ -58,7 +58,8 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
         .map_err(|e| CliError::Usage(e.to_string()))?;
     let (n, secs) = (p.evaluations, started.elapsed().as_secs_f64());
     eprintln!("plan: {n} initial value problems in {secs:.3} s");
-    let r = PlanReport::new(&robot, &path.name, &p, opts.formulation);
+    let r = PlanReport::new(&robot, &path.name, &p, opts.formulation)
+        .with_clearance(&robot, &scene, &p);
     output::emit(&r, a.path.json, a.path.svg.as_deref(), || {
         crate::report::motion::plan_plots(&robot, &scene, &path.name, &p)
     })?;

@@ -64,7 +64,7 @@ fn options(a: &TorqueArgs) -> TorqueOptions {
 }
 
 pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
-    let (robot, path, q0, _scene) = setup(&a.path)?;
+    let (robot, path, q0, scene) = setup(&a.path)?;
     let methods = methods(a)?;
     let opts = options(a);
     let qdot0 = vec![0.0; robot.dof()];
@@ -80,7 +80,7 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     })?;
     let (name, secs) = (method.name(), started.elapsed().as_secs_f64());
     eprintln!("torque: {name} along {} in {secs:.3} s", path.name);
-    let report = TorqueReport::new(&robot, &path.name, &r);
+    let report = TorqueReport::new(&robot, &path.name, &r).with_clearance(&robot, &scene, &r);
     output::emit(&report, a.path.json, a.path.svg.as_deref(), || {
         crate::report::motion::torque_plots(&robot, &path.name, &[&r])
     })?;

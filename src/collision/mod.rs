@@ -285,6 +285,16 @@ impl Scene {
         &self.outlines
     }
 
+    /// Where obstacle k's surface crosses the horizontal plane at height `z` (spatial
+    /// scenes; base frame): segments in the base xy-plane, for drawing. Empty for planar
+    /// scenes (their outlines are [`Scene::outlines`]).
+    pub fn section(&self, k: usize, z: f64) -> Vec<[[f64; 2]; 2]> {
+        match &self.backend {
+            Backend::Spatial(g) => g.section(k, z),
+            Backend::Planar(_) => Vec::new(),
+        }
+    }
+
     /// Whether p lies in obstacle k (its geometry, without the margin).
     pub fn contains(&self, k: usize, p: &Vector3<f64>) -> bool {
         let i = &self.info[k];

@@ -92,6 +92,15 @@ impl Obstacles {
         Ok(o)
     }
 
+    /// Where obstacle k's surface crosses the plane z = `z` (base frame): segments in
+    /// base-frame xy (primitives as their triangulations: 48-gons for round shapes).
+    pub(super) fn section(&self, k: usize, z: f64) -> Vec<[[f64; 2]; 2]> {
+        let mut out = Vec::new();
+        let (pose, shape) = &self.shapes[k];
+        section_of(pose, shape, z, &mut out);
+        out
+    }
+
     /// Closest approach of a body part (`shape` at `pose`, base frame) to obstacle k when
     /// closer than `prediction`.
     pub(super) fn part_proximity(
@@ -132,5 +141,52 @@ impl Obstacles {
             on_obstacle: from_parry(c.point2),
             normal: -from_parry(c.normal1),
         })
+    }
+}
+
+/// The triangles of a shape (None for one without a triangulation here).
+fn triangles_of(shape: &SharedShape) -> Option<(Vec<Vector>, Vec<[u32; 3]>)> {
+    if let Some(t) = shape.as_trimesh() {
+        return Some((t.vertices().to_vec(), t.indices().to_vec()));
+    }
+    if let Some(c) = shape.as_convex_polyhedron() {
+        return Some(c.to_trimesh());
+    }
+    if let Some(c) = shape.as_cuboid() {
+        return Some(c.to_trimesh());
+    }
+    if let Some(b) = shape.as_ball() {
+        return Some(b.to_trimesh(48, 24));
+    }
+    if let Some(c) = shape.as_cylinder() {
+        return Some(c.to_trimesh(48));
+    }
+    shape.as_capsule().map(|c| c.to_trimesh(48, 24))
+}
+
+fn section_of(pose: &Pose, shape: &SharedShape, z: f64, out: &mut Vec<[[f64; 2]; 2]>) {
+    if let Some(c) = shape.as_compound() {
+        for (p, part) in c.shapes() {
+            section_of(&(pose * *p), part, z, out);
+        }
+        return;
+    }
+    let Some((v, t)) = triangles_of(shape) else {
+        return;
+    };
+    let w: Vec<Vector> = v.iter().map(|p| pose * *p).collect();
+    for tri in t {
+        let p = tri.map(|i| w[i as usize]);
+        let mut hits: Vec<[f64; 2]> = Vec::with_capacity(2);
+        for e in 0..3 {
+            let (a, b) = (p[e], p[(e + 1) % 3]);
+            if (a.z - z) * (b.z - z) < 0.0 {
+                let s = (z - a.z) / (b.z - a.z);
+                hits.push([a.x + s * (b.x - a.x), a.y + s * (b.y - a.y)]);
+            }
+        }
+        if let [a, b] = hits[..] {
+            out.push([a, b]);
+        }
     }
 }

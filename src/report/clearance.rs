@@ -34,13 +34,16 @@ pub struct PairReport {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClearanceReport {
     pub index: usize,
-    /// Least distance to the scene less margins, m (None: no obstacles, or none within
+    /// Least distance to the scene less margins, m (absent: no obstacles, or none within
     /// the horizon).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub scene: Option<f64>,
-    /// Least distance between the checked link pairs, m (None: no pair checked, or none
-    /// within the horizon).
+    /// Least distance between the checked link pairs, m (absent: no pair checked, or
+    /// none within the horizon).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub own: Option<f64>,
-    /// The closest pair overall.
+    /// The closest pair overall (absent when nothing is within the horizon).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub closest: Option<PairReport>,
     /// Every pair in contact (distance at most the contact tolerance).
     pub colliding: Vec<PairReport>,
@@ -105,6 +108,22 @@ impl ClearanceReport {
             free: collision::is_free(robot, scene, data),
         }
     }
+}
+
+/// The least clearance (to the scene and between checked link pairs, measured up to the
+/// characteristic length) over the configurations `qs`; None when nothing can collide.
+pub fn min_clearance(robot: &Robot, scene: &Scene, qs: &[Vec<f64>]) -> Option<f64> {
+    if !collision::checks_anything(robot, scene) {
+        return None;
+    }
+    let mut data = Data::new(&robot.chain);
+    let horizon = robot.characteristic_length;
+    qs.iter()
+        .map(|q| {
+            data.forward(&robot.chain, q);
+            collision::clearance(robot, scene, &data, horizon).value
+        })
+        .reduce(f64::min)
 }
 
 impl fmt::Display for ClearanceReport {

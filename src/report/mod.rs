@@ -26,7 +26,7 @@ mod track;
 
 pub use bench::{BenchReport, KernelTime};
 pub use check::{CheckReport, FileReport};
-pub use clearance::{ClearanceReport, PairReport};
+pub use clearance::{ClearanceReport, PairReport, min_clearance};
 pub use eval::{EvalReport, GridReport, SceneRef, unit as eval_unit};
 pub use ik::{
     ComponentReport, GoalReport, IkReport, SearchSummary, SelfMotionReport, SolutionReport,

@@ -32,6 +32,10 @@ pub struct PlanSolution {
     /// The shooting residual's norm.
     pub residual: f64,
     pub max_tracking_error: PlanTracking,
+    /// The least clearance along the motion (to the scene and between checked link
+    /// pairs), m; absent when nothing can collide.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_clearance: Option<f64>,
 }
 
 /// A sample of the shooting landscape.
@@ -69,6 +73,20 @@ pub struct PlanReport {
 }
 
 impl PlanReport {
+    /// The same report with each solution's least clearance along its motion in `scene`
+    /// ([`super::min_clearance`]).
+    pub fn with_clearance(
+        mut self,
+        robot: &Robot,
+        scene: &crate::collision::Scene,
+        p: &Plan,
+    ) -> Self {
+        for (r, s) in self.solutions.iter_mut().zip(&p.solutions) {
+            r.min_clearance = super::min_clearance(robot, scene, &s.motion.q);
+        }
+        self
+    }
+
     pub fn new(robot: &Robot, path: &str, p: &Plan, formulation: Formulation) -> Self {
         Self {
             design: robot.name.clone(),
@@ -93,6 +111,7 @@ impl PlanReport {
                         position: s.max_position_error,
                         orientation: s.max_orientation_error,
                     },
+                    min_clearance: None,
                 })
                 .collect(),
             pinv_cost: p.pinv_cost,

@@ -281,22 +281,38 @@ fn map(
         if g.space == Space::Spatial {
             let z = g.lower.z + (layer as f64 + 0.5) * g.cell;
             let mut first = true;
-            for o in scene.obstacles() {
+            for (k, o) in scene.obstacles().iter().enumerate() {
                 if z < o.lower.z - 0.5 * g.cell || z > o.upper.z + 0.5 * g.cell {
                     continue;
                 }
+                // The obstacle's own section at this height (a mesh's too); its bounds
+                // where the plane only grazes it.
+                let cut = scene.section(k, z);
                 let (a, b) = (o.lower, o.upper);
-                let outline = vec![(a.x, a.y), (b.x, a.y), (b.x, b.y), (a.x, b.y), (a.x, a.y)];
+                let lines: Vec<Vec<(f64, f64)>> = if cut.is_empty() {
+                    vec![vec![
+                        (a.x, a.y),
+                        (b.x, a.y),
+                        (b.x, b.y),
+                        (a.x, b.y),
+                        (a.x, a.y),
+                    ]]
+                } else {
+                    cut.iter()
+                        .map(|[p, q]| vec![(p[0], p[1]), (q[0], q[1])])
+                        .collect()
+                };
                 chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        outline,
-                        BLACK.stroke_width(2),
-                    )))
+                    .draw_series(
+                        lines
+                            .into_iter()
+                            .map(|l| PathElement::new(l, BLACK.stroke_width(2))),
+                    )
                     .map_err(err)?;
                 if first {
                     legend.push(
                         Marker::Line(BLACK.to_rgba(), 2),
-                        "obstacle bounds at this height",
+                        "obstacle section at this height",
                     );
                     first = false;
                 }

@@ -234,6 +234,9 @@ impl Display for PlanReport {
                 s.qdot_end.iter().map(|x| x * x).sum::<f64>().sqrt(),
                 s.max_tracking_error.position
             )?;
+            if let Some(c) = s.min_clearance {
+                writeln!(f, "     min clearance {c:.4} m")?;
+            }
         }
         let per = if self.bvp == "periodic" {
             " per cycle (settled orbit)"
@@ -276,6 +279,9 @@ impl Display for TorqueReport {
             "  max tracking error      {:.3e} m",
             self.max_tracking_error
         )?;
+        if let Some(c) = self.min_clearance {
+            writeln!(f, "  min clearance           {c:.4} m")?;
+        }
         match self.unstable_at {
             Some(t) => writeln!(f, "  unstable from t = {t:.4} s")?,
             None => writeln!(f, "  stable throughout")?,

@@ -75,6 +75,10 @@ pub struct TorqueReport {
     pub unstable_at: Option<f64>,
     pub max_tracking_error: f64,
     pub max_tracking_error_unit: &'static str,
+    /// The least clearance along the motion (to the scene and between checked link
+    /// pairs), m; absent when nothing can collide.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_clearance: Option<f64>,
     /// Integral of |qdot|^2 dt, rad^2/s.
     pub int_qdot2: f64,
     pub events: Vec<EventReport>,
@@ -84,6 +88,18 @@ pub struct TorqueReport {
 }
 
 impl TorqueReport {
+    /// The same report with the least clearance along the motion in `scene`
+    /// ([`super::min_clearance`]).
+    pub fn with_clearance(
+        mut self,
+        robot: &Robot,
+        scene: &crate::collision::Scene,
+        r: &TorqueResult,
+    ) -> Self {
+        self.min_clearance = super::min_clearance(robot, scene, &r.q);
+        self
+    }
+
     pub fn new(robot: &Robot, path: &str, r: &TorqueResult) -> Self {
         Self {
             design: robot.name.clone(),
@@ -100,6 +116,7 @@ impl TorqueReport {
             unstable_at: r.unstable_at,
             max_tracking_error: r.max_tracking_error,
             max_tracking_error_unit: "m",
+            min_clearance: None,
             int_qdot2: r.int_qdot2,
             events: r
                 .events
