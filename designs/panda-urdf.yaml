@@ -5,7 +5,6 @@ description: >-
 urdf:
   file: ../tests/data/robots/panda.urdf
   tip: panda_hand_tcp
-collision: capsules
   joints:
     panda_joint1: { radius: 0.06 }
     panda_joint2: { radius: 0.06 }
@@ -14,6 +13,7 @@ collision: capsules
     panda_joint5: { radius: 0.06 }
     panda_joint6: { radius: 0.05 }
     panda_joint7: { radius: 0.04 }
+collision: capsules
 task:
   type: position_orientation
   rpy_deg: [180, 0, 0]
