@@ -451,6 +451,37 @@ impl Scene {
 }
 
 impl Scene {
+    /// Whether every collision body clears every obstacle by more than its margin and
+    /// [`CONTACT_TOLERANCE`]: [`Scene::clearance_bodies`] stopping at the first contact.
+    fn is_free_bodies(&self, robot: &Robot, arm: &Arm, data: &Data) -> bool {
+        let Backend::Spatial(g) = &self.backend else {
+            return true;
+        };
+        for (b, body) in arm.bodies.iter().enumerate().skip(1) {
+            if body.radius < 0.0 {
+                continue;
+            }
+            let w = arm::body_pose(robot, data, b);
+            let c = w * parry3d_f64::math::Vector::new(body.centre.x, body.centre.y, body.centre.z);
+            let c = Vector3::new(c.x, c.y, c.z);
+            let rv = Vector3::repeat(body.radius);
+            for (k, o) in self.info.iter().enumerate() {
+                if box_gap(&(c - rv), &(c + rv), &o.lower, &o.upper) > CONTACT_TOLERANCE {
+                    continue;
+                }
+                let reach = o.margin + CONTACT_TOLERANCE;
+                for (pose, shape) in &body.parts {
+                    if g.part_proximity(k, &(w * *pose), shape.as_ref(), reach)
+                        .is_some()
+                    {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
     /// [`Scene::clearance`] of the arm's collision bodies (spatial arms only).
     fn clearance_bodies(&self, robot: &Robot, arm: &Arm, data: &Data, horizon: f64) -> Clearance {
         let mut best = Clearance {
@@ -568,7 +599,7 @@ pub fn self_clearance(robot: &Robot, data: &Data, horizon: f64) -> Clearance {
 pub fn is_free(robot: &Robot, scene: &Scene, data: &Data) -> bool {
     let arm = arm(robot);
     let scene_free = if arm.has_bodies() {
-        scene.is_empty() || scene.clearance_bodies(robot, &arm, data, 1.0).is_free()
+        scene.is_free_bodies(robot, &arm, data)
     } else {
         scene.is_free_links(&robot.chain, &data.points)
     };
