@@ -325,3 +325,59 @@ fn sub_micron_links_are_refused() {
         "{err}"
     );
 }
+
+/// A mesh of a closed box and a loose triangle (an open piece), used as `parts`: parry
+/// cannot nest the triangle's surface in a compound of hulls (it panicked, a finding of
+/// `fuzz/run` on a mutated `shelf.stl`); such a mesh is used as its triangles.
+#[test]
+fn a_mesh_with_an_open_piece() {
+    let d = tempfile::tempdir().unwrap();
+    let (c, h) = ([0.5_f32, 0.0, 0.3], 0.05_f32);
+    let v = |i: usize| {
+        let s = |b: usize, k: usize| if i & b == 0 { c[k] - h } else { c[k] + h };
+        [s(4, 0), s(2, 1), s(1, 2)]
+    };
+    let faces = [
+        (0, 1, 3),
+        (0, 3, 2),
+        (4, 6, 7),
+        (4, 7, 5),
+        (0, 4, 5),
+        (0, 5, 1),
+        (2, 3, 7),
+        (2, 7, 6),
+        (0, 2, 6),
+        (0, 6, 4),
+        (1, 5, 7),
+        (1, 7, 3),
+    ];
+    let mut tris: Vec<[[f32; 3]; 3]> = faces.iter().map(|&(a, b, e)| [v(a), v(b), v(e)]).collect();
+    tris.push([[0.0, 0.5, 0.5], [0.1, 0.5, 0.5], [0.0, 0.6, 0.5]]);
+    let mut stl = vec![b' '; 80];
+    stl.extend((tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        stl.extend([0u8; 12]);
+        t.iter().flatten().for_each(|x| stl.extend(x.to_le_bytes()));
+        stl.extend([0u8; 2]);
+    }
+    std::fs::write(d.path().join("m.stl"), stl).unwrap();
+    let scene = write(
+        d.path(),
+        "m.yaml",
+        "name: m\nspatial:\n  - { name: m, shape: { type: mesh, file: m.stl } }\n",
+    );
+    let at = data("meshes/spatial-4r-samples.json");
+    let (code, out, _) = handled(&[
+        "clearance",
+        "designs/spatial-4r.yaml",
+        "--obstacles",
+        s(&scene),
+        "--at",
+        at.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    // The posture at rest (links along x at 0.3 m up) passes through the box.
+    let first: serde_json::Value = serde_json::from_str(out.lines().next().unwrap()).unwrap();
+    assert_eq!(first["free"], false, "{out}");
+}

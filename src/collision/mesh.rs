@@ -63,18 +63,19 @@ pub(super) fn shape(mesh: &Mesh, mode: MeshMode) -> Result<MeshShape, MeshShapeE
             solid_surface: false,
             convex: true,
         },
+        // An open piece is a surface, which parry cannot nest in a compound of hulls:
+        // a mesh with one is used as its triangles.
+        MeshMode::Parts if !mesh.is_closed() => MeshShape {
+            shape: trimesh(mesh, &all, false)?,
+            solid_surface: false,
+            convex: false,
+        },
         MeshMode::Parts => {
             let mut parts = Vec::with_capacity(mesh.pieces().len());
-            for (k, piece) in mesh.pieces().iter().enumerate() {
-                let closed = mesh.piece_closed(k);
-                let part = if closed {
-                    hull(mesh, &mesh.piece_vertices(k))?
-                } else {
-                    trimesh(mesh, piece, false)?
-                };
-                parts.push((Pose::IDENTITY, part));
+            for k in 0..mesh.pieces().len() {
+                parts.push((Pose::IDENTITY, hull(mesh, &mesh.piece_vertices(k))?));
             }
-            if parts.len() == 1 && mesh.is_closed() {
+            if parts.len() == 1 {
                 MeshShape {
                     shape: parts.pop().expect("one part").1,
                     solid_surface: false,

@@ -53,7 +53,7 @@ pub enum MeshMode {
     Hull,
     /// The convex hull of each connected piece (the default): exact for meshes made of
     /// convex pieces (a CAD cell of boards and posts, most link meshes), conservative
-    /// otherwise. An open piece stays a surface.
+    /// otherwise. A mesh with an open piece is used as its triangles (a surface).
     #[default]
     Parts,
     /// A convex decomposition (parry's VHACD) of the whole mesh: follows concavities
