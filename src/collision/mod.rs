@@ -1,18 +1,22 @@
 //! Collision. The only user of parry: scenes are built in memory from validated
-//! obstacles ([`shape`]), turned into parry shapes once, and the arm's link capsules are
-//! measured against them.
+//! obstacles ([`shape`]; primitives and meshes), turned into parry shapes once, and the
+//! arm's links are measured against them and against each other.
 //!
 //! Frames and signs: everything is in the base frame (planar scenes in its xy-plane).
 //! Link i is the capsule around the segment from joint i's origin to joint i+1's (the
-//! last one to the tool point) with the joint's radius. The *distance* of a link to an
-//! obstacle is the signed distance between the two shapes (negative when they overlap).
-//! The *clearance* of a configuration is min over links and obstacles of (distance -
-//! the obstacle's margin): a configuration is collision-free when it is positive.
+//! last one to the tool point) with the joint's radius, or, for an arm with collision
+//! bodies (a URDF's `<collision>` elements), the body joint i carries ([`arm()`]). The
+//! *distance* of a link to an obstacle or to another link is the signed distance between
+//! the two shapes (negative when they overlap). The *clearance* of a configuration is the
+//! least of (distance - the obstacle's margin) over links and obstacles and of the
+//! distance over the checked link pairs: a configuration is collision-free when it
+//! exceeds [`CONTACT_TOLERANCE`].
 //!
 //! Broad phase: every obstacle's axis-aligned box (grown by its margin) is computed once;
 //! a link-obstacle pair is measured exactly only when the gap between their boxes is
 //! smaller than the best clearance found so far (branch and bound), so far obstacles cost
-//! a box test.
+//! a box test; a body's box comes from its bounding sphere, and a link pair is measured
+//! only when their spheres are within reach.
 
 mod arm;
 mod backend;
@@ -551,7 +555,7 @@ fn box_gap(lo1: &Vector3<f64>, hi1: &Vector3<f64>, lo2: &Vector3<f64>, hi2: &Vec
 }
 
 /// Clearance of the configuration whose kinematics are in `data`: to the scene (see
-/// [`Scene::clearance`]) and between the arm's checked link pairs ([`arm`]).
+/// [`Scene::clearance`]) and between the arm's checked link pairs ([`arm()`]).
 pub fn clearance(robot: &Robot, scene: &Scene, data: &Data, horizon: f64) -> Clearance {
     let best = scene_clearance(robot, scene, data, horizon);
     let own = self_clearance(robot, data, best.value);
