@@ -1,9 +1,12 @@
 //! One test per malformed-input class: each gives a message with file:line:column and what
 //! was expected, exit code 2, and no panic.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
+use common::mesh::{binary_stl, binary_stl_declaring as stl, box_triangles};
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
@@ -800,22 +803,6 @@ fn failed_report_leaves_no_partial_files() {
     );
 }
 
-/// Binary STL of `triangles` (each three vertices), with `declared` in the header.
-fn stl(triangles: &[[[f32; 3]; 3]], declared: u32) -> Vec<u8> {
-    let mut out = vec![b' '; 80];
-    out.extend(declared.to_le_bytes());
-    for t in triangles {
-        out.extend([0u8; 12]);
-        for v in t {
-            for c in v {
-                out.extend(c.to_le_bytes());
-            }
-        }
-        out.extend([0u8; 2]);
-    }
-    out
-}
-
 /// A scene with one mesh obstacle of `file` (line 4, column 12 is its shape).
 fn mesh_scene(dir: &Path, file: &str) -> PathBuf {
     write(
@@ -944,27 +931,8 @@ fn missing_package_meshes_name_the_search_path() {
 fn a_mesh_in_millimetres_draws_a_warning() {
     let d = tempfile::tempdir().unwrap();
     // A 0.2 m cube written in millimetres.
-    let (c, h) = (300.0_f32, 100.0_f32);
-    let v = |i: usize| {
-        let s = |b: usize| if i & b == 0 { c - h } else { c + h };
-        [s(4), s(2), s(1)]
-    };
-    let faces = [
-        (0, 1, 3),
-        (0, 3, 2),
-        (4, 6, 7),
-        (4, 7, 5),
-        (0, 4, 5),
-        (0, 5, 1),
-        (2, 3, 7),
-        (2, 7, 6),
-        (0, 2, 6),
-        (0, 6, 4),
-        (1, 5, 7),
-        (1, 7, 3),
-    ];
-    let tris: Vec<[[f32; 3]; 3]> = faces.iter().map(|&(a, b, e)| [v(a), v(b), v(e)]).collect();
-    std::fs::write(d.path().join("cube-mm.stl"), stl(&tris, 12)).unwrap();
+    let tris = box_triangles([300.0; 3], [100.0; 3]);
+    std::fs::write(d.path().join("cube-mm.stl"), binary_stl(&tris)).unwrap();
     let scene = mesh_scene(d.path(), "cube-mm.stl");
     let at = write(d.path(), "at.json", "[{\"q\": [0, 0, 0, 0]}]");
     let out = Command::cargo_bin("redarm")

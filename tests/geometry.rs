@@ -6,6 +6,7 @@ mod common;
 
 use std::path::Path;
 
+use common::mesh::{binary_stl, box_triangles};
 use common::repo;
 use rand::{Rng, SeedableRng};
 use redarm::collision::{self, Scene};
@@ -102,48 +103,13 @@ fn a_folding_3r_loses_free_workspace_near_its_base_as_a_brute_force_count_says()
     );
 }
 
-/// A closed box as binary STL triangles (outward normals), centre c, half sizes h.
+/// The boxes (centre, half sizes) as one binary STL.
 fn box_stl(boxes: &[([f64; 3], [f64; 3])]) -> Vec<u8> {
-    let faces = [
-        (0, 1, 3),
-        (0, 3, 2),
-        (4, 6, 7),
-        (4, 7, 5),
-        (0, 4, 5),
-        (0, 5, 1),
-        (2, 3, 7),
-        (2, 7, 6),
-        (0, 2, 6),
-        (0, 6, 4),
-        (1, 5, 7),
-        (1, 7, 3),
-    ];
-    let mut out = vec![b' '; 80];
-    out.extend(((faces.len() * boxes.len()) as u32).to_le_bytes());
-    for (c, h) in boxes {
-        let v: Vec<[f32; 3]> = (0..8)
-            .map(|i| {
-                let s = |bit: usize, k: usize| {
-                    if i & bit == 0 {
-                        c[k] - h[k]
-                    } else {
-                        c[k] + h[k]
-                    }
-                };
-                [s(4, 0) as f32, s(2, 1) as f32, s(1, 2) as f32]
-            })
-            .collect();
-        for (a, b, e) in faces {
-            out.extend([0u8; 12]);
-            for i in [a, b, e] {
-                for x in v[i] {
-                    out.extend(x.to_le_bytes());
-                }
-            }
-            out.extend([0u8; 2]);
-        }
-    }
-    out
+    let triangles: Vec<_> = boxes
+        .iter()
+        .flat_map(|(c, h)| box_triangles(*c, *h))
+        .collect();
+    binary_stl(&triangles)
 }
 
 #[test]

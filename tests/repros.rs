@@ -6,6 +6,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use common::mesh::{binary_stl, box_triangles};
 use common::{data, redarm_cmd, repo};
 
 /// Exit 0, 1 or 2, no panic, and no null or NaN where a number goes on stdout (only
@@ -332,34 +333,9 @@ fn sub_micron_links_are_refused() {
 #[test]
 fn a_mesh_with_an_open_piece() {
     let d = tempfile::tempdir().unwrap();
-    let (c, h) = ([0.5_f32, 0.0, 0.3], 0.05_f32);
-    let v = |i: usize| {
-        let s = |b: usize, k: usize| if i & b == 0 { c[k] - h } else { c[k] + h };
-        [s(4, 0), s(2, 1), s(1, 2)]
-    };
-    let faces = [
-        (0, 1, 3),
-        (0, 3, 2),
-        (4, 6, 7),
-        (4, 7, 5),
-        (0, 4, 5),
-        (0, 5, 1),
-        (2, 3, 7),
-        (2, 7, 6),
-        (0, 2, 6),
-        (0, 6, 4),
-        (1, 5, 7),
-        (1, 7, 3),
-    ];
-    let mut tris: Vec<[[f32; 3]; 3]> = faces.iter().map(|&(a, b, e)| [v(a), v(b), v(e)]).collect();
+    let mut tris = box_triangles([0.5, 0.0, 0.3], [0.05; 3]);
     tris.push([[0.0, 0.5, 0.5], [0.1, 0.5, 0.5], [0.0, 0.6, 0.5]]);
-    let mut stl = vec![b' '; 80];
-    stl.extend((tris.len() as u32).to_le_bytes());
-    for t in &tris {
-        stl.extend([0u8; 12]);
-        t.iter().flatten().for_each(|x| stl.extend(x.to_le_bytes()));
-        stl.extend([0u8; 2]);
-    }
+    let stl = binary_stl(&tris);
     std::fs::write(d.path().join("m.stl"), stl).unwrap();
     let scene = write(
         d.path(),

@@ -110,6 +110,20 @@ pub(super) fn body_pose(robot: &Robot, data: &Data, b: usize) -> Pose {
     pose_of(&(f.rot * a.transpose()), &f.pos)
 }
 
+/// Body `b`'s frame at the configuration in `data`, and the axis-aligned box around its
+/// bounding sphere (base frame).
+pub(super) fn body_bounds(
+    robot: &Robot,
+    data: &Data,
+    b: usize,
+    body: &BodyShapes,
+) -> (Pose, Vector3<f64>, Vector3<f64>) {
+    let w = body_pose(robot, data, b);
+    let c = w * Vector::new(body.centre.x, body.centre.y, body.centre.z);
+    let (c, r) = (Vector3::new(c.x, c.y, c.z), Vector3::repeat(body.radius));
+    (w, c - r, c + r)
+}
+
 fn build(robot: &Robot) -> Arm {
     let names = robot.body_names();
     let mut notes = Vec::new();

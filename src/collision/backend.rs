@@ -31,6 +31,39 @@ macro_rules! parry_obstacles {
                 }
             }
 
+            /// The proximity of a shape of `radius` about `p` to obstacle k when `p` lies
+            /// inside k's closed exact mesh and `contact` (parry's, which sees only the
+            /// surface) finds no overlap: as deep as `p` is from the surface. Else the
+            /// contact's own proximity.
+            fn proximity(
+                &self,
+                k: usize,
+                p: &nalgebra::Vector3<f64>,
+                radius: f64,
+                contact: Option<$parry::query::Contact>,
+            ) -> Option<super::Proximity> {
+                if self.inside_surface(k, p) && contact.is_none_or(|c| c.dist > 0.0) {
+                    let (pose, shape) = &self.shapes[k];
+                    let on = from_parry(shape.project_point(pose, to_parry(p), false).point);
+                    let normal = (on - p)
+                        .try_normalize(1e-15)
+                        .unwrap_or_else(nalgebra::Vector3::z);
+                    return Some(super::Proximity {
+                        distance: -(on - p).norm() - radius,
+                        on_link: p - normal * radius,
+                        on_obstacle: on,
+                        normal,
+                    });
+                }
+                let c = contact?;
+                Some(super::Proximity {
+                    distance: c.dist,
+                    on_link: from_parry(c.point1),
+                    on_obstacle: from_parry(c.point2),
+                    normal: -from_parry(c.normal1),
+                })
+            }
+
             /// Whether `p` is inside the closed exact mesh k (false for other shapes).
             fn inside_surface(&self, k: usize, p: &nalgebra::Vector3<f64>) -> bool {
                 self.solid_surface[k] && {
@@ -102,27 +135,8 @@ macro_rules! parry_obstacles {
                     $parry::query::contact(at, link, pose, shape.as_ref(), prediction.max(0.0))
                 });
                 let c = c.ok().flatten().filter(|c| c.dist <= prediction);
-                if self.inside_surface(k, a) && c.is_none_or(|c| c.dist > 0.0) {
-                    // Wholly inside a closed mesh's surface: as deep as `a` is from it.
-                    let proj = shape.project_point(pose, to_parry(a), false).point;
-                    let on = from_parry(proj);
-                    let normal = (on - a)
-                        .try_normalize(1e-15)
-                        .unwrap_or_else(nalgebra::Vector3::z);
-                    return Some(super::Proximity {
-                        distance: -(on - a).norm() - radius,
-                        on_link: a - normal * radius,
-                        on_obstacle: on,
-                        normal,
-                    });
-                }
-                let c = c?;
-                Some(super::Proximity {
-                    distance: c.dist,
-                    on_link: from_parry(c.point1),
-                    on_obstacle: from_parry(c.point2),
-                    normal: -from_parry(c.normal1),
-                })
+                // Wholly inside a closed mesh's surface: as deep as `a` is from it.
+                self.proximity(k, a, radius, c)
             }
 
             fn ray_interval(

@@ -108,6 +108,17 @@ pub struct Clearance {
 }
 
 impl Clearance {
+    /// Nothing within `horizon`.
+    pub fn none(horizon: f64) -> Self {
+        Self {
+            value: horizon,
+            link: None,
+            obstacle: None,
+            other: None,
+            proximity: None,
+        }
+    }
+
     /// Collision-free: the clearance exceeds [`CONTACT_TOLERANCE`] (as [`Scene::is_free`]).
     pub fn is_free(&self) -> bool {
         self.value > CONTACT_TOLERANCE
@@ -383,13 +394,7 @@ impl Scene {
         radius: impl Fn(usize) -> f64,
         horizon: f64,
     ) -> Clearance {
-        let mut best = Clearance {
-            value: horizon,
-            link: None,
-            obstacle: None,
-            other: None,
-            proximity: None,
-        };
+        let mut best = Clearance::none(horizon);
         let g = self.backend.geometry();
         for i in 0..points.len() - 1 {
             let r = radius(i);
@@ -465,12 +470,9 @@ impl Scene {
             if body.radius < 0.0 {
                 continue;
             }
-            let w = arm::body_pose(robot, data, b);
-            let c = w * parry3d_f64::math::Vector::new(body.centre.x, body.centre.y, body.centre.z);
-            let c = Vector3::new(c.x, c.y, c.z);
-            let rv = Vector3::repeat(body.radius);
+            let (w, lo, hi) = arm::body_bounds(robot, data, b, body);
             for (k, o) in self.info.iter().enumerate() {
-                if box_gap(&(c - rv), &(c + rv), &o.lower, &o.upper) > CONTACT_TOLERANCE {
+                if box_gap(&lo, &hi, &o.lower, &o.upper) > CONTACT_TOLERANCE {
                     continue;
                 }
                 let reach = o.margin + CONTACT_TOLERANCE;
@@ -488,13 +490,7 @@ impl Scene {
 
     /// [`Scene::clearance`] of the arm's collision bodies (spatial arms only).
     fn clearance_bodies(&self, robot: &Robot, arm: &Arm, data: &Data, horizon: f64) -> Clearance {
-        let mut best = Clearance {
-            value: horizon,
-            link: None,
-            obstacle: None,
-            other: None,
-            proximity: None,
-        };
+        let mut best = Clearance::none(horizon);
         let Backend::Spatial(g) = &self.backend else {
             return best;
         };
@@ -502,11 +498,7 @@ impl Scene {
             if body.radius < 0.0 {
                 continue;
             }
-            let w = arm::body_pose(robot, data, b);
-            let c = w * parry3d_f64::math::Vector::new(body.centre.x, body.centre.y, body.centre.z);
-            let c = Vector3::new(c.x, c.y, c.z);
-            let rv = Vector3::repeat(body.radius);
-            let (lo, hi) = (c - rv, c + rv);
+            let (w, lo, hi) = arm::body_bounds(robot, data, b, body);
             for (k, o) in self.info.iter().enumerate() {
                 let gap = box_gap(&lo, &hi, &o.lower, &o.upper);
                 if gap > 0.0 && gap >= best.value {
@@ -588,13 +580,7 @@ pub fn self_clearance(robot: &Robot, data: &Data, horizon: f64) -> Clearance {
             }),
             proximity: Some(p),
         },
-        None => Clearance {
-            value: horizon,
-            link: None,
-            obstacle: None,
-            other: None,
-            proximity: None,
-        },
+        None => Clearance::none(horizon),
     }
 }
 

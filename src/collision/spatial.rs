@@ -121,26 +121,7 @@ impl Obstacles {
             let b = shape.compute_aabb(pose);
             from_parry((b.mins + b.maxs) / 2.0)
         };
-        if self.inside_surface(k, &centre) && c.is_none_or(|c| c.dist > 0.0) {
-            let proj = oshape.project_point(opose, to_parry(&centre), false).point;
-            let on = from_parry(proj);
-            let normal = (on - centre)
-                .try_normalize(1e-15)
-                .unwrap_or_else(Vector3::z);
-            return Some(super::Proximity {
-                distance: -(on - centre).norm(),
-                on_link: centre,
-                on_obstacle: on,
-                normal,
-            });
-        }
-        let c = c?;
-        Some(super::Proximity {
-            distance: c.dist,
-            on_link: from_parry(c.point1),
-            on_obstacle: from_parry(c.point2),
-            normal: -from_parry(c.normal1),
-        })
+        self.proximity(k, &centre, 0.0, c)
     }
 }
 

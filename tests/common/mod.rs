@@ -1,6 +1,8 @@
 //! Shared helpers for the integration tests: the reference data shipped in tests/data.
 #![allow(dead_code)]
 
+pub mod mesh;
+
 use std::path::{Path, PathBuf};
 
 use std::sync::OnceLock;
