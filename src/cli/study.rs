@@ -106,6 +106,7 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
         resume: a.resume,
         force: a.force,
         threads: a.threads,
+        stop: None,
     };
     let progress = Progress::new(&format!("study {}", study.desc.name), 1);
     let started = std::time::Instant::now();

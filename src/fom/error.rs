@@ -25,4 +25,9 @@ pub enum FomError {
     Eps(f64),
     #[error("cannot start {threads} threads: {message}")]
     Threads { threads: usize, message: String },
+    /// The caller asked the evaluation to stop ([`EvalOptions::stop`]).
+    ///
+    /// [`EvalOptions::stop`]: super::EvalOptions::stop
+    #[error("stopped on request")]
+    Stopped,
 }

@@ -44,12 +44,18 @@ pub(super) fn level(
     let nodes: Vec<(Cell, Vec<Vec<f64>>, bool)> = (0..lines)
         .into_par_iter()
         .map_init(make_eval, |ev, l| {
+            if crate::model::stop::requested(opts.stop.as_ref()) {
+                return Vec::new();
+            }
             let out = evaluate::line(ev, &grid, l, opts.seed, &decided, &hint);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, lines);
             out
         })
         .flatten_iter()
         .collect();
+    if crate::model::stop::requested(opts.stop.as_ref()) {
+        return Err(FomError::Stopped);
+    }
     let searched_node: Vec<bool> = nodes.iter().map(|n| n.2).collect();
     let (mut cells, mut postures): (Vec<Cell>, Vec<Vec<Vec<f64>>>) =
         nodes.into_iter().map(|(c, p, _)| (c, p)).unzip();

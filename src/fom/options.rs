@@ -71,6 +71,11 @@ pub struct EvalOptions {
     pub memory_limit: u64,
     /// Worker threads (None: rayon's default, one per core).
     pub threads: Option<usize>,
+    /// Stop early when this is requested: the evaluation returns [`FomError::Stopped`]
+    /// (checked between lines of lattice nodes and between levels).
+    ///
+    /// [`FomError::Stopped`]: super::FomError::Stopped
+    pub stop: Option<crate::model::Stop>,
 }
 
 impl EvalOptions {
@@ -143,6 +148,7 @@ impl Default for EvalOptions {
             search,
             memory_limit: 4 << 30,
             threads: None,
+            stop: None,
         }
     }
 }

@@ -18,6 +18,7 @@ pub mod joint_space;
 pub mod mesh;
 pub mod range;
 pub mod shape;
+pub mod stop;
 mod validate;
 
 pub use builder::RobotBuilder;
@@ -27,6 +28,7 @@ pub use frame::Frame;
 pub use geometry::{Body, BodyPart, LinkGeometry, SelfCollision};
 pub use mesh::{MAX_MESH_TRIANGLES, Mesh, MeshError, MeshMode};
 pub use shape::{ShapeError, SpatialShape};
+pub use stop::Stop;
 
 /// Movable joints per arm at most: a bound that keeps every per-joint table small,
 /// refused with a clear error beyond it.

@@ -77,6 +77,10 @@ pub enum RunError {
     CorruptJournal { at: String, why: String },
     #[error("{} exists", .journal.display())]
     Exists { journal: PathBuf },
+    /// The caller asked the run to stop ([`run::RunOptions::stop`]); the journal keeps
+    /// every finished row.
+    #[error("stopped on request; {} keeps the finished rows: resume to continue", .journal.display())]
+    Stopped { journal: PathBuf },
     #[error("{} holds the results of another study", .dir.display())]
     OtherStudy { dir: PathBuf },
     #[error("design {design} has no row in {}", .journal.display())]

@@ -22,8 +22,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::row::{Header, Row, Status};
+use super::row::{Header, Row, RowId, Status};
 use super::{MergeError, RunError, Study, StudyError};
+use crate::fom::EvalOptions;
 
 /// How to run.
 #[derive(Debug, Clone, Default)]
@@ -35,6 +36,11 @@ pub struct RunOptions {
     /// Replace an earlier run (of this or another study) in the directory.
     pub force: bool,
     pub threads: Option<usize>,
+    /// Stop early when this is requested: designs not yet started are left, the one
+    /// being evaluated is abandoned (no row written for it), and the run returns
+    /// [`RunError::Stopped`]; the journal keeps every finished row, so `resume`
+    /// continues from there.
+    pub stop: Option<crate::model::Stop>,
 }
 
 /// A shard argument that is not `K/N` with 1 <= K <= N.
@@ -251,7 +257,7 @@ fn read_journal(
 /// use redarm::study::run::{RunOptions, run};
 ///
 /// let study = Study::load(std::path::Path::new("designs/study-planar-wall.yaml"))?;
-/// let opts = RunOptions { out: "studies/planar-wall".into(), shard: None, resume: true, force: false, threads: None };
+/// let opts = RunOptions { out: "studies/planar-wall".into(), resume: true, ..RunOptions::default() };
 /// let summary = run(&study, &opts, &|done, total| eprintln!("{done}/{total}"))?;
 /// println!("{} designs, {} ok, in {}", summary.designs, summary.ok, summary.dir.display());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -317,12 +323,26 @@ pub fn run(
     let finished = AtomicUsize::new(resumed);
     let failure: Mutex<Option<StudyError>> = Mutex::new(None);
     let fingerprint = &study.fingerprint;
+    let stopped = || crate::model::stop::requested(opts.stop.as_ref());
     let work = || {
         todo.par_iter().for_each(|&i| {
-            if failure.lock().unwrap_or_else(|p| p.into_inner()).is_some() {
+            if failure.lock().unwrap_or_else(|p| p.into_inner()).is_some() || stopped() {
                 return;
             }
-            let line = entry_line(fingerprint, &study.evaluate(i));
+            let row = match &opts.stop {
+                None => study.evaluate(i),
+                Some(stop) => {
+                    let eval = EvalOptions {
+                        stop: Some(stop.clone()),
+                        ..study.eval.clone()
+                    };
+                    study.evaluate_values(RowId::Design(i), &study.values(i), &eval)
+                }
+            };
+            if stopped() {
+                return;
+            }
+            let line = entry_line(fingerprint, &row);
             let mut f = writer.lock().unwrap_or_else(|e| e.into_inner());
             // One write per row: a kill leaves at most a torn last line.
             if let Err(e) = f.write_all(line.as_bytes()).and_then(|()| f.flush()) {
@@ -335,6 +355,12 @@ pub fn run(
     in_pool(opts.threads, work)?;
     if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
+    }
+    if stopped() {
+        return Err(RunError::Stopped {
+            journal: journal.clone(),
+        }
+        .into());
     }
     drop(writer);
     let rows = read_journal(&journal, &journal_header, opts.shard, false)?;

@@ -1,0 +1,638 @@
+//! The library's analyses from Python, each returning the CLI's report (`Report`):
+//! inverse kinematics and self-motion (methods of `Robot`), figures of merit
+//! (`evaluate`), motions along task paths (`track`, `plan`, `torque`) and studies
+//! (`run_study`). Long calls run with the GIL released and stop on Ctrl-C.
+
+use std::sync::Arc;
+
+use nalgebra::{Matrix3, Vector3};
+use numpy::{AllowTypeChange, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use redarm::fom::{self, EvalOptions};
+use redarm::model::{Robot as Core, Stop, Task};
+use redarm::report::{
+    EvalReport, IkReport, PlanReport, SceneRef, SelfMotionReport, TorqueReport, TrackReport,
+};
+use redarm::selfmotion::{self, SearchOptions, SearchScratch};
+use redarm::task::Goal;
+
+use crate::errors;
+use crate::report::{Plots, Report, interruptible};
+use crate::robot::Robot;
+use crate::scene::{Path, Scene};
+
+/// The CLI's complete self-motion search (`--starts`, `--patience`, `--seed`).
+fn search_options(starts: usize, patience: usize, seed: u64) -> SearchOptions {
+    let mut opts = SearchOptions {
+        complete: true,
+        ..Default::default()
+    };
+    opts.ik.starts = starts;
+    opts.ik.seed = seed;
+    opts.ik.adaptive = (patience > 0).then_some(redarm::ik::Adaptive { patience });
+    opts.sample.seed = seed;
+    opts
+}
+
+/// A pose given as a 4 x 4 matrix, or as X,Y,ANGLE (planar) / X,Y,Z,ROLL,PITCH,YAW.
+fn pose_of(
+    robot: &Core,
+    values: &[f64],
+    shape: &[usize],
+) -> PyResult<(Vector3<f64>, Matrix3<f64>)> {
+    if shape == [4, 4] {
+        let m = |i: usize, j: usize| values[4 * i + j];
+        let x = Vector3::new(m(0, 3), m(1, 3), m(2, 3));
+        let r = Matrix3::from_fn(m);
+        let orthonormal =
+            (r.transpose() * r - Matrix3::identity()).norm() < 1e-9 && r.determinant() > 0.0;
+        if !orthonormal {
+            return Err(errors::ik(
+                "pose: the rotation block of the 4 x 4 pose is not a rotation",
+            ));
+        }
+        return Ok((x, r));
+    }
+    redarm::task::pose_of(robot.space, values).map_err(|e| errors::ik(format!("pose: {e}")))
+}
+
+fn finite(values: &[f64], what: &str) -> PyResult<()> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(PyValueError::new_err(format!("{what}: {v} is not finite"))),
+        None => Ok(()),
+    }
+}
+
+/// The goal of `pose` or `point` (one of them), as `ik` and `selfmotion` take it.
+fn goal(
+    robot: &Core,
+    pose: Option<&PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
+    point: Option<Vec<f64>>,
+    for_ik: bool,
+) -> PyResult<Goal> {
+    let goal = match (pose, point) {
+        (Some(p), None) => {
+            let values: Vec<f64> = p.as_array().iter().copied().collect();
+            finite(&values, "pose")?;
+            let (x, r) = pose_of(robot, &values, p.shape())?;
+            Goal::pose(robot.space, x, r)
+        }
+        (None, Some(p)) => {
+            finite(&p, "point")?;
+            let x = redarm::task::point_of(robot.space, &p)
+                .map_err(|e| errors::ik(format!("point: {e}")))?;
+            if for_ik && robot.task == Task::Pose {
+                Goal::position(robot.space, x)
+            } else {
+                Goal::for_task(robot, x, None)
+            }
+        }
+        _ => return Err(PyValueError::new_err("give one of pose or point")),
+    };
+    if goal.dim() > robot.dof() {
+        return Err(errors::ik(format!(
+            "the goal prescribes {} coordinates; the arm has {} joints",
+            goal.dim(),
+            robot.dof()
+        )));
+    }
+    Ok(goal)
+}
+
+impl Robot {
+    pub fn ik_impl<'py>(
+        &self,
+        py: Python<'py>,
+        pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        point: Option<Vec<f64>>,
+        starts: usize,
+        patience: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = &*self.inner;
+        let goal = goal(robot, pose.as_ref(), point, true)?;
+        let opts = search_options(starts, patience, seed);
+        let (doc, q) = py
+            .detach(|| {
+                let mut s = SearchScratch::new(robot, &goal);
+                let (sm, report) = selfmotion::search(robot, &goal, &[&robot.home], &opts, &mut s);
+                let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
+                    .map_err(|e| e.to_string())?;
+                let q: Vec<Vec<f64>> = solutions.iter().map(|p| p.q.clone()).collect();
+                Ok::<_, String>((IkReport::new(robot, &goal, &sm, &report, &solutions), q))
+            })
+            .map_err(errors::ik)?;
+        let solutions = solutions_array(py, &q, robot.dof())?;
+        let r = Report::new(py, "ik", &doc, vec![("solutions", solutions)], None)?;
+        wrap(py, "IkResult", r)
+    }
+
+    pub fn ik_many_impl<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        starts: usize,
+        patience: usize,
+        seed: u64,
+    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        let robot = &*self.inner;
+        let shape = poses.shape().to_vec();
+        let (n, each): (usize, Vec<usize>) = match shape.as_slice() {
+            [n, 4, 4] => (*n, vec![4, 4]),
+            [n, k] => (*n, vec![*k]),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "poses: expected (n, 4, 4) or (n, k), found {}",
+                    crate::arrays::shape_text(&shape)
+                )));
+            }
+        };
+        let values: Vec<f64> = poses.as_array().iter().copied().collect();
+        finite(&values, "poses")?;
+        let width: usize = each.iter().product();
+        let goals = (values.chunks_exact(width.max(1)).take(n))
+            .map(|v| pose_of(robot, v, &each).map(|(x, r)| Goal::pose(robot.space, x, r)))
+            .collect::<PyResult<Vec<Goal>>>()?;
+        if goals.first().is_some_and(|g| g.dim() > robot.dof()) {
+            return Err(errors::ik(format!(
+                "a pose prescribes more coordinates than the arm's {} joints",
+                robot.dof()
+            )));
+        }
+        let opts = search_options(starts, patience, seed);
+        let solve = |s: &mut Option<SearchScratch>, goal: &Goal| -> Vec<Vec<f64>> {
+            let s = s.get_or_insert_with(|| SearchScratch::new(robot, goal));
+            let (sm, report) = selfmotion::search(robot, goal, &[&robot.home], &opts, s);
+            selfmotion::checked_solutions(&sm, &report, &goal.position)
+                .map(|sol| sol.iter().map(|p| p.q.clone()).collect())
+                .unwrap_or_default()
+        };
+        let all: Vec<Vec<Vec<f64>>> = if n < crate::arrays::PARALLEL_FROM {
+            let mut s = None;
+            goals.iter().map(|g| solve(&mut s, g)).collect()
+        } else {
+            py.detach(|| {
+                goals
+                    .par_iter()
+                    .map_init(|| None, |s, g| solve(s, g))
+                    .collect()
+            })
+        };
+        all.iter()
+            .map(|q| solutions_array(py, q, robot.dof()))
+            .collect()
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub fn selfmotion_impl<'py>(
+        &self,
+        py: Python<'py>,
+        pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        point: Option<Vec<f64>>,
+        scene: Option<&Bound<'py, PyAny>>,
+        starts: usize,
+        patience: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = self.inner.clone();
+        let goal = goal(&robot, pose.as_ref(), point, false)?;
+        let (scene, warnings) = Scene::of(scene)?.for_robot(&robot)?;
+        warn(py, &warnings)?;
+        let opts = search_options(starts, patience, seed);
+        let (sm, report) = py.detach(|| {
+            let mut s = SearchScratch::new(&robot, &goal);
+            selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s)
+        });
+        if sm.is_empty() {
+            return Err(errors::ik(
+                "unreachable: no configuration within the joint limits reaches it",
+            ));
+        }
+        let doc =
+            SelfMotionReport::new(&robot, &scene, &goal, &sm, &report, opts.trace.singular_eps);
+        let title = format!("{}: self-motion at {:?}", robot.name, doc.point);
+        let plots: Plots = Box::new(move || {
+            redarm::report::plot::self_motion(&robot, &scene, &sm, &title)
+                .map(|svg| vec![("selfmotion.svg".to_string(), svg)])
+                .map_err(|e| e.to_string())
+        });
+        let r = Report::new(py, "selfmotion", &doc, vec![], Some(plots))?;
+        wrap(py, "SelfMotion", r)
+    }
+}
+
+fn solutions_array<'py>(
+    py: Python<'py>,
+    q: &[Vec<f64>],
+    dof: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = q.iter().flatten().copied().collect();
+    Ok(numpy::PyArray1::from_vec(py, flat)
+        .reshape([q.len(), dof])?
+        .into_any())
+}
+
+/// `report` wrapped in the Python class `class` of `redarm._results`.
+fn wrap<'py>(py: Python<'py>, class: &str, report: Report) -> PyResult<Bound<'py, PyAny>> {
+    let cls = py.import("redarm._results")?.getattr(class)?;
+    cls.call1((Bound::new(py, report)?,))
+}
+
+/// Warnings (obstacles out of reach, huge meshes) as Python warnings.
+fn warn(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+    if warnings.is_empty() {
+        return Ok(());
+    }
+    let w = py.import("warnings")?;
+    for m in warnings {
+        w.call_method1(
+            "warn",
+            (
+                m.as_str(),
+                py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                2,
+            ),
+        )?;
+    }
+    Ok(())
+}
+
+/// A tolerance argument: None (the default for the space), ``"none"``, ``"0.2%"`` (of
+/// W0), or a number in the figure's unit.
+fn tolerance(t: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<fom::Tolerance>>> {
+    let Some(t) = t else { return Ok(None) };
+    let text = match t.extract::<f64>() {
+        Ok(v) => format!("{v}"),
+        Err(_) => t.extract::<String>().map_err(|_| {
+            PyValueError::new_err(
+                "tolerance: expected a number, a percentage such as \"0.2%\", or \"none\"",
+            )
+        })?,
+    };
+    let s: redarm::spec::tolerance::ToleranceSetting = text
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("tolerance: {e}")))?;
+    Ok(Some(s.0))
+}
+
+/// The figures of merit of ``robot`` among ``scene`` (a ``Scene``, a list of them, or
+/// None), as ``redarm eval`` computes them: refined until every error estimate is within
+/// ``tolerance`` (default 0.2 % of W0 in the plane). Returns an ``Evaluation``: each
+/// figure with value, error and unit, the CLI's report, and the workspace maps.
+/// ``progress(done, total)`` is called as lattice lines finish; Ctrl-C stops it
+/// (``KeyboardInterrupt``).
+#[pyfunction]
+#[pyo3(signature = (robot, scene=None, *, tolerance=None, resolution=None, max_nodes=fom::DEFAULT_MAX_NODES, starts=None, eps=fom::DEFAULT_EPS, seed=0, threads=None, max_memory=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    scene: Option<&Bound<'py, PyAny>>,
+    tolerance: Option<&Bound<'py, PyAny>>,
+    resolution: Option<usize>,
+    max_nodes: usize,
+    starts: Option<usize>,
+    eps: f64,
+    seed: u64,
+    threads: Option<usize>,
+    max_memory: Option<u64>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let core = robot.inner.clone();
+    let scenes = Scene::of(scene)?;
+    let (scene, warnings) = scenes.for_robot(&core)?;
+    warn(py, &warnings)?;
+    let mut opts = EvalOptions::single(core.space);
+    opts.resolution = resolution.unwrap_or(opts.resolution);
+    if let Some(t) = self::tolerance(tolerance)? {
+        opts.tolerance = t;
+    }
+    opts.max_nodes = max_nodes;
+    opts.search.ik.starts = starts.unwrap_or(opts.search.ik.starts);
+    opts.eps = eps;
+    opts.seed = seed;
+    opts.threads = threads;
+    opts.memory_limit = max_memory.unwrap_or(opts.memory_limit);
+    opts.search.ik.seed = seed;
+    let stop = Stop::new();
+    opts.stop = Some(stop.clone());
+    let scene = Arc::new(scene);
+    let (r, s, o) = (core.clone(), scene.clone(), opts.clone());
+    let e = interruptible(py, progress, &stop, true, move |p| {
+        fom::evaluate(&r, &s, &o, p)
+    })?
+    .map_err(errors::eval)?;
+    opts.stop = None;
+    let doc = EvalReport::new(&core, scene_refs(&scenes), &opts, &e);
+    let plots: Plots = Box::new(move || {
+        let arms = e.drawn_postures(&core, &scene, &opts);
+        redarm::report::plot::workspace_maps(&core, &scene, &e, &arms, &core.name)
+            .map_err(|e| e.to_string())
+    });
+    let r = Report::new(py, "eval", &doc, vec![], Some(plots))?;
+    wrap(py, "Evaluation", r)
+}
+
+fn scene_refs(scenes: &Scene) -> Vec<SceneRef> {
+    SceneRef::of(&scenes.descs)
+}
+
+/// Follow ``path`` with a local redundancy resolution (``method``: pinv, dls,
+/// nullspace, wpinv, extended-jacobian or qp), as ``redarm track`` does; options as its
+/// flags (``objectives="joint-limits=1,clearance=1"``, ``weights="inertia"``, ...).
+/// Returns a ``Motion`` (the CLI's report, its plots).
+#[pyfunction]
+#[pyo3(signature = (robot, path, method, *, start=None, scene=None, cycles=None, gain=10.0, rank_tol=1e-6, dls_threshold=0.05, dls_lambda=0.05, objectives="joint-limits=1", nullspace_gain=1.0, weights=None, objective_weights=None, constraint=None, constraint_gain=10.0, control_step=1e-3, integrator=None, step=None, rtol=1e-10, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn track<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    path: &Path,
+    method: &str,
+    start: Option<Vec<f64>>,
+    scene: Option<&Bound<'py, PyAny>>,
+    cycles: Option<usize>,
+    gain: f64,
+    rank_tol: f64,
+    dls_threshold: f64,
+    dls_lambda: f64,
+    objectives: &str,
+    nullspace_gain: f64,
+    weights: Option<&str>,
+    objective_weights: Option<Vec<f64>>,
+    constraint: Option<&str>,
+    constraint_gain: f64,
+    control_step: f64,
+    integrator: Option<&str>,
+    step: Option<f64>,
+    rtol: f64,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use redarm::resolve::track::{TrackOptions, TrackStatus};
+    use redarm::resolve::{Constraint, Method, Objectives, Options, Weights};
+    let bad = |what: &str, e: String| PyValueError::new_err(format!("{what}: {e}"));
+    let method: Method = method
+        .parse()
+        .map_err(|e: redarm::resolve::parse::ParseError| bad("method", e.to_string()))?;
+    let objectives: Objectives = objectives
+        .parse()
+        .map_err(|e: redarm::resolve::parse::ParseError| bad("objectives", e.to_string()))?;
+    let weights: Weights = match weights {
+        None => Weights::Uniform,
+        Some(w) => w
+            .parse()
+            .map_err(|e: redarm::resolve::parse::ParseError| bad("weights", e.to_string()))?,
+    };
+    let constraint: Option<Constraint> =
+        match constraint {
+            None => None,
+            Some(c) => Some(c.parse().map_err(|e: redarm::resolve::parse::ParseError| {
+                bad("constraint", e.to_string())
+            })?),
+        };
+    let core = robot.inner.clone();
+    let (task, q0) = path.task_path(&core, start)?;
+    let (scene, warnings) = Scene::of(scene)?.for_robot(&core)?;
+    warn(py, &warnings)?;
+    let step_h = step.unwrap_or(control_step);
+    let constraint = Constraint::or_optimal(
+        constraint.as_ref(),
+        objective_weights.as_deref(),
+        core.dof(),
+    );
+    let integrator = match integrator {
+        None => None,
+        Some(name) => Some(
+            redarm::dynamics::Integrator::named(name, step_h, rtol).ok_or_else(|| {
+                bad(
+                    "integrator",
+                    format!("expected dp5, rk4 or euler, found `{name}`"),
+                )
+            })?,
+        ),
+    };
+    let opts = TrackOptions {
+        resolve: Options {
+            method,
+            rank_tol,
+            dls_threshold,
+            dls_lambda,
+            objectives,
+            nullspace_gain,
+            weights,
+            constraint,
+            constraint_gain,
+            ..Options::default()
+        },
+        gain,
+        integrator,
+        rtol,
+        control_step,
+        cycles,
+        ..TrackOptions::default()
+    };
+    let (r, t, s, o) = (core.clone(), Arc::new(task), Arc::new(scene), opts.clone());
+    let (t2, s2) = (t.clone(), s.clone());
+    let result = interruptible(py, progress, &Stop::new(), false, move |_| {
+        let scene_ref = redarm::collision::checks_anything(&r, &s2).then_some(&*s2);
+        redarm::resolve::track::track(&r, &t2, &q0, &o, scene_ref)
+    })?
+    .map_err(errors::motion)?;
+    let name = opts.resolve.method.name();
+    let doc = TrackReport::new(&core, &t, name, &result);
+    let ok = result.status == TrackStatus::Ok;
+    let plots: Plots = Box::new(move || {
+        redarm::report::motion::track_plots(&core, &s, &t, &result, name).map_err(|e| e.to_string())
+    });
+    let r = Report::new(
+        py,
+        "track",
+        &doc,
+        vec![("ok", ok.into_pyobject(py)?.to_owned().into_any())],
+        Some(plots),
+    )?;
+    wrap(py, "Motion", r)
+}
+
+/// Velocity-optimal motions along ``path`` as a boundary value problem (``bvp``:
+/// initial, natural, two-point or periodic), every shooting solution with its cost, as
+/// ``redarm plan`` does. Returns a ``Motion``.
+#[pyfunction]
+#[pyo3(signature = (robot, path, bvp, *, start=None, scene=None, end=None, alpha0=vec![0.0], formulation="direct", scan=32, nodes=80, rtol=1e-10, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    path: &Path,
+    bvp: &str,
+    start: Option<Vec<f64>>,
+    scene: Option<&Bound<'py, PyAny>>,
+    end: Option<Vec<f64>>,
+    alpha0: Vec<f64>,
+    formulation: &str,
+    scan: usize,
+    nodes: usize,
+    rtol: f64,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use redarm::plan::{Bvp, BvpKind, Formulation, PlanOptions};
+    let kind: BvpKind = bvp
+        .parse()
+        .map_err(|e: String| PyValueError::new_err(format!("bvp: {e}")))?;
+    let formulation: Formulation = formulation
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("formulation: {e}")))?;
+    if !(rtol > 0.0 && rtol < 0.01) {
+        return Err(PyValueError::new_err(format!(
+            "rtol: expected a value in (0, 0.01), found {rtol}"
+        )));
+    }
+    let core = robot.inner.clone();
+    let (task, q0) = path.task_path(&core, start)?;
+    let (scene, warnings) = Scene::of(scene)?.for_robot(&core)?;
+    warn(py, &warnings)?;
+    let opts = PlanOptions {
+        bvp: Bvp::of(kind, &alpha0, end.as_deref()),
+        formulation,
+        scan: scan.clamp(4, 100_000),
+        transcription_nodes: nodes.min(100_000),
+        rtol,
+        ..PlanOptions::default()
+    };
+    let (r, o) = (core.clone(), opts.clone());
+    let name = task.name.clone();
+    let p = interruptible(py, progress, &Stop::new(), false, move |_| {
+        redarm::plan::solve(&r, &task, &q0, &o)
+    })?
+    .map_err(errors::motion)?;
+    let doc = PlanReport::new(&core, &name, &p, opts.formulation).with_clearance(&core, &scene, &p);
+    let ok = !p.solutions.is_empty();
+    let plots: Plots = Box::new(move || {
+        redarm::report::motion::plan_plots(&core, &scene, &name, &p).map_err(|e| e.to_string())
+    });
+    let r = Report::new(
+        py,
+        "plan",
+        &doc,
+        vec![("ok", ok.into_pyobject(py)?.to_owned().into_any())],
+        Some(plots),
+    )?;
+    wrap(py, "Motion", r)
+}
+
+/// The joint torques along ``path`` under a torque-oriented resolution (``method``:
+/// upi, iwpi, uns, wns, global or qp), as ``redarm torque`` computes them. Returns a
+/// ``Motion``.
+#[pyfunction]
+#[pyo3(signature = (robot, path, method, *, start=None, scene=None, kp=100.0, kv=20.0, come_to_rest=false, nodes=40, control_step=1e-3, rtol=1e-9, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn torque<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    path: &Path,
+    method: &str,
+    start: Option<Vec<f64>>,
+    scene: Option<&Bound<'py, PyAny>>,
+    kp: f64,
+    kv: f64,
+    come_to_rest: bool,
+    nodes: usize,
+    control_step: f64,
+    rtol: f64,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use redarm::torque::{TorqueMethod, TorqueOptions, TorqueStatus};
+    let method: TorqueMethod = method
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("method: {e}")))?;
+    let core = robot.inner.clone();
+    let (task, q0) = path.task_path(&core, start)?;
+    let (scene, warnings) = Scene::of(scene)?.for_robot(&core)?;
+    warn(py, &warnings)?;
+    let opts = TorqueOptions {
+        method,
+        kp,
+        kv,
+        rtol,
+        come_to_rest,
+        nodes: nodes.clamp(4, 10_000),
+        control_step,
+    };
+    let qdot0 = vec![0.0; core.dof()];
+    let r = core.clone();
+    let name = task.name.clone();
+    let result = interruptible(py, progress, &Stop::new(), false, move |_| {
+        redarm::torque::solve(&r, &task, &q0, &qdot0, &opts)
+    })?
+    .map_err(errors::motion)?;
+    let doc = TorqueReport::new(&core, &name, &result).with_clearance(&core, &scene, &result);
+    let ok = result.status == TorqueStatus::Ok;
+    let plots: Plots = Box::new(move || {
+        redarm::report::motion::torque_plots(&core, &name, &[&result]).map_err(|e| e.to_string())
+    });
+    let r = Report::new(
+        py,
+        "torque",
+        &doc,
+        vec![("ok", ok.into_pyobject(py)?.to_owned().into_any())],
+        Some(plots),
+    )?;
+    wrap(py, "Motion", r)
+}
+
+/// Run (or, with ``resume``, continue) a design study as ``redarm study`` does: every
+/// design evaluated in parallel, rows streamed to the journal, ``results.jsonl`` and
+/// ``results.csv`` written into ``out`` (default ``studies/<name>``), then the study's
+/// optimiser, and with ``report`` the Markdown and HTML reports. ``progress(done,
+/// total)`` is called as designs finish. Ctrl-C stops it (``KeyboardInterrupt``), the
+/// journal keeping every finished row: run again with ``resume=True``. Returns the
+/// summary as the CLI's ``--json`` prints it.
+#[pyfunction]
+#[pyo3(signature = (study, out=None, *, resume=false, force=false, threads=None, report=false, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_study<'py>(
+    py: Python<'py>,
+    study: std::path::PathBuf,
+    out: Option<std::path::PathBuf>,
+    resume: bool,
+    force: bool,
+    threads: Option<usize>,
+    report: bool,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<String> {
+    use redarm::study::run::{self, RunOptions};
+    use redarm::study::{Study, optimise};
+    if resume && force {
+        return Err(PyValueError::new_err("resume and force: give one of them"));
+    }
+    let s = py.detach(|| Study::load(&study)).map_err(errors::study)?;
+    let stop = Stop::new();
+    let opts = RunOptions {
+        out: out.unwrap_or_else(|| s.default_dir()),
+        shard: None,
+        resume,
+        force,
+        threads,
+        stop: Some(stop.clone()),
+    };
+    let work =
+        move |p: &(dyn Fn(usize, usize) + Sync)| -> Result<String, redarm::study::StudyError> {
+            let summary = run::run(&s, &opts, p)?;
+            if let Some(o) = &s.desc.file.optimiser {
+                optimise::optimise_run(&s, &summary.dir, &o.value, &|_, _| {})?;
+            }
+            if report {
+                redarm::report::files::write_run_report(&s, &summary.dir).map_err(|e| match e {
+                    redarm::report::files::ReportError::Study(s) => s,
+                    other => redarm::study::StudyError::Io {
+                        path: summary.dir.clone(),
+                        source: std::io::Error::other(other.to_string()),
+                    },
+                })?;
+            }
+            Ok(crate::report::to_json(&summary))
+        };
+    interruptible(py, progress, &stop, true, work)?.map_err(errors::study)
+}

@@ -1,0 +1,119 @@
+//! numpy in and out: inputs of shape `(width,)` (one) or `(n, width)` (a batch), read
+//! into one contiguous buffer; outputs written straight into new arrays. Batches of at
+//! least [`PARALLEL_FROM`] rows run on the rayon pool with the GIL released.
+
+use numpy::ndarray::IxDyn;
+use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+/// Rows from which a batch runs in parallel (below it, the pool's start costs more than
+/// it saves).
+pub const PARALLEL_FROM: usize = 64;
+
+/// An input of rows of `width` values: one row (`batch` None) or `batch` rows.
+pub struct Rows {
+    pub data: Vec<f64>,
+    pub batch: Option<usize>,
+}
+
+impl Rows {
+    pub fn len(&self) -> usize {
+        self.batch.unwrap_or(1)
+    }
+}
+
+/// Read `a` as `(width,)` or `(n, width)`, every value finite.
+pub fn rows(
+    a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    width: usize,
+    what: &str,
+) -> PyResult<Rows> {
+    let shape = a.shape().to_vec();
+    let batch = match shape.as_slice() {
+        [w] if *w == width => None,
+        [n, w] if *w == width => Some(*n),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "{what}: expected an array of shape ({width},) or (n, {width}), found {}",
+                shape_text(&shape)
+            )));
+        }
+    };
+    let view = a.as_array();
+    let data: Vec<f64> = match view.as_slice() {
+        Some(s) => s.to_vec(),
+        None => view.iter().copied().collect(),
+    };
+    if let Some(k) = data.iter().position(|v| !v.is_finite()) {
+        let at = match batch {
+            None => format!("[{k}]"),
+            Some(_) => format!("[{}, {}]", k / width, k % width),
+        };
+        return Err(PyValueError::new_err(format!(
+            "{what}{at} is {}: expected finite values",
+            data[k]
+        )));
+    }
+    Ok(Rows { data, batch })
+}
+
+pub fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        s => format!(
+            "({})",
+            s.iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// Compute `out_shape`-shaped results for each row of `input` (each `in_width` values):
+/// `f(scratch, row, out)` writes one result of `out_shape`'s product. The array has
+/// `out_shape` for one row and `(n, *out_shape)` for a batch.
+pub fn map_rows<'py, S>(
+    py: Python<'py>,
+    input: &Rows,
+    in_width: usize,
+    out_shape: &[usize],
+    scratch: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, &[f64], &mut [f64]) + Sync + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    let out_width: usize = out_shape.iter().product();
+    let n = input.len();
+    let mut shape = Vec::with_capacity(out_shape.len() + 1);
+    if let Some(b) = input.batch {
+        shape.push(b);
+    }
+    shape.extend_from_slice(out_shape);
+    // SAFETY: the array is new, C-contiguous, and every element is written below before
+    // it is handed to Python.
+    let array = unsafe { PyArrayDyn::<f64>::new(py, IxDyn(&shape), false) };
+    if n * out_width > 0 {
+        let out =
+            unsafe { array.as_slice_mut() }.map_err(|e| PyValueError::new_err(e.to_string()))?;
+        if n < PARALLEL_FROM {
+            let mut s = scratch();
+            for (row, o) in input
+                .data
+                .chunks_exact(in_width)
+                .zip(out.chunks_exact_mut(out_width))
+            {
+                f(&mut s, row, o);
+            }
+        } else {
+            py.detach(|| {
+                input
+                    .data
+                    .par_chunks_exact(in_width)
+                    .zip(out.par_chunks_exact_mut(out_width))
+                    .for_each_init(&scratch, |s, (row, o)| f(s, row, o));
+            });
+        }
+    }
+    Ok(array.into_any())
+}

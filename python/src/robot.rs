@@ -1,0 +1,434 @@
+//! `Robot`: a validated arm (from a design YAML, a URDF, or built in memory), with its
+//! kinematics and dynamics on numpy arrays. Frames are the base frame's; poses are 4 x 4
+//! homogeneous matrices (m); Jacobians are 6 x n with the linear rows (m/s per joint
+//! rate) first, then the angular ones (rad/s); torques in N m (N for prismatic joints).
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, Matrix6xX, Vector3};
+use numpy::{AllowTypeChange, PyArrayLikeDyn};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use redarm::dynamics::{CrbaScratch, RneaScratch, gravity_torque, inertia_matrix, rnea};
+use redarm::kinematics::{Measures, RANK_TOL, forward, jacobian};
+use redarm::model::{Frame, Robot as Core, RobotBuilder, Space};
+use redarm::task::{Goal, TaskScratch};
+
+use crate::arrays::{Rows, map_rows, rows};
+use crate::errors;
+
+/// An arm: its joints, limits, home and task, validated once.
+///
+/// Load one with ``Robot.load("designs/planar-3r.yaml")`` (a design YAML or a URDF) or
+/// build one with ``Robot.planar([1.0, 1.0, 1.0])``. Kinematics and dynamics take one
+/// configuration ``(dof,)`` or a batch ``(n, dof)``; batches run in parallel with the GIL
+/// released.
+#[pyclass(module = "redarm", frozen)]
+pub struct Robot {
+    pub inner: Arc<Core>,
+}
+
+impl Robot {
+    pub fn new(inner: Core) -> Self {
+        Self {
+            inner: Arc::new(inner),
+        }
+    }
+
+    fn q(&self, q: &PyArrayLikeDyn<'_, f64, AllowTypeChange>, what: &str) -> PyResult<Rows> {
+        rows(q, self.inner.dof(), what)
+    }
+
+    /// (q, v, a) as one row of 3 n values per sample.
+    fn qva(
+        &self,
+        q: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        v: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    ) -> PyResult<Rows> {
+        let n = self.inner.dof();
+        let (q, v, a) = (self.q(q, "q")?, self.q(v, "v")?, self.q(a, "a")?);
+        if q.batch != v.batch || q.batch != a.batch {
+            return Err(PyValueError::new_err(
+                "q, v and a: expected the same shape, one configuration or the same batch",
+            ));
+        }
+        let mut data = Vec::with_capacity(3 * q.data.len());
+        for k in 0..q.len() {
+            let at = k * n..(k + 1) * n;
+            data.extend_from_slice(&q.data[at.clone()]);
+            data.extend_from_slice(&v.data[at.clone()]);
+            data.extend_from_slice(&a.data[at]);
+        }
+        Ok(Rows {
+            data,
+            batch: q.batch,
+        })
+    }
+}
+
+fn write_pose(f: &Frame, out: &mut [f64]) {
+    for i in 0..3 {
+        for j in 0..3 {
+            out[4 * i + j] = f.rot[(i, j)];
+        }
+        out[4 * i + 3] = f.pos[i];
+    }
+    out[12..16].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
+}
+
+#[pymethods]
+impl Robot {
+    /// Load a design YAML or a URDF (``tip``: the URDF's tool link, where it has several
+    /// leaves). Raises ``InputError`` (with ``file``, ``line``, ``column``) on bad input.
+    #[staticmethod]
+    #[pyo3(signature = (path, tip=None))]
+    fn load(py: Python<'_>, path: std::path::PathBuf, tip: Option<String>) -> PyResult<Self> {
+        let robot = py
+            .detach(|| redarm::spec::load_robot(&path, tip.as_deref()))
+            .map_err(errors::spec)?;
+        Ok(Self::new(robot))
+    }
+
+    /// A planar arm of revolute joints about z with links of ``lengths`` (m).
+    ///
+    /// ``limits``: one ``(lower, upper)`` pair per joint, rad (default: none);
+    /// ``home``: the home configuration, rad (default: zeros); ``radii``: link capsule
+    /// radii, m. Raises ``ModelError`` naming the part at fault.
+    #[staticmethod]
+    #[pyo3(signature = (lengths, *, limits=None, home=None, radii=None, name=None))]
+    fn planar(
+        lengths: Vec<f64>,
+        limits: Option<Vec<(f64, f64)>>,
+        home: Option<Vec<f64>>,
+        radii: Option<Vec<f64>>,
+        name: Option<String>,
+    ) -> PyResult<Self> {
+        let mut b = RobotBuilder::planar(&lengths);
+        if let Some(name) = name {
+            b = b.name(&name);
+        }
+        for (i, (lo, hi)) in limits.unwrap_or_default().into_iter().enumerate() {
+            b = b.limits(i, lo, hi);
+        }
+        for (i, r) in radii.unwrap_or_default().into_iter().enumerate() {
+            b = b.radius(i, r);
+        }
+        if let Some(h) = home {
+            b = b.home(&h);
+        }
+        Ok(Self::new(b.build().map_err(errors::model)?))
+    }
+
+    /// The design's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// ``"planar"`` or ``"spatial"``.
+    #[getter]
+    fn space(&self) -> &'static str {
+        match self.inner.space {
+            Space::Planar => "planar",
+            Space::Spatial => "spatial",
+        }
+    }
+
+    /// The task, by name (``position``, ``pose``, ...).
+    #[getter]
+    fn task(&self) -> &'static str {
+        self.inner.task.name()
+    }
+
+    /// Degree of redundancy: joints minus task coordinates.
+    #[getter]
+    fn redundancy(&self) -> isize {
+        self.inner.redundancy()
+    }
+
+    /// The joints' names.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner
+            .chain
+            .joints()
+            .iter()
+            .map(|j| j.name.clone())
+            .collect()
+    }
+
+    /// The home configuration, rad (m for prismatic joints), shape ``(dof,)``.
+    #[getter]
+    fn home<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_slice(py, &self.inner.home)
+    }
+
+    /// Joint limits, shape ``(dof, 2)``: lower, upper (rad or m; infinite where none).
+    #[getter]
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let rows: Vec<Vec<f64>> = (self.inner.chain.joints().iter())
+            .map(|j| vec![j.limits.lower, j.limits.upper])
+            .collect();
+        Ok(numpy::PyArray2::from_vec2(py, &rows)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?
+            .into_any())
+    }
+
+    /// Reach from the base, m (None for an arm with unlimited prismatic joints).
+    #[getter]
+    fn reach(&self) -> Option<f64> {
+        self.inner.chain.reach()
+    }
+
+    /// Notes from loading (locked joints, geometry used), as the CLI prints them.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.inner.notes.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.inner;
+        format!(
+            "Robot(name={:?}, dof={}, space={:?}, task={:?})",
+            r.name,
+            r.dof(),
+            self.space(),
+            r.task.name()
+        )
+    }
+
+    /// Tool pose(s): ``(4, 4)`` for ``q`` of shape ``(dof,)``, ``(n, 4, 4)`` for
+    /// ``(n, dof)``.
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (robot, n) = (&*self.inner, self.inner.dof());
+        let q = self.q(&q, "q")?;
+        map_rows(
+            py,
+            &q,
+            n,
+            &[4, 4],
+            || vec![Frame::IDENTITY; n],
+            |frames, q, out| write_pose(&forward(&robot.chain, q, frames), out),
+        )
+    }
+
+    /// Geometric Jacobian(s) of the tool origin, base-frame axes: ``(6, dof)`` or
+    /// ``(n, 6, dof)``, linear rows first.
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (robot, n) = (&*self.inner, self.inner.dof());
+        let q = self.q(&q, "q")?;
+        map_rows(
+            py,
+            &q,
+            n,
+            &[6, n],
+            || (vec![Frame::IDENTITY; n], Matrix6xX::zeros(n)),
+            |(frames, jac), q, out| {
+                jacobian(&robot.chain, q, frames, jac);
+                for i in 0..6 {
+                    for j in 0..n {
+                        out[i * n + j] = jac[(i, j)];
+                    }
+                }
+            },
+        )
+    }
+
+    /// Inverse dynamics (RNEA): tau = H(q) a + C(q, v) v + g(q), ``(dof,)`` or
+    /// ``(n, dof)``; q, v, a of the same shape (rad, rad/s, rad/s^2).
+    fn rnea<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        v: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        a: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (robot, n) = (&*self.inner, self.inner.dof());
+        let qva = self.qva(&q, &v, &a)?;
+        map_rows(
+            py,
+            &qva,
+            3 * n,
+            &[n],
+            || RneaScratch::new(&robot.chain),
+            |s, x, out| {
+                let (q, rest) = x.split_at(n);
+                let (v, a) = rest.split_at(n);
+                rnea(&robot.chain, &robot.gravity, q, v, a, s, out);
+            },
+        )
+    }
+
+    /// The joint-space inertia matrix H(q) (CRBA), ``(dof, dof)`` or ``(n, dof, dof)``.
+    fn crba<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (robot, n) = (&*self.inner, self.inner.dof());
+        let q = self.q(&q, "q")?;
+        map_rows(
+            py,
+            &q,
+            n,
+            &[n, n],
+            || (CrbaScratch::new(&robot.chain), DMatrix::zeros(n, n)),
+            |(s, h), q, out| {
+                inertia_matrix(&robot.chain, q, s, h);
+                for i in 0..n {
+                    for j in 0..n {
+                        out[i * n + j] = h[(i, j)];
+                    }
+                }
+            },
+        )
+    }
+
+    /// Gravity torque g(q), ``(dof,)`` or ``(n, dof)``.
+    fn gravity<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (robot, n) = (&*self.inner, self.inner.dof());
+        let q = self.q(&q, "q")?;
+        map_rows(
+            py,
+            &q,
+            n,
+            &[n],
+            || RneaScratch::new(&robot.chain),
+            |s, q, out| gravity_torque(robot, q, s, out),
+        )
+    }
+
+    /// Singularity measures of the task Jacobian (linear rows divided by the
+    /// characteristic length, so unit-free): a dict of ``sigma_min``, ``manipulability``,
+    /// ``condition`` and ``rank`` (floats, or arrays of shape ``(n,)`` for a batch) and
+    /// ``singular_values`` (``(m,)`` or ``(n, m)``, largest first).
+    fn measures<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (robot, n) = (&*self.inner, self.inner.dof());
+        let q = self.q(&q, "q")?;
+        let goal = Goal::for_task(robot, Vector3::zeros(), None);
+        let m = goal.dim().min(n);
+        // sigma_min, manipulability, condition, rank, then the m singular values.
+        let all = map_rows(
+            py,
+            &q,
+            n,
+            &[4 + m],
+            || (TaskScratch::new(robot, &goal), Measures::empty()),
+            |(s, out_m), q, out| {
+                s.linearise(robot, &goal, q);
+                s.measures(RANK_TOL, out_m);
+                out[0] = out_m.sigma_min;
+                out[1] = out_m.manipulability;
+                out[2] = out_m.condition;
+                out[3] = out_m.rank as f64;
+                out[4..].copy_from_slice(&out_m.singular_values[..m]);
+            },
+        )?;
+        let d = PyDict::new(py);
+        let column = |k: usize| all.get_item((pyo3::types::PySlice::full(py), k));
+        let batch = q.batch.is_some();
+        for (k, key) in ["sigma_min", "manipulability", "condition", "rank"]
+            .iter()
+            .enumerate()
+        {
+            let v = if batch { column(k)? } else { all.get_item(k)? };
+            let v = if *key == "rank" {
+                match batch {
+                    true => v.call_method1("astype", ("int64",))?,
+                    false => v.call_method0("__int__")?,
+                }
+            } else if batch {
+                v
+            } else {
+                v.call_method0("__float__")?
+            };
+            d.set_item(key, v)?;
+        }
+        let sv = match batch {
+            true => all.get_item((
+                pyo3::types::PySlice::full(py),
+                pyo3::types::PySlice::new(py, 4, (4 + m) as isize, 1),
+            ))?,
+            false => all.get_item(pyo3::types::PySlice::new(py, 4, (4 + m) as isize, 1))?,
+        };
+        d.set_item("singular_values", sv.call_method0("copy")?)?;
+        Ok(d)
+    }
+
+    /// Every distinct inverse-kinematics solution for a ``pose`` (a 4 x 4 matrix, or
+    /// X,Y,ANGLE / X,Y,Z,ROLL,PITCH,YAW) or a ``point`` (X,Y / X,Y,Z at the task's fixed
+    /// orientation): all postures for r = 0 (in closed form where the arm has one), one
+    /// per self-motion component for r >= 1. Returns an ``IkResult``: the solutions as an
+    /// ``(m, dof)`` array, the report's figures as attributes. Raises ``IkError`` when
+    /// the target is unreachable or singular.
+    #[pyo3(signature = (pose=None, *, point=None, starts=2000, patience=64, seed=0))]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        point: Option<Vec<f64>>,
+        starts: usize,
+        patience: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.ik_impl(py, pose, point, starts, patience, seed)
+    }
+
+    /// Every posture for each pose of a batch (``(n, 4, 4)`` matrices or ``(n, k)`` pose
+    /// vectors), in parallel with the GIL released: a list of ``(m_i, dof)`` arrays (empty
+    /// where a pose is unreachable). The solutions are those of ``ik``, without the
+    /// reports.
+    #[pyo3(signature = (poses, *, starts=2000, patience=64, seed=0))]
+    fn ik_many<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        starts: usize,
+        patience: usize,
+        seed: u64,
+    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        self.ik_many_impl(py, poses, starts, patience, seed)
+    }
+
+    /// The self-motion set at a ``pose`` or ``point``: per component its length, ends,
+    /// sigma_min and clearance range (among ``scene``), singular crossings. Returns a
+    /// ``SelfMotion`` (the CLI's report; ``plots()`` draws it).
+    #[pyo3(signature = (pose=None, *, point=None, scene=None, starts=2000, patience=64, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn selfmotion<'py>(
+        &self,
+        py: Python<'py>,
+        pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        point: Option<Vec<f64>>,
+        scene: Option<&Bound<'py, PyAny>>,
+        starts: usize,
+        patience: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.selfmotion_impl(py, pose, point, scene, starts, patience, seed)
+    }
+}
