@@ -107,6 +107,15 @@ pub fn model(e: redarm::model::ModelError) -> PyErr {
     err
 }
 
+/// A `ModelError` about `part` (``joint 2``, ``home``).
+pub fn model_part(part: &str, e: impl std::fmt::Display) -> PyErr {
+    let err = ModelError::new_err(format!("{part}: {e}"));
+    Python::attach(|py| {
+        let _ = err.value(py).setattr("part", part);
+    });
+    err
+}
+
 pub fn scene(e: impl std::fmt::Display) -> PyErr {
     SceneError::new_err(e.to_string())
 }

@@ -105,6 +105,11 @@ impl Robot {
         radii: Option<Vec<f64>>,
         name: Option<String>,
     ) -> PyResult<Self> {
+        for (i, &l) in lengths.iter().enumerate() {
+            let what = format!("the length of link {}", i + 1);
+            redarm::model::range::length(l, &what)
+                .map_err(|e| errors::model_part(&format!("joint {i}"), e))?;
+        }
         let mut b = RobotBuilder::planar(&lengths);
         if let Some(name) = name {
             b = b.name(&name);

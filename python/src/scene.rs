@@ -183,6 +183,7 @@ impl Obstacle {
         spatial(name, SpatialShape::mesh(mesh, mode), at, rpy, margin)
     }
 
+    /// The obstacle's name (unique in a scene).
     #[getter]
     fn name(&self) -> &str {
         match &self.inner {
@@ -406,6 +407,7 @@ impl Path {
         self.then(|d| d.cycles(cycles))
     }
 
+    /// The path's name.
     #[getter]
     fn name(&self) -> String {
         match &self.inner {
