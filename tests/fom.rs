@@ -720,3 +720,34 @@ fn a_free_strip_between_a_hole_and_an_obstacle_is_found() {
         );
     }
 }
+
+/// A stop requested while the lattice is being searched ends the evaluation with
+/// `FomError::Stopped` (at the next line of nodes), and an untouched stop changes
+/// nothing.
+#[test]
+fn a_requested_stop_ends_the_evaluation() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = planar_design(dir.path(), &[1.0, 1.0, 1.0]);
+    let wall = scene(&robot, &["obstacles/wall.yaml"]);
+    let stop = redarm::model::Stop::new();
+    let opts = EvalOptions {
+        resolution: 33,
+        tolerance: Some(fom::Tolerance::Relative(0.001)),
+        stop: Some(stop.clone()),
+        ..EvalOptions::default()
+    };
+    let e = fom::evaluate(&robot, &wall, &opts, &|done, _| {
+        if done >= 3 {
+            stop.request()
+        }
+    });
+    assert!(matches!(e, Err(fom::FomError::Stopped)), "{:?}", e.err());
+    let unstopped = EvalOptions {
+        resolution: 9,
+        stop: Some(redarm::model::Stop::new()),
+        ..EvalOptions::default()
+    };
+    let a = fom::evaluate(&robot, &wall, &unstopped, &|_, _| {}).unwrap();
+    let b = eval(&robot, &wall, 9);
+    assert_eq!(a.figures, b.figures);
+}

@@ -499,3 +499,51 @@ fn exported_designs_reproduce_their_rows() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("designs 0 to 5"));
 }
+
+/// A requested stop ends the run with `RunError::Stopped` and writes no row for an
+/// abandoned design; the journal resumes to the same results as a run never stopped.
+#[test]
+fn a_stopped_run_resumes_to_the_same_results() {
+    use redarm::model::Stop;
+    use redarm::study::run::{RunOptions, run};
+    use redarm::study::{RunError, Study, StudyError};
+    let dir = tempfile::tempdir().unwrap();
+    let s = small_study(dir.path(), 6);
+    let study = Study::load(&s).unwrap();
+    let stop = Stop::new();
+    let out = dir.path().join("stopped");
+    let opts = RunOptions {
+        out: out.clone(),
+        threads: Some(1),
+        stop: Some(stop.clone()),
+        ..RunOptions::default()
+    };
+    // Stop once two designs are done: the rest are never started.
+    let e = run(&study, &opts, &|done, _| {
+        if done >= 2 {
+            stop.request()
+        }
+    })
+    .unwrap_err();
+    assert!(
+        matches!(e, StudyError::Run(RunError::Stopped { .. })),
+        "{e}"
+    );
+    let journal = std::fs::read_to_string(out.join("journal.jsonl")).unwrap();
+    assert_eq!(journal.lines().count(), 1 + 2, "the header and two rows");
+    assert!(!out.join("results.jsonl").exists());
+    let resumed = RunOptions {
+        resume: true,
+        stop: None,
+        ..opts
+    };
+    let summary = run(&study, &resumed, &|_, _| {}).unwrap();
+    assert_eq!((summary.resumed, summary.designs), (2, 6));
+    let fresh = dir.path().join("fresh");
+    let whole = RunOptions {
+        out: fresh.clone(),
+        ..RunOptions::default()
+    };
+    run(&study, &whole, &|_, _| {}).unwrap();
+    assert_eq!(results(&out), results(&fresh));
+}

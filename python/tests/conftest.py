@@ -21,7 +21,7 @@ def at_root(monkeypatch):
 def cli_binary():
     given = os.environ.get("REDARM_BIN")
     if given:
-        return Path(given)
+        return Path(given).resolve()
     target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
     for profile in ("release", "debug"):
         b = target / profile / "redarm"
