@@ -163,7 +163,7 @@ impl Robot {
         }
         let opts = search_options(starts, patience, seed);
         let solve = |s: &mut Option<SearchScratch>, goal: &Goal| -> Vec<Vec<f64>> {
-            let s = s.get_or_insert_with(|| SearchScratch::new(robot, goal));
+            let s = s.get_or_insert_with(|| self.scratch(goal));
             let (sm, report) = selfmotion::search(robot, goal, &[&robot.home], &opts, s);
             selfmotion::checked_solutions(&sm, &report, &goal.position)
                 .map(|sol| sol.iter().map(|p| p.q.clone()).collect())
@@ -202,7 +202,7 @@ impl Robot {
         warn(py, &warnings)?;
         let opts = search_options(starts, patience, seed);
         let (sm, report) = py.detach(|| {
-            let mut s = SearchScratch::new(&robot, &goal);
+            let mut s = self.scratch(&goal);
             selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s)
         });
         if sm.is_empty() {

@@ -1,6 +1,9 @@
-//! numpy in and out: inputs of shape `(width,)` (one) or `(n, width)` (a batch), read
-//! into one contiguous buffer; outputs written straight into new arrays. Batches of at
-//! least [`PARALLEL_FROM`] rows run on the rayon pool with the GIL released.
+//! numpy in and out: inputs of shape `(width,)` (one) or `(n, width)` (a batch), read in
+//! place where they are contiguous float64 (copied otherwise); outputs written straight
+//! into new arrays. Batches of at least [`PARALLEL_FROM`] rows run on the rayon pool
+//! with the GIL released.
+
+use std::borrow::Cow;
 
 use numpy::ndarray::IxDyn;
 use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
@@ -12,24 +15,27 @@ use rayon::prelude::*;
 /// it saves).
 pub const PARALLEL_FROM: usize = 64;
 
-/// An input of rows of `width` values: one row (`batch` None) or `batch` rows.
-pub struct Rows {
-    pub data: Vec<f64>,
+/// An input of rows of `width` values: one row (`batch` None) or `batch` rows, borrowed
+/// from the array where it is contiguous.
+pub struct Rows<'a> {
+    pub data: Cow<'a, [f64]>,
     pub batch: Option<usize>,
+    pub width: usize,
 }
 
-impl Rows {
-    pub fn len(&self) -> usize {
-        self.batch.unwrap_or(1)
+impl Rows<'_> {
+    /// Row `k`.
+    pub fn row(&self, k: usize) -> &[f64] {
+        &self.data[k * self.width..(k + 1) * self.width]
     }
 }
 
 /// Read `a` as `(width,)` or `(n, width)`, every value finite.
-pub fn rows(
-    a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+pub fn rows<'a>(
+    a: &'a PyArrayLikeDyn<'_, f64, AllowTypeChange>,
     width: usize,
     what: &str,
-) -> PyResult<Rows> {
+) -> PyResult<Rows<'a>> {
     let shape = a.shape().to_vec();
     let batch = match shape.as_slice() {
         [w] if *w == width => None,
@@ -41,10 +47,9 @@ pub fn rows(
             )));
         }
     };
-    let view = a.as_array();
-    let data: Vec<f64> = match view.as_slice() {
-        Some(s) => s.to_vec(),
-        None => view.iter().copied().collect(),
+    let data = match a.as_slice() {
+        Ok(s) => Cow::Borrowed(s),
+        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
     };
     if let Some(k) = data.iter().position(|v| !v.is_finite()) {
         let at = match batch {
@@ -56,7 +61,7 @@ pub fn rows(
             data[k]
         )));
     }
-    Ok(Rows { data, batch })
+    Ok(Rows { data, batch, width })
 }
 
 pub fn shape_text(shape: &[usize]) -> String {
@@ -72,21 +77,20 @@ pub fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// Compute `out_shape`-shaped results for each row of `input` (each `in_width` values):
-/// `f(scratch, row, out)` writes one result of `out_shape`'s product. The array has
-/// `out_shape` for one row and `(n, *out_shape)` for a batch.
+/// Compute `out_shape`-shaped results for rows `0..n` (one row when `batch` is None):
+/// `f(scratch, k, out)` writes row `k`'s result, `out_shape`'s product of values. The
+/// array has `out_shape` for one row and `(n, *out_shape)` for a batch.
 pub fn map_rows<'py, S>(
     py: Python<'py>,
-    input: &Rows,
-    in_width: usize,
+    batch: Option<usize>,
     out_shape: &[usize],
     scratch: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, &[f64], &mut [f64]) + Sync + Send,
+    f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
     let out_width: usize = out_shape.iter().product();
-    let n = input.len();
+    let n = batch.unwrap_or(1);
     let mut shape = Vec::with_capacity(out_shape.len() + 1);
-    if let Some(b) = input.batch {
+    if let Some(b) = batch {
         shape.push(b);
     }
     shape.extend_from_slice(out_shape);
@@ -98,20 +102,14 @@ pub fn map_rows<'py, S>(
             unsafe { array.as_slice_mut() }.map_err(|e| PyValueError::new_err(e.to_string()))?;
         if n < PARALLEL_FROM {
             let mut s = scratch();
-            for (row, o) in input
-                .data
-                .chunks_exact(in_width)
-                .zip(out.chunks_exact_mut(out_width))
-            {
-                f(&mut s, row, o);
+            for (k, o) in out.chunks_exact_mut(out_width).enumerate() {
+                f(&mut s, k, o);
             }
         } else {
             py.detach(|| {
-                input
-                    .data
-                    .par_chunks_exact(in_width)
-                    .zip(out.par_chunks_exact_mut(out_width))
-                    .for_each_init(&scratch, |s, (row, o)| f(s, row, o));
+                out.par_chunks_exact_mut(out_width)
+                    .enumerate()
+                    .for_each_init(&scratch, |s, (k, o)| f(s, k, o));
             });
         }
     }

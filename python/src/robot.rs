@@ -27,44 +27,36 @@ use crate::errors;
 #[pyclass(module = "redarm", frozen)]
 pub struct Robot {
     pub inner: Arc<Core>,
+    /// The self-motion search's scratch for full-pose goals (its closed-form and
+    /// held-joint detection done once), cloned for each call.
+    pose_scratch: std::sync::OnceLock<redarm::selfmotion::SearchScratch>,
 }
 
 impl Robot {
     pub fn new(inner: Core) -> Self {
         Self {
             inner: Arc::new(inner),
+            pose_scratch: std::sync::OnceLock::new(),
         }
     }
 
-    fn q(&self, q: &PyArrayLikeDyn<'_, f64, AllowTypeChange>, what: &str) -> PyResult<Rows> {
-        rows(q, self.inner.dof(), what)
+    /// A search scratch for `goal`: a clone of the cached one for a full pose.
+    pub fn scratch(&self, goal: &Goal) -> redarm::selfmotion::SearchScratch {
+        let robot = &*self.inner;
+        if redarm::ik::is_full_pose(robot, goal) {
+            let make = || redarm::selfmotion::SearchScratch::new(robot, goal);
+            self.pose_scratch.get_or_init(make).clone()
+        } else {
+            redarm::selfmotion::SearchScratch::new(robot, goal)
+        }
     }
 
-    /// (q, v, a) as one row of 3 n values per sample.
-    fn qva(
+    fn q<'a>(
         &self,
-        q: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
-        v: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
-        a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
-    ) -> PyResult<Rows> {
-        let n = self.inner.dof();
-        let (q, v, a) = (self.q(q, "q")?, self.q(v, "v")?, self.q(a, "a")?);
-        if q.batch != v.batch || q.batch != a.batch {
-            return Err(PyValueError::new_err(
-                "q, v and a: expected the same shape, one configuration or the same batch",
-            ));
-        }
-        let mut data = Vec::with_capacity(3 * q.data.len());
-        for k in 0..q.len() {
-            let at = k * n..(k + 1) * n;
-            data.extend_from_slice(&q.data[at.clone()]);
-            data.extend_from_slice(&v.data[at.clone()]);
-            data.extend_from_slice(&a.data[at]);
-        }
-        Ok(Rows {
-            data,
-            batch: q.batch,
-        })
+        q: &'a PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        what: &str,
+    ) -> PyResult<Rows<'a>> {
+        rows(q, self.inner.dof(), what)
     }
 }
 
@@ -221,11 +213,10 @@ impl Robot {
         let q = self.q(&q, "q")?;
         map_rows(
             py,
-            &q,
-            n,
+            q.batch,
             &[4, 4],
             || vec![Frame::IDENTITY; n],
-            |frames, q, out| write_pose(&forward(&robot.chain, q, frames), out),
+            |frames, k, out| write_pose(&forward(&robot.chain, q.row(k), frames), out),
         )
     }
 
@@ -240,12 +231,11 @@ impl Robot {
         let q = self.q(&q, "q")?;
         map_rows(
             py,
-            &q,
-            n,
+            q.batch,
             &[6, n],
             || (vec![Frame::IDENTITY; n], Matrix6xX::zeros(n)),
-            |(frames, jac), q, out| {
-                jacobian(&robot.chain, q, frames, jac);
+            |(frames, jac), k, out| {
+                jacobian(&robot.chain, q.row(k), frames, jac);
                 for i in 0..6 {
                     for j in 0..n {
                         out[i * n + j] = jac[(i, j)];
@@ -265,17 +255,27 @@ impl Robot {
         a: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (robot, n) = (&*self.inner, self.inner.dof());
-        let qva = self.qva(&q, &v, &a)?;
+        let (q, v, a) = (self.q(&q, "q")?, self.q(&v, "v")?, self.q(&a, "a")?);
+        if q.batch != v.batch || q.batch != a.batch {
+            return Err(PyValueError::new_err(
+                "q, v and a: expected the same shape, one configuration or the same batch",
+            ));
+        }
         map_rows(
             py,
-            &qva,
-            3 * n,
+            q.batch,
             &[n],
             || RneaScratch::new(&robot.chain),
-            |s, x, out| {
-                let (q, rest) = x.split_at(n);
-                let (v, a) = rest.split_at(n);
-                rnea(&robot.chain, &robot.gravity, q, v, a, s, out);
+            |s, k, out| {
+                rnea(
+                    &robot.chain,
+                    &robot.gravity,
+                    q.row(k),
+                    v.row(k),
+                    a.row(k),
+                    s,
+                    out,
+                )
             },
         )
     }
@@ -290,12 +290,11 @@ impl Robot {
         let q = self.q(&q, "q")?;
         map_rows(
             py,
-            &q,
-            n,
+            q.batch,
             &[n, n],
             || (CrbaScratch::new(&robot.chain), DMatrix::zeros(n, n)),
-            |(s, h), q, out| {
-                inertia_matrix(&robot.chain, q, s, h);
+            |(s, h), k, out| {
+                inertia_matrix(&robot.chain, q.row(k), s, h);
                 for i in 0..n {
                     for j in 0..n {
                         out[i * n + j] = h[(i, j)];
@@ -315,11 +314,10 @@ impl Robot {
         let q = self.q(&q, "q")?;
         map_rows(
             py,
-            &q,
-            n,
+            q.batch,
             &[n],
             || RneaScratch::new(&robot.chain),
-            |s, q, out| gravity_torque(robot, q, s, out),
+            |s, k, out| gravity_torque(robot, q.row(k), s, out),
         )
     }
 
@@ -339,12 +337,11 @@ impl Robot {
         // sigma_min, manipulability, condition, rank, then the m singular values.
         let all = map_rows(
             py,
-            &q,
-            n,
+            q.batch,
             &[4 + m],
             || (TaskScratch::new(robot, &goal), Measures::empty()),
-            |(s, out_m), q, out| {
-                s.linearise(robot, &goal, q);
+            |(s, out_m), k, out| {
+                s.linearise(robot, &goal, q.row(k));
                 s.measures(RANK_TOL, out_m);
                 out[0] = out_m.sigma_min;
                 out[1] = out_m.manipulability;
