@@ -15,9 +15,13 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+# numpy's OpenBLAS keeps worker threads that spin after a call, competing with redarm's
+# pool on a small machine; neither side of this comparison calls BLAS.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import redarm
+import numpy as np  # noqa: E402
+
+import redarm  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 os.chdir(ROOT)

@@ -67,10 +67,13 @@ with step("follow the line path with the null-space method, away from the wall")
                      objectives="joint-limits=1,clearance=1")
 print(f"  {m.status}, cost {m.cost:.4f} rad^2/s, min clearance {m.min_clearance:.4f} m")
 
+def designs_done(done, total):
+    print(f"\r  {done}/{total} designs", end="\n" if done == total else "", flush=True)
+
+
 with step("a 16-design study (Sobol samples of l1, l2 and the third joint's type)"):
-    run = redarm.study.run("examples/python/study-small.yaml", OUT / "study", force=True,
-                           progress=lambda done, total: print(f"\r  {done}/{total} designs", end="", flush=True))
-print(f"\n  {run}")
+    run = redarm.study.run("examples/python/study-small.yaml", OUT / "study", force=True, progress=designs_done)
+print(f"  {run}")
 
 with step("plot the study"):
     ok = [r for r in run.rows if r["status"] == "ok"]

@@ -164,6 +164,9 @@ impl Robot {
         let opts = search_options(starts, patience, seed);
         let solve = |s: &mut Option<SearchScratch>, goal: &Goal| -> Vec<Vec<f64>> {
             let s = s.get_or_insert_with(|| self.scratch(goal));
+            if let Some(postures) = selfmotion::closed_form_postures(robot, goal, &opts, s) {
+                return postures.into_iter().map(|p| p.q).collect();
+            }
             let (sm, report) = selfmotion::search(robot, goal, &[&robot.home], &opts, s);
             selfmotion::checked_solutions(&sm, &report, &goal.position)
                 .map(|sol| sol.iter().map(|p| p.q.clone()).collect())

@@ -11,7 +11,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use redarm::dynamics::{CrbaScratch, RneaScratch, gravity_torque, inertia_matrix, rnea};
-use redarm::kinematics::{Measures, RANK_TOL, forward, jacobian};
+use redarm::kinematics::{Measures, RANK_TOL, jacobian, tool_pose};
 use redarm::model::{Frame, Robot as Core, RobotBuilder, Space};
 use redarm::task::{Goal, TaskScratch};
 
@@ -209,14 +209,14 @@ impl Robot {
         py: Python<'py>,
         q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (robot, n) = (&*self.inner, self.inner.dof());
+        let robot = &*self.inner;
         let q = self.q(&q, "q")?;
         map_rows(
             py,
             q.batch,
             &[4, 4],
-            || vec![Frame::IDENTITY; n],
-            |frames, k, out| write_pose(&forward(&robot.chain, q.row(k), frames), out),
+            || (),
+            |_, k, out| write_pose(&tool_pose(&robot.chain, q.row(k)), out),
         )
     }
 
@@ -403,7 +403,8 @@ impl Robot {
     /// Every posture for each pose of a batch (``(n, 4, 4)`` matrices or ``(n, k)`` pose
     /// vectors), in parallel with the GIL released: a list of ``(m_i, dof)`` arrays (empty
     /// where a pose is unreachable). The solutions are those of ``ik``, without the
-    /// reports.
+    /// reports and the singularity check (a pose where every posture is singular keeps
+    /// them).
     #[pyo3(signature = (poses, *, starts=2000, patience=64, seed=0))]
     fn ik_many<'py>(
         &self,

@@ -121,3 +121,27 @@ def test_in_memory_scene_and_path():
     path = redarm.Path("over", 2.0).polyline([[1.4, 1.5], [2.0, 1.2]])
     m = redarm.track(robot, path, "nullspace", scene=scene, objectives="joint-limits=1,clearance=1")
     assert m.ok and m.status == "ok"
+
+
+@pytest.mark.parametrize("design,tip", [("tests/data/robots/ur5.urdf", "tool0"), ("designs/ur5-like-6r.yaml", None)])
+def test_ik_many_equals_ik_one_pose_at_a_time(design, tip):
+    robot = redarm.Robot.load(design, tip=tip)
+    q = configurations(robot, 80)  # above the parallel threshold
+    poses = robot.fk(q)
+    many = robot.ik_many(poses)
+    assert len(many) == len(poses)
+    compared = 0
+    for k, (pose, sols) in enumerate(zip(poses, many)):
+        try:
+            one = robot.ik(pose)
+        except redarm.IkError as e:
+            # ik refuses a pose where every posture is singular; ik_many keeps them.
+            assert "singular" in str(e) and len(sols) > 0
+            continue
+        compared += 1
+        assert np.array_equal(sols, one.solutions), k
+        # The configuration the pose came from is among the postures, up to whole turns
+        # (one representative of each posture is kept within joint limits wider than 2 pi).
+        turns = np.remainder(sols - q[k] + np.pi, 2 * np.pi) - np.pi
+        assert np.abs(turns).max(axis=1).min() < 1e-8
+    assert compared > 60

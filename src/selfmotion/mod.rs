@@ -175,6 +175,22 @@ pub fn find_components(
     search(robot, goal, seeds, opts, s).0
 }
 
+/// Every posture of a full pose from the arm's closed form, polished and mapped into the
+/// joint limits: the solutions [`search`] reports for a goal with r = 0, without their
+/// singularity measures. None when the goal is redundant or the arm has no closed form.
+pub fn closed_form_postures(
+    robot: &Robot,
+    goal: &Goal,
+    opts: &SearchOptions,
+    s: &mut SearchScratch,
+) -> Option<Vec<IkSolution>> {
+    if robot.dof() != goal.dim() {
+        return None;
+    }
+    let cf = s.closed.as_ref()?;
+    ik::solve_closed_form(robot, goal, cf, &opts.ik, DISTINCT, &mut s.ik)
+}
+
 /// Every self-motion component found, and how.
 ///
 /// r = 0 with a full-pose goal on an arm with a closed form ([`ClosedForm::detect`]):
@@ -218,9 +234,8 @@ pub fn search(
     s: &mut SearchScratch,
 ) -> (SelfMotion, SearchReport) {
     let r = robot.dof() as isize - goal.dim() as isize;
-    if r == 0
+    if let Some(sols) = closed_form_postures(robot, goal, opts, s)
         && let Some(cf) = &s.closed
-        && let Some(sols) = ik::solve_closed_form(robot, goal, cf, &opts.ik, DISTINCT, &mut s.ik)
     {
         let report = SearchReport {
             solver: Solver::ClosedForm(cf.family),
