@@ -9,13 +9,10 @@ use nalgebra::{Matrix3, Vector3};
 use numpy::{AllowTypeChange, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use rayon::prelude::*;
 use redarm::fom::{self, EvalOptions};
 use redarm::model::{Robot as Core, Stop, Task};
-use redarm::report::{
-    EvalReport, IkReport, PlanReport, SceneRef, SelfMotionReport, TorqueReport, TrackReport,
-};
-use redarm::selfmotion::{self, SearchOptions, SearchScratch};
+use redarm::report::{EvalReport, PlanReport, SceneRef, TorqueReport, TrackReport};
+use redarm::selfmotion::SearchOptions;
 use redarm::task::Goal;
 
 use crate::errors;
@@ -24,7 +21,7 @@ use crate::robot::Robot;
 use crate::scene::{Path, Scene};
 
 /// The CLI's complete self-motion search (`--starts`, `--patience`, `--seed`).
-fn search_options(starts: usize, patience: usize, seed: u64) -> SearchOptions {
+pub(crate) fn search_options(starts: usize, patience: usize, seed: u64) -> SearchOptions {
     let mut opts = SearchOptions {
         complete: true,
         ..Default::default()
@@ -37,7 +34,7 @@ fn search_options(starts: usize, patience: usize, seed: u64) -> SearchOptions {
 }
 
 /// A pose given as a 4 x 4 matrix, or as X,Y,ANGLE (planar) / X,Y,Z,ROLL,PITCH,YAW.
-fn pose_of(
+pub(crate) fn pose_of(
     robot: &Core,
     values: &[f64],
     shape: &[usize],
@@ -58,7 +55,7 @@ fn pose_of(
     redarm::task::pose_of(robot.space, values).map_err(|e| errors::ik(format!("pose: {e}")))
 }
 
-fn finite(values: &[f64], what: &str) -> PyResult<()> {
+pub(crate) fn finite(values: &[f64], what: &str) -> PyResult<()> {
     match values.iter().find(|v| !v.is_finite()) {
         Some(v) => Err(PyValueError::new_err(format!("{what}: {v} is not finite"))),
         None => Ok(()),
@@ -66,7 +63,7 @@ fn finite(values: &[f64], what: &str) -> PyResult<()> {
 }
 
 /// The goal of `pose` or `point` (one of them), as `ik` and `selfmotion` take it.
-fn goal(
+pub(crate) fn goal(
     robot: &Core,
     pose: Option<&PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
     point: Option<Vec<f64>>,
@@ -101,132 +98,7 @@ fn goal(
     Ok(goal)
 }
 
-impl Robot {
-    pub fn ik_impl<'py>(
-        &self,
-        py: Python<'py>,
-        pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
-        point: Option<Vec<f64>>,
-        starts: usize,
-        patience: usize,
-        seed: u64,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let robot = &*self.inner;
-        let goal = goal(robot, pose.as_ref(), point, true)?;
-        let opts = search_options(starts, patience, seed);
-        let (doc, q) = py
-            .detach(|| {
-                let mut s = SearchScratch::new(robot, &goal);
-                let (sm, report) = selfmotion::search(robot, &goal, &[&robot.home], &opts, &mut s);
-                let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
-                    .map_err(|e| e.to_string())?;
-                let q: Vec<Vec<f64>> = solutions.iter().map(|p| p.q.clone()).collect();
-                Ok::<_, String>((IkReport::new(robot, &goal, &sm, &report, &solutions), q))
-            })
-            .map_err(errors::ik)?;
-        let solutions = solutions_array(py, &q, robot.dof())?;
-        let r = Report::new(py, "ik", &doc, vec![("solutions", solutions)], None)?;
-        wrap(py, "IkResult", r)
-    }
-
-    pub fn ik_many_impl<'py>(
-        &self,
-        py: Python<'py>,
-        poses: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-        starts: usize,
-        patience: usize,
-        seed: u64,
-    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        let robot = &*self.inner;
-        let shape = poses.shape().to_vec();
-        let (n, each): (usize, Vec<usize>) = match shape.as_slice() {
-            [n, 4, 4] => (*n, vec![4, 4]),
-            [n, k] => (*n, vec![*k]),
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                    "poses: expected (n, 4, 4) or (n, k), found {}",
-                    crate::arrays::shape_text(&shape)
-                )));
-            }
-        };
-        let values: Vec<f64> = poses.as_array().iter().copied().collect();
-        finite(&values, "poses")?;
-        let width: usize = each.iter().product();
-        let goals = (values.chunks_exact(width.max(1)).take(n))
-            .map(|v| pose_of(robot, v, &each).map(|(x, r)| Goal::pose(robot.space, x, r)))
-            .collect::<PyResult<Vec<Goal>>>()?;
-        if goals.first().is_some_and(|g| g.dim() > robot.dof()) {
-            return Err(errors::ik(format!(
-                "a pose prescribes more coordinates than the arm's {} joints",
-                robot.dof()
-            )));
-        }
-        let opts = search_options(starts, patience, seed);
-        let solve = |s: &mut Option<SearchScratch>, goal: &Goal| -> Vec<Vec<f64>> {
-            let s = s.get_or_insert_with(|| self.scratch(goal));
-            if let Some(postures) = selfmotion::closed_form_postures(robot, goal, &opts, s) {
-                return postures.into_iter().map(|p| p.q).collect();
-            }
-            let (sm, report) = selfmotion::search(robot, goal, &[&robot.home], &opts, s);
-            selfmotion::checked_solutions(&sm, &report, &goal.position)
-                .map(|sol| sol.iter().map(|p| p.q.clone()).collect())
-                .unwrap_or_default()
-        };
-        let all: Vec<Vec<Vec<f64>>> = if n < crate::arrays::PARALLEL_FROM {
-            let mut s = None;
-            goals.iter().map(|g| solve(&mut s, g)).collect()
-        } else {
-            py.detach(|| {
-                goals
-                    .par_iter()
-                    .map_init(|| None, |s, g| solve(s, g))
-                    .collect()
-            })
-        };
-        all.iter()
-            .map(|q| solutions_array(py, q, robot.dof()))
-            .collect()
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    pub fn selfmotion_impl<'py>(
-        &self,
-        py: Python<'py>,
-        pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
-        point: Option<Vec<f64>>,
-        scene: Option<&Bound<'py, PyAny>>,
-        starts: usize,
-        patience: usize,
-        seed: u64,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let robot = self.inner.clone();
-        let goal = goal(&robot, pose.as_ref(), point, false)?;
-        let (scene, warnings) = Scene::of(scene)?.for_robot(&robot)?;
-        warn(py, &warnings)?;
-        let opts = search_options(starts, patience, seed);
-        let (sm, report) = py.detach(|| {
-            let mut s = self.scratch(&goal);
-            selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s)
-        });
-        if sm.is_empty() {
-            return Err(errors::ik(
-                "unreachable: no configuration within the joint limits reaches it",
-            ));
-        }
-        let doc =
-            SelfMotionReport::new(&robot, &scene, &goal, &sm, &report, opts.trace.singular_eps);
-        let title = format!("{}: self-motion at {:?}", robot.name, doc.point);
-        let plots: Plots = Box::new(move || {
-            redarm::report::plot::self_motion(&robot, &scene, &sm, &title)
-                .map(|svg| vec![("selfmotion.svg".to_string(), svg)])
-                .map_err(|e| e.to_string())
-        });
-        let r = Report::new(py, "selfmotion", &doc, vec![], Some(plots))?;
-        wrap(py, "SelfMotion", r)
-    }
-}
-
-fn solutions_array<'py>(
+pub(crate) fn solutions_array<'py>(
     py: Python<'py>,
     q: &[Vec<f64>],
     dof: usize,
@@ -238,13 +110,17 @@ fn solutions_array<'py>(
 }
 
 /// `report` wrapped in the Python class `class` of `redarm._results`.
-fn wrap<'py>(py: Python<'py>, class: &str, report: Report) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn wrap<'py>(
+    py: Python<'py>,
+    class: &str,
+    report: Report,
+) -> PyResult<Bound<'py, PyAny>> {
     let cls = py.import("redarm._results")?.getattr(class)?;
     cls.call1((Bound::new(py, report)?,))
 }
 
 /// Warnings (obstacles out of reach, huge meshes) as Python warnings.
-fn warn(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+pub(crate) fn warn(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
     if warnings.is_empty() {
         return Ok(());
     }
@@ -281,13 +157,17 @@ fn tolerance(t: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<fom::Tolera
 }
 
 /// The figures of merit of ``robot`` among ``scene`` (a ``Scene``, a list of them, or
-/// None), as ``redarm eval`` computes them: refined until every error estimate is within
-/// ``tolerance`` (default 0.2 % of W0 in the plane). Returns an ``Evaluation``: each
-/// figure with value, error and unit, the CLI's report, and the workspace maps.
-/// ``progress(done, total)`` is called as lattice lines finish; Ctrl-C stops it
-/// (``KeyboardInterrupt``).
+/// None), as ``redarm eval`` computes them, with its options and defaults: refined
+/// (doubling the nodes per axis from ``resolution``: 33 planar, 25 spatial) until every
+/// error estimate is within ``tolerance`` (``"0.2%"`` of W0 planar, ``"5%"`` spatial; a
+/// number in the figure's unit; ``"none"``: no refinement), never beyond ``max_nodes``
+/// (300 000); ``eps``: the sigma_min threshold of the singular figures (0.02);
+/// ``starts``: random IK starts per node; ``max_memory``: bytes a grid may take (what is
+/// available). Returns an ``Evaluation``: each figure with value, error and unit, the
+/// CLI's report, and the workspace maps. ``progress(done, total)`` is called as lattice
+/// lines finish; Ctrl-C stops it (``KeyboardInterrupt``).
 #[pyfunction]
-#[pyo3(signature = (robot, scene=None, *, tolerance=None, resolution=None, max_nodes=fom::DEFAULT_MAX_NODES, starts=None, eps=fom::DEFAULT_EPS, seed=0, threads=None, max_memory=None, progress=None))]
+#[pyo3(signature = (robot, scene=None, *, tolerance=None, resolution=None, max_nodes=None, starts=None, eps=None, seed=0, threads=None, max_memory=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate<'py>(
     py: Python<'py>,
@@ -295,9 +175,9 @@ pub fn evaluate<'py>(
     scene: Option<&Bound<'py, PyAny>>,
     tolerance: Option<&Bound<'py, PyAny>>,
     resolution: Option<usize>,
-    max_nodes: usize,
+    max_nodes: Option<usize>,
     starts: Option<usize>,
-    eps: f64,
+    eps: Option<f64>,
     seed: u64,
     threads: Option<usize>,
     max_memory: Option<u64>,
@@ -312,9 +192,9 @@ pub fn evaluate<'py>(
     if let Some(t) = self::tolerance(tolerance)? {
         opts.tolerance = t;
     }
-    opts.max_nodes = max_nodes;
+    opts.max_nodes = max_nodes.unwrap_or(fom::DEFAULT_MAX_NODES);
     opts.search.ik.starts = starts.unwrap_or(opts.search.ik.starts);
-    opts.eps = eps;
+    opts.eps = eps.unwrap_or(fom::DEFAULT_EPS);
     opts.seed = seed;
     opts.threads = threads;
     opts.memory_limit = max_memory.unwrap_or(opts.memory_limit);
@@ -449,14 +329,7 @@ pub fn track<'py>(
     let plots: Plots = Box::new(move || {
         redarm::report::motion::track_plots(&core, &s, &t, &result, name).map_err(|e| e.to_string())
     });
-    let r = Report::new(
-        py,
-        "track",
-        &doc,
-        vec![("ok", ok.into_pyobject(py)?.to_owned().into_any())],
-        Some(plots),
-    )?;
-    wrap(py, "Motion", r)
+    motion(py, "track", &doc, ok, plots)
 }
 
 /// Velocity-optimal motions along ``path`` as a boundary value problem (``bvp``:
@@ -515,14 +388,7 @@ pub fn plan<'py>(
     let plots: Plots = Box::new(move || {
         redarm::report::motion::plan_plots(&core, &scene, &name, &p).map_err(|e| e.to_string())
     });
-    let r = Report::new(
-        py,
-        "plan",
-        &doc,
-        vec![("ok", ok.into_pyobject(py)?.to_owned().into_any())],
-        Some(plots),
-    )?;
-    wrap(py, "Motion", r)
+    motion(py, "plan", &doc, ok, plots)
 }
 
 /// The joint torques along ``path`` under a torque-oriented resolution (``method``:
@@ -575,13 +441,20 @@ pub fn torque<'py>(
     let plots: Plots = Box::new(move || {
         redarm::report::motion::torque_plots(&core, &name, &[&result]).map_err(|e| e.to_string())
     });
-    let r = Report::new(
-        py,
-        "torque",
-        &doc,
-        vec![("ok", ok.into_pyobject(py)?.to_owned().into_any())],
-        Some(plots),
-    )?;
+    motion(py, "torque", &doc, ok, plots)
+}
+
+/// A motion's report (`kind`: track, plan or torque) as a `Motion`, with `ok` (the CLI's
+/// exit status 0) and its plots.
+fn motion<'py>(
+    py: Python<'py>,
+    kind: &'static str,
+    doc: &impl serde::Serialize,
+    ok: bool,
+    plots: Plots,
+) -> PyResult<Bound<'py, PyAny>> {
+    let ok = pyo3::types::PyBool::new(py, ok).to_owned().into_any();
+    let r = Report::new(py, kind, doc, vec![("ok", ok)], Some(plots))?;
     wrap(py, "Motion", r)
 }
 

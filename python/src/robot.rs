@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
-use numpy::{AllowTypeChange, PyArrayLikeDyn};
+use numpy::{AllowTypeChange, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -15,8 +15,14 @@ use redarm::kinematics::{Measures, RANK_TOL, jacobian, tool_pose};
 use redarm::model::{Frame, Robot as Core, RobotBuilder, Space};
 use redarm::task::{Goal, TaskScratch};
 
+use crate::analysis::{finite, goal, pose_of, search_options, solutions_array, warn, wrap};
 use crate::arrays::{Rows, map_rows, rows};
 use crate::errors;
+use crate::report::{Plots, Report};
+use crate::scene::Scene;
+use rayon::prelude::*;
+use redarm::report::{IkReport, SelfMotionReport};
+use redarm::selfmotion::{self, SearchScratch};
 
 /// An arm: its joints, limits, home and task, validated once.
 ///
@@ -68,6 +74,19 @@ fn write_pose(f: &Frame, out: &mut [f64]) {
         out[4 * i + 3] = f.pos[i];
     }
     out[12..16].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
+}
+
+/// A matrix into `out`, row by row (numpy's C order).
+fn write_rows<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    m: &nalgebra::Matrix<f64, R, C, S>,
+    out: &mut [f64],
+) {
+    let cols = m.ncols();
+    for (i, row) in out.chunks_exact_mut(cols).enumerate().take(m.nrows()) {
+        for (j, o) in row.iter_mut().enumerate() {
+            *o = m[(i, j)];
+        }
+    }
 }
 
 #[pymethods]
@@ -236,11 +255,7 @@ impl Robot {
             || (vec![Frame::IDENTITY; n], Matrix6xX::zeros(n)),
             |(frames, jac), k, out| {
                 jacobian(&robot.chain, q.row(k), frames, jac);
-                for i in 0..6 {
-                    for j in 0..n {
-                        out[i * n + j] = jac[(i, j)];
-                    }
-                }
+                write_rows(jac, out);
             },
         )
     }
@@ -295,11 +310,7 @@ impl Robot {
             || (CrbaScratch::new(&robot.chain), DMatrix::zeros(n, n)),
             |(s, h), k, out| {
                 inertia_matrix(&robot.chain, q.row(k), s, h);
-                for i in 0..n {
-                    for j in 0..n {
-                        out[i * n + j] = h[(i, j)];
-                    }
-                }
+                write_rows(h, out);
             },
         )
     }
@@ -397,7 +408,22 @@ impl Robot {
         patience: usize,
         seed: u64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.ik_impl(py, pose, point, starts, patience, seed)
+        let robot = &*self.inner;
+        let goal = goal(robot, pose.as_ref(), point, true)?;
+        let opts = search_options(starts, patience, seed);
+        let (doc, q) = py
+            .detach(|| {
+                let mut s = SearchScratch::new(robot, &goal);
+                let (sm, report) = selfmotion::search(robot, &goal, &[&robot.home], &opts, &mut s);
+                let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
+                    .map_err(|e| e.to_string())?;
+                let q: Vec<Vec<f64>> = solutions.iter().map(|p| p.q.clone()).collect();
+                Ok::<_, String>((IkReport::new(robot, &goal, &sm, &report, &solutions), q))
+            })
+            .map_err(errors::ik)?;
+        let solutions = solutions_array(py, &q, robot.dof())?;
+        let r = Report::new(py, "ik", &doc, vec![("solutions", solutions)], None)?;
+        wrap(py, "IkResult", r)
     }
 
     /// Every posture for each pose of a batch (``(n, 4, 4)`` matrices or ``(n, k)`` pose
@@ -414,7 +440,55 @@ impl Robot {
         patience: usize,
         seed: u64,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        self.ik_many_impl(py, poses, starts, patience, seed)
+        let robot = &*self.inner;
+        let shape = poses.shape().to_vec();
+        let (n, each): (usize, Vec<usize>) = match shape.as_slice() {
+            [n, 4, 4] => (*n, vec![4, 4]),
+            [n, k] => (*n, vec![*k]),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "poses: expected (n, 4, 4) or (n, k), found {}",
+                    crate::arrays::shape_text(&shape)
+                )));
+            }
+        };
+        let values: Vec<f64> = poses.as_array().iter().copied().collect();
+        finite(&values, "poses")?;
+        let width: usize = each.iter().product();
+        let goals = (values.chunks_exact(width.max(1)).take(n))
+            .map(|v| pose_of(robot, v, &each).map(|(x, r)| Goal::pose(robot.space, x, r)))
+            .collect::<PyResult<Vec<Goal>>>()?;
+        if goals.first().is_some_and(|g| g.dim() > robot.dof()) {
+            return Err(errors::ik(format!(
+                "a pose prescribes more coordinates than the arm's {} joints",
+                robot.dof()
+            )));
+        }
+        let opts = search_options(starts, patience, seed);
+        let solve = |s: &mut Option<SearchScratch>, goal: &Goal| -> Vec<Vec<f64>> {
+            let s = s.get_or_insert_with(|| self.scratch(goal));
+            if let Some(postures) = selfmotion::closed_form_postures(robot, goal, &opts, s) {
+                return postures.into_iter().map(|p| p.q).collect();
+            }
+            let (sm, report) = selfmotion::search(robot, goal, &[&robot.home], &opts, s);
+            selfmotion::checked_solutions(&sm, &report, &goal.position)
+                .map(|sol| sol.iter().map(|p| p.q.clone()).collect())
+                .unwrap_or_default()
+        };
+        let all: Vec<Vec<Vec<f64>>> = if n < crate::arrays::PARALLEL_FROM {
+            let mut s = None;
+            goals.iter().map(|g| solve(&mut s, g)).collect()
+        } else {
+            py.detach(|| {
+                goals
+                    .par_iter()
+                    .map_init(|| None, |s, g| solve(s, g))
+                    .collect()
+            })
+        };
+        all.iter()
+            .map(|q| solutions_array(py, q, robot.dof()))
+            .collect()
     }
 
     /// The self-motion set at a ``pose`` or ``point``: per component its length, ends,
@@ -432,6 +506,29 @@ impl Robot {
         patience: usize,
         seed: u64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.selfmotion_impl(py, pose, point, scene, starts, patience, seed)
+        let robot = self.inner.clone();
+        let goal = goal(&robot, pose.as_ref(), point, false)?;
+        let (scene, warnings) = Scene::of(scene)?.for_robot(&robot)?;
+        warn(py, &warnings)?;
+        let opts = search_options(starts, patience, seed);
+        let (sm, report) = py.detach(|| {
+            let mut s = self.scratch(&goal);
+            selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s)
+        });
+        if sm.is_empty() {
+            return Err(errors::ik(
+                "unreachable: no configuration within the joint limits reaches it",
+            ));
+        }
+        let doc =
+            SelfMotionReport::new(&robot, &scene, &goal, &sm, &report, opts.trace.singular_eps);
+        let title = format!("{}: self-motion at {:?}", robot.name, doc.point);
+        let plots: Plots = Box::new(move || {
+            redarm::report::plot::self_motion(&robot, &scene, &sm, &title)
+                .map(|svg| vec![("selfmotion.svg".to_string(), svg)])
+                .map_err(|e| e.to_string())
+        });
+        let r = Report::new(py, "selfmotion", &doc, vec![], Some(plots))?;
+        wrap(py, "SelfMotion", r)
     }
 }
