@@ -276,9 +276,7 @@ pub fn track<'py>(
             })?),
         };
     let core = robot.inner.clone();
-    let (task, q0) = path.task_path(&core, start)?;
-    let (scene, warnings) = Scene::of(scene)?.for_robot(&core)?;
-    warn(py, &warnings)?;
+    let (task, q0, scene) = setup(py, &core, path, start, scene)?;
     let step_h = step.unwrap_or(control_step);
     let constraint = Constraint::or_optimal(
         constraint.as_ref(),
@@ -366,9 +364,7 @@ pub fn plan<'py>(
         )));
     }
     let core = robot.inner.clone();
-    let (task, q0) = path.task_path(&core, start)?;
-    let (scene, warnings) = Scene::of(scene)?.for_robot(&core)?;
-    warn(py, &warnings)?;
+    let (task, q0, scene) = setup(py, &core, path, start, scene)?;
     let opts = PlanOptions {
         bvp: Bvp::of(kind, &alpha0, end.as_deref()),
         formulation,
@@ -417,9 +413,7 @@ pub fn torque<'py>(
         .parse()
         .map_err(|e| PyValueError::new_err(format!("method: {e}")))?;
     let core = robot.inner.clone();
-    let (task, q0) = path.task_path(&core, start)?;
-    let (scene, warnings) = Scene::of(scene)?.for_robot(&core)?;
-    warn(py, &warnings)?;
+    let (task, q0, scene) = setup(py, &core, path, start, scene)?;
     let opts = TorqueOptions {
         method,
         kp,
@@ -442,6 +436,26 @@ pub fn torque<'py>(
         redarm::report::motion::torque_plots(&core, &name, &[&result]).map_err(|e| e.to_string())
     });
     motion(py, "torque", &doc, ok, plots)
+}
+
+/// What the commands along a path share: the path placed at its start configuration
+/// (`start`, the file's, or home), that configuration, and the scene (its warnings as
+/// Python warnings).
+fn setup(
+    py: Python<'_>,
+    robot: &Core,
+    path: &Path,
+    start: Option<Vec<f64>>,
+    scene: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(
+    redarm::task::path::TaskPath,
+    Vec<f64>,
+    redarm::collision::Scene,
+)> {
+    let (task, q0) = path.task_path(robot, start)?;
+    let (scene, warnings) = Scene::of(scene)?.for_robot(robot)?;
+    warn(py, &warnings)?;
+    Ok((task, q0, scene))
 }
 
 /// A motion's report (`kind`: track, plan or torque) as a `Motion`, with `ok` (the CLI's
