@@ -115,3 +115,41 @@ pub fn map_rows<'py, S>(
     }
     Ok(array.into_any())
 }
+
+/// [`map_rows`] by groups of up to `group` rows: `f(scratch, first, rows, out)` writes the
+/// results of rows `first..first + rows` into `out` (`rows` results of `out_shape`), so
+/// that a kernel can take several rows at once.
+pub fn map_row_groups<'py, S>(
+    py: Python<'py>,
+    batch: Option<usize>,
+    out_shape: &[usize],
+    group: usize,
+    scratch: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, usize, usize, &mut [f64]) + Sync + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    let out_width: usize = out_shape.iter().product();
+    let n = batch.unwrap_or(1);
+    let mut shape = Vec::with_capacity(out_shape.len() + 1);
+    if let Some(b) = batch {
+        shape.push(b);
+    }
+    shape.extend_from_slice(out_shape);
+    // SAFETY: as in `map_rows`: new, C-contiguous, every element written below.
+    let array = unsafe { PyArrayDyn::<f64>::new(py, IxDyn(&shape), false) };
+    if n * out_width > 0 {
+        let out =
+            unsafe { array.as_slice_mut() }.map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let each = |s: &mut S, (k, o): (usize, &mut [f64])| f(s, k * group, o.len() / out_width, o);
+        if n < PARALLEL_FROM {
+            let mut s = scratch();
+            (out.chunks_mut(group * out_width).enumerate()).for_each(|x| each(&mut s, x));
+        } else {
+            py.detach(|| {
+                out.par_chunks_mut(group * out_width)
+                    .enumerate()
+                    .for_each_init(&scratch, each)
+            });
+        }
+    }
+    Ok(array.into_any())
+}

@@ -10,13 +10,15 @@ use numpy::{AllowTypeChange, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use redarm::dynamics::batch::{RneaLanesScratch, rnea_lanes};
 use redarm::dynamics::{CrbaScratch, RneaScratch, gravity_torque, inertia_matrix, rnea};
+use redarm::kinematics::batch::{LANES, tool_poses};
 use redarm::kinematics::{Measures, RANK_TOL, jacobian, tool_pose};
 use redarm::model::{Frame, Robot as Core, RobotBuilder, Space};
 use redarm::task::{Goal, TaskScratch};
 
 use crate::analysis::{finite, goal, pose_of, search_options, solutions_array, warn, wrap};
-use crate::arrays::{Rows, map_rows, rows};
+use crate::arrays::{Rows, map_row_groups, map_rows, rows};
 use crate::errors;
 use crate::report::{Plots, Report};
 use crate::scene::Scene;
@@ -230,12 +232,27 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let robot = &*self.inner;
         let q = self.q(&q, "q")?;
-        map_rows(
+        // Whole groups through the batch kernel (bit for bit the scalar pose), the rest
+        // one by one.
+        map_row_groups(
             py,
             q.batch,
             &[4, 4],
+            LANES,
             || (),
-            |_, k, out| write_pose(&tool_pose(&robot.chain, q.row(k)), out),
+            |_, first, rows, out| {
+                if rows == LANES {
+                    let group: [&[f64]; LANES] = std::array::from_fn(|l| q.row(first + l));
+                    let poses = tool_poses(&robot.chain, &group);
+                    for (p, o) in poses.iter().zip(out.chunks_exact_mut(16)) {
+                        write_pose(p, o);
+                    }
+                } else {
+                    for (l, o) in out.chunks_exact_mut(16).enumerate() {
+                        write_pose(&tool_pose(&robot.chain, q.row(first + l)), o);
+                    }
+                }
+            },
         )
     }
 
@@ -276,21 +293,32 @@ impl Robot {
                 "q, v and a: expected the same shape, one configuration or the same batch",
             ));
         }
-        map_rows(
+        // Whole groups through the batch kernel (bit for bit the scalar torques), the rest
+        // one by one.
+        let chain = &robot.chain;
+        let g = &robot.gravity;
+        let scratch = || (RneaLanesScratch::new(chain), RneaScratch::new(chain));
+        map_row_groups(
             py,
             q.batch,
             &[n],
-            || RneaScratch::new(&robot.chain),
-            |s, k, out| {
-                rnea(
-                    &robot.chain,
-                    &robot.gravity,
-                    q.row(k),
-                    v.row(k),
-                    a.row(k),
-                    s,
-                    out,
-                )
+            LANES,
+            scratch,
+            |(s4, s1), first, rows, out| {
+                if rows == LANES {
+                    let qs: [&[f64]; LANES] = std::array::from_fn(|l| q.row(first + l));
+                    let vs: [&[f64]; LANES] = std::array::from_fn(|l| v.row(first + l));
+                    let as_: [&[f64]; LANES] = std::array::from_fn(|l| a.row(first + l));
+                    let mut it = out.chunks_exact_mut(n);
+                    let mut tau: [&mut [f64]; LANES] =
+                        std::array::from_fn(|_| it.next().expect("LANES rows"));
+                    rnea_lanes(chain, g, &qs, &vs, &as_, s4, &mut tau);
+                } else {
+                    for (l, o) in out.chunks_exact_mut(n).enumerate() {
+                        let k = first + l;
+                        rnea(chain, g, q.row(k), v.row(k), a.row(k), s1, o);
+                    }
+                }
             },
         )
     }

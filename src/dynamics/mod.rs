@@ -6,6 +6,7 @@
 //! Equation of motion: tau = H(q) a + C(q, v) v + g(q), gravity from the design (base
 //! frame). Kernels take scratch space and allocate nothing.
 
+pub mod batch;
 pub mod crba;
 pub mod forward;
 pub mod integrate;

@@ -7,9 +7,11 @@
 //! origin then angular velocity (SPEC). Kernels take scratch space and allocate nothing.
 
 pub mod baseline;
+pub mod batch;
 mod data;
 pub mod forward;
 pub mod jacobian;
+pub(crate) mod lanes;
 pub mod measures;
 pub mod svd;
 
