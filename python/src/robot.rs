@@ -10,9 +10,8 @@ use numpy::{AllowTypeChange, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use redarm::dynamics::batch::{RneaLanesScratch, rnea_lanes};
+use redarm::dynamics::batch::{LANES, RneaLanesScratch, rnea_lanes};
 use redarm::dynamics::{CrbaScratch, RneaScratch, gravity_torque, inertia_matrix, rnea};
-use redarm::kinematics::batch::{LANES, tool_poses};
 use redarm::kinematics::{Measures, RANK_TOL, jacobian, tool_pose};
 use redarm::model::{Frame, Robot as Core, RobotBuilder, Space};
 use redarm::task::{Goal, TaskScratch};
@@ -232,27 +231,12 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let robot = &*self.inner;
         let q = self.q(&q, "q")?;
-        // Whole groups through the batch kernel (bit for bit the scalar pose), the rest
-        // one by one.
-        map_row_groups(
+        map_rows(
             py,
             q.batch,
             &[4, 4],
-            LANES,
             || (),
-            |_, first, rows, out| {
-                if rows == LANES {
-                    let group: [&[f64]; LANES] = std::array::from_fn(|l| q.row(first + l));
-                    let poses = tool_poses(&robot.chain, &group);
-                    for (p, o) in poses.iter().zip(out.chunks_exact_mut(16)) {
-                        write_pose(p, o);
-                    }
-                } else {
-                    for (l, o) in out.chunks_exact_mut(16).enumerate() {
-                        write_pose(&tool_pose(&robot.chain, q.row(first + l)), o);
-                    }
-                }
-            },
+            |_, k, out| write_pose(&tool_pose(&robot.chain, q.row(k)), out),
         )
     }
 

@@ -1,7 +1,7 @@
-//! Lane algebra for the batch kernels ([`super::batch`], [`crate::dynamics::batch`]):
+//! Lane algebra for the batch kernels ([`crate::dynamics::batch`]):
 //! 3-vectors and 3 x 3 matrices (column-major, as nalgebra stores them) whose every
 //! number holds [`LANES`] values, one per configuration. Each operation is written in
-//! nalgebra's order of evaluation (a product's element is (a_0 b_0 + a_1 b_1) + a_2 b_2;
+//! nalgebra's order of evaluation (a matrix-vector product's element is (a_0 b_0 + a_1 b_1) + a_2 b_2;
 //! a cross product's as `Vector3::cross`), so a lane's result is the scalar kernel's bit
 //! for bit.
 
@@ -78,17 +78,6 @@ pub fn mul_vec(m: &Mat3, v: &Vec3) -> Vec3 {
 pub fn tr_mul_vec(m: &Mat3, v: &Vec3) -> Vec3 {
     std::array::from_fn(|i| {
         lanes(|l| m[3 * i][l] * v[0][l] + m[3 * i + 1][l] * v[1][l] + m[3 * i + 2][l] * v[2][l])
-    })
-}
-
-/// `a * b`.
-#[inline(always)]
-pub fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|k| {
-        let (i, j) = (k % 3, k / 3);
-        lanes(|l| {
-            a[i][l] * b[3 * j][l] + a[3 + i][l] * b[3 * j + 1][l] + a[6 + i][l] * b[3 * j + 2][l]
-        })
     })
 }
 

@@ -7,7 +7,6 @@
 //! origin then angular velocity (SPEC). Kernels take scratch space and allocate nothing.
 
 pub mod baseline;
-pub mod batch;
 mod data;
 pub mod forward;
 pub mod jacobian;
