@@ -1,10 +1,11 @@
 //! Inverse dynamics of [`LANES`] configurations at once, for batches (the Python
 //! package's `rnea` over many samples): the Luh-Walker-Paul recursion of
-//! [`rnea`](super::rnea) on lanes of numbers (a structure of arrays, [`crate::kinematics::lanes`]), every operation in the scalar kernel's order, so each lane's torques are the
-//! scalar ones bit for bit while the compiler runs the lanes as SIMD (AVX where the CPU
-//! has it, chosen at run time): 1.3 times faster per sample than the scalar kernel on
-//! the Panda (measured through the Python package, one thread). N m for revolute
-//! joints, N for prismatic ones.
+//! [`rnea`](fn@super::rnea) on lanes of numbers (a structure of arrays, the crate's
+//! `kinematics::lanes`), every operation in the scalar kernel's order, so each lane's
+//! torques are the scalar ones bit for bit while the compiler runs the lanes as SIMD (AVX
+//! where the CPU has it, chosen at run time): 1.3 times faster per sample than the scalar
+//! kernel on the Panda (measured through the Python package, one thread). N m for
+//! revolute joints, N for prismatic ones.
 
 use nalgebra::Vector3;
 
@@ -140,7 +141,7 @@ fn recursion_avx(
 }
 
 /// Inverse dynamics of [`LANES`] samples (q, v, a) into `tau`, each equal bit for bit to
-/// [`rnea`](super::rnea) of it, for gravity `gravity` (base frame, m/s^2).
+/// [`rnea`](fn@super::rnea) of it, for gravity `gravity` (base frame, m/s^2).
 /// Allocation-free.
 ///
 /// Panics if a vector's length differs from the chain's joint count.
