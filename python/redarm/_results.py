@@ -143,9 +143,6 @@ class Figure(NamedTuple):
         return f"{self.value:.6g} ± {(self.error or 0.0):.2g} {self.unit}"
 
 
-_AREA_FIGURES = ("w0", "w_free", "excluded", "occupied", "singular_interior", "singular_trap")
-
-
 class Evaluation(Result):
     """Figures of merit of a design among obstacles, each with value, error and unit
     (``figures``), the lattice they were measured on (``grid``), and the workspace maps
@@ -153,21 +150,13 @@ class Evaluation(Result):
 
     @property
     def figures(self) -> Dict[str, Figure]:
-        """Every figure with an error estimate, by name: ``w0``, ``w_free``, ``excluded``,
-        ``occupied``, ``singular_interior``, ``singular_trap``, and per obstacle
-        ``shadow[NAME]``, ``reach_behind_area[NAME]``, ``reach_behind_depth[NAME]``."""
-        f = self.report["figures"]
-        unit = self.report["grid"]["unit"]
-        out: Dict[str, Figure] = {}
-        for name in _AREA_FIGURES:
-            if isinstance(f.get(name), dict):
-                out[name] = Figure(f[name]["value"], f[name]["error"], unit)
-        for o in f.get("obstacles", []):
-            for key in ("shadow", "reach_behind_area", "reach_behind_depth"):
-                if isinstance(o.get(key), dict):
-                    u = "m" if key == "reach_behind_depth" else unit
-                    out[f"{key}[{o['name']}]"] = Figure(o[key]["value"], o[key]["error"], u)
-        return out
+        """Every named figure with its error estimate and unit, as requirements and study
+        columns name them: ``w0``, ``w_free``, ``excluded``, ``occupied``,
+        ``singular_interior``, ``sigma_min_median``, ``manipulability_median``, and per
+        obstacle ``shadow[NAME]``, ``reach_behind_area[NAME]``, ``reach_behind_depth[NAME]``.
+        The report (``report["figures"]``) has the rest (dexterity statistics, the
+        singular trap, self-motion counts)."""
+        return {name: Figure(value, error, unit) for name, value, error, unit in self._native.arrays["figures"]}
 
     @property
     def converged(self) -> bool:

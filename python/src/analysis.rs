@@ -22,15 +22,7 @@ use crate::scene::{Path, Scene};
 
 /// The CLI's complete self-motion search (`--starts`, `--patience`, `--seed`).
 pub(crate) fn search_options(starts: usize, patience: usize, seed: u64) -> SearchOptions {
-    let mut opts = SearchOptions {
-        complete: true,
-        ..Default::default()
-    };
-    opts.ik.starts = starts;
-    opts.ik.seed = seed;
-    opts.ik.adaptive = (patience > 0).then_some(redarm::ik::Adaptive { patience });
-    opts.sample.seed = seed;
-    opts
+    SearchOptions::complete_search(starts, patience, seed)
 }
 
 /// A pose given as a 4 x 4 matrix, or as X,Y,ANGLE (planar) / X,Y,Z,ROLL,PITCH,YAW.
@@ -207,15 +199,43 @@ pub fn evaluate<'py>(
         fom::evaluate(&r, &s, &o, p)
     })?
     .map_err(errors::eval)?;
-    opts.stop = None;
     let doc = EvalReport::new(&core, scene_refs(&scenes), &opts, &e);
+    let figures = named_figures(&e.figures, core.space)
+        .into_pyobject(py)?
+        .into_any();
     let plots: Plots = Box::new(move || {
         let arms = e.drawn_postures(&core, &scene, &opts);
         redarm::report::plot::workspace_maps(&core, &scene, &e, &arms, &core.name)
             .map_err(|e| e.to_string())
     });
-    let r = Report::new(py, "eval", &doc, vec![], Some(plots))?;
+    let r = Report::new(py, "eval", &doc, vec![("figures", figures)], Some(plots))?;
     wrap(py, "Evaluation", r)
+}
+
+/// Every named figure (`fom::Figure`, per obstacle as a study's column names them:
+/// `reach_behind_area[wall]`) as (name, value, error, unit).
+fn named_figures(
+    f: &fom::Figures,
+    space: redarm::model::Space,
+) -> Vec<(String, f64, f64, &'static str)> {
+    use redarm::fom::Figure;
+    use redarm::study::column_name;
+    let named = |fig: &Figure, obstacle: Option<&str>| {
+        let m = fig.value(f, obstacle)?;
+        Some((
+            column_name(*fig, obstacle),
+            m.value,
+            m.error,
+            fig.unit(space),
+        ))
+    };
+    let whole = Figure::WHOLE_DESIGN
+        .iter()
+        .filter_map(|fig| named(fig, None));
+    let each = f.obstacles.iter().flat_map(|o| {
+        (Figure::PER_OBSTACLE.iter()).filter_map(|fig| named(fig, Some(o.name.as_str())))
+    });
+    whole.chain(each).collect()
 }
 
 fn scene_refs(scenes: &Scene) -> Vec<SceneRef> {

@@ -87,33 +87,9 @@ pub fn map_rows<'py, S>(
     scratch: impl Fn() -> S + Sync + Send,
     f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let out_width: usize = out_shape.iter().product();
-    let n = batch.unwrap_or(1);
-    let mut shape = Vec::with_capacity(out_shape.len() + 1);
-    if let Some(b) = batch {
-        shape.push(b);
-    }
-    shape.extend_from_slice(out_shape);
-    // SAFETY: the array is new, C-contiguous, and every element is written below before
-    // it is handed to Python.
-    let array = unsafe { PyArrayDyn::<f64>::new(py, IxDyn(&shape), false) };
-    if n * out_width > 0 {
-        let out =
-            unsafe { array.as_slice_mut() }.map_err(|e| PyValueError::new_err(e.to_string()))?;
-        if n < PARALLEL_FROM {
-            let mut s = scratch();
-            for (k, o) in out.chunks_exact_mut(out_width).enumerate() {
-                f(&mut s, k, o);
-            }
-        } else {
-            py.detach(|| {
-                out.par_chunks_exact_mut(out_width)
-                    .enumerate()
-                    .for_each_init(&scratch, |s, (k, o)| f(s, k, o));
-            });
-        }
-    }
-    Ok(array.into_any())
+    map_row_groups(py, batch, out_shape, 1, scratch, |s, k, _, out| {
+        f(s, k, out)
+    })
 }
 
 /// [`map_rows`] by groups of up to `group` rows: `f(scratch, first, rows, out)` writes the
@@ -134,7 +110,8 @@ pub fn map_row_groups<'py, S>(
         shape.push(b);
     }
     shape.extend_from_slice(out_shape);
-    // SAFETY: as in `map_rows`: new, C-contiguous, every element written below.
+    // SAFETY: the array is new, C-contiguous, and every element is written below before
+    // it is handed to Python.
     let array = unsafe { PyArrayDyn::<f64>::new(py, IxDyn(&shape), false) };
     if n * out_width > 0 {
         let out =

@@ -267,7 +267,8 @@ impl Scene {
     fn names(&self) -> Vec<String> {
         self.descs
             .iter()
-            .flat_map(|d| d.obstacles.names())
+            .flat_map(|d| d.obstacles.names_and_margins())
+            .map(|(name, _)| name.to_string())
             .collect()
     }
 
@@ -292,15 +293,7 @@ impl Scene {
     /// huge meshes), as the CLI prints them.
     pub fn for_robot(&self, robot: &Robot) -> PyResult<(redarm::collision::Scene, Vec<String>)> {
         let scene = redarm::spec::scene::scene(&self.descs, robot.space).map_err(errors::spec)?;
-        let warnings = redarm::collision::lint::far_obstacles(robot, &scene)
-            .iter()
-            .map(|f| f.to_string())
-            .chain(
-                redarm::collision::lint::huge_meshes(robot, &scene)
-                    .iter()
-                    .map(|m| m.to_string()),
-            )
-            .collect();
+        let warnings = redarm::spec::scene::lint(robot, &self.descs, &scene);
         Ok((scene, warnings))
     }
 
@@ -318,19 +311,6 @@ impl Scene {
         Ok(Scene {
             descs: many.into_iter().flat_map(|s| s.descs).collect(),
         })
-    }
-}
-
-trait Names {
-    fn names(&self) -> Vec<String>;
-}
-
-impl Names for Obstacles {
-    fn names(&self) -> Vec<String> {
-        match self {
-            Obstacles::Planar(o) => o.iter().map(|o| o.name().to_string()).collect(),
-            Obstacles::Spatial(o) => o.iter().map(|o| o.name().to_string()).collect(),
-        }
     }
 }
 

@@ -45,24 +45,28 @@ def test_a_second_thread_runs_while_an_evaluation_does():
 
 def test_a_second_thread_runs_while_a_batch_does():
     robot = redarm.Robot.load("designs/panda-urdf.yaml")
-    q = np.zeros((200_000, robot.dof))
+    q = np.zeros((400_000, robot.dof))
     ticks = []
     done = threading.Event()
 
     def count():
         while not done.is_set():
-            ticks.append(1)
+            ticks.append(time.perf_counter())
             time.sleep(0.0005)
 
     t = threading.Thread(target=count)
     t.start()
     time.sleep(0.01)
-    before = len(ticks)
+    start = time.perf_counter()
     robot.jacobian(q)
-    after = len(ticks)
+    end = time.perf_counter()
     done.set()
     t.join()
-    assert after > before
+    during = [x for x in ticks if start < x < end]
+    # Held, the GIL would let the other thread in once per 5 ms switch interval at most;
+    # released, it ticks about every 0.6 ms through the call.
+    assert end - start > 0.02
+    assert len(during) > 0.3 * (end - start) / 0.0006
 
 
 def test_progress_is_reported_and_an_exception_in_it_stops_the_evaluation():

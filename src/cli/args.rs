@@ -51,17 +51,7 @@ pub struct StartsArgs {
 impl StartsArgs {
     /// A complete self-motion search with these starts and seed.
     pub fn options(&self) -> crate::selfmotion::SearchOptions {
-        let mut opts = crate::selfmotion::SearchOptions {
-            complete: true,
-            ..Default::default()
-        };
-        opts.ik.starts = self.starts;
-        opts.ik.seed = self.seed;
-        opts.ik.adaptive = (self.patience > 0).then_some(crate::ik::Adaptive {
-            patience: self.patience,
-        });
-        opts.sample.seed = self.seed;
-        opts
+        crate::selfmotion::SearchOptions::complete_search(self.starts, self.patience, self.seed)
     }
 }
 

@@ -1,7 +1,7 @@
 //! Inverse dynamics of [`LANES`] configurations at once, for batches (the Python
 //! package's `rnea` over many samples): the Luh-Walker-Paul recursion of
-//! [`rnea`](fn@super::rnea) on lanes of numbers (a structure of arrays, the crate's
-//! `kinematics::lanes`), every operation in the scalar kernel's order, so each lane's
+//! [`rnea`](fn@super::rnea) on lanes of numbers (a structure of arrays,
+//! `dynamics::lanes`), every operation in the scalar kernel's order, so each lane's
 //! torques are the scalar ones bit for bit while the compiler runs the lanes as SIMD (AVX
 //! where the CPU has it, chosen at run time): 1.3 times faster per sample than the scalar
 //! kernel on the Panda (measured through the Python package, one thread). N m for
@@ -9,8 +9,8 @@
 
 use nalgebra::Vector3;
 
-pub use crate::kinematics::lanes::LANES;
-use crate::kinematics::lanes::{
+pub use super::lanes::LANES;
+use super::lanes::{
     Mat3, V, Vec3, add, column, cross, lanes, mul_vec, neg, scale, scale_by, splat3, splat33,
     tr_mul_vec, turn_z,
 };

@@ -10,6 +10,7 @@ pub mod batch;
 pub mod crba;
 pub mod forward;
 pub mod integrate;
+mod lanes;
 pub mod rnea;
 pub mod spatial;
 

@@ -10,7 +10,6 @@ pub mod baseline;
 mod data;
 pub mod forward;
 pub mod jacobian;
-pub(crate) mod lanes;
 pub mod measures;
 pub mod svd;
 

@@ -113,6 +113,23 @@ pub struct SearchOptions {
     pub keep_apart: bool,
 }
 
+impl SearchOptions {
+    /// The complete search of `ik` and `selfmotion` (the CLI's and the Python
+    /// package's): at most `starts` random starts after the seeds, stopping once
+    /// `patience` in a row found nothing new (0: try them all), from `seed`.
+    pub fn complete_search(starts: usize, patience: usize, seed: u64) -> Self {
+        let mut opts = Self {
+            complete: true,
+            ..Self::default()
+        };
+        opts.ik.starts = starts;
+        opts.ik.seed = seed;
+        opts.ik.adaptive = (patience > 0).then_some(crate::ik::Adaptive { patience });
+        opts.sample.seed = seed;
+        opts
+    }
+}
+
 /// Reusable scratch for [`find_components`]: the closed form of the arm, when its
 /// geometry has one and the goal is a full pose, is detected once here.
 #[derive(Debug, Clone)]

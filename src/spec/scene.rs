@@ -270,23 +270,30 @@ pub fn read_for(
         .map(|f| SceneDesc::read(f))
         .collect::<Result<Vec<_>, _>>()?;
     let scene = scene(&descs, robot.space)?;
+    let warnings = lint(robot, &descs, &scene);
+    Ok((descs, scene, warnings))
+}
+
+/// A warning for every obstacle of `scene` (built from `descs`) out of the arm's reach
+/// or far larger than the arm ([`crate::collision::lint`]), each where its obstacle is
+/// written (nothing for an obstacle built in memory, with no file).
+pub fn lint(robot: &crate::model::Robot, descs: &[SceneDesc], scene: &Scene) -> Vec<String> {
     let locations: Vec<&Location> = descs.iter().flat_map(|d| &d.locations).collect();
     let at = |k: usize| {
         locations
             .get(k)
+            .filter(|l| l.line > 0)
             .map_or_else(String::new, |l| format!("{l}: "))
     };
-    let lint = crate::collision::lint::far_obstacles(robot, &scene);
-    let warnings = lint
-        .iter()
-        .map(|far| format!("{}warning: {far}", at(far.obstacle)))
-        .chain(
-            crate::collision::lint::huge_meshes(robot, &scene)
-                .iter()
-                .map(|m| format!("{}warning: {m}", at(m.obstacle))),
-        )
-        .collect();
-    Ok((descs, scene, warnings))
+    let far = crate::collision::lint::far_obstacles(robot, scene);
+    let huge = crate::collision::lint::huge_meshes(robot, scene);
+    (far.iter()
+        .map(|f| format!("{}warning: {f}", at(f.obstacle))))
+    .chain(
+        huge.iter()
+            .map(|m| format!("{}warning: {m}", at(m.obstacle))),
+    )
+    .collect()
 }
 
 /// The scene of every file in `scenes` together, for an arm moving in `space`: each file

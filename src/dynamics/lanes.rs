@@ -1,4 +1,4 @@
-//! Lane algebra for the batch kernels ([`crate::dynamics::batch`]):
+//! Lane algebra for the batch kernels ([`super::batch`]):
 //! 3-vectors and 3 x 3 matrices (column-major, as nalgebra stores them) whose every
 //! number holds [`LANES`] values, one per configuration. Each operation is written in
 //! nalgebra's order of evaluation (a matrix-vector product's element is (a_0 b_0 + a_1 b_1) + a_2 b_2;
