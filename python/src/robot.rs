@@ -12,6 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use redarm::dynamics::batch::{LANES, RneaLanesScratch, rnea_lanes};
 use redarm::dynamics::{CrbaScratch, RneaScratch, gravity_torque, inertia_matrix, rnea};
+use redarm::kinematics::batch::tool_pose_lanes;
 use redarm::kinematics::{Measures, RANK_TOL, jacobian, tool_pose};
 use redarm::model::{Frame, Robot as Core, RobotBuilder, Space};
 use redarm::task::{Goal, TaskScratch};
@@ -229,14 +230,29 @@ impl Robot {
         py: Python<'py>,
         q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let robot = &*self.inner;
+        let chain = &self.inner.chain;
         let q = self.q(&q, "q")?;
-        map_rows(
+        // Whole groups through the batch kernel (bit for bit the scalar poses), the rest one
+        // by one.
+        map_row_groups(
             py,
             q.batch,
             &[4, 4],
+            LANES,
             || (),
-            |_, k, out| write_pose(&tool_pose(&robot.chain, q.row(k)), out),
+            |_, first, rows, out| {
+                if rows == LANES {
+                    let qs: [&[f64]; LANES] = std::array::from_fn(|l| q.row(first + l));
+                    let poses = tool_pose_lanes(chain, &qs);
+                    for (pose, o) in poses.iter().zip(out.chunks_exact_mut(16)) {
+                        write_pose(pose, o);
+                    }
+                } else {
+                    for (l, o) in out.chunks_exact_mut(16).enumerate() {
+                        write_pose(&tool_pose(chain, q.row(first + l)), o);
+                    }
+                }
+            },
         )
     }
 

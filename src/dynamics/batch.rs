@@ -1,28 +1,34 @@
 //! Inverse dynamics of [`LANES`] configurations at once, for batches (the Python
 //! package's `rnea` over many samples): the Luh-Walker-Paul recursion of
-//! [`rnea`](fn@super::rnea) on lanes of numbers (a structure of arrays,
-//! `dynamics::lanes`), every operation in the scalar kernel's order, so each lane's
-//! torques are the scalar ones bit for bit while the compiler runs the lanes as SIMD (AVX
-//! where the CPU has it, chosen at run time): 1.3 times faster per sample than the scalar
-//! kernel on the Panda (measured through the Python package, one thread). N m for
-//! revolute joints, N for prismatic ones.
+//! [`rnea`](fn@super::rnea) on lanes of numbers in AVX registers (`kinematics::lanes`),
+//! every operation in the scalar kernel's order, so each lane's torques are the scalar
+//! ones bit for bit. Where the CPU has no AVX2 the lanes go through the scalar kernel one
+//! by one. N m for revolute joints, N for prismatic ones.
 
 use nalgebra::Vector3;
 
-pub use super::lanes::LANES;
-use super::lanes::{
-    Mat3, V, Vec3, add, column, cross, lanes, mul_vec, neg, scale, scale_by, splat3, splat33,
-    tr_mul_vec, turn_z,
+use super::rnea::{RneaScratch, rnea};
+#[cfg(target_arch = "x86_64")]
+use crate::kinematics::lanes::{
+    Avx2, V, Vec3, add, cross, lane3, mul_vec, neg, place, scale, sin_cos, splat3, splat33, turn,
+    turn_back, unplace,
 };
 use crate::model::{Chain, JointKind};
+
+/// Configurations per call of [`rnea_lanes`].
+pub const LANES: usize = 4;
+
+/// One number per lane, as the scratch keeps it between the passes.
+type Lanes = [f64; LANES];
 
 /// Per-link scratch of [`rnea_lanes`]: allocate once per chain.
 #[derive(Debug, Clone)]
 pub struct RneaLanesScratch {
-    rot: Vec<Mat3>,
-    pos: Vec<Vec3>,
-    force: Vec<Vec3>,
-    moment: Vec<Vec3>,
+    turn: Vec<[Lanes; 2]>,
+    pos: Vec<[Lanes; 3]>,
+    force: Vec<[Lanes; 3]>,
+    moment: Vec<[Lanes; 3]>,
+    scalar: RneaScratch,
 }
 
 impl RneaLanesScratch {
@@ -30,16 +36,20 @@ impl RneaLanesScratch {
         let n = chain.dof();
         let zero3 = [[0.0; LANES]; 3];
         Self {
-            rot: vec![[[0.0; LANES]; 9]; n],
+            turn: vec![[[0.0; LANES], [1.0; LANES]]; n],
             pos: vec![zero3; n],
             force: vec![zero3; n],
             moment: vec![zero3; n],
+            scalar: RneaScratch::new(chain),
         }
     }
 }
 
-#[inline(always)]
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
 fn recursion(
+    t: Avx2,
     chain: &Chain,
     gravity: &Vector3<f64>,
     q: &[&[f64]; LANES],
@@ -49,95 +59,98 @@ fn recursion(
     tau: &mut [&mut [f64]; LANES],
 ) {
     let n = chain.dof();
-    let z = splat3(&Vector3::z());
-    let zero = splat3(&Vector3::zeros());
+    let load3 = |x: &[Lanes; 3]| x.map(|x| V::load(t, x));
+    let store3 = |x: &Vec3| x.map(V::to_array);
+    let z = splat3(t, &Vector3::z());
+    let zero = splat3(t, &Vector3::zeros());
     let mut w = zero;
     let mut dw = zero;
-    let mut acc = neg(&splat3(gravity));
+    let mut acc = neg(&splat3(t, gravity));
     for (i, joint) in chain.aligned().iter().enumerate() {
-        let (qi, vi, ai): (V, V, V) = (lanes(|l| q[l][i]), lanes(|l| v[l][i]), lanes(|l| a[l][i]));
+        let qi = V::gather(t, |l| q[l][i]);
+        let vi = V::gather(t, |l| v[l][i]);
+        let ai = V::gather(t, |l| a[l][i]);
         let p = &joint.placement;
-        let (prot, ppos) = (splat33(&p.rot), splat3(&p.pos));
-        let (rot, pos) = match joint.kind {
-            JointKind::Revolute => {
-                let sc: [(f64, f64); LANES] = std::array::from_fn(|l| qi[l].sin_cos());
-                (turn_z(&prot, &sc), ppos)
+        let ppos = splat3(t, &p.pos);
+        let ((sn, c), pos) = match joint.kind {
+            JointKind::Revolute => (sin_cos(t, qi), ppos),
+            JointKind::Prismatic => {
+                let axis = splat3(t, &p.rot.column(2).into_owned());
+                (
+                    (V::splat(t, 0.0), V::splat(t, 1.0)),
+                    add(&ppos, &scale(&axis, qi)),
+                )
             }
-            JointKind::Prismatic => (prot, add(&ppos, &scale(&column(&prot, 2), &qi))),
+        };
+        // R_i^T v (R_i = placement.rot Rz(q_i), no turn for a prismatic joint).
+        let into_link = |v: &Vec3| {
+            let u = unplace(t, joint, v);
+            match joint.kind {
+                JointKind::Revolute => turn_back(&u, sn, c),
+                JointKind::Prismatic => u,
+            }
         };
         let acc_parent = add(&add(&acc, &cross(&dw, &pos)), &cross(&w, &cross(&w, &pos)));
-        let w_in = tr_mul_vec(&rot, &w);
+        let w_in = into_link(&w);
         match joint.kind {
             JointKind::Revolute => {
-                w = add(&w_in, &scale(&z, &vi));
+                w = add(&w_in, &scale(&z, vi));
                 dw = add(
-                    &add(&tr_mul_vec(&rot, &dw), &scale(&cross(&w_in, &z), &vi)),
-                    &scale(&z, &ai),
+                    &add(&into_link(&dw), &scale(&cross(&w_in, &z), vi)),
+                    &scale(&z, ai),
                 );
-                acc = tr_mul_vec(&rot, &acc_parent);
+                acc = into_link(&acc_parent);
             }
             JointKind::Prismatic => {
                 w = w_in;
-                dw = tr_mul_vec(&rot, &dw);
-                let two_v = lanes(|l| 2.0 * vi[l]);
+                dw = into_link(&dw);
+                let two_v = V::splat(t, 2.0) * vi;
                 acc = add(
-                    &add(
-                        &tr_mul_vec(&rot, &acc_parent),
-                        &scale(&cross(&w, &z), &two_v),
-                    ),
-                    &scale(&z, &ai),
+                    &add(&into_link(&acc_parent), &scale(&cross(&w, &z), two_v)),
+                    &scale(&z, ai),
                 );
             }
         }
         let b = &joint.body;
-        let (com, inertia) = (splat3(&b.com), splat33(&b.inertia));
+        let (com, inertia) = (splat3(t, &b.com), splat33(t, &b.inertia));
         let acc_com = add(&add(&acc, &cross(&dw, &com)), &cross(&w, &cross(&w, &com)));
-        s.force[i] = scale_by(&acc_com, b.mass);
-        s.moment[i] = add(&mul_vec(&inertia, &dw), &cross(&w, &mul_vec(&inertia, &w)));
-        s.rot[i] = rot;
-        s.pos[i] = pos;
+        s.force[i] = store3(&scale(&acc_com, V::splat(t, b.mass)));
+        s.moment[i] = store3(&add(
+            &mul_vec(&inertia, &dw),
+            &cross(&w, &mul_vec(&inertia, &w)),
+        ));
+        s.turn[i] = [sn.to_array(), c.to_array()];
+        s.pos[i] = store3(&pos);
     }
     let mut f = zero;
     let mut m = zero;
     for i in (0..n).rev() {
         let joint = &chain.aligned()[i];
         let (f_child, m_child, p_child) = if i + 1 < n {
-            (
-                mul_vec(&s.rot[i + 1], &f),
-                mul_vec(&s.rot[i + 1], &m),
-                s.pos[i + 1],
-            )
+            let child = &chain.aligned()[i + 1];
+            let [sn, c] = s.turn[i + 1].map(|x| V::load(t, x));
+            let out_of_link = |u: &Vec3| match child.kind {
+                JointKind::Revolute => place(t, child, &turn(u, sn, c)),
+                JointKind::Prismatic => place(t, child, u),
+            };
+            (out_of_link(&f), out_of_link(&m), load3(&s.pos[i + 1]))
         } else {
             (zero, zero, zero)
         };
-        let fi = s.force[i];
-        let com = splat3(&joint.body.com);
+        let fi = load3(&s.force[i]);
+        let com = splat3(t, &joint.body.com);
         f = add(&f_child, &fi);
         m = add(
-            &add(&add(&s.moment[i], &m_child), &cross(&com, &fi)),
+            &add(&add(&load3(&s.moment[i]), &m_child), &cross(&com, &fi)),
             &cross(&p_child, &f_child),
         );
-        for (l, t) in tau.iter_mut().enumerate() {
-            t[i] = match joint.kind {
-                JointKind::Revolute => m[2][l],
-                JointKind::Prismatic => f[2][l],
+        for (l, out) in tau.iter_mut().enumerate() {
+            out[i] = match joint.kind {
+                JointKind::Revolute => lane3(&m, l).z,
+                JointKind::Prismatic => lane3(&f, l).z,
             };
         }
     }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-fn recursion_avx(
-    chain: &Chain,
-    gravity: &Vector3<f64>,
-    q: &[&[f64]; LANES],
-    v: &[&[f64]; LANES],
-    a: &[&[f64]; LANES],
-    s: &mut RneaLanesScratch,
-    tau: &mut [&mut [f64]; LANES],
-) {
-    recursion(chain, gravity, q, v, a, s, tau)
 }
 
 /// Inverse dynamics of [`LANES`] samples (q, v, a) into `tau`, each equal bit for bit to
@@ -161,11 +174,13 @@ pub fn rnea_lanes(
         "wrong vector length"
     );
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX, checked just above.
-        return unsafe { recursion_avx(chain, gravity, q, v, a, s, tau) };
+    if let Some(t) = Avx2::detect() {
+        // SAFETY: the token says the CPU has AVX2.
+        return unsafe { recursion(t, chain, gravity, q, v, a, s, tau) };
     }
-    recursion(chain, gravity, q, v, a, s, tau)
+    for l in 0..LANES {
+        rnea(chain, gravity, q[l], v[l], a[l], &mut s.scalar, tau[l]);
+    }
 }
 
 #[cfg(test)]

@@ -10,7 +10,6 @@ pub mod batch;
 pub mod crba;
 pub mod forward;
 pub mod integrate;
-mod lanes;
 pub mod rnea;
 pub mod spatial;
 

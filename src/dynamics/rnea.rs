@@ -5,15 +5,48 @@
 //! as a base acceleration of -g), then a backward pass of forces and moments. Units: N m
 //! for revolute joints, N for prismatic ones.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
-use crate::model::{Chain, JointKind, Robot};
+use crate::kinematics::trig::sin_cos;
+use crate::model::{AlignedJoint, Chain, JointKind, Robot};
+
+/// `Rz(q)^T u` for `sc = (sin q, cos q)`.
+#[inline(always)]
+fn turn_back(u: &Vector3<f64>, (s, c): (f64, f64)) -> Vector3<f64> {
+    Vector3::new(c * u.x + s * u.y, c * u.y - s * u.x, u.z)
+}
+
+/// `Rz(q) u` for `sc = (sin q, cos q)`.
+#[inline(always)]
+fn turn(u: &Vector3<f64>, (s, c): (f64, f64)) -> Vector3<f64> {
+    Vector3::new(c * u.x - s * u.y, s * u.x + c * u.y, u.z)
+}
+
+/// `R_i^T v`, with R_i = placement.rot Rz(q_i) (no turn for a prismatic joint, `sc` None)
+/// link i's axes in link i-1's: a vector from link i-1's axes into link i's.
+#[inline(always)]
+fn into_link(joint: &AlignedJoint, sc: Option<(f64, f64)>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = joint.unplace(v);
+    match sc {
+        Some(sc) => turn_back(&u, sc),
+        None => u,
+    }
+}
+
+/// `R_i u`: a vector from link i's axes into link i-1's.
+#[inline(always)]
+fn out_of_link(joint: &AlignedJoint, sc: Option<(f64, f64)>, u: &Vector3<f64>) -> Vector3<f64> {
+    joint.place(&match sc {
+        Some(sc) => turn(u, sc),
+        None => *u,
+    })
+}
 
 /// Per-link scratch for [`rnea`]: allocate once per chain.
 #[derive(Debug, Clone)]
 pub struct RneaScratch {
-    rot: Vec<Matrix3<f64>>, // R_i: link i's axes in link i-1's
-    pos: Vec<Vector3<f64>>, // p_i: link i's origin in link i-1's frame
+    turn: Vec<Option<(f64, f64)>>, // (sin q_i, cos q_i) of a revolute joint
+    pos: Vec<Vector3<f64>>,        // p_i: link i's origin in link i-1's frame
     force: Vec<Vector3<f64>>,
     moment: Vec<Vector3<f64>>,
     zeros: Vec<f64>,
@@ -23,7 +56,7 @@ impl RneaScratch {
     pub fn new(chain: &Chain) -> Self {
         let n = chain.dof();
         Self {
-            rot: vec![Matrix3::identity(); n],
+            turn: vec![None; n],
             pos: vec![Vector3::zeros(); n],
             force: vec![Vector3::zeros(); n],
             moment: vec![Vector3::zeros(); n],
@@ -54,39 +87,30 @@ pub fn rnea(
     let mut acc = -gravity;
     for (i, joint) in chain.aligned().iter().enumerate() {
         let p = &joint.placement;
-        let (rot, pos) = match joint.kind {
-            JointKind::Revolute => {
-                let (sn, c) = q[i].sin_cos();
-                let mut r = p.rot;
-                let c0 = p.rot.column(0) * c + p.rot.column(1) * sn;
-                let c1 = p.rot.column(1) * c - p.rot.column(0) * sn;
-                r.set_column(0, &c0);
-                r.set_column(1, &c1);
-                (r, p.pos)
-            }
-            JointKind::Prismatic => (p.rot, p.pos + p.rot.column(2) * q[i]),
+        let (sc, pos) = match joint.kind {
+            JointKind::Revolute => (Some(sin_cos(q[i])), p.pos),
+            JointKind::Prismatic => (None, p.pos + p.rot.column(2) * q[i]),
         };
         // Origin acceleration of link i, still in link i-1's axes.
         let acc_parent = acc + dw.cross(&pos) + w.cross(&w.cross(&pos));
-        let rt = rot.transpose();
-        let w_in = rt * w;
+        let w_in = into_link(joint, sc, &w);
         match joint.kind {
             JointKind::Revolute => {
                 w = w_in + z * v[i];
-                dw = rt * dw + w_in.cross(&z) * v[i] + z * a[i];
-                acc = rt * acc_parent;
+                dw = into_link(joint, sc, &dw) + w_in.cross(&z) * v[i] + z * a[i];
+                acc = into_link(joint, sc, &acc_parent);
             }
             JointKind::Prismatic => {
                 w = w_in;
-                dw = rt * dw;
-                acc = rt * acc_parent + w.cross(&z) * (2.0 * v[i]) + z * a[i];
+                dw = into_link(joint, sc, &dw);
+                acc = into_link(joint, sc, &acc_parent) + w.cross(&z) * (2.0 * v[i]) + z * a[i];
             }
         }
         let b = &joint.body;
         let acc_com = acc + dw.cross(&b.com) + w.cross(&w.cross(&b.com));
         s.force[i] = acc_com * b.mass;
         s.moment[i] = b.inertia * dw + w.cross(&(b.inertia * w));
-        s.rot[i] = rot;
+        s.turn[i] = sc;
         s.pos[i] = pos;
     }
     let mut f = Vector3::zeros();
@@ -94,7 +118,12 @@ pub fn rnea(
     for i in (0..n).rev() {
         let body = &chain.aligned()[i].body;
         let (f_child, m_child, p_child) = if i + 1 < n {
-            (s.rot[i + 1] * f, s.rot[i + 1] * m, s.pos[i + 1])
+            let (child, sc) = (&chain.aligned()[i + 1], s.turn[i + 1]);
+            (
+                out_of_link(child, sc, &f),
+                out_of_link(child, sc, &m),
+                s.pos[i + 1],
+            )
         } else {
             (Vector3::zeros(), Vector3::zeros(), Vector3::zeros())
         };

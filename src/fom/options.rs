@@ -7,7 +7,7 @@ use crate::selfmotion::SearchOptions;
 /// Version of the figures an evaluation produces: raised by every change that moves a
 /// figure or its error estimate, so that a study journal written by an earlier build is
 /// refused instead of mixed with new rows (it is part of a study's fingerprint).
-pub const FIGURES_VERSION: u32 = 16;
+pub const FIGURES_VERSION: u32 = 17;
 
 /// Default threshold of `singular_interior` on sigma_min (unit-free).
 pub const DEFAULT_EPS: f64 = crate::kinematics::DEFAULT_SINGULAR_EPS;

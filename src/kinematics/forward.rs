@@ -5,17 +5,18 @@
 //! and the joint origin is G_i's translation. The described joint frame is
 //! F_i = G_i A_i^T ([`joint_frame`]).
 
+use super::trig::sin_cos_lanes;
 use crate::model::{AlignedJoint, Chain, Frame, JointKind};
 
-/// One joint step: `parent * placement * M_z(q)`.
+/// One joint step: `parent * placement * M_z(q)`, with `(s, c)` the sine and cosine of
+/// `q` (unused by a prismatic joint).
 #[inline(always)]
-fn step(parent: &Frame, joint: &AlignedJoint, q: f64) -> Frame {
+fn step(parent: &Frame, joint: &AlignedJoint, q: f64, (s, c): (f64, f64)) -> Frame {
     let p = &joint.placement;
     match joint.kind {
         JointKind::Revolute => {
-            let (s, c) = q.sin_cos();
-            // placement.rot * Rz(q): mix the first two columns.
-            let r = parent.rot * p.rot;
+            // parent.rot * placement.rot * Rz(q): mix the first two columns.
+            let r = joint.placed(&parent.rot);
             let c0 = r.column(0) * c + r.column(1) * s;
             let c1 = r.column(1) * c - r.column(0) * s;
             let mut rot = r;
@@ -27,7 +28,7 @@ fn step(parent: &Frame, joint: &AlignedJoint, q: f64) -> Frame {
             }
         }
         JointKind::Prismatic => {
-            let rot = parent.rot * p.rot;
+            let rot = joint.placed(&parent.rot);
             Frame {
                 pos: parent.pos + parent.rot * p.pos + rot.column(2) * q,
                 rot,
@@ -52,11 +53,7 @@ fn step(parent: &Frame, joint: &AlignedJoint, q: f64) -> Frame {
 pub fn tool_pose(chain: &Chain, q: &[f64]) -> Frame {
     let joints = chain.aligned();
     assert_eq!(q.len(), joints.len(), "q has the wrong length");
-    let mut g = Frame::IDENTITY;
-    for (joint, &qi) in joints.iter().zip(q) {
-        g = step(&g, joint, qi);
-    }
-    g.compose(chain.aligned_tool())
+    walk(joints, q, |_, _| ()).compose(chain.aligned_tool())
 }
 
 /// Every aligned joint frame G_i into `frames` (length n) and the tool pose.
@@ -69,10 +66,23 @@ pub fn aligned_frames(chain: &Chain, q: &[f64], frames: &mut [Frame]) -> Frame {
     let joints = chain.aligned();
     assert_eq!(q.len(), joints.len(), "q has the wrong length");
     assert_eq!(frames.len(), joints.len(), "frames has the wrong length");
+    walk(joints, q, |i, g| frames[i] = *g)
+}
+
+/// The joint steps from the base, `visit(i, G_i)` after each; returns the last frame.
+/// The angles' sines and cosines are computed four joints at a time (independent lanes,
+/// the bits of one at a time), the steps one after the other.
+#[inline(always)]
+fn walk(joints: &[AlignedJoint], q: &[f64], mut visit: impl FnMut(usize, &Frame)) -> Frame {
     let mut g = Frame::IDENTITY;
-    for ((joint, &qi), out) in joints.iter().zip(q).zip(frames.iter_mut()) {
-        g = step(&g, joint, qi);
-        *out = g;
+    for (k, (joints, q)) in joints.chunks(4).zip(q.chunks(4)).enumerate() {
+        let mut x = [0.0; 4];
+        x[..q.len()].copy_from_slice(q);
+        let (s, c) = sin_cos_lanes(x);
+        for (l, joint) in joints.iter().enumerate() {
+            g = step(&g, joint, q[l], (s[l], c[l]));
+            visit(4 * k + l, &g);
+        }
     }
     g
 }

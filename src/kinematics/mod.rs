@@ -1,4 +1,5 @@
-//! Kinematics. Joint frames and the tool pose ([`mod@forward`]), the geometric
+//! Kinematics. Joint frames and the tool pose ([`mod@forward`]) with their sine and
+//! cosine ([`trig`], the same bits one angle at a time or in lanes), the geometric
 //! Jacobian and drift acceleration ([`mod@jacobian`]), the per-robot [`Data`] one forward
 //! pass fills for everyone downstream, a one-sided Jacobi SVD ([`svd`]) and the
 //! singularity measures of a decomposition ([`measures`]).
@@ -7,11 +8,14 @@
 //! origin then angular velocity (SPEC). Kernels take scratch space and allocate nothing.
 
 pub mod baseline;
+pub mod batch;
 mod data;
 pub mod forward;
 pub mod jacobian;
+pub(crate) mod lanes;
 pub mod measures;
 pub mod svd;
+pub mod trig;
 
 pub use data::Data;
 pub use forward::{aligned_frames, forward, joint_frame, tool_pose};

@@ -81,3 +81,80 @@ pub fn rotation_rpy(rpy: [f64; 3]) -> UnitQuaternion<f64> {
 pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation_rpy(rpy))
 }
+/// A rotation that takes every axis onto a signed axis (a signed permutation matrix):
+/// column `c` is `signs[c] * e_rows[c]`. Joint placements of real arms are mostly these
+/// (URDF `rpy` in multiples of pi/2, DH twists of 0 and +-pi/2), and the kernels apply
+/// them by moving numbers instead of multiplying a matrix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisPermutation {
+    rows: [usize; 3],
+    signs: [f64; 3],
+}
+
+impl AxisPermutation {
+    /// The proper rotation among the signed permutations within `tol` of `m`, entry by
+    /// entry, if there is one.
+    pub fn near(m: &Matrix3<f64>, tol: f64) -> Option<Self> {
+        let mut rows = [0; 3];
+        let mut signs = [0.0; 3];
+        let mut used = [false; 3];
+        for c in 0..3 {
+            let mut found = None;
+            for r in 0..3 {
+                let x = m[(r, c)];
+                if (x.abs() - 1.0).abs() <= tol && found.is_none() {
+                    found = Some((r, x.signum()));
+                } else if !(x.abs() <= tol) {
+                    return None;
+                }
+            }
+            let (r, sign) = found?;
+            if std::mem::replace(&mut used[r], true) {
+                return None;
+            }
+            (rows[c], signs[c]) = (r, sign);
+        }
+        let p = Self { rows, signs };
+        (p.matrix().determinant() > 0.0).then_some(p)
+    }
+
+    /// Row of the one nonzero entry of each column.
+    pub fn rows(&self) -> [usize; 3] {
+        self.rows
+    }
+
+    /// That entry, +1 or -1, of each column.
+    pub fn signs(&self) -> [f64; 3] {
+        self.signs
+    }
+
+    pub fn matrix(&self) -> Matrix3<f64> {
+        let mut m = Matrix3::zeros();
+        for c in 0..3 {
+            m[(self.rows[c], c)] = self.signs[c];
+        }
+        m
+    }
+
+    /// `P u`.
+    #[inline(always)]
+    pub fn apply(&self, u: &Vector3<f64>) -> Vector3<f64> {
+        let mut out = Vector3::zeros();
+        for c in 0..3 {
+            out[self.rows[c]] = self.signs[c] * u[c];
+        }
+        out
+    }
+
+    /// `P^T v`.
+    #[inline(always)]
+    pub fn apply_transpose(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::from_fn(|c, _| self.signs[c] * v[self.rows[c]])
+    }
+
+    /// `m P`: the columns of `m` moved and signed.
+    #[inline(always)]
+    pub fn right_of(&self, m: &Matrix3<f64>) -> Matrix3<f64> {
+        Matrix3::from_fn(|r, c| self.signs[c] * m[(r, self.rows[c])])
+    }
+}

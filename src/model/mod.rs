@@ -24,7 +24,7 @@ mod validate;
 pub use builder::RobotBuilder;
 pub use description::{Description, JointDesc};
 pub use error::{ModelError, Part};
-pub use frame::Frame;
+pub use frame::{AxisPermutation, Frame};
 pub use geometry::{Body, BodyPart, LinkGeometry, SelfCollision};
 pub use mesh::{MAX_MESH_TRIANGLES, Mesh, MeshError, MeshMode};
 pub use shape::{ShapeError, SpatialShape};
@@ -148,13 +148,51 @@ pub struct Joint {
 /// With A_i a rotation taking z to joint i's axis, the aligned frame is G_i = F_i A_i and
 /// G_i = G_{i-1} * placement * M_z(q_i), where M_z is a rotation about or a translation
 /// along z. `align` is A_i, so F_i = G_i A_i^T.
+///
+/// A placement rotation within [`AXES_TOL`] of a signed permutation is taken as exactly
+/// that permutation (`axes`): a URDF's `rpy="1.5707963267948966 0 0"` is a quarter turn,
+/// and its matrix's 6e-17 entries are rounding, not geometry.
 #[derive(Debug, Clone, Copy)]
 pub struct AlignedJoint {
     pub kind: JointKind,
     pub placement: Frame,
+    /// `placement.rot` as a signed permutation, when it is one.
+    pub axes: Option<AxisPermutation>,
     pub align: Matrix3<f64>,
     /// The link's mass properties in the aligned frame G_i.
     pub body: RigidBody,
+}
+
+/// Entry tolerance under which a placement rotation is a signed axis permutation.
+pub const AXES_TOL: f64 = 4.0 * f64::EPSILON;
+
+impl AlignedJoint {
+    /// `placement.rot * u`.
+    #[inline(always)]
+    pub fn place(&self, u: &Vector3<f64>) -> Vector3<f64> {
+        match &self.axes {
+            Some(p) => p.apply(u),
+            None => self.placement.rot * u,
+        }
+    }
+
+    /// `placement.rot^T * v`.
+    #[inline(always)]
+    pub fn unplace(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match &self.axes {
+            Some(p) => p.apply_transpose(v),
+            None => self.placement.rot.transpose() * v,
+        }
+    }
+
+    /// `m * placement.rot`.
+    #[inline(always)]
+    pub fn placed(&self, m: &Matrix3<f64>) -> Matrix3<f64> {
+        match &self.axes {
+            Some(p) => p.right_of(m),
+            None => m * self.placement.rot,
+        }
+    }
 }
 
 /// A validated serial chain.
@@ -173,12 +211,18 @@ impl Chain {
         for j in &joints {
             let a = aligning_rotation(&j.axis);
             let p = Frame::from_isometry(&j.placement);
+            let mut placement = Frame {
+                rot: prev_align.transpose() * p.rot * a,
+                pos: prev_align.transpose() * p.pos,
+            };
+            let axes = AxisPermutation::near(&placement.rot, AXES_TOL);
+            if let Some(axes) = &axes {
+                placement.rot = axes.matrix();
+            }
             aligned.push(AlignedJoint {
                 kind: j.kind,
-                placement: Frame {
-                    rot: prev_align.transpose() * p.rot * a,
-                    pos: prev_align.transpose() * p.pos,
-                },
+                placement,
+                axes,
                 align: a,
                 body: j.body.rotated_into(&a),
             });
