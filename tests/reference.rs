@@ -157,3 +157,33 @@ fn kin_and_dyn_commands_match_pinocchio() {
         }
     }
 }
+
+/// The kernels' fast path for quarter-turn placements (`AlignedJoint::axes`) is the one
+/// the Panda takes at every joint, so the agreement above covers it; the UR5 URDF's
+/// `1.57079632679` is 4.9e-12 rad short of a quarter turn, and those joints stay general
+/// (the other path).
+#[test]
+fn the_reference_arms_take_both_placement_paths() {
+    let mut seen = Vec::new();
+    for (urdf, json) in reference_files() {
+        let reference = read_json(&json);
+        let robot = load_robot(&urdf, Some(reference["tool_frame"].as_str().unwrap())).unwrap();
+        let joints = robot.chain.aligned();
+        for joint in joints {
+            if let Some(axes) = joint.axes {
+                assert_eq!(axes.matrix(), joint.placement.rot);
+            }
+        }
+        let name = urdf.file_name().unwrap().to_string_lossy().into_owned();
+        seen.push((
+            name,
+            joints.iter().filter(|j| j.axes.is_some()).count(),
+            joints.len(),
+        ));
+    }
+    seen.sort();
+    let of = |n: &str| seen.iter().find(|s| s.0 == n).map(|s| (s.1, s.2));
+    assert_eq!(of("panda.urdf"), Some((7, 7)), "{seen:?}");
+    let (ur5_axes, ur5_all) = of("ur5.urdf").unwrap();
+    assert!(ur5_axes < ur5_all, "{seen:?}");
+}

@@ -158,3 +158,55 @@ impl AxisPermutation {
         Matrix3::from_fn(|r, c| self.signs[c] * m[(r, self.rows[c])])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+    use std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn quarter_turns_are_axis_permutations_and_act_as_their_matrix() {
+        let m = Matrix3::new(0.3, -1.2, 0.7, 2.0, 0.1, -0.4, 0.5, 0.9, 1.1);
+        let u = Vector3::new(0.25, -1.5, 3.0);
+        let mut found = 0;
+        for (r, p, y) in [
+            (1, 0, 0),
+            (-1, 0, 0),
+            (0, 1, 2),
+            (1, 1, 1),
+            (2, -1, 0),
+            (0, 0, 0),
+        ] {
+            let rot = Rotation3::from_euler_angles(
+                r as f64 * FRAC_PI_2,
+                p as f64 * FRAC_PI_2,
+                y as f64 * FRAC_PI_2,
+            )
+            .into_inner();
+            let axes = AxisPermutation::near(&rot, 4.0 * f64::EPSILON).expect("a quarter turn");
+            assert!((axes.matrix() - rot).abs().max() < 1e-15);
+            let exact = axes.matrix();
+            assert_eq!(axes.apply(&u), exact * u);
+            assert_eq!(axes.apply_transpose(&u), exact.transpose() * u);
+            assert_eq!(axes.right_of(&m), m * exact);
+            found += 1;
+        }
+        assert_eq!(found, 6);
+    }
+
+    #[test]
+    fn other_matrices_are_not() {
+        let tol = 4.0 * f64::EPSILON;
+        let turn = Rotation3::from_euler_angles(0.3, 0.0, 0.0).into_inner();
+        assert_eq!(AxisPermutation::near(&turn, tol), None);
+        // A reflection is a signed permutation but not a rotation.
+        let mirror = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0));
+        assert_eq!(AxisPermutation::near(&mirror, tol), None);
+        // Two columns on one axis.
+        let flat = Matrix3::new(1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        assert_eq!(AxisPermutation::near(&flat, tol), None);
+        let nan = Matrix3::from_element(f64::NAN);
+        assert_eq!(AxisPermutation::near(&nan, tol), None);
+    }
+}
