@@ -5,7 +5,7 @@
 //! and the joint origin is G_i's translation. The described joint frame is
 //! F_i = G_i A_i^T ([`joint_frame`]).
 
-use super::trig::sin_cos_lanes;
+use super::trig::sin_cos;
 use crate::model::{AlignedJoint, Chain, Frame, JointKind};
 
 /// One joint step: `parent * placement * M_z(q)`, with `(s, c)` the sine and cosine of
@@ -70,19 +70,12 @@ pub fn aligned_frames(chain: &Chain, q: &[f64], frames: &mut [Frame]) -> Frame {
 }
 
 /// The joint steps from the base, `visit(i, G_i)` after each; returns the last frame.
-/// The angles' sines and cosines are computed four joints at a time (independent lanes,
-/// the bits of one at a time), the steps one after the other.
 #[inline(always)]
 fn walk(joints: &[AlignedJoint], q: &[f64], mut visit: impl FnMut(usize, &Frame)) -> Frame {
     let mut g = Frame::IDENTITY;
-    for (k, (joints, q)) in joints.chunks(4).zip(q.chunks(4)).enumerate() {
-        let mut x = [0.0; 4];
-        x[..q.len()].copy_from_slice(q);
-        let (s, c) = sin_cos_lanes(x);
-        for (l, joint) in joints.iter().enumerate() {
-            g = step(&g, joint, q[l], (s[l], c[l]));
-            visit(4 * k + l, &g);
-        }
+    for (i, (joint, &qi)) in joints.iter().zip(q).enumerate() {
+        g = step(&g, joint, qi, sin_cos(qi));
+        visit(i, &g);
     }
     g
 }

@@ -88,7 +88,23 @@ pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AxisPermutation {
     rows: [usize; 3],
+    /// The inverse permutation: `rows[inverse[r]] == r`.
+    inverse: [usize; 3],
     signs: [f64; 3],
+}
+
+/// `(v[idx[0]], v[idx[1]], v[idx[2]])` for a permutation `idx`, with constant indices in
+/// each arm (so the numbers stay in registers).
+#[inline(always)]
+fn gather(idx: [usize; 3], v: &Vector3<f64>) -> Vector3<f64> {
+    match idx {
+        [0, 1, 2] => *v,
+        [0, 2, 1] => Vector3::new(v.x, v.z, v.y),
+        [1, 0, 2] => Vector3::new(v.y, v.x, v.z),
+        [1, 2, 0] => Vector3::new(v.y, v.z, v.x),
+        [2, 0, 1] => Vector3::new(v.z, v.x, v.y),
+        _ => Vector3::new(v.z, v.y, v.x),
+    }
 }
 
 impl AxisPermutation {
@@ -114,7 +130,15 @@ impl AxisPermutation {
             }
             (rows[c], signs[c]) = (r, sign);
         }
-        let p = Self { rows, signs };
+        let mut inverse = [0; 3];
+        for (c, &r) in rows.iter().enumerate() {
+            inverse[r] = c;
+        }
+        let p = Self {
+            rows,
+            inverse,
+            signs,
+        };
         (p.matrix().determinant() > 0.0).then_some(p)
     }
 
@@ -139,17 +163,15 @@ impl AxisPermutation {
     /// `P u`.
     #[inline(always)]
     pub fn apply(&self, u: &Vector3<f64>) -> Vector3<f64> {
-        let mut out = Vector3::zeros();
-        for c in 0..3 {
-            out[self.rows[c]] = self.signs[c] * u[c];
-        }
-        out
+        // out[rows[c]] = signs[c] u[c], that is out[r] = signs[inverse[r]] u[inverse[r]].
+        let s = gather(self.inverse, &Vector3::from(self.signs));
+        s.component_mul(&gather(self.inverse, u))
     }
 
     /// `P^T v`.
     #[inline(always)]
     pub fn apply_transpose(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::from_fn(|c, _| self.signs[c] * v[self.rows[c]])
+        Vector3::from(self.signs).component_mul(&gather(self.rows, v))
     }
 
     /// `m P`: the columns of `m` moved and signed.
