@@ -15,8 +15,7 @@ use crate::kinematics::lanes::{
 };
 use crate::model::{Chain, JointKind};
 
-/// Configurations per call of [`rnea_lanes`].
-pub const LANES: usize = 4;
+pub use crate::kinematics::batch::LANES;
 
 /// One number per lane, as the scratch keeps it between the passes.
 type Lanes = [f64; LANES];

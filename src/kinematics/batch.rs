@@ -11,7 +11,7 @@ use super::lanes::{
 use super::tool_pose;
 use crate::model::{Chain, Frame, JointKind};
 
-/// Configurations per call of [`tool_pose_lanes`].
+/// Configurations per call of [`tool_pose_lanes`] and of `dynamics::batch::rnea_lanes`.
 pub const LANES: usize = 4;
 
 #[cfg(target_arch = "x86_64")]

@@ -21,8 +21,8 @@ use nalgebra::{Matrix3, Vector3};
 use super::trig;
 use crate::model::AlignedJoint;
 
-/// Configurations per batch-kernel call.
-pub const LANES: usize = 4;
+pub use super::batch::LANES;
+const _: () = assert!(LANES == 4, "a V is one 256-bit register of f64");
 
 /// Proof that the CPU running this has AVX2.
 #[derive(Debug, Clone, Copy)]
@@ -196,8 +196,8 @@ pub fn turn(u: &Vec3, s: V, c: V) -> Vec3 {
 pub fn unplace(t: Avx2, joint: &AlignedJoint, v: &Vec3) -> Vec3 {
     match &joint.axes {
         Some(p) => {
-            let (rows, signs) = (p.rows(), p.signs());
-            std::array::from_fn(|c| v[rows[c]].signed(signs[c]))
+            let signs = p.signs();
+            p.apply_transpose_with(*v, |c, x: V| x.signed(signs[c]))
         }
         None => tr_mul_vec(&splat33(t, &joint.placement.rot), v),
     }
@@ -208,12 +208,8 @@ pub fn unplace(t: Avx2, joint: &AlignedJoint, v: &Vec3) -> Vec3 {
 pub fn place(t: Avx2, joint: &AlignedJoint, u: &Vec3) -> Vec3 {
     match &joint.axes {
         Some(p) => {
-            let (rows, signs) = (p.rows(), p.signs());
-            let mut out = *u;
-            for c in 0..3 {
-                out[rows[c]] = u[c].signed(signs[c]);
-            }
-            out
+            let signs = p.signs();
+            p.apply_with(*u, |c, x: V| x.signed(signs[c]))
         }
         None => mul_vec(&splat33(t, &joint.placement.rot), u),
     }

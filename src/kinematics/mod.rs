@@ -12,6 +12,7 @@ pub mod batch;
 mod data;
 pub mod forward;
 pub mod jacobian;
+#[cfg(target_arch = "x86_64")]
 pub(crate) mod lanes;
 pub mod measures;
 pub mod svd;

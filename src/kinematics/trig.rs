@@ -128,20 +128,6 @@ fn further_rounds<const N: usize>(
     }
 }
 
-/// `(sin q_i, cos q_i)` of every angle into `out` (same length), four at a time; each
-/// with the bits [`sin_cos`] gives it.
-pub fn sin_cos_each(q: &[f64], out: &mut [(f64, f64)]) {
-    assert_eq!(q.len(), out.len(), "out has the wrong length");
-    for (q, out) in q.chunks(4).zip(out.chunks_mut(4)) {
-        let mut x = [0.0; 4];
-        x[..q.len()].copy_from_slice(q);
-        let (s, c) = sin_cos_lanes(x);
-        for (l, o) in out.iter_mut().enumerate() {
-            *o = (s[l], c[l]);
-        }
-    }
-}
-
 /// The platform's sin and cos, out of line so that the common path never computes it.
 #[cold]
 #[inline(never)]

@@ -81,6 +81,7 @@ pub fn rotation_rpy(rpy: [f64; 3]) -> UnitQuaternion<f64> {
 pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(xyz[0], xyz[1], xyz[2]), rotation_rpy(rpy))
 }
+
 /// A rotation that takes every axis onto a signed axis (a signed permutation matrix):
 /// column `c` is `signs[c] * e_rows[c]`. Joint placements of real arms are mostly these
 /// (URDF `rpy` in multiples of pi/2, DH twists of 0 and +-pi/2), and the kernels apply
@@ -93,17 +94,17 @@ pub struct AxisPermutation {
     signs: [f64; 3],
 }
 
-/// `(v[idx[0]], v[idx[1]], v[idx[2]])` for a permutation `idx`, with constant indices in
+/// `[v[idx[0]], v[idx[1]], v[idx[2]]]` for a permutation `idx`, with constant indices in
 /// each arm (so the numbers stay in registers).
 #[inline(always)]
-fn gather(idx: [usize; 3], v: &Vector3<f64>) -> Vector3<f64> {
+fn gather<T: Copy>(idx: [usize; 3], [x, y, z]: [T; 3]) -> [T; 3] {
     match idx {
-        [0, 1, 2] => *v,
-        [0, 2, 1] => Vector3::new(v.x, v.z, v.y),
-        [1, 0, 2] => Vector3::new(v.y, v.x, v.z),
-        [1, 2, 0] => Vector3::new(v.y, v.z, v.x),
-        [2, 0, 1] => Vector3::new(v.z, v.x, v.y),
-        _ => Vector3::new(v.z, v.y, v.x),
+        [0, 1, 2] => [x, y, z],
+        [0, 2, 1] => [x, z, y],
+        [1, 0, 2] => [y, x, z],
+        [1, 2, 0] => [y, z, x],
+        [2, 0, 1] => [z, x, y],
+        _ => [z, y, x],
     }
 }
 
@@ -160,18 +161,35 @@ impl AxisPermutation {
         m
     }
 
+    /// `P u` of any signed numbers: `out[rows[c]] = signs[c] u[c]`, that is
+    /// `out[r] = sign(inverse[r]) u[inverse[r]]`, with `sign(c, x)` multiplying `x` by
+    /// `signs[c]` exactly.
+    #[inline(always)]
+    pub fn apply_with<T: Copy>(&self, u: [T; 3], sign: impl Fn(usize, T) -> T) -> [T; 3] {
+        let [a, b, c] = gather(self.inverse, [0, 1, 2]);
+        let [x, y, z] = gather(self.inverse, u);
+        [sign(a, x), sign(b, y), sign(c, z)]
+    }
+
+    /// `P^T v` of any signed numbers: `out[c] = signs[c] v[rows[c]]`.
+    #[inline(always)]
+    pub fn apply_transpose_with<T: Copy>(&self, v: [T; 3], sign: impl Fn(usize, T) -> T) -> [T; 3] {
+        let [x, y, z] = gather(self.rows, v);
+        [sign(0, x), sign(1, y), sign(2, z)]
+    }
+
     /// `P u`.
     #[inline(always)]
     pub fn apply(&self, u: &Vector3<f64>) -> Vector3<f64> {
-        // out[rows[c]] = signs[c] u[c], that is out[r] = signs[inverse[r]] u[inverse[r]].
-        let s = gather(self.inverse, &Vector3::from(self.signs));
-        s.component_mul(&gather(self.inverse, u))
+        self.apply_with((*u).into(), |c, x| self.signs[c] * x)
+            .into()
     }
 
     /// `P^T v`.
     #[inline(always)]
     pub fn apply_transpose(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::from(self.signs).component_mul(&gather(self.rows, v))
+        self.apply_transpose_with((*v).into(), |c, x| self.signs[c] * x)
+            .into()
     }
 
     /// `m P`: the columns of `m` moved and signed.
@@ -191,7 +209,6 @@ mod tests {
     fn quarter_turns_are_axis_permutations_and_act_as_their_matrix() {
         let m = Matrix3::new(0.3, -1.2, 0.7, 2.0, 0.1, -0.4, 0.5, 0.9, 1.1);
         let u = Vector3::new(0.25, -1.5, 3.0);
-        let mut found = 0;
         for (r, p, y) in [
             (1, 0, 0),
             (-1, 0, 0),
@@ -212,9 +229,7 @@ mod tests {
             assert_eq!(axes.apply(&u), exact * u);
             assert_eq!(axes.apply_transpose(&u), exact.transpose() * u);
             assert_eq!(axes.right_of(&m), m * exact);
-            found += 1;
         }
-        assert_eq!(found, 6);
     }
 
     #[test]
