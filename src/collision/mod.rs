@@ -25,6 +25,7 @@ mod mesh;
 mod planar;
 pub mod shape;
 mod spatial;
+pub mod tessellate;
 
 pub use arm::{Allowance, AllowedPair, Arm, arm};
 pub use mesh::{MeshShapeError, approximation_gap};

@@ -26,6 +26,9 @@ pub struct Evaluation {
     pub searches: usize,
     /// Whether every error estimate met the tolerance (true without one).
     pub converged: bool,
+    /// The boundary of every drawn set at each of `EvalOptions::surfaces`' strides
+    /// (spatial designs; empty otherwise), in the order of the sets and strides.
+    pub surfaces: Vec<super::Surface>,
 }
 
 /// Whether the level after one of `n` nodes per axis (2n - 1) fits `max_nodes`.

@@ -11,7 +11,7 @@ use super::evaluation::{Evaluation, next_fits};
 use super::grid::Grid;
 use super::{
     Cell, EvalOptions, FomError, Measure, Set, depth, dip, edges, evaluate, inherit, march,
-    measure, spread,
+    measure, spread, surface, Surface,
 };
 use crate::collision::Scene;
 use crate::model::Robot;
@@ -200,7 +200,33 @@ pub(super) fn level(
             }
         }
     }
+    let surfaces = if robot.space == crate::model::Space::Spatial {
+        sets.iter()
+            .enumerate()
+            .filter(|&(_, &set)| surface::drawn(set))
+            .flat_map(|(s, &set)| {
+                let field = march::Field {
+                    grid: &grid,
+                    member: &lat.member[s],
+                    crossings: &crossings[s],
+                    tongues: None,
+                    arcs: march::Arcs::None,
+                };
+                opts.surfaces
+                    .iter()
+                    .map(|&stride| Surface {
+                        set,
+                        stride,
+                        triangles: field.surface(stride),
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     let e = Evaluation {
+        surfaces,
         grid,
         cells,
         shadow,

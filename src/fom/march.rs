@@ -29,6 +29,30 @@ const NEIGHBOUR_SPAN: f64 = 0.25;
 /// The most squares `Field::neighbour_chord` walks along the boundary for it.
 const NEIGHBOUR_STEPS: usize = 3;
 
+/// The six Kuhn tetrahedra of the unit cube, along its main diagonal (vertices in cube
+/// coordinates, each componentwise at most the next): one per order of the axes.
+const KUHN: [[[usize; 3]; 4]; 6] = {
+    const ORDERS: [[usize; 3]; 6] = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let mut out = [[[0usize; 3]; 4]; 6];
+    let mut i = 0;
+    while i < 6 {
+        let p = ORDERS[i];
+        out[i][1][p[0]] = 1;
+        out[i][2] = out[i][1];
+        out[i][2][p[1]] = 1;
+        out[i][3] = [1, 1, 1];
+        i += 1;
+    }
+    out
+};
+
 /// Membership and crossings of one set.
 pub(super) struct Field<'a> {
     pub grid: &'a Grid,
@@ -136,6 +160,94 @@ impl Field<'_> {
             }
         }
         out
+    }
+
+    /// The set's boundary in space from nodes `stride` apart (base frame, m): in every
+    /// Kuhn tetrahedron whose corners differ, the triangle or the two triangles through
+    /// its crossings that [`Self::measure`] cuts it by (a quadrilateral split along the
+    /// diagonal its prism takes), each with its vertices counter-clockwise seen from
+    /// outside the set (the normal points out). Neighbouring tetrahedra share their
+    /// crossings, so where the set stays off the lattice's faces the surface is closed
+    /// and the volume it encloses is `measure(stride)`, to rounding. Empty in the plane.
+    pub fn surface(&self, stride: usize) -> Vec<[nalgebra::Vector3<f64>; 3]> {
+        let g = self.grid;
+        let mut out = Vec::new();
+        if g.dims() != 3 {
+            return out;
+        }
+        let span = |d: usize| g.sub_lattice_span(stride, 0, d);
+        for iz in (span(2).0..span(2).1).step_by(stride) {
+            for iy in (span(1).0..span(1).1).step_by(stride) {
+                for ix in (span(0).0..span(0).1).step_by(stride) {
+                    let a = g.index(ix, iy, iz);
+                    for tet in &KUHN {
+                        self.tet_surface(a, tet, stride, &mut out);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The piece of the set's boundary in one Kuhn tetrahedron (as [`Self::tet`] cuts
+    /// it), oriented out of the set. Each crossing is placed from its edge's two nodes
+    /// alone, so that every tetrahedron around an edge puts it at the same bits.
+    fn tet_surface(
+        &self,
+        a: usize,
+        v: &[[usize; 3]; 4],
+        stride: usize,
+        out: &mut Vec<[nalgebra::Vector3<f64>; 3]>,
+    ) {
+        let g = self.grid;
+        let node = |k: usize| step(g, a, v[k], stride).unwrap();
+        let inside: [bool; 4] = std::array::from_fn(|k| self.member[node(k)]);
+        let count = inside.iter().filter(|&&b| b).count();
+        if count == 0 || count == 4 {
+            return;
+        }
+        let cut = |j: usize, k: usize| {
+            let (lo, hi) = if j < k { (j, k) } else { (k, j) };
+            let d = [0, 1, 2].map(|c| v[hi][c] - v[lo][c]);
+            let t = self.t(node(lo), offset_index(g, d), stride);
+            let (p, q) = (g.centre(node(lo)), g.centre(node(hi)));
+            p + t * (q - p)
+        };
+        let ins: Vec<usize> = (0..4).filter(|&k| inside[k]).collect();
+        let outs: Vec<usize> = (0..4).filter(|&k| !inside[k]).collect();
+        let mean = |ks: &[usize]| {
+            ks.iter()
+                .map(|&k| g.centre(node(k)))
+                .sum::<nalgebra::Vector3<f64>>()
+                / ks.len() as f64
+        };
+        // Outward: from the inside corners towards the outside ones.
+        let outward = mean(&outs) - mean(&ins);
+        let mut push = |t: [nalgebra::Vector3<f64>; 3]| {
+            let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
+            out.push(if n.dot(&outward) < 0.0 {
+                [t[0], t[2], t[1]]
+            } else {
+                t
+            });
+        };
+        match count {
+            1 | 3 => {
+                let j = if count == 1 { ins[0] } else { outs[0] };
+                let k: Vec<usize> = (0..4).filter(|&k| k != j).collect();
+                push([cut(j, k[0]), cut(j, k[1]), cut(j, k[2])]);
+            }
+            _ => {
+                // `tet`'s prism: its quadrilateral face (a1, a2, b2, b1), split along
+                // a2-b1 as the prism's tetrahedra split it.
+                let a1 = cut(ins[0], outs[0]);
+                let a2 = cut(ins[0], outs[1]);
+                let b1 = cut(ins[1], outs[0]);
+                let b2 = cut(ins[1], outs[1]);
+                push([a1, a2, b1]);
+                push([a2, b2, b1]);
+            }
+        }
     }
 
     /// Fraction of the cell with lower corner `a` inside the set: the lattice's cell at
@@ -394,24 +506,8 @@ impl Field<'_> {
         if !any {
             return 0.0;
         }
-        const PERMS: [[usize; 3]; 6] = [
-            [0, 1, 2],
-            [0, 2, 1],
-            [1, 0, 2],
-            [1, 2, 0],
-            [2, 0, 1],
-            [2, 1, 0],
-        ];
-        let mut total = 0.0;
-        for p in PERMS {
-            let mut v = [[0usize; 3]; 4];
-            v[1][p[0]] = 1;
-            v[2] = v[1];
-            v[2][p[1]] = 1;
-            v[3] = [1, 1, 1];
-            total += self.tet(a, &v, stride) / 6.0;
-        }
-        total
+        KUHN.iter()
+            .fold(0.0, |total, v| total + self.tet(a, v, stride) / 6.0)
     }
 
     /// Fraction of a Kuhn tetrahedron (vertices in cube coordinates, each vertex
@@ -713,6 +809,95 @@ mod tests {
             }
         }
         (g, member, crossings)
+    }
+
+    /// Two overlapping balls on a spatial lattice of unit spacing, `n` nodes per axis,
+    /// with their exact crossings (the root on each edge of the sphere it leaves by).
+    fn two_balls(n: usize) -> (Grid, Vec<bool>, Crossings) {
+        // Off the origin and not of unit spacing, so that crossings are placed with
+        // rounding.
+        let g = Grid {
+            space: Space::Spatial,
+            resolution: n,
+            lower: nalgebra::Vector3::new(-1.3, 0.2, -0.9),
+            cell: 0.9,
+        };
+        let balls = [([8.3, 9.1, 8.7], 5.2), ([13.1, 10.4, 11.9], 4.1)];
+        let inside = |x: &nalgebra::Vector3<f64>| {
+            balls.iter().any(|(c, r)| {
+                ((x.x - c[0]).powi(2) + (x.y - c[1]).powi(2) + (x.z - c[2]).powi(2)).sqrt() < *r
+            })
+        };
+        let member: Vec<bool> = (0..g.len()).map(|i| inside(&g.centre(i))).collect();
+        let n_off = offsets(&g).len();
+        let mut crossings = Crossings::new();
+        for a in 0..g.len() {
+            for (oi, &o) in offsets(&g).iter().enumerate() {
+                let Some(b) = step(&g, a, o, 1) else { continue };
+                if member[a] == member[b] {
+                    continue;
+                }
+                let (xa, xb) = (g.centre(a), g.centre(b));
+                // The first point along the edge where membership flips, by bisection.
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if inside(&(xa + mid * (xb - xa))) == member[a] {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                crossings.insert(a * n_off + oi, 0.5 * (lo + hi));
+            }
+        }
+        (g, member, crossings)
+    }
+
+    /// The marched surface is closed (every edge in two triangles, once each way), its
+    /// normals point out, and it encloses what the set measures, at every stride.
+    #[test]
+    fn the_surface_is_closed_and_encloses_the_measure() {
+        let (g, member, crossings) = two_balls(23);
+        let field = Field {
+            grid: &g,
+            member: &member,
+            crossings: &crossings,
+            tongues: None,
+            arcs: Arcs::None,
+        };
+        for stride in [1, 2, 4] {
+            let tris = field.surface(stride);
+            assert!(tris.len() > 100, "stride {stride}: {} triangles", tris.len());
+            let key = |p: &nalgebra::Vector3<f64>| [p.x, p.y, p.z].map(f64::to_bits);
+            let mut edges = std::collections::HashMap::new();
+            for t in &tris {
+                for k in 0..3 {
+                    let (p, q) = (key(&t[k]), key(&t[(k + 1) % 3]));
+                    *edges.entry((p, q)).or_insert(0i32) += 1;
+                }
+            }
+            for (&(p, q), &n) in &edges {
+                assert_eq!(n, 1, "stride {stride}: a directed edge taken {n} times");
+                assert_eq!(edges.get(&(q, p)), Some(&1), "stride {stride}: an open edge");
+            }
+            let enclosed: f64 = tris
+                .iter()
+                .map(|t| t[0].dot(&t[1].cross(&t[2])) / 6.0)
+                .sum();
+            let measured = field.measure(stride);
+            assert!(
+                (enclosed - measured).abs() <= 1e-10 * measured,
+                "stride {stride}: encloses {enclosed}, measures {measured}"
+            );
+            // Out of the set: the normals of the first ball's far side point away from
+            // its centre.
+            let c = nalgebra::Vector3::new(8.3, 9.1, 8.7);
+            for t in tris.iter().filter(|t| t[0].x < 6.0) {
+                let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
+                assert!(n.dot(&(t[0] - c)) > 0.0, "stride {stride}: an inward normal");
+            }
+        }
     }
 
     /// A disc's chords lose its segments (about 2 pi L^2 / 12 of a cell measure round

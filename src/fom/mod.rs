@@ -38,6 +38,7 @@ pub mod requirement;
 mod sets;
 mod shadow;
 mod spread;
+mod surface;
 pub mod tolerance;
 mod window;
 
@@ -54,4 +55,5 @@ pub use options::{
 pub use refine::evaluate;
 pub use requirement::{Outcome, Requirement, RequirementError, Verdict};
 pub use sets::Set;
+pub use surface::Surface;
 pub use tolerance::{Tolerance, ToleranceError, parse_tolerance};

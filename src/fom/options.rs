@@ -76,6 +76,10 @@ pub struct EvalOptions {
     ///
     /// [`FomError::Stopped`]: super::FomError::Stopped
     pub stop: Option<crate::model::Stop>,
+    /// Strides at which the finest level's sets are marched into boundary surfaces
+    /// ([`Evaluation::surfaces`](super::Evaluation::surfaces); spatial designs only):
+    /// 1 the lattice itself, 2 and 4 coarser views of it. Empty: none.
+    pub surfaces: Vec<usize>,
 }
 
 impl EvalOptions {
@@ -149,6 +153,7 @@ impl Default for EvalOptions {
             memory_limit: 4 << 30,
             threads: None,
             stop: None,
+            surfaces: Vec::new(),
         }
     }
 }

@@ -48,6 +48,9 @@ pub fn evaluate(
     if !(opts.eps > 0.0) {
         return Err(FomError::Eps(opts.eps));
     }
+    if let Some(&s) = opts.surfaces.iter().find(|&&s| !matches!(s, 1 | 2 | 4)) {
+        return Err(FomError::SurfaceStride(s));
+    }
     let go = || -> Result<Evaluation, FomError> {
         let mut n = Grid::nested_resolution(opts.resolution);
         let mut levels = Vec::new();

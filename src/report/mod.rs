@@ -23,6 +23,7 @@ mod plan;
 mod text;
 mod torque;
 mod track;
+pub mod view3d;
 
 pub use bench::{BenchReport, KernelTime};
 pub use check::{CheckReport, FileReport};
@@ -43,6 +44,8 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub mod compare;
 #[cfg(feature = "report")]
 pub mod files;
+#[cfg(feature = "report")]
+pub mod gltf;
 #[cfg(feature = "report")]
 pub mod junit;
 #[cfg(feature = "report")]
