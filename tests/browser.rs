@@ -104,3 +104,98 @@ fn html_report_renders_sorts_and_is_self_contained() {
         "wide tables scroll inside the page"
     );
 }
+
+/// The 3D page of a spatial evaluation (`eval --html`) in headless Chromium, WebGL on its
+/// software renderer: one self-contained file, no network request (every host name
+/// resolves nowhere, and nothing fails), no console errors, and the page's self-test
+/// (`#selftest`) sees a picture that is not blank and changes when the view is dragged,
+/// when a set is toggled and when the slice plane is switched on. The screenshot is kept
+/// as `target/view3d-screenshot.png`.
+#[test]
+#[ignore = "needs headless Chromium (Debian `chromium`): .ci/run installs it and runs this with --include-ignored"]
+fn the_3d_page_renders_turns_toggles_and_slices_offline() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("arm.yaml"), common::SPATIAL_3R).unwrap();
+    std::fs::write(dir.path().join("block.yaml"), common::BLOCK).unwrap();
+    let html = dir.path().join("view.html");
+    let out = redarm_cmd()
+        .current_dir(dir.path())
+        .args([
+            "eval",
+            "arm.yaml",
+            "--obstacles",
+            "block.yaml",
+            "--resolution",
+            "9",
+        ])
+        .args(["--tolerance", "none", "--html"])
+        .arg(&html)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert!(
+        !text.contains("src=\"") && !text.contains("href=\""),
+        "nothing loaded"
+    );
+    let size = text.len();
+    assert!(size < 2 << 20, "the page is {size} bytes");
+
+    let url = format!("file://{}#selftest", html.display());
+    let webgl = [
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+        "--window-size=1200,800",
+        "--virtual-time-budget=20000",
+    ];
+    let r = chromium(&[&webgl[..], &["--dump-dom", &url]].concat());
+    let dom = String::from_utf8_lossy(&r.stdout);
+    let log = String::from_utf8_lossy(&r.stderr);
+    let start = dom
+        .find("<pre id=\"selftest\">")
+        .unwrap_or_else(|| panic!("no self-test: {log}"));
+    let body = &dom[start + 19..];
+    let json = body[..body.find("</pre>").unwrap()].replace("&quot;", "\"");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let first = &v["first"];
+    assert!(
+        first["nonWhite"].as_f64().unwrap() > 0.02 && first["std"].as_f64().unwrap() > 5.0,
+        "a blank picture: {v}"
+    );
+    for what in ["dragChanges", "toggleChanges", "sliceChanges"] {
+        assert_eq!(v[what], true, "{what}: {v}");
+    }
+    assert_eq!(v["toggled"], "W_free");
+    // The self-test's readPixels makes the driver note a stall on the console; any
+    // other console line is a failure.
+    let console: Vec<&str> = log
+        .lines()
+        .filter(|l| {
+            l.contains("CONSOLE") || l.contains("Uncaught") || l.contains("ERR_NAME_NOT_RESOLVED")
+        })
+        .filter(|l| !l.contains("GPU stall due to ReadPixels"))
+        .collect();
+    assert!(
+        console.is_empty(),
+        "console errors or requests: {console:?}"
+    );
+    let shot = repo("target/view3d-screenshot.png");
+    let _ = std::fs::remove_file(&shot);
+    let file_url = format!("file://{}", html.display());
+    chromium(
+        &[
+            &webgl[..],
+            &[&format!("--screenshot={}", shot.display()), &file_url],
+        ]
+        .concat(),
+    );
+    assert!(
+        shot.metadata().is_ok_and(|m| m.len() > 10_000),
+        "a screenshot"
+    );
+}

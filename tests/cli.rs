@@ -398,3 +398,63 @@ fn compare_two_designs_side_by_side() {
             && dir.path().join("cmp-2-workspace.svg").exists()
     );
 }
+
+/// `eval --gltf` and `--html` write a binary glTF and a 3D page of the arm, the
+/// obstacles and the sets' surfaces, with the names a CAD tool shows, and leave the
+/// JSON report as it is without them.
+#[test]
+fn eval_exports_gltf_and_keeps_its_report() {
+    let d = tempfile::tempdir().unwrap();
+    let glb = d.path().join("view.glb");
+    let page = d.path().join("view.html");
+    std::fs::write(d.path().join("arm.yaml"), common::SPATIAL_3R).unwrap();
+    std::fs::write(d.path().join("block.yaml"), common::BLOCK).unwrap();
+    let args = [
+        "eval",
+        "arm.yaml",
+        "--obstacles",
+        "block.yaml",
+        "--resolution",
+        "9",
+        "--tolerance",
+        "none",
+        "--json",
+    ];
+    let plain = run_ok(redarm().current_dir(d.path()).args(args));
+    let with = run_ok(
+        redarm()
+            .current_dir(d.path())
+            .args(args)
+            .arg("--gltf")
+            .arg(&glb)
+            .arg("--html")
+            .arg(&page),
+    );
+    assert_eq!(plain.stdout, with.stdout);
+    let log = String::from_utf8_lossy(&with.stderr);
+    assert!(
+        log.contains("view.glb") && log.contains("view.html"),
+        "{log}"
+    );
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("var THREE=") && html.contains("\"name\":\"W_free\""));
+    let bytes = std::fs::read(&glb).unwrap();
+    let g = gltf::binary::Glb::from_slice(&bytes).unwrap();
+    let doc: gltf::json::Root = gltf::json::deserialize::from_slice(&g.json).unwrap();
+    let names: Vec<&str> = doc.nodes.iter().filter_map(|n| n.name.as_deref()).collect();
+    for want in [
+        "redarm",
+        "arm",
+        "obstacles",
+        "sets",
+        "link/shoulder",
+        "link/elbow",
+        "obstacle/block",
+        "W0",
+        "W_free",
+    ] {
+        assert!(names.contains(&want), "no node {want} in {names:?}");
+    }
+    assert_eq!(doc.buffers.len(), 1);
+    assert_eq!(doc.buffers[0].byte_length.0 as usize, g.bin.unwrap().len());
+}

@@ -751,3 +751,85 @@ fn a_requested_stop_ends_the_evaluation() {
     let b = eval(&robot, &wall, 9);
     assert_eq!(a.figures, b.figures);
 }
+
+/// The spatial 3R of the common helpers, loaded from `dir`.
+fn spatial_3r(dir: &Path) -> Robot {
+    let path = dir.join("spatial-3r.yaml");
+    std::fs::write(&path, common::SPATIAL_3R).unwrap();
+    load_robot(&path, None).unwrap()
+}
+
+/// Every set's marched surface on a spatial design is closed (each edge in two
+/// triangles, once each way: crossings are placed at the same bits by every triangle
+/// that meets them), encloses W0 and W_free within their error estimates (what the
+/// tetrahedra measure, before the figures' corrections), and asking for surfaces
+/// changes no figure. A stride other than 1, 2 or 4 is refused.
+#[test]
+fn spatial_surfaces_are_closed_and_enclose_the_figures() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = spatial_3r(d.path());
+    let scene = scene_text(&robot, d.path(), common::BLOCK);
+    let opts = EvalOptions {
+        resolution: 13,
+        ..EvalOptions::default()
+    };
+    let plain = fom::evaluate(&robot, &scene, &opts, &|_, _| {}).unwrap();
+    let with = EvalOptions {
+        surfaces: vec![1, 4],
+        ..opts.clone()
+    };
+    let e = fom::evaluate(&robot, &scene, &with, &|_, _| {}).unwrap();
+    assert!(plain.surfaces.is_empty());
+    assert_eq!(plain.figures, e.figures);
+    // Every drawn set at both strides: W0, W_free, excluded, singular_interior,
+    // singular_trap, reach_behind/block.
+    assert_eq!(e.surfaces.len(), 2 * 6);
+    for s in &e.surfaces {
+        let key = |p: &nalgebra::Vector3<f64>| [p.x, p.y, p.z].map(f64::to_bits);
+        let mut edges = std::collections::HashMap::new();
+        for t in &s.triangles {
+            for k in 0..3 {
+                *edges.entry((key(&t[k]), key(&t[(k + 1) % 3]))).or_insert(0) += 1;
+            }
+        }
+        for (&(p, q), &n) in &edges {
+            assert_eq!(
+                n, 1,
+                "{:?} at stride {}: an edge taken {n} times",
+                s.set, s.stride
+            );
+            assert_eq!(edges.get(&(q, p)), Some(&1), "{:?}: an open edge", s.set);
+        }
+    }
+    let surface = |set, stride| {
+        e.surfaces
+            .iter()
+            .find(|s| s.set == set && s.stride == stride)
+            .unwrap()
+    };
+    for (set, figure) in [
+        (fom::Set::W0, e.figures.w0),
+        (fom::Set::Free, e.figures.w_free),
+    ] {
+        let v = surface(set, 1).enclosed_volume();
+        assert!(figure.value > 0.01, "{set:?}: {figure:?}");
+        assert!(
+            (v - figure.value).abs() <= figure.error,
+            "{set:?} encloses {v} m^3, measured {} +- {}",
+            figure.value,
+            figure.error
+        );
+        assert!(
+            surface(set, 1).area() > 0.0
+                && surface(set, 4).triangles.len() < surface(set, 1).triangles.len()
+        );
+    }
+    let bad = EvalOptions {
+        surfaces: vec![3],
+        ..opts
+    };
+    assert!(matches!(
+        fom::evaluate(&robot, &scene, &bad, &|_, _| {}),
+        Err(fom::FomError::SurfaceStride(3))
+    ));
+}

@@ -41,6 +41,15 @@ pub struct EvalArgs {
     /// Directory for the SVG workspace maps.
     #[arg(long, value_name = "DIR")]
     pub svg: Option<PathBuf>,
+    /// Write the arm at its home, the obstacles and (spatial designs) every set's
+    /// boundary surface as binary glTF 2.0 (a .glb file; metres, z up).
+    #[arg(long, value_name = "FILE")]
+    pub gltf: Option<PathBuf>,
+    /// Write an interactive 3D view (one self-contained HTML file that works offline):
+    /// the arm, the obstacles and every set's surface from every other node of the
+    /// finest lattice, with the figures.
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
 }
 
 /// How finely to evaluate: the coarsest lattice, the tolerance to refine to, the budget.
@@ -123,7 +132,12 @@ fn options(a: &EvalArgs, robot: &Robot) -> EvalOptions {
 pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.design.design, a.design.tip.as_deref())?;
     let (descs, scene) = a.scenes.read(&robot)?;
-    let opts = options(a, &robot);
+    let mut opts = options(a, &robot);
+    // The export takes the finest lattice's surfaces, the page every other node's.
+    opts.surfaces = [(a.gltf.is_some(), 1), (a.html.is_some(), PAGE_STRIDE)]
+        .into_iter()
+        .filter_map(|(want, stride)| want.then_some(stride))
+        .collect();
     let progress = Progress::new("eval", 1);
     let started = std::time::Instant::now();
     let e = fom::evaluate(&robot, &scene, &opts, &|d, t| progress.update(d, t))?;
@@ -137,9 +151,90 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
             opts.max_nodes
         );
     }
+    if let Some(path) = &a.gltf {
+        write_gltf(&robot, &scene, &e, path)?;
+    }
+    if let Some(path) = &a.html {
+        write_page(&robot, &scene, &e, path)?;
+    }
     output::emit(&report, a.json, a.svg.as_deref(), || {
         let arms = e.drawn_postures(&robot, &scene, &opts);
         crate::report::plot::workspace_maps(&robot, &scene, &e, &arms, &robot.name)
     })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The stride of the surfaces an `--html` page draws (every other node of the finest
+/// lattice: an eighth of the triangles' count in space, a quarter of the page's size).
+const PAGE_STRIDE: usize = 2;
+
+/// The evaluation's interactive 3D page at `path` (written atomically).
+fn write_page(
+    robot: &Robot,
+    scene: &Scene,
+    e: &fom::Evaluation,
+    path: &std::path::Path,
+) -> Result<(), CliError> {
+    use crate::report::html3d;
+    let view = crate::report::view3d::View3d::new(robot, scene, e, &robot.home, PAGE_STRIDE);
+    let names: Vec<&str> = scene.obstacles().iter().map(|o| o.name.as_str()).collect();
+    let subtitle = format!(
+        "{} joints{}; the lattice of {} nodes per axis, surfaces from every other node; the arm at its home.",
+        robot.dof(),
+        if names.is_empty() {
+            String::new()
+        } else {
+            format!(" among {}", names.join(", "))
+        },
+        e.grid.resolution
+    );
+    let html = html3d::page(
+        &format!("{}: workspace in 3D", robot.name),
+        &subtitle,
+        &view,
+        &html3d::figure_lines(&e.figures, robot.space),
+    );
+    crate::spec::output::write_atomic(path, html.as_bytes()).map_err(|source| CliError::Write {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    eprintln!(
+        "eval: wrote {} ({:.1} KiB)",
+        path.display(),
+        html.len() as f64 / 1024.0
+    );
+    Ok(())
+}
+
+/// The evaluation's 3D view as a .glb at `path` (written atomically).
+fn write_gltf(
+    robot: &Robot,
+    scene: &Scene,
+    e: &fom::Evaluation,
+    path: &std::path::Path,
+) -> Result<(), CliError> {
+    let started = std::time::Instant::now();
+    let view = crate::report::view3d::View3d::new(robot, scene, e, &robot.home, 1);
+    let bytes = crate::report::gltf::to_glb(&view).map_err(|e| CliError::Usage(e.to_string()))?;
+    crate::spec::output::write_atomic(path, &bytes).map_err(|source| CliError::Write {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let triangles: usize = view.meshes.iter().map(|m| m.triangles.len()).sum();
+    eprintln!(
+        "eval: wrote {} ({} meshes, {triangles} triangles, {:.1} KiB) in {:.2} s{}",
+        path.display(),
+        view.meshes
+            .iter()
+            .filter(|m| !m.triangles.is_empty())
+            .count(),
+        bytes.len() as f64 / 1024.0,
+        started.elapsed().as_secs_f64(),
+        if robot.space == crate::model::Space::Planar {
+            "; a planar design's sets are drawn by --svg, not exported"
+        } else {
+            ""
+        }
+    );
+    Ok(())
 }

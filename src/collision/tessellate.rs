@@ -57,8 +57,8 @@ impl Tessellation {
                 self.push(pose, &p(v), &t);
             }
             SpatialShape::Box { half_extents: h } => {
-                let (v, t) = Cuboid::new(parry3d_f64::math::Vector::new(h[0], h[1], h[2]))
-                    .to_trimesh();
+                let (v, t) =
+                    Cuboid::new(parry3d_f64::math::Vector::new(h[0], h[1], h[2])).to_trimesh();
                 self.push(pose, &p(v), &t);
             }
             SpatialShape::Capsule {
@@ -96,7 +96,9 @@ impl Tessellation {
     fn push_planar(&mut self, pose: &Isometry3<f64>, shape: &PlanarShape) {
         let outline: Vec<[f64; 2]> = match shape {
             PlanarShape::Circle { radius } => circle(*radius, 0.0, 0.0),
-            PlanarShape::Box { half_extents: [x, y] } => {
+            PlanarShape::Box {
+                half_extents: [x, y],
+            } => {
                 vec![[-x, -y], [*x, -y], [*x, *y], [-x, *y]]
             }
             PlanarShape::Capsule {
@@ -172,10 +174,13 @@ pub fn links(robot: &Robot, data: &Data) -> Vec<Tessellation> {
                         LINE_RADIUS
                     };
                     let mut t = Tessellation::empty(&names[i + 1]);
-                    t.push_shape(&segment_pose(a, b), &SpatialShape::Capsule {
-                        half_length: 0.5 * (b - a).norm(),
-                        radius,
-                    });
+                    t.push_shape(
+                        &segment_pose(a, b),
+                        &SpatialShape::Capsule {
+                            half_length: 0.5 * (b - a).norm(),
+                            radius,
+                        },
+                    );
                     t
                 })
                 .collect()
@@ -186,14 +191,13 @@ pub fn links(robot: &Robot, data: &Data) -> Vec<Tessellation> {
 /// The pose whose z axis runs from `a` to `b`, at their middle.
 fn segment_pose(a: &Vector3<f64>, b: &Vector3<f64>) -> Isometry3<f64> {
     let d = b - a;
-    let rot = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &d)
-        .unwrap_or_else(|| {
-            if d.z < 0.0 {
-                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-            } else {
-                nalgebra::UnitQuaternion::identity()
-            }
-        });
+    let rot = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &d).unwrap_or_else(|| {
+        if d.z < 0.0 {
+            nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+        } else {
+            nalgebra::UnitQuaternion::identity()
+        }
+    });
     Isometry3::from_parts(nalgebra::Translation3::from(0.5 * (a + b)), rot)
 }
 
@@ -225,7 +229,10 @@ fn stadium(h: f64, r: f64) -> Vec<[f64; 2]> {
 fn prism(outline: &[[f64; 2]]) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
     let n = outline.len() as u32;
     let z = 0.5 * PLANAR_THICKNESS;
-    let mut v: Vec<Point3<f64>> = outline.iter().map(|p| Point3::new(p[0], p[1], -z)).collect();
+    let mut v: Vec<Point3<f64>> = outline
+        .iter()
+        .map(|p| Point3::new(p[0], p[1], -z))
+        .collect();
     v.extend(outline.iter().map(|p| Point3::new(p[0], p[1], z)));
     let mut t = Vec::new();
     for k in 1..n - 1 {
@@ -261,7 +268,11 @@ mod tests {
         let pose = Isometry3::new(Vector3::new(0.3, -0.2, 1.1), Vector3::new(0.4, -0.7, 0.2));
         let pi = std::f64::consts::PI;
         let cases = [
-            (SpatialShape::sphere(0.2).unwrap(), 4.0 / 3.0 * pi * 0.008, 0.03),
+            (
+                SpatialShape::sphere(0.2).unwrap(),
+                4.0 / 3.0 * pi * 0.008,
+                0.03,
+            ),
             (SpatialShape::cuboid([0.1, 0.2, 0.3]).unwrap(), 0.006, 1e-12),
             (
                 SpatialShape::Cylinder {
@@ -284,7 +295,10 @@ mod tests {
             let mut t = Tessellation::empty("s");
             t.push_shape(&pose, &shape);
             let v = volume(&t);
-            assert!(v > 0.0 && (v - exact).abs() <= rel * exact, "{shape:?}: {v} vs {exact}");
+            assert!(
+                v > 0.0 && (v - exact).abs() <= rel * exact,
+                "{shape:?}: {v} vs {exact}"
+            );
         }
         let (v, t) = prism(&stadium(0.3, 0.1));
         let mut s = Tessellation::empty("p");

@@ -23,7 +23,9 @@ pub enum FomError {
     TooFewJoints { task: usize, joints: usize },
     #[error("eps must be > 0, got {0}")]
     Eps(f64),
-    #[error("surfaces are marched at strides 1, 2 or 4 (the lattice and its coarser views), got {0}")]
+    #[error(
+        "surfaces are marched at strides 1, 2 or 4 (the lattice and its coarser views), got {0}"
+    )]
     SurfaceStride(usize),
     #[error("cannot start {threads} threads: {message}")]
     Threads { threads: usize, message: String },

@@ -10,8 +10,8 @@ use rayon::prelude::*;
 use super::evaluation::{Evaluation, next_fits};
 use super::grid::Grid;
 use super::{
-    Cell, EvalOptions, FomError, Measure, Set, depth, dip, edges, evaluate, inherit, march,
-    measure, spread, surface, Surface,
+    Cell, EvalOptions, FomError, Measure, Set, Surface, depth, dip, edges, evaluate, inherit,
+    march, measure, spread, surface,
 };
 use crate::collision::Scene;
 use crate::model::Robot;

@@ -868,7 +868,11 @@ mod tests {
         };
         for stride in [1, 2, 4] {
             let tris = field.surface(stride);
-            assert!(tris.len() > 100, "stride {stride}: {} triangles", tris.len());
+            assert!(
+                tris.len() > 100,
+                "stride {stride}: {} triangles",
+                tris.len()
+            );
             let key = |p: &nalgebra::Vector3<f64>| [p.x, p.y, p.z].map(f64::to_bits);
             let mut edges = std::collections::HashMap::new();
             for t in &tris {
@@ -879,7 +883,11 @@ mod tests {
             }
             for (&(p, q), &n) in &edges {
                 assert_eq!(n, 1, "stride {stride}: a directed edge taken {n} times");
-                assert_eq!(edges.get(&(q, p)), Some(&1), "stride {stride}: an open edge");
+                assert_eq!(
+                    edges.get(&(q, p)),
+                    Some(&1),
+                    "stride {stride}: an open edge"
+                );
             }
             let enclosed: f64 = tris
                 .iter()
@@ -895,7 +903,10 @@ mod tests {
             let c = nalgebra::Vector3::new(8.3, 9.1, 8.7);
             for t in tris.iter().filter(|t| t[0].x < 6.0) {
                 let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
-                assert!(n.dot(&(t[0] - c)) > 0.0, "stride {stride}: an inward normal");
+                assert!(
+                    n.dot(&(t[0] - c)) > 0.0,
+                    "stride {stride}: an inward normal"
+                );
             }
         }
     }

@@ -23,7 +23,11 @@ pub enum GltfError {
     #[error("the glTF binary would be {0} bytes; the format holds at most 4 GiB")]
     TooLarge(u64),
     #[error("mesh `{name}` has a vertex index {index} beyond its {count} vertices")]
-    Index { name: String, index: u32, count: usize },
+    Index {
+        name: String,
+        index: u32,
+        count: usize,
+    },
     #[error("cannot serialise the glTF document: {0}")]
     Json(String),
 }
@@ -118,7 +122,7 @@ fn push_view(
     bytes: &[u8],
     target: json::buffer::Target,
 ) -> json::Index<json::buffer::View> {
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let offset = bin.len();
@@ -157,7 +161,11 @@ fn push_mesh(
             hi[c] = hi[c].max(p[c]);
         }
     }
-    let bytes: Vec<u8> = positions.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+    let bytes: Vec<u8> = positions
+        .iter()
+        .flatten()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
     let view = push_view(root, bin, &bytes, json::buffer::Target::ArrayBuffer);
     let accessor = |view, count: usize, component, type_, min, max| json::Accessor {
         buffer_view: Some(view),
@@ -181,7 +189,12 @@ fn push_mesh(
         Some(json::Value::from(Vec::from(lo))),
         Some(json::Value::from(Vec::from(hi))),
     ));
-    let bytes: Vec<u8> = m.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
+    let bytes: Vec<u8> = m
+        .triangles
+        .iter()
+        .flatten()
+        .flat_map(|i| i.to_le_bytes())
+        .collect();
     let view = push_view(root, bin, &bytes, json::buffer::Target::ElementArrayBuffer);
     let indices = root.push(accessor(
         view,
@@ -238,7 +251,12 @@ mod tests {
         ViewMesh {
             name: name.into(),
             group,
-            vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            vertices: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
             triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
             colour: [0.2, 0.6, 0.25, 0.5],
         }
@@ -260,13 +278,19 @@ mod tests {
         };
         let bytes = to_glb(&view).unwrap();
         assert_eq!(&bytes[..4], b"glTF");
-        assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, bytes.len());
+        assert_eq!(
+            u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
+            bytes.len()
+        );
         let glb = gltf::binary::Glb::from_slice(&bytes).unwrap();
         let doc: json::Root = json::deserialize::from_slice(&glb.json).unwrap();
         let names: Vec<String> = doc.nodes.iter().filter_map(|n| n.name.clone()).collect();
         assert_eq!(names, ["link/a", "W_free", "arm", "sets", "redarm"]);
         assert_eq!(doc.meshes.len(), 2);
-        assert_eq!(doc.materials[1].alpha_mode, Valid(json::material::AlphaMode::Blend));
+        assert_eq!(
+            doc.materials[1].alpha_mode,
+            Valid(json::material::AlphaMode::Blend)
+        );
         let bin = glb.bin.unwrap();
         let view_of = |a: usize| {
             let v = &doc.buffer_views[doc.accessors[a].buffer_view.unwrap().value()];
@@ -277,7 +301,10 @@ mod tests {
             .chunks(4)
             .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
             .collect();
-        assert_eq!(floats, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(
+            floats,
+            [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        );
         let ints: Vec<u32> = view_of(3)
             .chunks(4)
             .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
@@ -290,6 +317,16 @@ mod tests {
         let mut m = tetrahedron("bad", Group::Arm);
         m.triangles[0] = [0, 1, 4];
         let err = to_glb(&View3d { meshes: vec![m] }).unwrap_err();
-        assert!(matches!(err, GltfError::Index { index: 4, count: 4, .. }), "{err}");
+        assert!(
+            matches!(
+                err,
+                GltfError::Index {
+                    index: 4,
+                    count: 4,
+                    ..
+                }
+            ),
+            "{err}"
+        );
     }
 }

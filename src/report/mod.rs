@@ -47,6 +47,8 @@ pub mod files;
 #[cfg(feature = "report")]
 pub mod gltf;
 #[cfg(feature = "report")]
+pub mod html3d;
+#[cfg(feature = "report")]
 pub mod junit;
 #[cfg(feature = "report")]
 pub mod motion;

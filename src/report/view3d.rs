@@ -80,9 +80,9 @@ impl View3d {
             .map(|t| from_tessellation(t, "link/", Group::Arm, [0.9, 0.55, 0.15, 1.0]))
             .collect();
         meshes.extend(
-            tessellate::obstacles(scene)
-                .into_iter()
-                .map(|t| from_tessellation(t, "obstacle/", Group::Obstacles, [0.5, 0.5, 0.55, 1.0])),
+            tessellate::obstacles(scene).into_iter().map(|t| {
+                from_tessellation(t, "obstacle/", Group::Obstacles, [0.5, 0.5, 0.55, 1.0])
+            }),
         );
         meshes.extend(
             eval.surfaces

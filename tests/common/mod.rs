@@ -100,3 +100,23 @@ pub fn run_ok(cmd: &mut assert_cmd::Command) -> std::process::Output {
 pub fn redarm_cmd() -> assert_cmd::Command {
     assert_cmd::Command::cargo_bin("redarm").unwrap()
 }
+
+/// A spatial 3R for a position task (a waist about z, shoulder and elbow about y, with
+/// limits): no redundancy, so that its evaluation is cheap.
+pub const SPATIAL_3R: &str = "name: spatial-3r
+spatial:
+  joints:
+    - { name: waist, origin: { xyz: [0, 0, 0.3] }, axis: [0, 0, 1], radius: 0.03 }
+    - { name: shoulder, axis: [0, 1, 0], radius: 0.03, limits: { lower: -2.1, upper: 2.1 } }
+    - { name: elbow, origin: { xyz: [0.35, 0, 0] }, axis: [0, 1, 0], radius: 0.025, limits: { lower: -2.6, upper: 2.6 } }
+  tool: { xyz: [0.30, 0, 0] }
+task: { type: position }
+";
+
+/// A block in front of [`SPATIAL_3R`].
+pub const BLOCK: &str = "name: block
+spatial:
+  - name: block
+    shape: { type: box, size: [0.2, 0.4, 0.3] }
+    pose: { xyz: [0.45, 0.0, 0.3] }
+";
