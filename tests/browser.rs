@@ -109,7 +109,8 @@ fn html_report_renders_sorts_and_is_self_contained() {
 /// software renderer: one self-contained file, no network request (every host name
 /// resolves nowhere, and nothing fails), no console errors, and the page's self-test
 /// (`#selftest`) sees a picture that is not blank and changes when the view is dragged,
-/// when a set is toggled and when the slice plane is switched on. The screenshot is kept
+/// when a set is toggled, when the slice plane is switched on and when the sets are
+/// coloured by sigma_min. The screenshot is kept
 /// as `target/view3d-screenshot.png`.
 #[test]
 #[ignore = "needs headless Chromium (Debian `chromium`): .ci/run installs it and runs this with --include-ignored"]
@@ -167,7 +168,12 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
         first["nonWhite"].as_f64().unwrap() > 0.02 && first["std"].as_f64().unwrap() > 5.0,
         "a blank picture: {v}"
     );
-    for what in ["dragChanges", "toggleChanges", "sliceChanges"] {
+    for what in [
+        "dragChanges",
+        "toggleChanges",
+        "sliceChanges",
+        "colourChanges",
+    ] {
         assert_eq!(v[what], true, "{what}: {v}");
     }
     assert_eq!(v["toggled"], "W_free");

@@ -214,10 +214,14 @@ pub(super) fn level(
                 };
                 opts.surfaces
                     .iter()
-                    .map(|&stride| Surface {
-                        set,
-                        stride,
-                        triangles: field.surface(stride),
+                    .map(|&stride| {
+                        let (triangles, nodes) = field.surface(stride).into_iter().unzip();
+                        Surface {
+                            set,
+                            stride,
+                            triangles,
+                            nodes,
+                        }
                     })
                     .collect::<Vec<_>>()
             })

@@ -169,7 +169,9 @@ impl Field<'_> {
     /// outside the set (the normal points out). Neighbouring tetrahedra share their
     /// crossings, so where the set stays off the lattice's faces the surface is closed
     /// and the volume it encloses is `measure(stride)`, to rounding. Empty in the plane.
-    pub fn surface(&self, stride: usize) -> Vec<[nalgebra::Vector3<f64>; 3]> {
+    /// With each triangle, for each of its vertices the node at the set's end of the
+    /// edge the vertex lies on.
+    pub fn surface(&self, stride: usize) -> Vec<([nalgebra::Vector3<f64>; 3], [usize; 3])> {
         let g = self.grid;
         let mut out = Vec::new();
         if g.dims() != 3 {
@@ -197,7 +199,7 @@ impl Field<'_> {
         a: usize,
         v: &[[usize; 3]; 4],
         stride: usize,
-        out: &mut Vec<[nalgebra::Vector3<f64>; 3]>,
+        out: &mut Vec<([nalgebra::Vector3<f64>; 3], [usize; 3])>,
     ) {
         let g = self.grid;
         let node = |k: usize| step(g, a, v[k], stride).unwrap();
@@ -211,7 +213,8 @@ impl Field<'_> {
             let d = [0, 1, 2].map(|c| v[hi][c] - v[lo][c]);
             let t = self.t(node(lo), offset_index(g, d), stride);
             let (p, q) = (g.centre(node(lo)), g.centre(node(hi)));
-            p + t * (q - p)
+            let inner = if inside[j] { node(j) } else { node(k) };
+            (p + t * (q - p), inner)
         };
         let ins: Vec<usize> = (0..4).filter(|&k| inside[k]).collect();
         let outs: Vec<usize> = (0..4).filter(|&k| !inside[k]).collect();
@@ -223,13 +226,15 @@ impl Field<'_> {
         };
         // Outward: from the inside corners towards the outside ones.
         let outward = mean(&outs) - mean(&ins);
-        let mut push = |t: [nalgebra::Vector3<f64>; 3]| {
+        let mut push = |v: [(nalgebra::Vector3<f64>, usize); 3]| {
+            let t = v.map(|(p, _)| p);
             let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
-            out.push(if n.dot(&outward) < 0.0 {
-                [t[0], t[2], t[1]]
+            let order = if n.dot(&outward) < 0.0 {
+                [0, 2, 1]
             } else {
-                t
-            });
+                [0, 1, 2]
+            };
+            out.push((order.map(|k| v[k].0), order.map(|k| v[k].1)));
         };
         match count {
             1 | 3 => {
@@ -867,7 +872,21 @@ mod tests {
             arcs: Arcs::None,
         };
         for stride in [1, 2, 4] {
-            let tris = field.surface(stride);
+            let marched = field.surface(stride);
+            for (t, nodes) in &marched {
+                for k in 0..3 {
+                    assert!(
+                        member[nodes[k]],
+                        "stride {stride}: a vertex's node is outside"
+                    );
+                    let d = (t[k] - g.centre(nodes[k])).norm();
+                    assert!(
+                        d <= 3f64.sqrt() * g.cell * stride as f64 + 1e-12,
+                        "stride {stride}: a far node"
+                    );
+                }
+            }
+            let tris: Vec<_> = marched.into_iter().map(|(t, _)| t).collect();
             assert!(
                 tris.len() > 100,
                 "stride {stride}: {} triangles",

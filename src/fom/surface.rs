@@ -17,6 +17,10 @@ pub struct Surface {
     pub stride: usize,
     /// Triangles, vertices in the base frame (m), normals out of the set.
     pub triangles: Vec<[Vector3<f64>; 3]>,
+    /// For each triangle's vertex, the lattice node (an index into
+    /// [`Evaluation::cells`](super::Evaluation::cells)) at the set's end of the edge
+    /// the vertex lies on: where a measure drawn on the surface is read.
+    pub nodes: Vec<[usize; 3]>,
 }
 
 impl Surface {

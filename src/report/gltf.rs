@@ -259,6 +259,7 @@ mod tests {
             ],
             triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
             colour: [0.2, 0.6, 0.25, 0.5],
+            values: Vec::new(),
         }
     }
 

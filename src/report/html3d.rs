@@ -3,7 +3,10 @@
 //! inline as base64 f32 positions and u32 indices), showing the arm, the obstacles and
 //! the sets' surfaces in the base frame (m, z up). Drag turns the view, shift-drag pans,
 //! the wheel zooms; a checkbox per mesh shows or hides it; a slice plane cuts the sets
-//! above a height; the pointer reads out the surface and the point under it. With
+//! above a height; the sets can be coloured by a measure ([`MEASURES`]) with a legend;
+//! the pointer reads out the surface, the point and the measure under it.
+//!
+//! [`MEASURES`]: super::view3d::MEASURES With
 //! `#selftest` in its address the page drives itself (a drag, a toggle, the slice) and
 //! writes pixel statistics of each picture into `<pre id="selftest">`, for the browser
 //! test.
@@ -82,6 +85,15 @@ pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) 
                 .flatten()
                 .flat_map(|i| i.to_le_bytes())
                 .collect();
+            // Per measure, f32 per vertex (NaN where no free posture was found).
+            let values: Vec<String> = m
+                .values
+                .iter()
+                .map(|v| {
+                    let bytes: Vec<u8> = v.iter().flat_map(|&x| (x as f32).to_le_bytes()).collect();
+                    b64.encode(bytes)
+                })
+                .collect();
             serde_json::json!({
                 "name": m.name,
                 "group": match m.group {
@@ -93,6 +105,7 @@ pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) 
                 "colour": m.colour,
                 "positions": b64.encode(positions),
                 "indices": b64.encode(indices),
+                "values": values,
             })
         })
         .collect();
@@ -100,7 +113,12 @@ pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) 
         .iter()
         .map(|f| serde_json::json!([f.name, f.value, f.error, f.unit]))
         .collect();
-    let data = serde_json::json!({ "meshes": meshes, "figures": figures }).to_string();
+    let measures: Vec<serde_json::Value> = super::view3d::MEASURES
+        .iter()
+        .map(|(name, unit, what)| serde_json::json!([name, unit, what]))
+        .collect();
+    let data = serde_json::json!({ "meshes": meshes, "figures": figures, "measures": measures })
+        .to_string();
     // Inside <script>, only `</` could end the element early.
     let data = data.replace("</", "<\\/");
     TEMPLATE
@@ -131,6 +149,7 @@ mod tests {
                 vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
                 triangles: vec![[0, 1, 2]],
                 colour: [0.5, 0.5, 0.5, 1.0],
+                values: vec![vec![0.25, f64::NAN, 1.0]],
             }],
         };
         let figures = [FigureLine {
@@ -160,5 +179,16 @@ mod tests {
             .unwrap();
         assert_eq!(bytes.len(), 9 * 4);
         assert_eq!(f32::from_le_bytes(bytes[12..16].try_into().unwrap()), 1.0);
+        assert!(html.contains("\"measures\":[[\"sigma_min\",\"1\""));
+        let start = html.find("\"values\":[\"").unwrap() + 11;
+        let b64 = &html[start..start + html[start..].find('"').unwrap()];
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(b64)
+            .unwrap();
+        let v: Vec<f32> = bytes
+            .chunks(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert!(v[0] == 0.25 && v[1].is_nan() && v[2] == 1.0, "{v:?}");
     }
 }

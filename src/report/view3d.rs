@@ -4,7 +4,7 @@
 //! here computes a figure.
 
 use crate::collision::{Scene, tessellate};
-use crate::fom::{Evaluation, Set, Surface};
+use crate::fom::{Cell, Evaluation, Set, Surface};
 use crate::kinematics::Data;
 use crate::model::Robot;
 
@@ -28,7 +28,25 @@ pub struct ViewMesh {
     pub vertices: Vec<[f64; 3]>,
     pub triangles: Vec<[u32; 3]>,
     pub colour: [f32; 4],
+    /// For a set's surface, per measure of [`MEASURES`] one value per vertex: the
+    /// measure at the lattice node on the set's side of the vertex's edge (NaN where
+    /// that node has no collision-free posture). Empty for the arm and the obstacles.
+    pub values: Vec<Vec<f64>>,
 }
+
+/// The measures a set's surface can be coloured by: name, unit, and what it is.
+pub const MEASURES: [(&str, &str, &str); 2] = [
+    (
+        "sigma_min",
+        "1",
+        "the best smallest singular value of the task Jacobian over the node's collision-free postures",
+    ),
+    (
+        "manipulability",
+        "1",
+        "the best manipulability over the node's collision-free postures",
+    ),
+];
 
 /// The meshes of a 3D view, arm first, then obstacles, then sets.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -88,7 +106,7 @@ impl View3d {
             eval.surfaces
                 .iter()
                 .filter(|s| s.stride == stride && !s.triangles.is_empty())
-                .map(|s| from_surface(s, set_name(s.set, scene), set_colour(s.set))),
+                .map(|s| from_surface(s, &eval.cells, set_name(s.set, scene), set_colour(s.set))),
         );
         Self { meshes }
     }
@@ -106,32 +124,38 @@ fn from_tessellation(
         vertices: t.vertices.iter().map(|p| [p.x, p.y, p.z]).collect(),
         triangles: t.triangles,
         colour,
+        values: Vec::new(),
     }
 }
 
 /// A surface's triangles with their shared vertices welded (crossings are placed at the
 /// same bits by every triangle that meets them).
-fn from_surface(s: &Surface, name: String, colour: [f32; 4]) -> ViewMesh {
+fn from_surface(s: &Surface, cells: &[Cell], name: String, colour: [f32; 4]) -> ViewMesh {
     let mut index = std::collections::HashMap::new();
     let mut vertices = Vec::new();
+    let mut nodes = Vec::new();
     let triangles = s
         .triangles
         .iter()
-        .map(|t| {
-            t.map(|p| {
-                let v = [p.x, p.y, p.z];
+        .zip(&s.nodes)
+        .map(|(t, n)| {
+            std::array::from_fn(|k| {
+                let v = [t[k].x, t[k].y, t[k].z];
                 *index.entry(v.map(f64::to_bits)).or_insert_with(|| {
                     vertices.push(v);
+                    nodes.push(n[k]);
                     (vertices.len() - 1) as u32
                 })
             })
         })
         .collect();
+    let of = |f: fn(&Cell) -> f64| nodes.iter().map(|&i| f(&cells[i])).collect();
     ViewMesh {
         name,
         group: Group::Sets,
         vertices,
         triangles,
         colour,
+        values: vec![of(|c| c.best_sigma_min), of(|c| c.best_manipulability)],
     }
 }
