@@ -103,6 +103,33 @@ fn html_report_renders_sorts_and_is_self_contained() {
         text.contains("max-width:1320px") && text.contains("overflow-x:auto"),
         "wide tables scroll inside the page"
     );
+
+    // The Pareto front sorts like the ranking: by l1 (column 2), descending.
+    let r = chromium(&[
+        "--dump-dom",
+        "--window-size=1366,900",
+        &format!("{url}#frontsort=2-desc"),
+    ]);
+    let dom = String::from_utf8_lossy(&r.stdout);
+    let front = &dom[dom.find("id=\"front0\"").expect("a sortable Pareto table")..];
+    let front = &front[..front.find("</table>").unwrap()];
+    let l1: Vec<f64> = front
+        .split("<tr>")
+        .skip(2)
+        .filter_map(|row| {
+            row.split("data-v=\"")
+                .nth(3)?
+                .split('"')
+                .next()?
+                .parse()
+                .ok()
+        })
+        .collect();
+    assert!(l1.len() >= 2, "{} front rows read", l1.len());
+    assert!(
+        l1.windows(2).all(|w| w[0] >= w[1]),
+        "the front sorted by l1, descending: {l1:?}"
+    );
 }
 
 /// The 3D page of a spatial evaluation (`eval --html`) in headless Chromium, WebGL on its

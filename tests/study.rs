@@ -219,7 +219,12 @@ fn reports_rank_designs_and_plot_them() {
         assert!(md.contains(part), "report lacks {part}");
     }
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.starts_with("<!doctype html>") && html.contains("<table>"));
+    // The ranking and the Pareto front are both sortable tables.
+    assert!(
+        html.starts_with("<!doctype html>")
+            && html.contains("<table class=\"sortable\" id=\"rank0\">")
+            && html.contains("<table class=\"sortable\" id=\"front0\">")
+    );
     for img in md.lines().filter_map(|l| {
         l.strip_prefix("![")
             .and_then(|r| r.split_once("]("))

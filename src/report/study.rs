@@ -131,6 +131,9 @@ struct Section {
     columns: Vec<String>,
     ranking: Vec<Vec<String>>,
     front: Vec<Vec<String>>,
+    /// The Pareto front's rows of `table`, best rank first (the HTML table, sortable
+    /// like the ranking).
+    front_table: Vec<Vec<(String, String)>>,
     /// Every evaluated design, each cell as (shown text, sort key), errors as `± e`.
     table: Vec<Vec<(String, String)>>,
     images: Vec<Image>,
@@ -552,6 +555,7 @@ pub fn render(
                 .map(|(k, r)| row_cells(k, r))
                 .collect(),
             front: front.iter().map(|&i| row_cells(i, ranked[i])).collect(),
+            front_table: front.iter().map(|&i| table[i].clone()).collect(),
             table,
             columns,
             images,
@@ -645,9 +649,9 @@ input{margin:6px 0;padding:3px;width:20em}
 <div class="scroll"><table class="sortable" id="rank{{ loop.index0 }}"><thead><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
 <tbody>{% for r in s.table %}<tr>{% for c in r %}<td data-v="{{ c[1] }}">{{ c[0] }}</td>{% endfor %}</tr>
 {% endfor %}</tbody></table></div>
-{% if s.front %}<h2>Pareto front</h2>
-<div class="scroll"><table><thead><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
-<tbody>{% for r in s.front %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
+{% if s.front_table %}<h2>Pareto front</h2>
+<div class="scroll"><table class="sortable" id="front{{ loop.index0 }}"><thead><tr>{% for c in s.columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
+<tbody>{% for r in s.front_table %}<tr>{% for c in r %}<td data-v="{{ c[1] }}">{{ c[0] }}</td>{% endfor %}</tr>
 {% endfor %}</tbody></table></div>{% endif %}
 {% if s.optimiser %}<h2>Optimiser</h2>
 {% for line in s.optimiser %}<p>{{ line }}</p>
@@ -675,10 +679,13 @@ Array.prototype.forEach.call(document.querySelectorAll("table.sortable"), functi
     th.addEventListener("click", function () { sortTable(t, i, th.getAttribute("data-dir") === "asc" ? "desc" : "asc"); });
   });
 });
-// #sort=COLUMN-asc|desc sorts the first ranking on load (a link can share a view).
+// #sort=COLUMN-asc|desc sorts the first ranking on load, #frontsort=... the first Pareto
+// front (a link can share a view).
 (function () {
-  var m = /sort=(\d+)-(asc|desc)/.exec(location.hash), t = document.querySelector("table.sortable");
+  var m = /(?:^#|&)sort=(\d+)-(asc|desc)/.exec(location.hash), t = document.querySelector("table.sortable");
   if (m && t) { sortTable(t, parseInt(m[1], 10), m[2]); }
+  var f = /frontsort=(\d+)-(asc|desc)/.exec(location.hash), ft = document.querySelector("table[id^=front]");
+  if (f && ft) { sortTable(ft, parseInt(f[1], 10), f[2]); }
 })();
 </script>
 </body></html>
