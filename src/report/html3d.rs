@@ -3,13 +3,11 @@
 //! inline as base64 f32 positions and u32 indices), showing the arm, the obstacles and
 //! the sets' surfaces in the base frame (m, z up). Drag turns the view, shift-drag pans,
 //! the wheel zooms; a checkbox per mesh shows or hides it; a slice plane cuts the sets
-//! above a height; the sets can be coloured by a measure ([`MEASURES`]) with a legend;
-//! the pointer reads out the surface, the point and the measure under it.
-//!
-//! [`MEASURES`]: super::view3d::MEASURES With
-//! `#selftest` in its address the page drives itself (a drag, a toggle, the slice) and
-//! writes pixel statistics of each picture into `<pre id="selftest">`, for the browser
-//! test.
+//! above a height; the sets can be coloured by a measure
+//! ([`MEASURES`](super::view3d::MEASURES)) with a legend; the pointer reads out the
+//! surface, the point and the measures under it. With `#selftest` in its address the
+//! page drives itself (a drag, a toggle, the slice, the colouring) and writes pixel
+//! statistics of each picture into `<pre id="selftest">`, for the browser test.
 
 use base64::Engine;
 
