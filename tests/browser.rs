@@ -185,9 +185,10 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
     let dom = String::from_utf8_lossy(&r.stdout);
     let log = String::from_utf8_lossy(&r.stderr);
     let start = dom
-        .find("<pre id=\"selftest\">")
+        .find("<pre id=\"selftest\"")
         .unwrap_or_else(|| panic!("no self-test: {log}"));
-    let body = &dom[start + 19..];
+    let body = &dom[start..];
+    let body = &body[body.find('>').unwrap() + 1..];
     let json = body[..body.find("</pre>").unwrap()].replace("&quot;", "\"");
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let first = &v["first"];
