@@ -212,30 +212,15 @@ pub fn evaluate<'py>(
     wrap(py, "Evaluation", r)
 }
 
-/// Every named figure (`fom::Figure`, per obstacle as a study's column names them:
-/// `reach_behind_area[wall]`) as (name, value, error, unit).
+/// Every named figure ([`redarm::study::named_figures`]) as (name, value, error, unit).
 fn named_figures(
     f: &fom::Figures,
     space: redarm::model::Space,
 ) -> Vec<(String, f64, f64, &'static str)> {
-    use redarm::fom::Figure;
-    use redarm::study::column_name;
-    let named = |fig: &Figure, obstacle: Option<&str>| {
-        let m = fig.value(f, obstacle)?;
-        Some((
-            column_name(*fig, obstacle),
-            m.value,
-            m.error,
-            fig.unit(space),
-        ))
-    };
-    let whole = Figure::WHOLE_DESIGN
-        .iter()
-        .filter_map(|fig| named(fig, None));
-    let each = f.obstacles.iter().flat_map(|o| {
-        (Figure::PER_OBSTACLE.iter()).filter_map(|fig| named(fig, Some(o.name.as_str())))
-    });
-    whole.chain(each).collect()
+    redarm::study::named_figures(f, space)
+        .into_iter()
+        .map(|(name, m, unit)| (name, m.value, m.error, unit))
+        .collect()
 }
 
 fn scene_refs(scenes: &Scene) -> Vec<SceneRef> {

@@ -11,6 +11,7 @@
 
 use base64::Engine;
 
+use super::scatter::escape;
 use super::view3d::{Group, View3d};
 
 const TEMPLATE: &str = include_str!("view3d.html");
@@ -25,32 +26,17 @@ pub struct FigureLine {
     pub unit: String,
 }
 
-/// The figures table of an evaluation: every whole-design figure, then each obstacle's.
+/// The figures table of an evaluation ([`crate::study::named_figures`]).
 pub fn figure_lines(f: &crate::fom::Figures, space: crate::model::Space) -> Vec<FigureLine> {
-    use crate::fom::Figure;
-    let line = |fig: &Figure, obstacle: Option<&str>| {
-        fig.value(f, obstacle).map(|m| FigureLine {
-            name: match obstacle {
-                Some(o) => format!("{}[{o}]", fig.name()),
-                None => fig.name().to_string(),
-            },
+    crate::study::named_figures(f, space)
+        .into_iter()
+        .map(|(name, m, unit)| FigureLine {
+            name,
             value: m.value,
             error: m.error,
-            unit: fig.unit(space).to_string(),
+            unit: unit.to_string(),
         })
-    };
-    let mut out: Vec<FigureLine> = Figure::WHOLE_DESIGN
-        .iter()
-        .filter_map(|fig| line(fig, None))
-        .collect();
-    for o in &f.obstacles {
-        out.extend(
-            Figure::PER_OBSTACLE
-                .iter()
-                .filter_map(|fig| line(fig, Some(&o.name))),
-        );
-    }
-    out
+        .collect()
 }
 
 /// Whether a mesh is shown when the page opens: the arm, the obstacles, W_free, the
@@ -124,13 +110,6 @@ pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) 
         .replace("{{SUBTITLE}}", &escape(subtitle))
         .replace("{{DATA}}", &data)
         .replace("{{THREE}}", THREE)
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 #[cfg(test)]

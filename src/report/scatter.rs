@@ -242,7 +242,8 @@ fn annotate(svg: &str, info: &[&PointInfo]) -> String {
     out
 }
 
-fn escape(s: &str) -> String {
+/// `s` as HTML or XML text (and attribute values).
+pub(super) fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

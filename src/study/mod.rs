@@ -539,3 +539,26 @@ pub fn column_name(f: Figure, obstacle: Option<&str>) -> String {
         None => f.name().to_string(),
     }
 }
+
+/// Every figure of `f` as a study's column names it (whole-design figures, then each
+/// obstacle's: `reach_behind_area[wall]`), as (name, value and error, unit for an arm
+/// in `space`).
+pub fn named_figures(
+    f: &crate::fom::Figures,
+    space: crate::model::Space,
+) -> Vec<(String, crate::fom::Measure, &'static str)> {
+    let named = |fig: &Figure, obstacle: Option<&str>| {
+        Some((
+            column_name(*fig, obstacle),
+            fig.value(f, obstacle)?,
+            fig.unit(space),
+        ))
+    };
+    let whole = Figure::WHOLE_DESIGN
+        .iter()
+        .filter_map(|fig| named(fig, None));
+    let each = f.obstacles.iter().flat_map(|o| {
+        (Figure::PER_OBSTACLE.iter()).filter_map(|fig| named(fig, Some(o.name.as_str())))
+    });
+    whole.chain(each).collect()
+}
