@@ -1,6 +1,9 @@
-//! The HTML report in a real browser (headless Chromium): one self-contained file (every
-//! plot inline, nothing from the network), no console errors, the ranking sorts, and it
-//! fits a laptop screen. The screenshot is kept as `target/report-screenshot.png`.
+//! The pages in a real browser (headless Chromium): the HTML study report (one
+//! self-contained file, every plot inline, nothing from the network, no console errors,
+//! the ranking and the Pareto front sort, it fits a laptop screen), the 3D page of a
+//! spatial evaluation and a motion page (WebGL on the software renderer: not blank,
+//! turning, toggling, slicing, the time slider moving the arm and the plots' markers).
+//! Screenshots are kept in `target/` (`report-`, `view3d-` and `motion-screenshot.png`).
 
 mod common;
 
@@ -173,24 +176,7 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
     let size = text.len();
     assert!(size < 2 << 20, "the page is {size} bytes");
 
-    let url = format!("file://{}#selftest", html.display());
-    let webgl = [
-        "--use-angle=swiftshader",
-        "--enable-unsafe-swiftshader",
-        "--host-resolver-rules=MAP * ~NOTFOUND",
-        "--window-size=1200,800",
-        "--virtual-time-budget=20000",
-    ];
-    let r = chromium(&[&webgl[..], &["--dump-dom", &url]].concat());
-    let dom = String::from_utf8_lossy(&r.stdout);
-    let log = String::from_utf8_lossy(&r.stderr);
-    let start = dom
-        .find("<pre id=\"selftest\"")
-        .unwrap_or_else(|| panic!("no self-test: {log}"));
-    let body = &dom[start..];
-    let body = &body[body.find('>').unwrap() + 1..];
-    let json = body[..body.find("</pre>").unwrap()].replace("&quot;", "\"");
-    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let (v, console) = selftest(&html);
     let first = &v["first"];
     assert!(
         first["nonWhite"].as_f64().unwrap() > 0.02 && first["std"].as_f64().unwrap() > 5.0,
@@ -205,25 +191,55 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
         assert_eq!(v[what], true, "{what}: {v}");
     }
     assert_eq!(v["toggled"], "W_free");
-    // The self-test's readPixels makes the driver note a stall on the console; any
-    // other console line is a failure.
-    let console: Vec<&str> = log
+    assert!(
+        console.is_empty(),
+        "console errors or requests: {console:?}"
+    );
+    screenshot(&html, "target/view3d-screenshot.png");
+}
+
+/// Chromium with WebGL on SwiftShader, every host name resolving nowhere.
+const WEBGL: [&str; 5] = [
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--host-resolver-rules=MAP * ~NOTFOUND",
+    "--window-size=1200,800",
+    "--virtual-time-budget=20000",
+];
+
+/// The page's self-test (`#selftest`) as JSON, and the console lines and failed
+/// requests Chromium logged (but the driver's notes that readPixels stalled, which the
+/// self-test's pixel statistics cause).
+fn selftest(html: &std::path::Path) -> (serde_json::Value, Vec<String>) {
+    let url = format!("file://{}#selftest", html.display());
+    let r = chromium(&[&WEBGL[..], &["--dump-dom", &url]].concat());
+    let dom = String::from_utf8_lossy(&r.stdout);
+    let log = String::from_utf8_lossy(&r.stderr);
+    let start = dom
+        .find("<pre id=\"selftest\"")
+        .unwrap_or_else(|| panic!("no self-test: {log}"));
+    let body = &dom[start..];
+    let body = &body[body.find('>').unwrap() + 1..];
+    let json = body[..body.find("</pre>").unwrap()].replace("&quot;", "\"");
+    let console = log
         .lines()
         .filter(|l| {
             l.contains("CONSOLE") || l.contains("Uncaught") || l.contains("ERR_NAME_NOT_RESOLVED")
         })
         .filter(|l| !l.contains("GPU stall due to ReadPixels"))
+        .map(str::to_string)
         .collect();
-    assert!(
-        console.is_empty(),
-        "console errors or requests: {console:?}"
-    );
-    let shot = repo("target/view3d-screenshot.png");
+    (serde_json::from_str(&json).unwrap(), console)
+}
+
+/// A screenshot of the page (as it opens) kept at `to` in the repository.
+fn screenshot(html: &std::path::Path, to: &str) {
+    let shot = repo(to);
     let _ = std::fs::remove_file(&shot);
     let file_url = format!("file://{}", html.display());
     chromium(
         &[
-            &webgl[..],
+            &WEBGL[..],
             &[&format!("--screenshot={}", shot.display()), &file_url],
         ]
         .concat(),
@@ -232,4 +248,68 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
         shot.metadata().is_ok_and(|m| m.len() > 10_000),
         "a screenshot"
     );
+}
+
+/// A motion page (`track --html`: the Panda URDF along the shelf path, among the shelf's
+/// boards) in headless Chromium: offline and without console errors, a picture that is
+/// not blank and changes when dragged and when an obstacle is hidden, and the time
+/// slider, moved to the end, moves the arm and the marker on every plot. The screenshot
+/// is kept as `target/motion-screenshot.png`.
+#[test]
+#[ignore = "needs headless Chromium (Debian `chromium`): .ci/run installs it and runs this with --include-ignored"]
+fn the_motion_page_plays_offline() {
+    let dir = tempfile::tempdir().unwrap();
+    let html = dir.path().join("motion.html");
+    let out = redarm_cmd()
+        .current_dir(repo(""))
+        .args([
+            "track",
+            "designs/panda-urdf.yaml",
+            "--path",
+            "designs/paths/panda-shelf.yaml",
+        ])
+        .args([
+            "--method",
+            "dls",
+            "--obstacles",
+            "obstacles/shelf.yaml",
+            "--html",
+        ])
+        .arg(&html)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert!(
+        !text.contains("src=\"") && !text.contains("href=\""),
+        "nothing loaded"
+    );
+    let (v, console) = selftest(&html);
+    let first = &v["first"];
+    assert!(
+        first["nonWhite"].as_f64().unwrap() > 0.02 && first["std"].as_f64().unwrap() > 5.0,
+        "a blank picture: {v}"
+    );
+    assert_eq!(v["dragChanges"], true, "{v}");
+    assert_eq!(v["toggleChanges"], true, "{v}");
+    let m = &v["motion"];
+    // 927 samples, shown at 400 instants; the plots: joint positions, sigma_min, the
+    // clearance and the tracking error.
+    assert_eq!(m["frames"], 400, "{v}");
+    assert_eq!(m["plots"], 4, "{v}");
+    assert_eq!(m["sliderChanges"], true, "the slider moves the arm: {v}");
+    assert_eq!(
+        m["plotsChange"], true,
+        "the slider moves every plot's marker: {v}"
+    );
+    assert_eq!(m["time"], "t = 4.000 s (400 of 400)", "{v}");
+    assert!(
+        console.is_empty(),
+        "console errors or requests: {console:?}"
+    );
+    screenshot(&html, "target/motion-screenshot.png");
 }

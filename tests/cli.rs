@@ -458,3 +458,104 @@ fn eval_exports_gltf_and_keeps_its_report() {
     assert_eq!(doc.buffers.len(), 1);
     assert_eq!(doc.buffers[0].byte_length.0 as usize, g.bin.unwrap().len());
 }
+
+/// `track`, `plan` and `torque` with `--html` write a motion page of the planar 3R along
+/// the line path (its three links in their plane, every instant of a short motion, the
+/// task path, the plots), and print the same `--json` report as without it; a torque
+/// sweep, which has no one motion, refuses `--html` as a usage error.
+#[test]
+fn motion_commands_write_their_pages_and_keep_their_reports() {
+    let d = tempfile::tempdir().unwrap();
+    let base = [
+        "designs/planar-3r.yaml",
+        "--path",
+        "designs/paths/line-3r.yaml",
+        "--json",
+    ];
+    let cases: [(&str, &[&str]); 3] = [
+        ("track", &["--method", "pinv"]),
+        ("plan", &["--bvp", "natural", "--scan", "8", "--nodes", "0"]),
+        ("torque", &["--method", "upi"]),
+    ];
+    for (command, extra) in cases {
+        let page = d.path().join(format!("{command}.html"));
+        let args: Vec<&str> = [&[command][..], &base[..], extra].concat();
+        let plain = redarm()
+            .current_dir(common::repo(""))
+            .args(&args)
+            .output()
+            .unwrap();
+        let with = redarm()
+            .current_dir(common::repo(""))
+            .args(&args)
+            .arg("--html")
+            .arg(&page)
+            .output()
+            .unwrap();
+        assert_eq!(plain.status.code(), with.status.code(), "{command}");
+        assert_eq!(plain.stdout, with.stdout, "{command}: the same report");
+        let html = std::fs::read_to_string(&page).unwrap();
+        let data = &html[html
+            .find("<script type=\"application/json\" id=\"data\">")
+            .unwrap()..];
+        let data = &data[data.find('>').unwrap() + 1..data.find("</script>").unwrap()];
+        let v: serde_json::Value = serde_json::from_str(data).unwrap();
+        let m = &v["motion"];
+        let links: Vec<&str> = m["links"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(links.len(), 3, "{command}: {links:?}");
+        let t = m["t"].as_array().unwrap();
+        assert!(
+            t.len() >= 2 && t.len() <= 400,
+            "{command}: {} instants",
+            t.len()
+        );
+        // 15 f32 per link and instant (base64 of 4 bytes each, padded).
+        let placements = m["placements"].as_str().unwrap().len();
+        assert_eq!(
+            placements,
+            (t.len() * 3 * 15 * 4).div_ceil(3) * 4,
+            "{command}"
+        );
+        assert!(m["path"].is_string(), "{command}: the task path is drawn");
+        let titles: Vec<&str> = m["plots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["title"].as_str().unwrap())
+            .collect();
+        assert!(
+            titles.contains(&"joint positions")
+                && titles.contains(&"sigma_min of the task Jacobian"),
+            "{command}: {titles:?}"
+        );
+        for p in m["plots"].as_array().unwrap() {
+            for s in p["series"].as_array().unwrap() {
+                assert_eq!(
+                    s[1].as_array().unwrap().len(),
+                    t.len(),
+                    "{command}: {}",
+                    p["title"]
+                );
+            }
+        }
+    }
+    let out = redarm()
+        .current_dir(common::repo(""))
+        .args([
+            "torque",
+            "designs/planar-3r.yaml",
+            "--path",
+            "designs/paths/line-3r.yaml",
+        ])
+        .args(["--sweep", "0.1,0.2", "--html"])
+        .arg(d.path().join("sweep.html"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--html"));
+}

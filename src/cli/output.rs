@@ -110,3 +110,33 @@ pub fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), CliErro
     }
     Ok(())
 }
+
+/// A motion page ([`crate::report::html3d::motion_page`]) written atomically to `path`,
+/// with `figures` as (name, value, unit) summary lines.
+pub fn write_motion_page(
+    path: &Path,
+    title: &str,
+    subtitle: &str,
+    view: &crate::report::motion3d::MotionView,
+    figures: &[(&str, f64, &str)],
+) -> Result<(), CliError> {
+    use crate::report::html3d::{FigureLine, motion_page};
+    let lines: Vec<FigureLine> = figures
+        .iter()
+        .map(|&(name, value, unit)| FigureLine {
+            name: name.to_string(),
+            value,
+            error: f64::NAN,
+            unit: unit.to_string(),
+        })
+        .collect();
+    let html = motion_page(title, subtitle, view, &lines);
+    write_atomic(path, html.as_bytes())?;
+    eprintln!(
+        "wrote {} ({:.1} KiB, {} instants)",
+        path.display(),
+        html.len() as f64 / 1024.0,
+        view.t.len()
+    );
+    Ok(())
+}

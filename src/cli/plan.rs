@@ -60,6 +60,26 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
     eprintln!("plan: {n} initial value problems in {secs:.3} s");
     let r = PlanReport::new(&robot, &path.name, &p, opts.formulation)
         .with_clearance(&robot, &scene, &p);
+    if let Some(file) = &a.path.html {
+        let view = crate::report::motion3d::of_plan(&robot, &scene, &path, &p);
+        let best = p.solutions.first();
+        let figures = [
+            (
+                "least cost (integral of |qdot|^2 dt)",
+                best.map_or(f64::NAN, |s| s.cost),
+                "rad^2/s",
+            ),
+            ("pseudo-inverse cost", p.pinv_cost, "rad^2/s"),
+            ("solutions", p.solutions.len() as f64, "1"),
+        ];
+        let title = format!("{} along {} ({})", robot.name, path.name, p.bvp);
+        let subtitle = if best.is_some() {
+            "plan: the least-cost solution"
+        } else {
+            "plan: no solution; the pseudo-inverse's motion"
+        };
+        output::write_motion_page(file, &title, subtitle, &view, &figures)?;
+    }
     output::emit(&r, a.path.json, a.path.svg.as_deref(), || {
         crate::report::motion::plan_plots(&robot, &scene, &path.name, &p)
     })?;

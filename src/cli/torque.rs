@@ -69,6 +69,11 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     let opts = options(a);
     let qdot0 = vec![0.0; robot.dof()];
     if let Some(lengths) = &a.sweep {
+        if a.path.html.is_some() {
+            return Err(CliError::Usage(
+                "--html: a sweep has no one motion to show; leave out --sweep or --html".into(),
+            ));
+        }
         return sweep(a, &robot, &path, &q0, &lengths.0, &methods, &opts);
     }
     let method = methods[0];
@@ -81,6 +86,23 @@ pub fn run(a: &TorqueArgs) -> Result<ExitCode, CliError> {
     let (name, secs) = (method.name(), started.elapsed().as_secs_f64());
     eprintln!("torque: {name} along {} in {secs:.3} s", path.name);
     let report = TorqueReport::new(&robot, &path.name, &r).with_clearance(&robot, &scene, &r);
+    if let Some(file) = &a.path.html {
+        let view = crate::report::motion3d::of_torque(&robot, &scene, &path, &r);
+        let figures = [
+            ("integral of |tau|^2 dt", r.int_tau2, "N^2 m^2 s"),
+            ("peak |tau|", r.peak_tau, "N m or N"),
+            ("max tracking error", r.max_tracking_error, "m"),
+            ("integral of |qdot|^2 dt", r.int_qdot2, "rad^2/s"),
+        ];
+        let title = format!("{} along {} ({name})", robot.name, path.name);
+        output::write_motion_page(
+            file,
+            &title,
+            &format!("torque: {}, {} samples", r.status.name(), r.t.len()),
+            &view,
+            &figures,
+        )?;
+    }
     output::emit(&report, a.path.json, a.path.svg.as_deref(), || {
         crate::report::motion::torque_plots(&robot, &path.name, &[&r])
     })?;

@@ -36,6 +36,11 @@ pub struct PathArgs {
     /// Directory for the SVG plots.
     #[arg(long, value_name = "DIR")]
     pub svg: Option<PathBuf>,
+    /// Write the motion as one self-contained HTML page that works offline: the arm
+    /// moving in 3D (planar arms in their plane) with a time slider, the task path and
+    /// the tool's path, and the diagnostics as plots linked to the slider.
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -151,6 +156,31 @@ pub fn run(a: &TrackArgs) -> Result<ExitCode, CliError> {
     })?;
     let method = opts.resolve.method.name();
     let r = TrackReport::new(&robot, &path, method, &result);
+    if let Some(file) = &a.path.html {
+        let view = crate::report::motion3d::of_track(&robot, &scene, &path, &result);
+        let figures = [
+            ("cost (integral of |qdot|^2 dt)", result.cost, "rad^2/s"),
+            ("max position error", result.max_position_error, "m"),
+            ("min sigma_min", result.min_sigma_min, "1"),
+            (
+                "min clearance",
+                result.min_clearance.unwrap_or(f64::NAN),
+                "m",
+            ),
+        ];
+        let title = format!("{} along {} ({method})", robot.name, path.name);
+        output::write_motion_page(
+            file,
+            &title,
+            &format!(
+                "track: {}, {} samples",
+                result.status.name(),
+                result.samples.len()
+            ),
+            &view,
+            &figures,
+        )?;
+    }
     output::emit(&r, a.path.json, a.path.svg.as_deref(), || {
         crate::report::motion::track_plots(&robot, &scene, &path, &result, method)
     })?;

@@ -5,7 +5,7 @@
 //! `MeshMode` the collision queries use). Planar scenes are drawn in the base frame's
 //! xy-plane as prisms `PLANAR_THICKNESS` deep.
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder};
 
 use super::Scene;
@@ -134,10 +134,48 @@ pub fn obstacles(scene: &Scene) -> Vec<Tessellation> {
     }
 }
 
-/// The arm's links at the configuration whose kinematics are in `data` (after
-/// [`Data::forward`]), one per body ([`Robot::body_names`]; the base first, when it has a
-/// shape): a URDF's collision bodies, or the capsule about each link segment.
-pub fn links(robot: &Robot, data: &Data) -> Vec<Tessellation> {
+/// A link's mesh in its own frame (m), each vertex tied to one of the link's two ends:
+/// placed by a [`Placement`], vertex `v` with end `e` goes to `ends[e] + rotation v`. A
+/// rigid body (a URDF's collision parts) has every vertex at end 0 and both ends at its
+/// frame's origin; a capsule about a link segment has its round ends about the segment's
+/// end points, so that it stays exact when a prismatic joint changes the segment's length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocalLink {
+    pub name: String,
+    pub vertices: Vec<Point3<f64>>,
+    /// Per vertex, 0 or 1: the end it moves with.
+    pub ends: Vec<u8>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Where a [`LocalLink`] is at one configuration, in the base frame (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    pub rotation: Matrix3<f64>,
+    pub ends: [Vector3<f64>; 2],
+}
+
+impl LocalLink {
+    /// This link at `placement`: its triangles in the base frame.
+    pub fn placed(&self, placement: &Placement) -> Tessellation {
+        Tessellation {
+            name: self.name.clone(),
+            vertices: self
+                .vertices
+                .iter()
+                .zip(&self.ends)
+                .map(|(v, &e)| {
+                    Point3::from(placement.ends[e as usize] + placement.rotation * v.coords)
+                })
+                .collect(),
+            triangles: self.triangles.clone(),
+        }
+    }
+}
+
+/// The arm's links in their own frames, one per body ([`Robot::body_names`]; the base
+/// first, when it has a shape), in the order [`placements`] places them.
+pub fn local_links(robot: &Robot) -> Vec<LocalLink> {
     let names = robot.body_names();
     match &robot.geometry {
         LinkGeometry::Bodies(bodies) => bodies
@@ -145,47 +183,94 @@ pub fn links(robot: &Robot, data: &Data) -> Vec<Tessellation> {
             .enumerate()
             .filter(|(_, b)| !b.parts.is_empty())
             .map(|(b, body)| {
-                let frame = if b == 0 {
-                    Isometry3::identity()
+                let mut t = Tessellation::empty(&names[b]);
+                for part in &body.parts {
+                    t.push_shape(&part.origin, &part.shape);
+                }
+                LocalLink {
+                    name: t.name,
+                    ends: vec![0; t.vertices.len()],
+                    vertices: t.vertices,
+                    triangles: t.triangles,
+                }
+            })
+            .collect(),
+        LinkGeometry::Capsules => robot
+            .chain
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, joint)| {
+                let radius = if joint.radius > 0.0 {
+                    joint.radius
+                } else {
+                    LINE_RADIUS
+                };
+                // A capsule of half length 1 about z: its caps' vertices are at |z| >= 1,
+                // each moved to its end's centre.
+                let (v, triangles) = Capsule::new_z(1.0, radius).to_trimesh(SEGMENTS, SEGMENTS / 2);
+                let (vertices, ends) = v
+                    .into_iter()
+                    .map(|v| {
+                        let top = v.z > 0.0;
+                        let z = if top { v.z - 1.0 } else { v.z + 1.0 };
+                        (Point3::new(v.x, v.y, z), u8::from(top))
+                    })
+                    .unzip();
+                LocalLink {
+                    name: names[i + 1].clone(),
+                    vertices,
+                    ends,
+                    triangles,
+                }
+            })
+            .collect(),
+    }
+}
+
+/// Where each of [`local_links`] is at the configuration whose kinematics are in `data`
+/// (after [`Data::forward`]).
+pub fn placements(robot: &Robot, data: &Data) -> Vec<Placement> {
+    match &robot.geometry {
+        LinkGeometry::Bodies(bodies) => bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| !b.parts.is_empty())
+            .map(|(b, _)| {
+                if b == 0 {
+                    Placement {
+                        rotation: Matrix3::identity(),
+                        ends: [Vector3::zeros(); 2],
+                    }
                 } else {
                     let f = &data.frames[b - 1];
                     let a = &robot.chain.aligned()[b - 1].align;
-                    let rot = nalgebra::Rotation3::from_matrix_unchecked(f.rot * a.transpose());
-                    Isometry3::from_parts(
-                        nalgebra::Translation3::from(f.pos),
-                        nalgebra::UnitQuaternion::from_rotation_matrix(&rot),
-                    )
-                };
-                let mut t = Tessellation::empty(&names[b]);
-                for part in &body.parts {
-                    t.push_shape(&(frame * part.origin), &part.shape);
+                    Placement {
+                        rotation: f.rot * a.transpose(),
+                        ends: [f.pos; 2],
+                    }
                 }
-                t
             })
             .collect(),
-        LinkGeometry::Capsules => {
-            let joints = robot.chain.joints();
-            data.segments()
-                .enumerate()
-                .map(|(i, (a, b))| {
-                    let radius = if joints[i].radius > 0.0 {
-                        joints[i].radius
-                    } else {
-                        LINE_RADIUS
-                    };
-                    let mut t = Tessellation::empty(&names[i + 1]);
-                    t.push_shape(
-                        &segment_pose(a, b),
-                        &SpatialShape::Capsule {
-                            half_length: 0.5 * (b - a).norm(),
-                            radius,
-                        },
-                    );
-                    t
-                })
-                .collect()
-        }
+        LinkGeometry::Capsules => data
+            .segments()
+            .map(|(a, b)| Placement {
+                rotation: *segment_pose(a, b).rotation.to_rotation_matrix().matrix(),
+                ends: [*a, *b],
+            })
+            .collect(),
     }
+}
+
+/// The arm's links at the configuration whose kinematics are in `data` (after
+/// [`Data::forward`]), one per body ([`Robot::body_names`]; the base first, when it has a
+/// shape): a URDF's collision bodies, or the capsule about each link segment.
+pub fn links(robot: &Robot, data: &Data) -> Vec<Tessellation> {
+    local_links(robot)
+        .iter()
+        .zip(placements(robot, data))
+        .map(|(l, p)| l.placed(&p))
+        .collect()
 }
 
 /// The pose whose z axis runs from `a` to `b`, at their middle.
@@ -305,6 +390,52 @@ mod tests {
         s.push(&Isometry3::identity(), &v, &t);
         let exact = (0.6 * 0.2 + pi * 0.01) * PLANAR_THICKNESS;
         assert!((volume(&s) - exact).abs() < 0.02 * exact, "{}", volume(&s));
+    }
+
+    /// A capsule link placed from its local mesh is the capsule about its segment,
+    /// vertex for vertex, at any configuration, also when a prismatic joint stretches it.
+    #[test]
+    fn local_links_placed_are_the_capsules_about_the_segments() {
+        use crate::model::RobotBuilder;
+        let robot = RobotBuilder::spatial("rp")
+            .revolute("a", Isometry3::identity(), Vector3::z())
+            .prismatic(
+                "b",
+                Isometry3::new(Vector3::new(0.0, 0.0, 0.4), Vector3::new(0.3, 0.0, 0.0)),
+                Vector3::x(),
+            )
+            .revolute(
+                "c",
+                Isometry3::translation(0.2, 0.0, 0.1),
+                Vector3::new(0.0, 1.0, 1.0).normalize(),
+            )
+            .radius(0, 0.05)
+            .radius(2, 0.03)
+            .tool(Isometry3::translation(0.0, 0.25, 0.0))
+            .build()
+            .unwrap();
+        let local = local_links(&robot);
+        let mut data = Data::new(&robot.chain);
+        for q in [[0.0, 0.0, 0.0], [0.7, 0.35, -1.2], [-2.0, -0.1, 3.0]] {
+            data.forward(&robot.chain, &q);
+            let placed = links(&robot, &data);
+            assert_eq!(placed.len(), local.len());
+            for (i, ((a, b), t)) in data.segments().zip(&placed).enumerate() {
+                let r = robot.chain.joints()[i].radius;
+                let mut direct = Tessellation::empty(&t.name);
+                direct.push_shape(
+                    &segment_pose(a, b),
+                    &SpatialShape::Capsule {
+                        half_length: 0.5 * (b - a).norm(),
+                        radius: if r > 0.0 { r } else { LINE_RADIUS },
+                    },
+                );
+                assert_eq!(direct.triangles, t.triangles);
+                for (u, v) in direct.vertices.iter().zip(&t.vertices) {
+                    assert!((u - v).norm() < 1e-14, "{q:?} link {i}: {u} vs {v}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -11,8 +11,9 @@
 
 use base64::Engine;
 
+use super::motion3d::MotionView;
 use super::scatter::escape;
-use super::view3d::{Group, View3d};
+use super::view3d::{Group, View3d, ViewMesh};
 
 const TEMPLATE: &str = include_str!("view3d.html");
 const THREE: &str = include_str!("vendor/three.min.js");
@@ -49,35 +50,123 @@ fn shown(name: &str, group: Group) -> bool {
         || name.starts_with("reach_behind/")
 }
 
+/// `values` as little-endian f32, base64.
+fn f32s(values: impl IntoIterator<Item = f64>) -> String {
+    let bytes: Vec<u8> = values
+        .into_iter()
+        .flat_map(|x| (x as f32).to_le_bytes())
+        .collect();
+    base64::engine::general_purpose::STANDARD.encode(bytes)
+}
+
+/// Triangles' indices as little-endian u32, base64.
+fn u32s(triangles: &[[u32; 3]]) -> String {
+    let bytes: Vec<u8> = triangles
+        .iter()
+        .flatten()
+        .flat_map(|i| i.to_le_bytes())
+        .collect();
+    base64::engine::general_purpose::STANDARD.encode(bytes)
+}
+
 /// The page of `view` titled `title`, with `subtitle` (plain text) and `figures`.
 pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) -> String {
-    let b64 = base64::engine::general_purpose::STANDARD;
-    let meshes: Vec<serde_json::Value> = view
-        .meshes
+    let measures: Vec<serde_json::Value> = super::view3d::MEASURES
+        .iter()
+        .map(|(name, unit, what)| serde_json::json!([name, unit, what]))
+        .collect();
+    fill(title, subtitle, &view.meshes, figures, measures, None)
+}
+
+/// The motion page of `view` titled `title`, with `subtitle` and `figures` (summary
+/// lines: their error NaN where they have none): the arm moving along the path, a time
+/// slider and play button, the task path and the tool's path drawn, and the view's plots
+/// with a marker at the instant shown.
+pub fn motion_page(
+    title: &str,
+    subtitle: &str,
+    view: &MotionView,
+    figures: &[FigureLine],
+) -> String {
+    let links: Vec<serde_json::Value> = view
+        .links
+        .iter()
+        .map(|l| {
+            let ends = base64::engine::general_purpose::STANDARD.encode(&l.ends);
+            serde_json::json!({
+                "name": format!("link/{}", l.name),
+                "positions": f32s(l.vertices.iter().flat_map(|p| [p.x, p.y, p.z])),
+                "ends": ends,
+                "indices": u32s(&l.triangles),
+            })
+        })
+        .collect();
+    // Per instant and link: the rotation (row-major), then the two ends.
+    let placements = f32s(view.placements.iter().flatten().flat_map(|p| {
+        let r = p.rotation;
+        let [a, b] = p.ends;
+        [
+            r[(0, 0)],
+            r[(0, 1)],
+            r[(0, 2)],
+            r[(1, 0)],
+            r[(1, 1)],
+            r[(1, 2)],
+            r[(2, 0)],
+            r[(2, 1)],
+            r[(2, 2)],
+            a.x,
+            a.y,
+            a.z,
+            b.x,
+            b.y,
+            b.z,
+        ]
+    }));
+    let plots: Vec<serde_json::Value> = view
+        .plots
+        .iter()
+        .map(|p| {
+            serde_json::json!({
+                "title": p.title,
+                "unit": p.unit,
+                "series": p.series.iter().map(|(n, v)| serde_json::json!([n, v])).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let motion = serde_json::json!({
+        "t": view.t,
+        "links": links,
+        "placements": placements,
+        "tool": f32s(view.tool.iter().flatten().copied()),
+        "path": (!view.path.is_empty()).then(|| f32s(view.path.iter().flatten().copied())),
+        "plots": plots,
+    });
+    fill(
+        title,
+        subtitle,
+        &view.statics,
+        figures,
+        Vec::new(),
+        Some(motion),
+    )
+}
+
+/// The template filled with the meshes, the figures, the measures and the motion.
+fn fill(
+    title: &str,
+    subtitle: &str,
+    meshes: &[ViewMesh],
+    figures: &[FigureLine],
+    measures: Vec<serde_json::Value>,
+    motion: Option<serde_json::Value>,
+) -> String {
+    let meshes: Vec<serde_json::Value> = meshes
         .iter()
         .filter(|m| !m.triangles.is_empty())
         .map(|m| {
-            let positions: Vec<u8> = m
-                .vertices
-                .iter()
-                .flatten()
-                .flat_map(|&x| (x as f32).to_le_bytes())
-                .collect();
-            let indices: Vec<u8> = m
-                .triangles
-                .iter()
-                .flatten()
-                .flat_map(|i| i.to_le_bytes())
-                .collect();
             // Per measure, f32 per vertex (NaN where no free posture was found).
-            let values: Vec<String> = m
-                .values
-                .iter()
-                .map(|v| {
-                    let bytes: Vec<u8> = v.iter().flat_map(|&x| (x as f32).to_le_bytes()).collect();
-                    b64.encode(bytes)
-                })
-                .collect();
+            let values: Vec<String> = m.values.iter().map(|v| f32s(v.iter().copied())).collect();
             serde_json::json!({
                 "name": m.name,
                 "group": match m.group {
@@ -87,8 +176,8 @@ pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) 
                 },
                 "visible": shown(&m.name, m.group),
                 "colour": m.colour,
-                "positions": b64.encode(positions),
-                "indices": b64.encode(indices),
+                "positions": f32s(m.vertices.iter().flatten().copied()),
+                "indices": u32s(&m.triangles),
                 "values": values,
             })
         })
@@ -97,12 +186,12 @@ pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) 
         .iter()
         .map(|f| serde_json::json!([f.name, f.value, f.error, f.unit]))
         .collect();
-    let measures: Vec<serde_json::Value> = super::view3d::MEASURES
-        .iter()
-        .map(|(name, unit, what)| serde_json::json!([name, unit, what]))
-        .collect();
-    let data = serde_json::json!({ "meshes": meshes, "figures": figures, "measures": measures })
-        .to_string();
+    let mut data =
+        serde_json::json!({ "meshes": meshes, "figures": figures, "measures": measures });
+    if let Some(motion) = motion {
+        data["motion"] = motion;
+    }
+    let data = data.to_string();
     // Inside <script>, only `</` could end the element early.
     let data = data.replace("</", "<\\/");
     TEMPLATE

@@ -19,6 +19,7 @@ mod clearance;
 mod eval;
 mod ik;
 mod kin;
+pub mod motion3d;
 mod plan;
 mod text;
 mod torque;
