@@ -428,7 +428,8 @@ fn eval_exports_gltf_and_keeps_its_report() {
             .arg("--gltf")
             .arg(&glb)
             .arg("--html")
-            .arg(&page),
+            .arg(&page)
+            .args(["--posture", "0.3,-0.5,0.8"]),
     );
     assert_eq!(plain.stdout, with.stdout);
     let log = String::from_utf8_lossy(&with.stderr);
@@ -449,6 +450,8 @@ fn eval_exports_gltf_and_keeps_its_report() {
         "sets",
         "link/shoulder",
         "link/elbow",
+        "posture/shoulder",
+        "posture/elbow",
         "obstacle/block",
         "W0",
         "W_free",
@@ -457,6 +460,21 @@ fn eval_exports_gltf_and_keeps_its_report() {
     }
     assert_eq!(doc.buffers.len(), 1);
     assert_eq!(doc.buffers[0].byte_length.0 as usize, g.bin.unwrap().len());
+    assert!(html.contains("\"name\":\"posture/elbow\""));
+    // A posture of the wrong length, or without a view to draw it in, is a usage error.
+    for extra in [
+        &["--posture", "0.3,0.1", "--html", "x.html"][..],
+        &["--posture", "0.3,0.1,0.2"],
+    ] {
+        let out = redarm()
+            .current_dir(d.path())
+            .args(args)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--posture"));
+    }
 }
 
 /// `track`, `plan` and `torque` with `--html` write a motion page of the planar 3R along

@@ -833,3 +833,57 @@ fn spatial_surfaces_are_closed_and_enclose_the_figures() {
         Err(fom::FomError::SurfaceStride(3))
     ));
 }
+
+/// A planar map draws the sets as the figures measure them (`Evaluation::regions`): for
+/// the unit 3R behind the wall, the area of what is drawn as W_free and as `excluded`
+/// (whole squares and marching squares' polygons with their arcs) is the figure within
+/// its error estimate, the painting order is shadows, excluded, W_free, reach behind,
+/// singular interior, and no region is drawn in space.
+#[test]
+fn planar_regions_draw_the_measured_sets() {
+    let d = tempfile::tempdir().unwrap();
+    let robot = planar_design(d.path(), &[1.0, 1.0, 1.0]);
+    let e = eval(&robot, &scene(&robot, &["obstacles/wall.yaml"]), 33);
+    let order: Vec<fom::Set> = e.regions.iter().map(|r| r.set).collect();
+    assert_eq!(
+        order,
+        [
+            fom::Set::Shadow(0),
+            fom::Set::Excluded,
+            fom::Set::Free,
+            fom::Set::Behind(0),
+            fom::Set::Singular
+        ]
+    );
+    let cell = e.grid.cell;
+    let area = |set: fom::Set| {
+        let r = e.regions.iter().find(|r| r.set == set).unwrap();
+        let polygons: f64 = r
+            .cut
+            .iter()
+            .map(|p| {
+                let n = p.len();
+                0.5 * (0..n)
+                    .map(|k| p[k][0] * p[(k + 1) % n][1] - p[(k + 1) % n][0] * p[k][1])
+                    .sum::<f64>()
+            })
+            .sum();
+        r.full.len() as f64 * cell * cell + polygons
+    };
+    for (set, figure) in [
+        (fom::Set::Free, e.figures.w_free),
+        (fom::Set::Excluded, e.figures.excluded),
+    ] {
+        let drawn = area(set);
+        assert!(figure.value > 0.1, "{set:?}: {figure:?}");
+        assert!(
+            (drawn - figure.value).abs() <= figure.error,
+            "{set:?} drawn {drawn} m^2, measured {} +- {}",
+            figure.value,
+            figure.error
+        );
+    }
+    let robot = spatial_3r(d.path());
+    let scene = scene_text(&robot, d.path(), common::BLOCK);
+    assert!(eval(&robot, &scene, 9).regions.is_empty());
+}

@@ -194,6 +194,10 @@ fn read_stl(path: &Path, scale: f64) -> (Vec<parry3d_f64::math::Vector>, Vec<[u3
     (v, t)
 }
 
+/// Random Panda configurations compared per mesh mode (each a brute-force parry query
+/// over every part; 1000 took 93 s of the suite's run, 300 say the same).
+const CONFIGURATIONS: usize = 300;
+
 #[test]
 fn panda_mesh_clearances_agree_with_parry_on_the_meshes_themselves() {
     use parry3d_f64::math::{Pose, Rot3, Vector};
@@ -277,7 +281,7 @@ fn panda_mesh_clearances_agree_with_parry_on_the_meshes_themselves() {
         let index = |n: &str| names.iter().position(|m| m == n).unwrap();
         let mut data = Data::new(&robot.chain);
         let (mut compared, mut agreed) = (0, 0);
-        for _ in 0..1000 {
+        for _ in 0..CONFIGURATIONS {
             let q: Vec<f64> = robot
                 .chain
                 .joints()
@@ -357,7 +361,7 @@ fn panda_mesh_clearances_agree_with_parry_on_the_meshes_themselves() {
             "{mode:?}: {compared} clearances compared to 1e-6 m, {agreed} self verdicts agree, {} pairs checked",
             checked.len()
         );
-        assert!(compared > 300);
+        assert!(compared > CONFIGURATIONS * 3 / 10);
     }
 }
 

@@ -50,6 +50,10 @@ pub struct EvalArgs {
     /// finest lattice, with the figures.
     #[arg(long, value_name = "FILE")]
     pub html: Option<PathBuf>,
+    /// With --gltf or --html: the arm also at this configuration q1,q2,... (rad, m),
+    /// beside its home (meshes `posture/<body>`).
+    #[arg(long, allow_hyphen_values = true, value_name = "Q", value_parser = args::numbers)]
+    pub posture: Option<args::Numbers>,
 }
 
 /// How finely to evaluate: the coarsest lattice, the tolerance to refine to, the budget.
@@ -132,6 +136,20 @@ fn options(a: &EvalArgs, robot: &Robot) -> EvalOptions {
 pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     let robot = load(&a.design.design, a.design.tip.as_deref())?;
     let (descs, scene) = a.scenes.read(&robot)?;
+    if let Some(q) = &a.posture {
+        if q.0.len() != robot.dof() {
+            return Err(CliError::Usage(format!(
+                "--posture: {} values for {} joints",
+                q.0.len(),
+                robot.dof()
+            )));
+        }
+        if a.gltf.is_none() && a.html.is_none() {
+            return Err(CliError::Usage(
+                "--posture: draws the arm in the --gltf or --html view; give one of them".into(),
+            ));
+        }
+    }
     let mut opts = options(a, &robot);
     // The export takes the finest lattice's surfaces, the page every other node's.
     opts.surfaces = [(a.gltf.is_some(), 1), (a.html.is_some(), PAGE_STRIDE)]
@@ -152,16 +170,21 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
         );
     }
     if let Some(path) = &a.gltf {
-        write_gltf(&robot, &scene, &e, path)?;
+        write_gltf(&robot, &scene, &e, posture(a), path)?;
     }
     if let Some(path) = &a.html {
-        write_page(&robot, &scene, &e, path)?;
+        write_page(&robot, &scene, &e, posture(a), path)?;
     }
     output::emit(&report, a.json, a.svg.as_deref(), || {
         let arms = e.drawn_postures(&robot, &scene, &opts);
         crate::report::plot::workspace_maps(&robot, &scene, &e, &arms, &robot.name)
     })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The configuration `--posture` gives.
+fn posture(a: &EvalArgs) -> Option<&[f64]> {
+    a.posture.as_ref().map(|q| q.0.as_slice())
 }
 
 /// The stride of the surfaces an `--html` page draws (every other node of the finest
@@ -173,10 +196,12 @@ fn write_page(
     robot: &Robot,
     scene: &Scene,
     e: &fom::Evaluation,
+    posture: Option<&[f64]>,
     path: &std::path::Path,
 ) -> Result<(), CliError> {
     use crate::report::html3d;
-    let view = crate::report::view3d::View3d::new(robot, scene, e, &robot.home, PAGE_STRIDE);
+    let view = crate::report::view3d::View3d::new(robot, scene, e, &robot.home, PAGE_STRIDE)
+        .with_posture(robot, posture);
     let names: Vec<&str> = scene.obstacles().iter().map(|o| o.name.as_str()).collect();
     let subtitle = format!(
         "{} joints{}; the lattice of {} nodes per axis, surfaces from every other node; the arm at its home.",
@@ -187,7 +212,11 @@ fn write_page(
             format!(" among {}", names.join(", "))
         },
         e.grid.resolution
-    );
+    ) + if posture.is_some() {
+        " The arm also at the posture asked for (posture/...)."
+    } else {
+        ""
+    };
     let html = html3d::page(
         &format!("{}: workspace in 3D", robot.name),
         &subtitle,
@@ -211,10 +240,12 @@ fn write_gltf(
     robot: &Robot,
     scene: &Scene,
     e: &fom::Evaluation,
+    posture: Option<&[f64]>,
     path: &std::path::Path,
 ) -> Result<(), CliError> {
     let started = std::time::Instant::now();
-    let view = crate::report::view3d::View3d::new(robot, scene, e, &robot.home, 1);
+    let view = crate::report::view3d::View3d::new(robot, scene, e, &robot.home, 1)
+        .with_posture(robot, posture);
     let bytes = crate::report::gltf::to_glb(&view).map_err(|e| CliError::Usage(e.to_string()))?;
     crate::spec::output::write_atomic(path, &bytes).map_err(|source| CliError::Write {
         path: path.to_path_buf(),

@@ -29,6 +29,10 @@ pub struct Evaluation {
     /// The boundary of every drawn set at each of `EvalOptions::surfaces`' strides
     /// (spatial designs; empty otherwise), in the order of the sets and strides.
     pub surfaces: Vec<super::Surface>,
+    /// Planar designs: the sets a workspace map draws, as the finest lattice measures
+    /// them (the shadows, `excluded`, W_free, the reach behind each obstacle and the
+    /// singular interior, in that order); empty in space.
+    pub regions: Vec<super::Region>,
 }
 
 /// Whether the level after one of `n` nodes per axis (2n - 1) fits `max_nodes`.

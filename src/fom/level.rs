@@ -229,8 +229,29 @@ pub(super) fn level(
     } else {
         Vec::new()
     };
+    let mut regions: Vec<super::Region> = Vec::new();
+    if robot.space == crate::model::Space::Planar {
+        let mut order: Vec<(u8, usize)> = sets
+            .iter()
+            .enumerate()
+            .filter_map(|(s, &set)| surface::mapped(set).map(|o| (o, s)))
+            .collect();
+        order.sort();
+        regions = order
+            .into_iter()
+            .map(|(_, s)| {
+                let r = measure::field(&lat, &crossings, &tongues, s).regions(1);
+                super::Region {
+                    set: sets[s],
+                    full: r.full,
+                    cut: r.cut,
+                }
+            })
+            .collect();
+    }
     let e = Evaluation {
         surfaces,
+        regions,
         grid,
         cells,
         shadow,

@@ -255,6 +255,55 @@ impl Field<'_> {
         }
     }
 
+    /// The set in the plane as [`Self::measure`] cuts it from nodes `stride` apart: the
+    /// lower corner nodes of the squares wholly inside it, and the polygon of every
+    /// square its boundary crosses (base frame, m, counter-clockwise), each chord that
+    /// takes an arc in the measure drawn as that arc through [`ARC_POINTS`] points between
+    /// its ends. The squares' and the polygons' areas sum to `measure(stride)` but for
+    /// the arcs' sampling (unit tests). Empty in space.
+    pub fn regions(&self, stride: usize) -> Regions {
+        let g = self.grid;
+        let mut out = Regions::default();
+        if g.dims() != 2 {
+            return out;
+        }
+        let span = |d: usize| g.sub_lattice_span(stride, 0, d);
+        let side = g.cell * stride as f64;
+        for iy in (span(1).0..span(1).1).step_by(stride) {
+            for ix in (span(0).0..span(0).1).step_by(stride) {
+                let a = g.index(ix, iy, 0);
+                let poly = match self.polygon(a, stride) {
+                    Shape::Full => {
+                        out.full.push(a);
+                        continue;
+                    }
+                    Shape::Empty => continue,
+                    Shape::Cut(p) => p,
+                };
+                let o = g.centre(a);
+                let world = |p: [f64; 2]| [o.x + side * p[0], o.y + side * p[1]];
+                let mut outline = Vec::with_capacity(poly.len + 2 * ARC_POINTS);
+                for i in 0..poly.len {
+                    let j = (i + 1) % poly.len;
+                    outline.push(world(poly.pts[i]));
+                    let (Tag::Crossing(ki), Tag::Crossing(kj)) = (poly.tags[i], poly.tags[j])
+                    else {
+                        continue;
+                    };
+                    if ki == kj || !(self.takes_arc(a, stride, ki) && self.takes_arc(a, stride, kj))
+                    {
+                        continue;
+                    }
+                    let (b, c) = (poly.pts[i], poly.pts[j]);
+                    let kappa = self.arc_curvature(a, stride, b, c, ki, kj);
+                    outline.extend(arc_points(b, c, kappa).into_iter().map(world));
+                }
+                out.cut.push(outline);
+            }
+        }
+        out
+    }
+
     /// Fraction of the cell with lower corner `a` inside the set: the lattice's cell at
     /// `stride` 1, the every-`stride`-th-node sub-lattice's otherwise.
     pub fn cell_fraction(&self, a: usize, stride: usize) -> f64 {
@@ -418,6 +467,21 @@ impl Field<'_> {
     /// direction is mostly its crossings' bisection error). 0 where neither side has
     /// one (the lattice's border, a tongue).
     fn arc(&self, a: usize, stride: usize, b: [f64; 2], c: [f64; 2], kb: usize, kc: usize) -> f64 {
+        segment(dist(b, c), self.arc_curvature(a, stride, b, c, kb, kc))
+    }
+
+    /// The signed curvature (1 / square side; positive turning left) of the arc `arc`
+    /// lays over the chord from `b` to `c`: the chords' Menger curvatures with their
+    /// neighbours, weighted by the neighbours' lengths (0 without neighbours).
+    fn arc_curvature(
+        &self,
+        a: usize,
+        stride: usize,
+        b: [f64; 2],
+        c: [f64; 2],
+        kb: usize,
+        kc: usize,
+    ) -> f64 {
         let before = self.neighbour_chord(a, stride, kb, false, b);
         let after = self.neighbour_chord(a, stride, kc, true, c);
         let mut weight = 0.0;
@@ -435,7 +499,7 @@ impl Field<'_> {
         if weight <= 0.0 {
             return 0.0;
         }
-        segment(dist(b, c), sum / weight)
+        sum / weight
     }
 
     /// The point of the boundary next to `a`'s chord across its edge `k` (in `a`'s
@@ -645,6 +709,43 @@ fn menger(p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> f64 {
     let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
     let d = dist(p, q) * dist(q, r) * dist(p, r);
     if d > 0.0 { 2.0 * cross / d } else { 0.0 }
+}
+
+/// Points drawn between a chord's ends on the arc over it.
+pub const ARC_POINTS: usize = 6;
+
+/// A planar set as drawn ([`Field::regions`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Regions {
+    /// Lower corner nodes of the squares wholly inside the set.
+    pub full: Vec<usize>,
+    /// The polygons cut from the squares the boundary crosses (m, counter-clockwise).
+    pub cut: Vec<Vec<[f64; 2]>>,
+}
+
+/// [`ARC_POINTS`] points strictly between `b` and `c` on the circular arc of signed
+/// curvature `kappa` over the chord (at most a half circle, as [`segment`] takes it):
+/// to the chord's right where `kappa` > 0 (a counter-clockwise outline turning left
+/// bulges out), to its left where it is negative.
+fn arc_points(b: [f64; 2], c: [f64; 2], kappa: f64) -> Vec<[f64; 2]> {
+    let l = dist(b, c);
+    let x = (0.5 * l * kappa.abs()).min(1.0);
+    if l <= 0.0 || x <= 0.0 {
+        return Vec::new();
+    }
+    let r = 0.5 * l / x;
+    let (dx, dy) = ((c[0] - b[0]) / l, (c[1] - b[1]) / l);
+    // The right-hand normal, turned to the arc's side.
+    let (nx, ny) = (dy * kappa.signum(), -dx * kappa.signum());
+    let base = (r * r - 0.25 * l * l).max(0.0).sqrt();
+    (1..=ARC_POINTS)
+        .map(|k| {
+            let u = k as f64 / (ARC_POINTS + 1) as f64;
+            let along = (u - 0.5) * l;
+            let h = (r * r - along * along).max(0.0).sqrt() - base;
+            [b[0] + u * l * dx + h * nx, b[1] + u * l * dy + h * ny]
+        })
+        .collect()
 }
 
 /// Signed area between a chord of length `l` and the circular arc of curvature `kappa`
@@ -956,6 +1057,68 @@ mod tests {
                 with.abs() < 1e-4 * exact && with.abs() * 50.0 < without.abs(),
                 "stride {stride}: {with} with arcs, {without} without"
             );
+        }
+    }
+
+    /// What a planar set is drawn as is what it measures: the full squares and the cut
+    /// polygons sum to `measure` exactly without arcs, and with them (sampled by
+    /// `ARC_POINTS` points) to within 5 % of what the arcs add; the crossings and the
+    /// arcs' points lie on the disc's circle to 4e-3 of a cell per stride, and so do the
+    /// hole's, whose arcs bend inwards.
+    #[test]
+    fn planar_regions_draw_what_is_measured() {
+        let (cx, cy, r) = (16.3, 15.8, 10.7);
+        let (g, member, crossings) = disc(33, cx, cy, r);
+        let outside: Vec<bool> = member.iter().map(|&b| !b).collect();
+        let area = |regions: &Regions, stride: usize| {
+            let side = g.cell * stride as f64;
+            let polygons: f64 = regions
+                .cut
+                .iter()
+                .map(|p| {
+                    let n = p.len();
+                    0.5 * (0..n)
+                        .map(|k| p[k][0] * p[(k + 1) % n][1] - p[(k + 1) % n][0] * p[k][1])
+                        .sum::<f64>()
+                })
+                .sum();
+            regions.full.len() as f64 * side * side + polygons
+        };
+        for set in [&member, &outside] {
+            let field = |arcs| Field {
+                grid: &g,
+                member: set,
+                crossings: &crossings,
+                tongues: None,
+                arcs,
+            };
+            for stride in [1, 2, 4] {
+                let (with, without) = (field(Arcs::All), field(Arcs::None));
+                let plain = area(&without.regions(stride), stride);
+                assert!(
+                    (plain - without.measure(stride)).abs() < 1e-9,
+                    "stride {stride}: {plain} vs {}",
+                    without.measure(stride)
+                );
+                let arcs = with.measure(stride) - without.measure(stride);
+                let drawn = area(&with.regions(stride), stride) - plain;
+                assert!(
+                    arcs.abs() > 0.0 && (drawn - arcs).abs() < 0.05 * arcs.abs(),
+                    "stride {stride}: the arcs add {arcs}, drawn {drawn}"
+                );
+                // Every drawn point but the lattice's nodes (at half-integer coordinates
+                // here) is a crossing or on an arc: on the circle.
+                let node = |x: f64| (x - x.floor() - 0.5).abs() < 1e-12;
+                let worst = with
+                    .regions(stride)
+                    .cut
+                    .iter()
+                    .flatten()
+                    .filter(|p| !(node(p[0]) && node(p[1])))
+                    .map(|p| ((p[0] - cx).hypot(p[1] - cy) - r).abs())
+                    .fold(0.0, f64::max);
+                assert!(worst < 4e-3 * stride as f64, "stride {stride}: {worst}");
+            }
         }
     }
 

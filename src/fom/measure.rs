@@ -8,6 +8,31 @@ use super::{
     march, shadow,
 };
 
+/// Set `s` of a level as the figures march it: with its tongues, and W0's boundary
+/// as arcs (of circles about the joints, for a planar arm): W0 takes the arc over every
+/// chord, a set that shares W0's boundary over the chords it shares (`march::Arcs`).
+pub(super) fn field<'a>(
+    lat: &'a edges::Lattice<'_>,
+    crossings: &'a [edges::Crossings],
+    tongues: &'a [edges::Tongues],
+    s: usize,
+) -> march::Field<'a> {
+    let w0 = lat.sets.iter().position(|&x| x == Set::W0).unwrap();
+    march::Field {
+        grid: lat.grid,
+        member: &lat.member[s],
+        crossings: &crossings[s],
+        tongues: Some(&tongues[s]),
+        arcs: if s == w0 {
+            march::Arcs::All
+        } else if lat.sets[s].shares_reach() {
+            march::Arcs::Shared(&lat.member[w0], &crossings[w0])
+        } else {
+            march::Arcs::None
+        },
+    }
+}
+
 /// The figures of a level; `dips`: the thin singular bands' measure at strides 1, 2
 /// and 4 (`dip`), part of `singular_trap`; `missed[s]`: the nodes of set s that both
 /// searches are taken to have missed (`spread`).
@@ -22,22 +47,7 @@ pub(super) fn figures(
     let grid = lat.grid;
     let index = |set: Set| lat.sets.iter().position(|&x| x == set).unwrap();
     let w0 = index(Set::W0);
-    let field = |s: usize| march::Field {
-        grid,
-        member: &lat.member[s],
-        crossings: &crossings[s],
-        tongues: Some(&tongues[s]),
-        // W0's boundary is arcs (of circles about the joints, for a planar arm): W0
-        // takes the arc over every chord, a set that shares W0's boundary over the
-        // chords it shares (`march::Arcs`).
-        arcs: if s == w0 {
-            march::Arcs::All
-        } else if lat.sets[s].shares_reach() {
-            march::Arcs::Shared(&lat.member[w0], &crossings[w0])
-        } else {
-            march::Arcs::None
-        },
-    };
+    let field = |s: usize| field(lat, crossings, tongues, s);
     // Each crossing is known to within half a bracket of a cell edge: b.
     let resolution = 0.5f64.powi(depth as i32 + 1);
     // Two standard deviations of the sum of N independent errors, each uniform on

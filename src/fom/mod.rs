@@ -55,5 +55,5 @@ pub use options::{
 pub use refine::evaluate;
 pub use requirement::{Outcome, Requirement, RequirementError, Verdict};
 pub use sets::Set;
-pub use surface::Surface;
+pub use surface::{Region, Surface};
 pub use tolerance::{Tolerance, ToleranceError, parse_tolerance};

@@ -48,6 +48,33 @@ impl Surface {
     }
 }
 
+/// A planar set as a workspace map draws it: marching squares' polygons, arcs and all
+/// ([`super::march::Field::regions`]), from the finest level's nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Region {
+    pub set: Set,
+    /// Lower corner nodes (indices into [`Evaluation::cells`](super::Evaluation::cells))
+    /// of the lattice's squares wholly inside the set.
+    pub full: Vec<usize>,
+    /// The polygons cut from the squares the set's boundary crosses (base frame, m,
+    /// counter-clockwise).
+    pub cut: Vec<Vec<[f64; 2]>>,
+}
+
+/// Whether a planar set is drawn on a workspace map, and in which order (the first
+/// painted first): the shadows, `excluded`, W_free, the reach behind, the singular
+/// interior. W0 is their union with the obstacles' part, which the obstacles cover.
+pub(super) fn mapped(set: Set) -> Option<u8> {
+    match set {
+        Set::Shadow(_) => Some(0),
+        Set::Excluded => Some(1),
+        Set::Free => Some(2),
+        Set::Behind(_) => Some(3),
+        Set::Singular => Some(4),
+        Set::W0 | Set::Occupied | Set::Trap => None,
+    }
+}
+
 /// Whether a set's boundary is drawn: every set but the shadows (unbounded but for the
 /// reach) and the obstacles' part of W0 (the obstacles are drawn themselves).
 pub(super) fn drawn(set: Set) -> bool {

@@ -141,6 +141,7 @@ pub fn motion_page(
         "tool": f32s(view.tool.iter().flatten().copied()),
         "path": (!view.path.is_empty()).then(|| f32s(view.path.iter().flatten().copied())),
         "plots": plots,
+        "planar": view.planar,
     });
     fill(
         title,

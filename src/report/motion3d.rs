@@ -46,6 +46,8 @@ pub struct MotionView {
     /// The task path's points, start to end (m).
     pub path: Vec<[f64; 3]>,
     pub plots: Vec<Plot>,
+    /// A planar arm (in the base frame's xy-plane): the page looks at it from above.
+    pub planar: bool,
 }
 
 /// Which of `n` samples are shown: all of them, or [`MAX_FRAMES`] evenly spaced ones
@@ -154,6 +156,7 @@ impl MotionView {
             tool,
             path,
             plots,
+            planar: robot.space == crate::model::Space::Planar,
         }
     }
 }

@@ -9,7 +9,7 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
 use crate::collision::Scene;
-use crate::fom::Evaluation;
+use crate::fom::{Evaluation, Set};
 use crate::kinematics::Data;
 use crate::model::{Robot, Space};
 use crate::selfmotion::SelfMotion;
@@ -234,32 +234,52 @@ fn map(
             .y_desc("y (m)")
             .draw()
             .map_err(err)?;
-        // Runs of equal cells along x become one rectangle each (keeps the SVG small).
-        let h = g.cell;
-        let mut runs: Vec<Vec<[(f64, f64); 2]>> = vec![Vec::new(); CATEGORIES.len()];
-        for iy in 0..n {
-            let mut ix = 0;
-            while ix < n {
-                let i = g.index(ix, iy, layer);
-                let kind = category(e, i);
-                let mut end = ix + 1;
-                while end < n && category(e, g.index(end, iy, layer)) == kind {
-                    end += 1;
-                }
-                if let Some(k) = kind {
-                    let y = y0 + iy as f64 * h;
-                    runs[k].push([(x0 + ix as f64 * h, y), (x0 + end as f64 * h, y + h)]);
-                }
-                ix = end;
-            }
-        }
         let mut legend = Legend::default();
-        for (k, (colour, label)) in CATEGORIES.iter().enumerate() {
-            let colour = *colour;
-            chart
-                .draw_series(runs[k].iter().map(|r| Rectangle::new(*r, colour.filled())))
-                .map_err(err)?;
-            legend.push(Marker::Square(colour.to_rgba()), *label);
+        if g.space == Space::Planar && !e.regions.is_empty() {
+            // The sets as the figures measure them: marching squares' polygons with
+            // their arcs, painted in `Evaluation::regions`' order; runs of whole
+            // squares along x become one rectangle each (keeps the SVG small).
+            for region in &e.regions {
+                let colour = match region.set {
+                    Set::Shadow(_) => SHADOW,
+                    Set::Excluded => EXCLUDED,
+                    Set::Free => FREE,
+                    Set::Behind(_) => BEHIND,
+                    Set::Singular => SINGULAR,
+                    Set::W0 | Set::Occupied | Set::Trap => continue,
+                };
+                let mut rects = Vec::new();
+                let mut k = 0;
+                while k < region.full.len() {
+                    let mut end = k + 1;
+                    while end < region.full.len() && region.full[end] == region.full[end - 1] + 1 {
+                        let [ix, _, _] = g.coords(region.full[end]);
+                        if ix == 0 {
+                            break;
+                        }
+                        end += 1;
+                    }
+                    let (a, b) = (g.centre(region.full[k]), g.centre(region.full[end - 1]));
+                    rects.push([(a.x, a.y), (b.x + g.cell, b.y + g.cell)]);
+                    k = end;
+                }
+                chart
+                    .draw_series(rects.iter().map(|r| Rectangle::new(*r, colour.filled())))
+                    .map_err(err)?;
+                chart
+                    .draw_series(region.cut.iter().map(|p| {
+                        Polygon::new(
+                            p.iter().map(|q| (q[0], q[1])).collect::<Vec<_>>(),
+                            colour.filled(),
+                        )
+                    }))
+                    .map_err(err)?;
+            }
+            for (colour, label) in CATEGORIES {
+                legend.push(Marker::Square(colour.to_rgba()), label);
+            }
+        } else {
+            cell_runs(&mut chart, e, layer, &mut legend)?;
         }
         for outline in scene.outlines() {
             let pts: Vec<(f64, f64)> = outline.iter().map(|p| (p[0], p[1])).collect();
@@ -323,6 +343,48 @@ fn map(
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// The node layer `layer` as cells, each painted by its [`category`]; runs of equal
+/// cells along x become one rectangle each (keeps the SVG small).
+fn cell_runs<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    e: &Evaluation,
+    layer: usize,
+    legend: &mut Legend,
+) -> Result<(), PlotError> {
+    let g = &e.grid;
+    let (n, h) = (g.resolution, g.cell);
+    let (x0, y0) = (g.lower.x, g.lower.y);
+    let mut runs: Vec<Vec<[(f64, f64); 2]>> = vec![Vec::new(); CATEGORIES.len()];
+    for iy in 0..n {
+        let mut ix = 0;
+        while ix < n {
+            let i = g.index(ix, iy, layer);
+            let kind = category(e, i);
+            let mut end = ix + 1;
+            while end < n && category(e, g.index(end, iy, layer)) == kind {
+                end += 1;
+            }
+            if let Some(k) = kind {
+                let y = y0 + iy as f64 * h;
+                runs[k].push([(x0 + ix as f64 * h, y), (x0 + end as f64 * h, y + h)]);
+            }
+            ix = end;
+        }
+    }
+    for (k, (colour, label)) in CATEGORIES.iter().enumerate() {
+        let colour = *colour;
+        chart
+            .draw_series(runs[k].iter().map(|r| Rectangle::new(*r, colour.filled())))
+            .map_err(err)?;
+        legend.push(Marker::Square(colour.to_rgba()), *label);
+    }
+    Ok(())
 }
 
 #[derive(Clone, Copy)]

@@ -112,6 +112,28 @@ impl View3d {
     }
 }
 
+impl View3d {
+    /// The same view with the arm also at `q` (when given), as the meshes
+    /// `posture/<body>` after the arm's, in a second colour.
+    pub fn with_posture(mut self, robot: &Robot, q: Option<&[f64]>) -> Self {
+        if let Some(q) = q {
+            let mut data = Data::new(&robot.chain);
+            data.forward(&robot.chain, q);
+            let at = self
+                .meshes
+                .iter()
+                .take_while(|m| m.group == Group::Arm)
+                .count();
+            let posed: Vec<ViewMesh> = tessellate::links(robot, &data)
+                .into_iter()
+                .map(|t| from_tessellation(t, "posture/", Group::Arm, [0.2, 0.5, 0.85, 1.0]))
+                .collect();
+            self.meshes.splice(at..at, posed);
+        }
+        self
+    }
+}
+
 fn from_tessellation(
     t: tessellate::Tessellation,
     prefix: &str,
