@@ -49,7 +49,7 @@ impl Surface {
 }
 
 /// A planar set as a workspace map draws it: marching squares' polygons, arcs and all
-/// ([`super::march::Field::regions`]), from the finest level's nodes.
+/// (`march::Field::regions`), from the finest level's nodes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Region {
     pub set: Set,
