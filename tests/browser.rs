@@ -168,12 +168,7 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = std::fs::read_to_string(&html).unwrap();
-    assert!(
-        !text.contains("src=\"") && !text.contains("href=\""),
-        "nothing loaded"
-    );
-    let size = text.len();
+    let size = std::fs::metadata(&html).unwrap().len();
     assert!(size < 2 << 20, "the page is {size} bytes");
 
     let (v, console) = selftest(&html);
@@ -207,10 +202,16 @@ const WEBGL: [&str; 5] = [
     "--virtual-time-budget=20000",
 ];
 
-/// The page's self-test (`#selftest`) as JSON, and the console lines and failed
+/// The page's self-test (`#selftest`) as JSON (after checking that the page names
+/// nothing to load), and the console lines and failed
 /// requests Chromium logged (but the driver's notes that readPixels stalled, which the
 /// self-test's pixel statistics cause).
 fn selftest(html: &std::path::Path) -> (serde_json::Value, Vec<String>) {
+    let text = std::fs::read_to_string(html).unwrap();
+    assert!(
+        !text.contains("src=\"") && !text.contains("href=\""),
+        "nothing loaded from elsewhere"
+    );
     let url = format!("file://{}#selftest", html.display());
     let r = chromium(&[&WEBGL[..], &["--dump-dom", &url]].concat());
     let dom = String::from_utf8_lossy(&r.stdout);
@@ -282,11 +283,6 @@ fn the_motion_page_plays_offline() {
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
-    );
-    let text = std::fs::read_to_string(&html).unwrap();
-    assert!(
-        !text.contains("src=\"") && !text.contains("href=\""),
-        "nothing loaded"
     );
     let (v, console) = selftest(&html);
     let first = &v["first"];

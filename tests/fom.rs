@@ -855,20 +855,9 @@ fn planar_regions_draw_the_measured_sets() {
             fom::Set::Singular
         ]
     );
-    let cell = e.grid.cell;
     let area = |set: fom::Set| {
         let r = e.regions.iter().find(|r| r.set == set).unwrap();
-        let polygons: f64 = r
-            .cut
-            .iter()
-            .map(|p| {
-                let n = p.len();
-                0.5 * (0..n)
-                    .map(|k| p[k][0] * p[(k + 1) % n][1] - p[(k + 1) % n][0] * p[k][1])
-                    .sum::<f64>()
-            })
-            .sum();
-        r.full.len() as f64 * cell * cell + polygons
+        r.area(e.grid.cell)
     };
     for (set, figure) in [
         (fom::Set::Free, e.figures.w_free),

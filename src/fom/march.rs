@@ -723,6 +723,19 @@ pub struct Regions {
     pub cut: Vec<Vec<[f64; 2]>>,
 }
 
+/// The area (m^2) of `full` whole squares `side` (m) wide and the polygons `cut`.
+pub fn drawn_area(full: usize, cut: &[Vec<[f64; 2]>], side: f64) -> f64 {
+    full as f64 * side * side + cut.iter().map(|p| polygon_area(p)).sum::<f64>()
+}
+
+/// The signed area of a polygon (positive counter-clockwise), by the shoelace formula.
+fn polygon_area(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    0.5 * (0..n)
+        .map(|k| p[k][0] * p[(k + 1) % n][1] - p[(k + 1) % n][0] * p[k][1])
+        .sum::<f64>()
+}
+
 /// [`ARC_POINTS`] points strictly between `b` and `c` on the circular arc of signed
 /// curvature `kappa` over the chord (at most a half circle, as [`segment`] takes it):
 /// to the chord's right where `kappa` > 0 (a counter-clockwise outline turning left
@@ -1070,20 +1083,8 @@ mod tests {
         let (cx, cy, r) = (16.3, 15.8, 10.7);
         let (g, member, crossings) = disc(33, cx, cy, r);
         let outside: Vec<bool> = member.iter().map(|&b| !b).collect();
-        let area = |regions: &Regions, stride: usize| {
-            let side = g.cell * stride as f64;
-            let polygons: f64 = regions
-                .cut
-                .iter()
-                .map(|p| {
-                    let n = p.len();
-                    0.5 * (0..n)
-                        .map(|k| p[k][0] * p[(k + 1) % n][1] - p[(k + 1) % n][0] * p[k][1])
-                        .sum::<f64>()
-                })
-                .sum();
-            regions.full.len() as f64 * side * side + polygons
-        };
+        let area =
+            |r: &Regions, stride: usize| drawn_area(r.full.len(), &r.cut, g.cell * stride as f64);
         for set in [&member, &outside] {
             let field = |arcs| Field {
                 grid: &g,

@@ -61,6 +61,13 @@ pub struct Region {
     pub cut: Vec<Vec<[f64; 2]>>,
 }
 
+impl Region {
+    /// The area drawn (m^2): the whole squares, `cell` (m) wide, and the polygons.
+    pub fn area(&self, cell: f64) -> f64 {
+        super::march::drawn_area(self.full.len(), &self.cut, cell)
+    }
+}
+
 /// Whether a planar set is drawn on a workspace map, and in which order (the first
 /// painted first): the shadows, `excluded`, W_free, the reach behind, the singular
 /// interior. W0 is their union with the obstacles' part, which the obstacles cover.

@@ -189,7 +189,7 @@ pub fn of_plan(robot: &Robot, scene: &Scene, path: &TaskPath, p: &Plan) -> Motio
     let speeds = Plot {
         title: "joint speeds".into(),
         unit: "rad/s or m/s".into(),
-        series: per_joint(robot, &frames, |k| m.qdot[k].clone()),
+        series: per_joint(robot, &frames, &m.qdot),
     };
     MotionView::new(robot, scene, Some(path), &m.t, &q, &frames, vec![speeds])
 }
@@ -201,24 +201,19 @@ pub fn of_torque(robot: &Robot, scene: &Scene, path: &TaskPath, r: &TorqueResult
     let tau = Plot {
         title: "joint torques".into(),
         unit: "N m or N".into(),
-        series: per_joint(robot, &frames, |k| r.tau[k].clone()),
+        series: per_joint(robot, &frames, &r.tau),
     };
     MotionView::new(robot, scene, Some(path), &r.t, &q, &frames, vec![tau])
 }
 
-/// Per joint, the series `value(sample)[joint]` at the samples `frames` picks.
-pub fn per_joint(
-    robot: &Robot,
-    frames: &[usize],
-    value: impl Fn(usize) -> Vec<f64>,
-) -> Vec<(String, Vec<f64>)> {
-    let rows: Vec<Vec<f64>> = frames.iter().map(|&k| value(k)).collect();
+/// Per joint, its column of `rows` (one row per sample) at the samples `frames` picks.
+pub fn per_joint(robot: &Robot, frames: &[usize], rows: &[Vec<f64>]) -> Vec<(String, Vec<f64>)> {
     robot
         .chain
         .joints()
         .iter()
         .enumerate()
-        .map(|(i, j)| (j.name.clone(), rows.iter().map(|r| r[i]).collect()))
+        .map(|(i, j)| (j.name.clone(), frames.iter().map(|&k| rows[k][i]).collect()))
         .collect()
 }
 
