@@ -1,9 +1,10 @@
 //! The pages in a real browser (headless Chromium): the HTML study report (one
 //! self-contained file, every plot inline, nothing from the network, no console errors,
 //! the ranking and the Pareto front sort, it fits a laptop screen), the 3D page of a
-//! spatial evaluation and a motion page (WebGL on the software renderer: not blank,
+//! spatial evaluation and of a spatial study's report and a motion page (WebGL on the software renderer: not blank,
 //! turning, toggling, slicing, the time slider moving the arm and the plots' markers).
-//! Screenshots are kept in `target/` (`report-`, `view3d-` and `motion-screenshot.png`).
+//! Screenshots are kept in `target/` (`report-`, `view3d-`, `study3d-` and
+//! `motion-screenshot.png`).
 
 mod common;
 
@@ -193,6 +194,52 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
     screenshot(&html, "target/view3d-screenshot.png");
 }
 
+/// The HTML report of a spatial study (two link radii of the spatial 3R by the block)
+/// holds the best design's 3D view inline, and it works there as on its own page: offline,
+/// no console errors, a picture that is not blank and changes when dragged, when W_free
+/// is toggled, when sliced and when coloured (the report's `#selftest` drives the view in
+/// its frame). The screenshot is kept as `target/study3d-screenshot.png`.
+#[test]
+#[ignore = "needs headless Chromium (Debian `chromium`): .ci/run installs it and runs this with --include-ignored"]
+fn the_spatial_study_report_shows_its_best_design_in_3d() {
+    let dir = tempfile::tempdir().unwrap();
+    common::write_radii_study(dir.path());
+    let out = redarm_cmd()
+        .current_dir(dir.path())
+        .args(["study", "radii.yaml", "--out", "run", "--report"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = dir.path().join("run/report.html");
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert_eq!(text.matches("<iframe srcdoc=").count(), 1, "one 3D view");
+    assert!(!text.contains("<img"), "every plot inline");
+    let (v, console) = selftest(&html);
+    let first = &v["first"];
+    assert!(
+        first["nonWhite"].as_f64().unwrap() > 0.02 && first["std"].as_f64().unwrap() > 5.0,
+        "a blank picture: {v}"
+    );
+    for what in [
+        "dragChanges",
+        "toggleChanges",
+        "sliceChanges",
+        "colourChanges",
+    ] {
+        assert_eq!(v[what], true, "{what}: {v}");
+    }
+    assert_eq!(v["toggled"], "W_free");
+    assert!(
+        console.is_empty(),
+        "console errors or requests: {console:?}"
+    );
+    screenshot(&html, "target/study3d-screenshot.png");
+}
+
 /// Chromium with WebGL on SwiftShader, every host name resolving nowhere.
 const WEBGL: [&str; 5] = [
     "--use-angle=swiftshader",
@@ -209,8 +256,8 @@ const WEBGL: [&str; 5] = [
 fn selftest(html: &std::path::Path) -> (serde_json::Value, Vec<String>) {
     let text = std::fs::read_to_string(html).unwrap();
     assert!(
-        !text.contains("src=\"") && !text.contains("href=\""),
-        "nothing loaded from elsewhere"
+        !text.contains("src=\"") && text.split("href=\"").skip(1).all(|l| l.starts_with('#')),
+        "nothing loaded from elsewhere (links only within the page)"
     );
     let url = format!("file://{}#selftest", html.display());
     let r = chromium(&[&WEBGL[..], &["--dump-dom", &url]].concat());

@@ -356,6 +356,52 @@ fn axis_layouts_are_study_parameters() {
     assert!(w0("x", "x") < w0("y", "y"));
 }
 
+/// The report of a spatial study holds the best design's 3D view: beside it as a page,
+/// linked from the Markdown, inline in the HTML (which names nothing to load and stays
+/// within the plots' size and the view's budget, `report::files::VIEW_BUDGET`).
+#[test]
+fn a_spatial_study_report_holds_the_best_design_in_3d() {
+    let d = tempfile::tempdir().unwrap();
+    common::write_radii_study(d.path());
+    let out = d.path().join("run");
+    run_ok(
+        study(&[
+            d.path().join("radii.yaml").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--report",
+        ])
+        .current_dir(d.path()),
+    );
+    // The report of a spatial study holds the best design's 3D view: beside it as a
+    // page, linked from the Markdown, inline in the HTML (which names nothing to load
+    // and stays under the size the docs state).
+    let view = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .find(|n| n.starts_with("best-1-design-") && n.ends_with("-view3d.html"))
+        .expect("the best design's 3D view");
+    let page = std::fs::read_to_string(out.join(&view)).unwrap();
+    assert!(page.contains("W_free") && page.contains("link/"), "{view}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains(&format!("3D view (drag to turn, wheel to zoom)]({view})")));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(html.matches("<iframe srcdoc=\"").count(), 1);
+    assert!(!html.contains("<iframe src=") && !html.contains("src=\"http"));
+    let plots: usize = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".svg"))
+        .map(|e| e.metadata().unwrap().len() as usize)
+        .sum();
+    assert!(
+        html.len() > page.len() && html.len() < plots + (1 << 20) + 20_000,
+        "{} bytes, the plots {plots}",
+        html.len()
+    );
+    assert!(html.find("Best design in 3D") < html.find("<h2>Plots"));
+}
+
 /// `redarm report` of the committed run directory, written elsewhere: the optimiser's
 /// verdict and path, ties marked, every scatter point with its design on hover, points
 /// of mapped designs linked to their map, and the maps copied beside the report.

@@ -152,10 +152,13 @@ pub fn run(a: &EvalArgs) -> Result<ExitCode, CliError> {
     }
     let mut opts = options(a, &robot);
     // The export takes the finest lattice's surfaces, the page every other node's.
-    opts.surfaces = [(a.gltf.is_some(), 1), (a.html.is_some(), PAGE_STRIDE)]
-        .into_iter()
-        .filter_map(|(want, stride)| want.then_some(stride))
-        .collect();
+    opts.surfaces = [
+        (a.gltf.is_some(), 1),
+        (a.html.is_some(), crate::report::html3d::PAGE_STRIDE),
+    ]
+    .into_iter()
+    .filter_map(|(want, stride)| want.then_some(stride))
+    .collect();
     let progress = Progress::new("eval", 1);
     let started = std::time::Instant::now();
     let e = fom::evaluate(&robot, &scene, &opts, &|d, t| progress.update(d, t))?;
@@ -187,10 +190,6 @@ fn posture(a: &EvalArgs) -> Option<&[f64]> {
     a.posture.as_ref().map(|q| q.0.as_slice())
 }
 
-/// The stride of the surfaces an `--html` page draws (every other node of the finest
-/// lattice: an eighth of the triangles' count in space, a quarter of the page's size).
-const PAGE_STRIDE: usize = 2;
-
 /// The evaluation's interactive 3D page at `path` (written atomically).
 fn write_page(
     robot: &Robot,
@@ -199,29 +198,12 @@ fn write_page(
     posture: Option<&[f64]>,
     path: &std::path::Path,
 ) -> Result<(), CliError> {
-    use crate::report::html3d;
-    let view = crate::report::view3d::View3d::new(robot, scene, e, &robot.home, PAGE_STRIDE)
-        .with_posture(robot, posture);
-    let names: Vec<&str> = scene.obstacles().iter().map(|o| o.name.as_str()).collect();
-    let subtitle = format!(
-        "{} joints{}; the lattice of {} nodes per axis, surfaces from every other node; the arm at its home.",
-        robot.dof(),
-        if names.is_empty() {
-            String::new()
-        } else {
-            format!(" among {}", names.join(", "))
-        },
-        e.grid.resolution
-    ) + if posture.is_some() {
-        " The arm also at the posture asked for (posture/...)."
-    } else {
-        ""
-    };
-    let html = html3d::page(
-        &format!("{}: workspace in 3D", robot.name),
-        &subtitle,
-        &view,
-        &html3d::figure_lines(&e.figures, robot.space),
+    let html = crate::report::html3d::eval_page(
+        robot,
+        scene,
+        e,
+        posture,
+        crate::report::html3d::PAGE_STRIDE,
     );
     crate::spec::output::write_atomic(path, html.as_bytes()).map_err(|source| CliError::Write {
         path: path.to_path_buf(),

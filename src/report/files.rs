@@ -145,7 +145,9 @@ pub fn write_comparison(
 }
 
 /// After a whole (unsharded) run: report.md and report.html in the run directory, with
-/// workspace maps of the three best designs.
+/// workspace maps of the three best designs and, in a spatial study, the best design's
+/// interactive 3D view ([`html3d::eval_page`](super::html3d::eval_page), written beside
+/// the report as `best-1-design-N-view3d.html` and inline in report.html).
 pub fn write_run_report(study: &Study, dir: &Path) -> Result<(), ReportError> {
     let results = read_results(dir)?;
     let mut extra = Vec::new();
@@ -156,7 +158,19 @@ pub fn write_run_report(study: &Study, dir: &Path) -> Result<(), ReportError> {
         let Ok(robot) = study.robot(index) else {
             continue;
         };
-        let eval = fom::evaluate(&robot, &study.scene, &study.eval, &|_, _| {})?;
+        let view = k == 0 && robot.space == crate::model::Space::Spatial;
+        let mut opts = study.eval.clone();
+        if view {
+            opts.surfaces = VIEW_STRIDES.to_vec();
+        }
+        let eval = fom::evaluate(&robot, &study.scene, &opts, &|_, _| {})?;
+        if view {
+            let file = format!("best-1-design-{index}-{VIEW3D}");
+            let p = dir.join(&file);
+            let page = study_view(&robot, &study.scene, &eval);
+            crate::spec::output::write_atomic(&p, page.as_bytes()).map_err(io(&p))?;
+            extra.push((file.clone(), caption(&file)));
+        }
         let params: Vec<String> = row
             .parameters
             .iter()
@@ -168,13 +182,55 @@ pub fn write_run_report(study: &Study, dir: &Path) -> Result<(), ReportError> {
             let file = format!("best-{}-design-{index}-{name}", k + 1);
             let p = dir.join(&file);
             crate::spec::output::write_atomic(&p, svg.as_bytes()).map_err(io(&p))?;
-            extra.push((file, format!("best design {} (#{index}): {name}", k + 1)));
+            extra.push((file.clone(), caption(&file)));
         }
     }
     let one = std::slice::from_ref(&results);
     write_report(one, &dir.join("report.md"), &extra, &[])?;
     write_report(one, &dir.join("report.html"), &extra, &[])?;
     Ok(())
+}
+
+/// How the best design's 3D view beside a spatial study's report ends its name.
+const VIEW3D: &str = "view3d.html";
+
+/// The strides a study report's 3D view may draw its surfaces at, finest first.
+const VIEW_STRIDES: [usize; 2] = [2, 4];
+
+/// What the 3D view may weigh inside a study's report.html (bytes, escaped for its frame):
+/// the finest of its strides (every other node, every fourth) within it is drawn (the
+/// coarser when neither is).
+pub const VIEW_BUDGET: usize = 1 << 20;
+
+/// The best design's 3D page for a study report: the finest surfaces within
+/// [`VIEW_BUDGET`].
+fn study_view(
+    robot: &crate::model::Robot,
+    scene: &crate::collision::Scene,
+    eval: &fom::Evaluation,
+) -> String {
+    let escaped =
+        |page: &str| page.len() + 4 * page.matches('&').count() + 5 * page.matches('"').count();
+    let mut page = String::new();
+    for stride in VIEW_STRIDES {
+        page = super::html3d::eval_page(robot, scene, eval, None, stride);
+        if escaped(&page) <= VIEW_BUDGET {
+            break;
+        }
+    }
+    page
+}
+
+/// The caption of a best design's map or view (`best-K-design-N-REST`).
+fn caption(file: &str) -> String {
+    let parts: Vec<&str> = file.splitn(5, '-').collect();
+    match parts.as_slice() {
+        ["best", k, "design", n, rest] if *rest == VIEW3D => {
+            format!("best design {k} (#{n}): 3D view (drag to turn, wheel to zoom)")
+        }
+        ["best", k, "design", n, rest] => format!("best design {k} (#{n}): {rest}"),
+        _ => file.to_string(),
+    }
 }
 
 /// Images already beside a report (file name, caption), and files to copy beside it
@@ -195,7 +251,11 @@ pub fn run_maps(results: &Path, out: &Path) -> Result<Extras, ReportError> {
         .map(|d| {
             d.filter_map(|e| e.ok())
                 .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.starts_with("best-") && n.contains("-design-") && n.ends_with(".svg"))
+                .filter(|n| {
+                    n.starts_with("best-")
+                        && n.contains("-design-")
+                        && (n.ends_with(".svg") || n.ends_with(VIEW3D))
+                })
                 .collect()
         })
         .unwrap_or_default();
@@ -203,11 +263,7 @@ pub fn run_maps(results: &Path, out: &Path) -> Result<Extras, ReportError> {
     let same = std::fs::canonicalize(run_dir).ok() == std::fs::canonicalize(dir_of(out)).ok();
     let (mut extra, mut copies) = (Vec::new(), Vec::new());
     for name in maps {
-        let parts: Vec<&str> = name.splitn(5, '-').collect();
-        let caption = match parts.as_slice() {
-            ["best", k, "design", n, rest] => format!("best design {k} (#{n}): {rest}"),
-            _ => name.clone(),
-        };
+        let caption = caption(&name);
         if !same {
             let p = run_dir.join(&name);
             copies.push((name.clone(), std::fs::read(&p).map_err(io(&p))?));

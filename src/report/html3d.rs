@@ -69,6 +69,51 @@ fn u32s(triangles: &[[u32; 3]]) -> String {
     base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
+/// The stride of the surfaces a page draws (every other node of the finest lattice: an
+/// eighth of the triangles' count in space, a quarter of the page's size); an
+/// evaluation for a page asks for it in [`EvalOptions::surfaces`](crate::fom::EvalOptions::surfaces).
+pub const PAGE_STRIDE: usize = 2;
+
+/// The 3D page of evaluation `e` of `robot` in `scene` (the `eval --html` page at
+/// [`PAGE_STRIDE`], also inside a spatial study's report): the arm at its home (and at
+/// `posture`, when given), the obstacles, the sets' surfaces marched at `stride` and the
+/// figures. `e` must hold the surfaces at that stride (none are drawn otherwise).
+pub fn eval_page(
+    robot: &crate::model::Robot,
+    scene: &crate::collision::Scene,
+    e: &crate::fom::Evaluation,
+    posture: Option<&[f64]>,
+    stride: usize,
+) -> String {
+    let view = View3d::new(robot, scene, e, &robot.home, stride).with_posture(robot, posture);
+    let names: Vec<&str> = scene.obstacles().iter().map(|o| o.name.as_str()).collect();
+    let every = match stride {
+        1 => "every node".to_string(),
+        2 => "every other node".to_string(),
+        s => format!("every {s}th node"),
+    };
+    let subtitle = format!(
+        "{} joints{}; the lattice of {} nodes per axis, surfaces from {every}; the arm at its home.",
+        robot.dof(),
+        if names.is_empty() {
+            String::new()
+        } else {
+            format!(" among {}", names.join(", "))
+        },
+        e.grid.resolution
+    ) + if posture.is_some() {
+        " The arm also at the posture asked for (posture/...)."
+    } else {
+        ""
+    };
+    page(
+        &format!("{}: workspace in 3D", robot.name),
+        &subtitle,
+        &view,
+        &figure_lines(&e.figures, robot.space),
+    )
+}
+
 /// The page of `view` titled `title`, with `subtitle` (plain text) and `figures`.
 pub fn page(title: &str, subtitle: &str, view: &View3d, figures: &[FigureLine]) -> String {
     let measures: Vec<serde_json::Value> = super::view3d::MEASURES

@@ -137,6 +137,8 @@ struct Section {
     /// Every evaluated design, each cell as (shown text, sort key), errors as `± e`.
     table: Vec<Vec<(String, String)>>,
     images: Vec<Image>,
+    /// Interactive 3D pages (the best design of a spatial study), shown before the plots.
+    views: Vec<Image>,
     /// What the optimiser found (sentences), when the run has a record.
     optimiser: Vec<String>,
 }
@@ -147,11 +149,14 @@ struct Image {
     file: String,
     caption: String,
     anchor: Option<String>,
+    /// An interactive 3D page (`.html`): a frame in HTML, a link in Markdown.
+    view: bool,
 }
 
 impl Image {
     fn new(file: String, caption: String) -> Self {
         Self {
+            view: file.ends_with(".html"),
             file,
             caption,
             anchor: None,
@@ -415,9 +420,16 @@ pub fn render(
             s.rows.iter().filter(|r| r.status == status).count()
         };
         if si == 0 {
-            images.extend(extra_images.iter().map(|(f, c)| Image {
-                anchor: map_design(f).map(|d| format!("design-{d}")),
-                ..Image::new(f.clone(), c.clone())
+            // A design's first picture takes its anchor.
+            let mut anchored = Vec::new();
+            images.extend(extra_images.iter().map(|(f, c)| {
+                Image {
+                    anchor: map_design(f)
+                        .filter(|d| !anchored.contains(d))
+                        .inspect(|d| anchored.push(*d))
+                        .map(|d| format!("design-{d}")),
+                    ..Image::new(f.clone(), c.clone())
+                }
             }));
         }
         let key = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
@@ -540,6 +552,7 @@ pub fn render(
                 images.insert(0, Image::new(name, "the optimiser's path".into()));
             }
         }
+        let (views, images) = images.into_iter().partition(|i| i.view);
         sections.push(Section {
             optimiser,
             name: s.name().to_string(),
@@ -558,6 +571,7 @@ pub fn render(
             front_table: front.iter().map(|&i| table[i].clone()).collect(),
             table,
             columns,
+            views,
             images,
         });
     }
@@ -576,10 +590,13 @@ pub fn render(
 }
 
 /// Replace each `<img src="NAME" alt="...">` whose SVG `lookup` knows by the SVG itself
-/// (without its XML prolog), so that an HTML report is one self-contained file.
+/// (without its XML prolog), and each `<iframe src="NAME"` whose page it knows by
+/// `<iframe srcdoc="PAGE"` (the page escaped for the attribute), so that an HTML report
+/// is one self-contained file.
 pub fn inline_images(html: &str, lookup: impl Fn(&str) -> Option<String>) -> String {
+    let html = inline_frames(html, &lookup);
     let mut out = String::with_capacity(html.len());
-    let mut rest = html;
+    let mut rest = html.as_str();
     while let Some(i) = rest.find("<img src=\"") {
         out.push_str(&rest[..i]);
         let after = &rest[i + 10..];
@@ -595,6 +612,31 @@ pub fn inline_images(html: &str, lookup: impl Fn(&str) -> Option<String>) -> Str
             None => out.push_str(&rest[i..i + 10 + end + 1]),
         }
         rest = &after[end + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Each `<iframe src="NAME"` whose page `lookup` knows as `<iframe srcdoc="PAGE"`.
+fn inline_frames(html: &str, lookup: &impl Fn(&str) -> Option<String>) -> String {
+    const TAG: &str = "<iframe src=\"";
+    let mut out = String::with_capacity(html.len());
+    let mut rest = html;
+    while let Some(i) = rest.find(TAG) {
+        out.push_str(&rest[..i + TAG.len()]);
+        let after = &rest[i + TAG.len()..];
+        let Some(q) = after.find('"') else {
+            break;
+        };
+        match lookup(&after[..q]) {
+            Some(page) => {
+                out.truncate(out.len() - TAG.len());
+                out.push_str("<iframe srcdoc=\"");
+                out.push_str(&page.replace('&', "&amp;").replace('"', "&quot;"));
+            }
+            None => out.push_str(&after[..q]),
+        }
+        rest = &after[q..];
     }
     out.push_str(rest);
     out
@@ -620,7 +662,11 @@ const MARKDOWN: &str = r#"{% for s in sections %}# Study `{{ s.name }}`
 
 {% for line in s.optimiser %}{{ line }}
 
-{% endfor %}{% endif %}## Plots
+{% endfor %}{% endif %}{% if s.views %}## Best design in 3D
+{% for img in s.views %}
+[{{ img.caption }}]({{ img.file }})
+{% endfor %}
+{% endif %}## Plots
 {% for img in s.images %}
 ![{{ img.caption }}]({{ img.file }})
 {% endfor %}
@@ -639,6 +685,8 @@ tr:hover td{background:#eef5ff}
 figure{display:inline-block;margin:4px;vertical-align:top}
 figure svg{width:420px;height:auto}
 figcaption{font-size:12px;text-align:center}
+figure.view3d{display:block}
+figure.view3d iframe{width:100%;height:640px;border:1px solid #ddd}
 input{margin:6px 0;padding:3px;width:20em}
 </style>
 </head><body>
@@ -655,6 +703,8 @@ input{margin:6px 0;padding:3px;width:20em}
 {% endfor %}</tbody></table></div>{% endif %}
 {% if s.optimiser %}<h2>Optimiser</h2>
 {% for line in s.optimiser %}<p>{{ line }}</p>
+{% endfor %}{% endif %}{% if s.views %}<h2>Best design in 3D</h2>
+{% for img in s.views %}<figure{% if img.anchor %} id="{{ img.anchor }}"{% endif %} class="view3d"><iframe src="{{ img.file }}" title="{{ img.caption }}"></iframe><figcaption>{{ img.caption }}</figcaption></figure>
 {% endfor %}{% endif %}<h2>Plots</h2>
 {% for img in s.images %}<figure{% if img.anchor %} id="{{ img.anchor }}"{% endif %}><img src="{{ img.file }}" alt="{{ img.caption }}"><figcaption>{{ img.caption }}</figcaption></figure>
 {% endfor %}{% endfor %}

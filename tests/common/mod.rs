@@ -120,3 +120,24 @@ spatial:
     shape: { type: box, size: [0.2, 0.4, 0.3] }
     pose: { xyz: [0.45, 0.0, 0.3] }
 ";
+
+/// A study of two link radii of [`SPATIAL_3R`] by [`BLOCK`] at 9 nodes per axis, written
+/// into `dir` as `radii.yaml` beside `arm.yaml` and `block.yaml`.
+pub fn write_radii_study(dir: &std::path::Path) {
+    std::fs::write(dir.join("arm.yaml"), SPATIAL_3R).unwrap();
+    std::fs::write(dir.join("block.yaml"), BLOCK).unwrap();
+    std::fs::write(
+        dir.join("radii.yaml"),
+        "name: radii
+base: arm.yaml
+scenes: [block.yaml]
+parameters:
+  - { name: radius, type: radius, min: 0.02, max: 0.04 }
+objective:
+  - { figure: w_free, weight: 1.0 }
+sampler: { type: grid, levels: 2 }
+evaluation: { resolution: 9, tolerance: none }
+",
+    )
+    .unwrap();
+}
