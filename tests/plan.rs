@@ -240,6 +240,23 @@ fn plan_cli() {
     }
     assert!(v["pinv_cost"].as_f64().unwrap() >= s["cost"].as_f64().unwrap());
     assert!(v["transcription_cost"].as_f64().is_some());
+    // Every root within the scanned range of alpha0 (the shooting polishes inside its
+    // brackets).
+    let scanned: Vec<f64> = v["landscape"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["alpha0"].as_f64().unwrap())
+        .collect();
+    let (lo, hi) = scanned
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    for s in v["solutions"].as_array().unwrap() {
+        let a = s["alpha0"][0].as_f64().unwrap();
+        assert!((lo..=hi).contains(&a), "alpha0 {a} outside [{lo}, {hi}]");
+    }
     let out = redarm_cmd()
         .args([
             "plan",

@@ -180,14 +180,20 @@ fn bracketed_root(
 
 /// Polish a root x0 of f by secant steps to |f| <= ftol: the first from x0 along
 /// `slope` (the bracketing's, when known and the step it gives is short), else from x0
-/// and x0 + dx.
+/// and x0 + dx. The steps stay within `bracket` (where the scan saw the sign change):
+/// a step out of it ends the polish with the best point so far, rather than chasing a
+/// root the scan did not bracket (far out, where every evaluation is an IVP of violent
+/// motion and costly).
 fn polish(
     x0: f64,
     dx: f64,
     ftol: f64,
     slope: Option<f64>,
+    bracket: (f64, f64),
     f: &mut dyn FnMut(f64) -> Option<f64>,
 ) -> Option<(f64, f64)> {
+    let (lo, hi) = (bracket.0.min(bracket.1), bracket.0.max(bracket.1));
+    let inside = |x: f64| x >= lo && x <= hi;
     let (mut a, mut fa) = (x0, f(x0)?);
     if fa.abs() <= ftol {
         return Some((a, fa));
@@ -196,13 +202,16 @@ fn polish(
         Some(s) if (fa / s).abs() <= 1e3 * dx.abs() && fa / s != 0.0 => x0 - fa / s,
         _ => x0 + dx,
     };
+    if !inside(first) {
+        return Some((a, fa));
+    }
     let (mut b, mut fb) = (first, f(first)?);
     for _ in 0..8 {
         if fb.abs() <= ftol || fb == fa {
             break;
         }
         let c = b - fb * (b - a) / (fb - fa);
-        if !c.is_finite() {
+        if !c.is_finite() || !inside(c) {
             break;
         }
         (a, fa) = (b, fb);
@@ -436,9 +445,14 @@ pub(super) fn over_alpha(
                 &mut |x| f(x, sh, true).map(|v| v.0),
             )
             .and_then(|(x, _, slope)| {
-                polish(x, 1e-7 * range, 1e-11, slope, &mut |x| {
-                    f(x, sh, false).map(|v| v.0)
-                })
+                polish(
+                    x,
+                    1e-7 * range,
+                    1e-11,
+                    slope,
+                    (alphas[i], alphas[i + 1]),
+                    &mut |x| f(x, sh, false).map(|v| v.0),
+                )
             })
         };
         let Some((alpha, _)) = root else { continue };
@@ -721,7 +735,7 @@ fn natural_component(
                 f(p, sh, postures, true).map(|v| v.0)
             })
             .and_then(|(p, _, slope)| {
-                polish(p, 1e-7 * len.max(1.0), 1e-11, slope, &mut |p| {
+                polish(p, 1e-7 * len.max(1.0), 1e-11, slope, (pa, pb), &mut |p| {
                     f(p, sh, postures, false).map(|v| v.0)
                 })
             })
@@ -747,4 +761,27 @@ fn natural_component(
         }
     }
     (solutions, landscape)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A root bracketed in (0, 1) is refined there; a secant step that would run off to
+    /// the other root (near -30, through a steep flank) is not taken, and f is never
+    /// evaluated outside the bracket.
+    #[test]
+    fn polish_stays_within_its_bracket() {
+        let mut seen = Vec::new();
+        let mut f = |x: f64| {
+            seen.push(x);
+            Some((x - 0.5) * (x + 30.0))
+        };
+        let (x, fx) = polish(0.4, 1e-7, 1e-11, None, (0.0, 1.0), &mut f).unwrap();
+        assert!((x - 0.5).abs() < 1e-9 && fx.abs() < 1e-9, "{x} {fx}");
+        // A slope that points far out: the polish keeps its start.
+        let (x, _) = polish(0.4, 1e-7, 1e-11, Some(1e-3), (0.0, 1.0), &mut f).unwrap();
+        assert!((0.0..=1.0).contains(&x));
+        assert!(seen.iter().all(|x| (0.0..=1.0).contains(x)), "{seen:?}");
+    }
 }
