@@ -326,9 +326,11 @@ fn axis_layouts_are_study_parameters() {
             "scenes: [../obstacles/table.yaml]",
             &format!("scenes: [{}]", repo("obstacles/table.yaml").display()),
         )
+        // The layouts alone (one radius) on a coarse lattice: the claim is about axes.
+        .replace("  - { name: radius, type: radius, min: 0.02, max: 0.05 }\n", "")
         .replace(
             "resolution: 13, tolerance: 5%",
-            "resolution: 9, tolerance: none",
+            "resolution: 7, tolerance: none",
         );
     let s = d.path().join("axes.yaml");
     std::fs::write(&s, text).unwrap();
@@ -344,7 +346,7 @@ fn axis_layouts_are_study_parameters() {
         .skip(1)
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(rows.len(), 18, "3 x 3 layouts x 2 radii");
+    assert_eq!(rows.len(), 9, "3 x 3 layouts");
     assert!(rows.iter().all(|r| r["status"] == "ok"), "{rows:?}");
     let w0 = |e: &str, w: &str| {
         rows.iter()
