@@ -327,7 +327,10 @@ fn axis_layouts_are_study_parameters() {
             &format!("scenes: [{}]", repo("obstacles/table.yaml").display()),
         )
         // The layouts alone (one radius) on a coarse lattice: the claim is about axes.
-        .replace("  - { name: radius, type: radius, min: 0.02, max: 0.05 }\n", "")
+        .replace(
+            "  - { name: radius, type: radius, min: 0.02, max: 0.05 }\n",
+            "",
+        )
         .replace(
             "resolution: 13, tolerance: 5%",
             "resolution: 7, tolerance: none",
