@@ -172,25 +172,7 @@ fn the_3d_page_renders_turns_toggles_and_slices_offline() {
     let size = std::fs::metadata(&html).unwrap().len();
     assert!(size < 2 << 20, "the page is {size} bytes");
 
-    let (v, console) = selftest(&html);
-    let first = &v["first"];
-    assert!(
-        first["nonWhite"].as_f64().unwrap() > 0.02 && first["std"].as_f64().unwrap() > 5.0,
-        "a blank picture: {v}"
-    );
-    for what in [
-        "dragChanges",
-        "toggleChanges",
-        "sliceChanges",
-        "colourChanges",
-    ] {
-        assert_eq!(v[what], true, "{what}: {v}");
-    }
-    assert_eq!(v["toggled"], "W_free");
-    assert!(
-        console.is_empty(),
-        "console errors or requests: {console:?}"
-    );
+    view_works(&html);
     screenshot(&html, "target/view3d-screenshot.png");
 }
 
@@ -218,7 +200,15 @@ fn the_spatial_study_report_shows_its_best_design_in_3d() {
     let text = std::fs::read_to_string(&html).unwrap();
     assert_eq!(text.matches("<iframe srcdoc=").count(), 1, "one 3D view");
     assert!(!text.contains("<img"), "every plot inline");
-    let (v, console) = selftest(&html);
+    view_works(&html);
+    screenshot(&html, "target/study3d-screenshot.png");
+}
+
+/// The 3D view in `html` (a page of its own or inside a report), driven by its
+/// self-test: no console errors, a picture that is not blank, and one that changes when
+/// dragged, when W_free is toggled, when sliced and when coloured.
+fn view_works(html: &std::path::Path) {
+    let (v, console) = selftest(html);
     let first = &v["first"];
     assert!(
         first["nonWhite"].as_f64().unwrap() > 0.02 && first["std"].as_f64().unwrap() > 5.0,
@@ -237,7 +227,6 @@ fn the_spatial_study_report_shows_its_best_design_in_3d() {
         console.is_empty(),
         "console errors or requests: {console:?}"
     );
-    screenshot(&html, "target/study3d-screenshot.png");
 }
 
 /// Chromium with WebGL on SwiftShader, every host name resolving nowhere.
