@@ -767,21 +767,21 @@ fn natural_component(
 mod tests {
     use super::*;
 
-    /// A root bracketed in (0, 1) is refined there; a secant step that would run off to
-    /// the other root (near -30, through a steep flank) is not taken, and f is never
-    /// evaluated outside the bracket.
+    /// A root bracketed in (0, 1) is refined there; from a flat flank, where the secant
+    /// would step to x = -5 and beyond, the polish stops inside the bracket, and f is
+    /// never evaluated outside it.
     #[test]
     fn polish_stays_within_its_bracket() {
         let mut seen = Vec::new();
         let mut f = |x: f64| {
             seen.push(x);
-            Some((x - 0.5) * (x + 30.0))
+            Some((20.0 * (x - 0.5)).atan())
         };
-        let (x, fx) = polish(0.4, 1e-7, 1e-11, None, (0.0, 1.0), &mut f).unwrap();
+        let (x, fx) = polish(0.52, 1e-7, 1e-11, None, (0.0, 1.0), &mut f).unwrap();
         assert!((x - 0.5).abs() < 1e-9 && fx.abs() < 1e-9, "{x} {fx}");
-        // A slope that points far out: the polish keeps its start.
-        let (x, _) = polish(0.4, 1e-7, 1e-11, Some(1e-3), (0.0, 1.0), &mut f).unwrap();
-        assert!((0.0..=1.0).contains(&x));
+        // At 0.95 the slope is 0.24 and f 1.46: the secant's next point is near -5.
+        let (x, _) = polish(0.95, 1e-7, 1e-11, None, (0.0, 1.0), &mut f).unwrap();
+        assert!((0.0..=1.0).contains(&x), "{x}");
         assert!(seen.iter().all(|x| (0.0..=1.0).contains(x)), "{seen:?}");
     }
 }

@@ -209,12 +209,10 @@ fn study_view(
     scene: &crate::collision::Scene,
     eval: &fom::Evaluation,
 ) -> String {
-    let escaped =
-        |page: &str| page.len() + 4 * page.matches('&').count() + 5 * page.matches('"').count();
     let mut page = String::new();
     for stride in VIEW_STRIDES {
         page = super::html3d::eval_page(robot, scene, eval, None, stride);
-        if escaped(&page) <= VIEW_BUDGET {
+        if study::attribute(&page).len() <= VIEW_BUDGET {
             break;
         }
     }

@@ -617,6 +617,12 @@ pub fn inline_images(html: &str, lookup: impl Fn(&str) -> Option<String>) -> Str
     out
 }
 
+/// `text` escaped for a double-quoted HTML attribute (`&` and `"`; a page inside
+/// `srcdoc` keeps its `<` and `>`).
+pub fn attribute(text: &str) -> String {
+    text.replace('&', "&amp;").replace('"', "&quot;")
+}
+
 /// Each `<iframe src="NAME"` whose page `lookup` knows as `<iframe srcdoc="PAGE"`.
 fn inline_frames(html: &str, lookup: &impl Fn(&str) -> Option<String>) -> String {
     const TAG: &str = "<iframe src=\"";
@@ -632,7 +638,7 @@ fn inline_frames(html: &str, lookup: &impl Fn(&str) -> Option<String>) -> String
             Some(page) => {
                 out.truncate(out.len() - TAG.len());
                 out.push_str("<iframe srcdoc=\"");
-                out.push_str(&page.replace('&', "&amp;").replace('"', "&quot;"));
+                out.push_str(&attribute(&page));
             }
             None => out.push_str(&after[..q]),
         }
