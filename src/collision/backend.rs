@@ -129,11 +129,38 @@ macro_rules! parry_obstacles {
                 radius: f64,
                 prediction: f64,
             ) -> Option<super::Proximity> {
+                use $parry::shape::Segment;
                 let (pose, shape) = &self.shapes[k];
-                let c = with_link(a, b, radius, |at, link| {
-                    // parry grows bounding boxes by the prediction: never by less than 0.
-                    $parry::query::contact(at, link, pose, shape.as_ref(), prediction.max(0.0))
-                });
+                let (pa, pb) = (to_parry(a), to_parry(b));
+                // parry grows bounding boxes by the prediction: never by less than 0.
+                let c = if (pb - pa).length() > 1e-12 {
+                    // The capsule's signed distance is its axis's less the radius, for
+                    // either sign (the capsule is the axis grown by the radius): so the
+                    // query runs on the segment, where parry's GJK needs its penetration
+                    // fallback (EPA) only when the axis itself enters the obstacle, not
+                    // whenever the capsule's skin does. The closest point on the link is
+                    // the axis's moved out along the normal by the radius.
+                    let axis = Segment::new(pa, pb);
+                    let reach = (prediction + radius).max(0.0);
+                    $parry::query::contact(
+                        &$parry::math::Pose::IDENTITY,
+                        &axis,
+                        pose,
+                        shape.as_ref(),
+                        reach,
+                    )
+                    .map(|c| {
+                        c.map(|mut c| {
+                            c.dist -= radius;
+                            c.point1 += c.normal1 * radius;
+                            c
+                        })
+                    })
+                } else {
+                    with_link(a, b, radius, |at, link| {
+                        $parry::query::contact(at, link, pose, shape.as_ref(), prediction.max(0.0))
+                    })
+                };
                 let c = c.ok().flatten().filter(|c| c.dist <= prediction);
                 // Wholly inside a closed mesh's surface: as deep as `a` is from it.
                 self.proximity(k, a, radius, c)

@@ -146,7 +146,7 @@ fn climb(
                 here = p;
                 if here.clearance > CONTACT_TOLERANCE {
                     s.linearise(robot, goal, &q);
-                    let (sigma_min, manipulability) = s.decompose(false);
+                    let (sigma_min, manipulability) = s.singular_measures();
                     return Some(TracePoint {
                         q,
                         arc,

@@ -301,7 +301,7 @@ impl<'a> Follower<'a> {
         if out_of_limits(robot, q).is_some() {
             return None;
         }
-        Some(self.s.decompose(false).0)
+        Some(self.s.singular_measures().0)
     }
 
     /// Follow `p` to parameter t, in steps of at most a quarter of the edge.
@@ -521,7 +521,7 @@ mod tests {
             }
             candidates.iter().any(|q| {
                 s.linearise(robot, &goal, &q[..]);
-                s.decompose(false).0 < eps
+                s.singular_measures().0 < eps
             })
         };
         let n = 200;

@@ -154,7 +154,7 @@ fn split(
     let pm = probe(robot, scene, &q, s);
     let m = {
         s.linearise(robot, goal, &q);
-        let (sigma_min, manipulability) = s.decompose(false);
+        let (sigma_min, manipulability) = s.singular_measures();
         TracePoint {
             arc: a.arc + t * (b.arc - a.arc),
             q,

@@ -150,6 +150,73 @@ impl SvdScratch {
     }
 }
 
+/// The singular values of a wide m x n matrix `a` (m <= n), largest first, into
+/// `sigma[..m]`, without the right vectors: one-sided Jacobi on the columns of A^T (the
+/// m rows of A, each n long, copied into `rows`), so a sweep rotates m (m - 1) / 2 pairs
+/// instead of the n (n - 1) / 2 of [`SvdScratch::decompose`], and nothing accumulates
+/// the rotations. The same relative accuracy (Hestenes' method either way); the values
+/// agree with `decompose` to rounding, not bit for bit. For the measures sigma_min and
+/// manipulability at many postures (a self-motion set's samples), where the null space
+/// is not asked for. `rows` is resized to m n; `sigma` must hold m values.
+pub fn singular_values_wide(a: &DMatrix<f64>, rows: &mut Vec<f64>, sigma: &mut [f64]) {
+    const MAX_SWEEPS: usize = 60;
+    let (m, n) = a.shape();
+    assert!(
+        m <= n && sigma.len() >= m,
+        "a wide matrix and room for its values"
+    );
+    let eps = f64::EPSILON;
+    rows.clear();
+    rows.resize(m * n, 0.0);
+    // Column i of B = A^T (the i-th row of A) is rows[i n..(i + 1) n].
+    for (i, col) in rows.chunks_exact_mut(n).enumerate() {
+        for (k, b) in col.iter_mut().enumerate() {
+            *b = a[(i, k)];
+        }
+    }
+    let mut norm2 = [0.0; 6];
+    assert!(m <= norm2.len(), "at most six task rows");
+    let tiny = rows.iter().map(|x| x * x).sum::<f64>() * eps * eps;
+    for _ in 0..MAX_SWEEPS {
+        for (i, n2) in norm2[..m].iter_mut().enumerate() {
+            *n2 = rows[i * n..(i + 1) * n].iter().map(|x| x * x).sum();
+        }
+        let mut rotated = false;
+        for p in 0..m {
+            for q in p + 1..m {
+                let (alpha, beta) = (norm2[p], norm2[q]);
+                if alpha <= tiny || beta <= tiny {
+                    continue;
+                }
+                let (head, tail) = rows.split_at_mut(q * n);
+                let (bp, bq) = (&mut head[p * n..(p + 1) * n], &mut tail[..n]);
+                let gamma: f64 = bp.iter().zip(bq.iter()).map(|(x, y)| x * y).sum();
+                if gamma == 0.0 || gamma.abs() <= eps * (alpha * beta).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                rotate(bp, bq, c, c * t);
+                norm2[p] = alpha - t * gamma;
+                norm2[q] = beta + t * gamma;
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    for (i, out) in sigma[..m].iter_mut().enumerate() {
+        *out = rows[i * n..(i + 1) * n]
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt();
+    }
+    sigma[..m].sort_by(|x, y| y.total_cmp(x));
+}
+
 /// The plane rotation (x, y) <- (c x - s y, s x + c y) of two columns.
 fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
     for (a, b) in x.iter_mut().zip(y.iter_mut()) {
@@ -184,6 +251,46 @@ mod tests {
         // the last right vector spans the null space
         assert!((&a * s.right(2)).norm() < 1e-14);
         assert_eq!(s.rank(1e-10), 2);
+    }
+
+    /// The transposed sweep gives the singular values of `decompose` to rounding, on
+    /// generic, nearly rank-deficient and rank-deficient wide matrices.
+    #[test]
+    fn singular_values_wide_match_the_full_decomposition() {
+        let mut rows = Vec::new();
+        for (m, n) in [(3, 7), (3, 4), (6, 7), (2, 5), (1, 3)] {
+            for case in 0..3 {
+                let mut a = DMatrix::from_fn(m, n, |i, j| {
+                    ((i * 11 + j * 3 + case) as f64 * 0.61).cos() + if i == j { 0.2 } else { 0.0 }
+                });
+                if case >= 1 && m > 1 {
+                    // The last row nearly (case 1) or exactly (case 2) the sum of the others.
+                    let sum: Vec<f64> = (0..n)
+                        .map(|j| (0..m - 1).map(|i| a[(i, j)]).sum())
+                        .collect();
+                    for (j, v) in sum.iter().enumerate() {
+                        a[(m - 1, j)] = v + if case == 1 {
+                            1e-9 * (j as f64).sin()
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+                let mut full = SvdScratch::new(m, n);
+                full.decompose(&a);
+                let mut sigma = [0.0; 6];
+                singular_values_wide(&a, &mut rows, &mut sigma);
+                for (k, s) in sigma[..m].iter().enumerate() {
+                    let tol = 1e-14 * full.sigma(0) + 1e-12 * full.sigma(k);
+                    assert!(
+                        (s - full.sigma(k)).abs() <= tol,
+                        "{m}x{n} case {case} k {k}: {s} vs {}",
+                        full.sigma(k)
+                    );
+                }
+                assert!(sigma[..m].windows(2).all(|w| w[0] >= w[1]));
+            }
+        }
     }
 
     #[test]

@@ -565,7 +565,7 @@ fn isolated(
         sols.into_iter()
             .map(|sol| {
                 s.trace.linearise(robot, goal, &sol.q);
-                let (sigma_min, manipulability) = s.trace.decompose(false);
+                let (sigma_min, manipulability) = s.trace.singular_measures();
                 TracePoint {
                     q: sol.q,
                     arc: 0.0,

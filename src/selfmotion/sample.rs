@@ -109,5 +109,6 @@ pub(super) fn point(robot: &Robot, goal: &Goal, q: &[f64], s: &mut TaskScratch) 
 /// (sigma_min, manipulability) at the last linearise: in closed form for two task rows,
 /// by the SVD otherwise.
 fn measures(s: &mut TaskScratch) -> (f64, f64) {
-    s.two_row_measures().unwrap_or_else(|| s.decompose(false))
+    s.two_row_measures()
+        .unwrap_or_else(|| s.singular_measures())
 }

@@ -20,7 +20,7 @@ pub use step::damped_min_norm_step;
 use nalgebra::{DMatrix, DVectorView};
 
 use crate::kinematics::measures::Measures;
-use crate::kinematics::{Data, SvdScratch};
+use crate::kinematics::{Data, SvdScratch, svd};
 use crate::model::Robot;
 
 /// One robot's linearisation of one goal: kinematic data, the unit-free task Jacobian
@@ -37,6 +37,8 @@ pub struct TaskScratch {
     /// Unit null vector of `scaled` after [`TaskScratch::decompose_corank_one`].
     null: Vec<f64>,
     dq: Vec<f64>,
+    /// The rows of `scaled` for [`TaskScratch::singular_measures`].
+    rows: Vec<f64>,
     inv_l: f64,
 }
 
@@ -55,6 +57,7 @@ impl TaskScratch {
             residual: [0.0; 6],
             null: vec![0.0; n],
             dq: vec![0.0; n],
+            rows: Vec::with_capacity(m * n),
             inv_l: 1.0 / robot.characteristic_length,
         }
     }
@@ -123,6 +126,23 @@ impl TaskScratch {
         let sigma_min = if m == 0 { 0.0 } else { self.svd.sigma(m - 1) };
         let manip = (0..m).map(|k| self.svd.sigma(k)).product();
         (sigma_min, manip)
+    }
+
+    /// (sigma_min, manipulability) of the unit-free task Jacobian of the last
+    /// linearise, like [`TaskScratch::decompose`] (cold) but without the right singular
+    /// vectors: with three or more rows and at least as many joints, by the transposed
+    /// sweep [`svd::singular_values_wide`] (m (m - 1) / 2 pairs per sweep instead of
+    /// n (n - 1) / 2: a 3 x 7 position Jacobian rotates 3 pairs, not 21); otherwise by
+    /// `decompose`. `svd` is current afterwards only in that other case. For the
+    /// measures of postures whose null space is not asked for.
+    pub fn singular_measures(&mut self) -> (f64, f64) {
+        let (m, n) = self.scaled.shape();
+        if m < 3 || m > n || m > 6 {
+            return self.decompose(false);
+        }
+        let mut sigma = [0.0; 6];
+        svd::singular_values_wide(&self.scaled, &mut self.rows, &mut sigma);
+        (sigma[m - 1], sigma[..m].iter().product())
     }
 
     /// [`TaskScratch::decompose`] for a task with one more joint than rows (r = 1,
