@@ -100,10 +100,7 @@ impl SvdScratch {
                         continue;
                     }
                     rotated = true;
-                    let zeta = (beta - alpha) / (2.0 * gamma);
-                    let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                    let c = 1.0 / (1.0 + t * t).sqrt();
-                    let s = c * t;
+                    let (c, s, t) = jacobi_rotation(alpha, beta, gamma);
                     rotate(wp, wq, c, s);
                     let (head, tail) = v.split_at_mut(q * n);
                     rotate(&mut head[p * n..(p + 1) * n], &mut tail[..n], c, s);
@@ -195,10 +192,8 @@ pub fn singular_values_wide(a: &DMatrix<f64>, rows: &mut Vec<f64>, sigma: &mut [
                     continue;
                 }
                 rotated = true;
-                let zeta = (beta - alpha) / (2.0 * gamma);
-                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                let c = 1.0 / (1.0 + t * t).sqrt();
-                rotate(bp, bq, c, c * t);
+                let (c, s, t) = jacobi_rotation(alpha, beta, gamma);
+                rotate(bp, bq, c, s);
                 norm2[p] = alpha - t * gamma;
                 norm2[q] = beta + t * gamma;
             }
@@ -215,6 +210,16 @@ pub fn singular_values_wide(a: &DMatrix<f64>, rows: &mut Vec<f64>, sigma: &mut [
             .sqrt();
     }
     sigma[..m].sort_by(|x, y| y.total_cmp(x));
+}
+
+/// The rotation (c, s, t = s / c) that makes two columns with squared norms alpha,
+/// beta and dot product gamma orthogonal (the smaller angle of the two that do); the
+/// squared norms become alpha - t gamma and beta + t gamma.
+fn jacobi_rotation(alpha: f64, beta: f64, gamma: f64) -> (f64, f64, f64) {
+    let zeta = (beta - alpha) / (2.0 * gamma);
+    let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    (c, c * t, t)
 }
 
 /// The plane rotation (x, y) <- (c x - s y, s x + c y) of two columns.
