@@ -315,6 +315,9 @@ struct Edge<'a, 'b> {
     xb: Vector3<f64>,
     /// (t as a multiple of 2^-40, the point's result, its postures).
     memo: Vec<(u64, Cell, Vec<Vec<f64>>)>,
+    /// (t as a multiple of 2^-40, a posture there): the solves of the halvings that
+    /// one posture settled (`bits_at`), warm starts for their neighbours.
+    hints: Vec<(u64, Vec<f64>)>,
     seed: u64,
     /// W0's crossing, once bisected across its boundary (`bisect`).
     reach: Option<f64>,
@@ -345,6 +348,7 @@ impl<'a, 'b> Edge<'a, 'b> {
             xa: grid.centre(a),
             xb: grid.centre(b),
             memo: Vec::new(),
+            hints: Vec::new(),
             seed,
             reach: None,
         }
@@ -503,6 +507,32 @@ impl<'a, 'b> Edge<'a, 'b> {
             interior: near.interior,
             ..*near
         };
+        // A halving on a spatial edge that one verified posture settles: W0's (a
+        // converged solve puts the point in W0), and W_free's or a set made of W_free
+        // and the rest (a converged solve at a free posture puts it in W_free, so in
+        // W_free n shadow and out of the excluded set). Newton from the warm starts
+        // decides it without the whole search (tracing every component, the window
+        // search), which the other side of the crossing still takes. Its posture is
+        // kept as a warm start (`hints`), not memoised: it is not a whole point's
+        // result. Planar edges keep the whole search, bit for bit as before.
+        if search && self.lat.grid.dims() == 3 && !self.memo.iter().any(|m| m.0 == at) {
+            let need_free = match set {
+                Set::W0 => Some(false),
+                Set::Free | Set::Behind(_) | Set::Excluded => Some(true),
+                Set::Occupied | Set::Singular | Set::Trap | Set::Shadow(_) => None,
+            };
+            if let Some(need_free) = need_free {
+                let warm = self.warm(at);
+                let hit = eval.solve_from_warm(&x, &warm, need_free);
+                drop(warm);
+                if let Some(q) = hit {
+                    self.hints.push((at, q));
+                    bits.reach = true;
+                    bits.free |= need_free;
+                    return bits;
+                }
+            }
+        }
         if search {
             let c = self.searched(eval, at, &x);
             let s = Bits::of(&c, self.lat.eps, bits.interior, bits.shadow);
@@ -526,14 +556,16 @@ impl<'a, 'b> Edge<'a, 'b> {
         eval.reachable(&x, &self.warm(at), stream_seed(self.seed, at))
     }
 
-    /// Warm starts at `at`: the postures of the nearest point already searched and
-    /// both nodes'.
+    /// Warm starts at `at`: the postures of the nearest point already searched, the
+    /// posture of the nearest halving settled by one solve (spatial edges), and both
+    /// nodes'.
     fn warm(&self, at: u64) -> Vec<&[f64]> {
         let lat = self.lat;
         let nearest = self.memo.iter().min_by_key(|m| m.0.abs_diff(at));
-        nearest
+        let hint = self.hints.iter().min_by_key(|h| h.0.abs_diff(at));
+        hint.map(|h| &h.1)
             .into_iter()
-            .flat_map(|m| &m.2)
+            .chain(nearest.into_iter().flat_map(|m| &m.2))
             .chain(&lat.postures[self.a])
             .chain(&lat.postures[self.b])
             .map(|q| q.as_slice())

@@ -115,6 +115,42 @@ impl<'a> PointEval<'a> {
             .is_empty()
     }
 
+    /// A posture at x from Newton started at one of `warm` (the same solver and
+    /// convergence test as [`PointEval::point`]), collision-free when `need_free`
+    /// (the same clearance test, and a tool point outside every obstacle): a verified
+    /// posture, so x is in W0, and in W_free when `need_free`, whatever a whole search
+    /// would add. None says nothing (ask [`PointEval::point`]). For the halvings of a
+    /// crossing on a spatial edge, where one solve settles the side it reaches.
+    pub fn solve_from_warm(
+        &mut self,
+        x: &Vector3<f64>,
+        warm: &[&[f64]],
+        need_free: bool,
+    ) -> Option<Vec<f64>> {
+        if (x - self.base).norm() > self.reach * (1.0 + 1e-12)
+            || (need_free && self.scene.contains_any(x))
+        {
+            return None;
+        }
+        let (robot, scene) = (self.robot, self.scene);
+        let checks = need_free && collision::checks_anything(robot, scene);
+        self.goal.position = *x;
+        for q in warm {
+            let sol = ik::solve(robot, &self.goal, q, &self.search.ik, &mut self.scratch.ik);
+            if !sol.converged() {
+                continue;
+            }
+            let data = &mut self.scratch.trace.data;
+            if !checks || {
+                data.forward(&robot.chain, &sol.q);
+                collision::is_free(robot, scene, data)
+            } {
+                return Some(sol.q);
+            }
+        }
+        None
+    }
+
     /// Evaluate x from the postures `warm` (plus home and random starts seeded by
     /// `seed`); the postures found (up to [`MAX_POSTURES`]) are appended to `found`.
     pub fn point(
