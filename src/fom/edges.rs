@@ -29,6 +29,7 @@ use rayon::prelude::*;
 
 use super::evaluate::{Cell, PointEval};
 use super::grid::Grid;
+use super::plan::Plan;
 use super::sets::{Bits, Set};
 use crate::collision::Scene;
 use crate::model::joint_space::stream_seed;
@@ -325,6 +326,9 @@ struct Edge<'a, 'b> {
 
 const FINEST: u32 = 40;
 
+/// Deepest search done in a planned order (`plan`): 2^depth slots, O(4^depth) to plan.
+const MAX_PLANNED_DEPTH: usize = 10;
+
 /// Halvings beyond `depth` of W0's crossing on a planar edge across its boundary: with
 /// its arcs (`march`), W0's measure is otherwise limited by its crossings' rounding
 /// alone. A set whose boundary is W0's there takes W0's crossing (`Edge::bisect`).
@@ -370,6 +374,20 @@ impl<'a, 'b> Edge<'a, 'b> {
         } else {
             depth
         };
+        // A spatial edge with a cheap side: the probes in the order of least expected
+        // cost (`plan`), on the same grid of 2^depth slots, so the same bracket.
+        if let Some((cheap_low, ratio)) = self.cheap_side(set, &ba, &bb).filter(|_| search)
+            && halvings == depth
+            && depth <= MAX_PLANNED_DEPTH
+        {
+            let plan = Plan::new(1 << depth, ratio);
+            let shift = FINEST - depth as u32;
+            let (lo, hi) = plan.find(cheap_low, |slot| {
+                let at = (slot as u64) << shift;
+                set.holds(&self.bits_at(eval, set, at, &ba, &bb, true)) == start
+            });
+            return 0.5 * ((lo + hi) as u64) as f64 / (1u64 << depth) as f64;
+        }
         // Integer bracket in units of 2^-FINEST.
         let (mut lo, mut hi) = (0u64, 1u64 << FINEST);
         for k in 0..halvings.min(FINEST as usize) {
@@ -399,6 +417,26 @@ impl<'a, 'b> Edge<'a, 'b> {
             return r;
         }
         t
+    }
+
+    /// Where one side of a spatial edge is cheap to probe: whether it is node a's
+    /// (slot 0's), and the cost of a probe on the other side in cheap probes. W0's
+    /// reachable side, and W_free's free side for the sets made of W_free (W_free,
+    /// excluded, behind), where a solve from a warm start settles a probe
+    /// (`bits_at`). Measured on the Panda-like 7R at the shelf: a probe settled so
+    /// took 50 us, a whole search at an unreachable point 0.42 ms and at a reachable
+    /// point with no free posture 4.3 ms (tracing every component, then the window
+    /// search); the ratios below are rounded down from those.
+    fn cheap_side(&self, set: Set, ba: &Bits, bb: &Bits) -> Option<(bool, f64)> {
+        if self.lat.grid.dims() != 3 {
+            return None;
+        }
+        let (bit, ratio): (fn(&Bits) -> bool, f64) = match set {
+            Set::W0 => (|b| b.reach, 8.0),
+            Set::Free | Set::Excluded | Set::Behind(_) => (|b| b.free, 32.0),
+            Set::Occupied | Set::Singular | Set::Trap | Set::Shadow(_) => return None,
+        };
+        (bit(ba) != bit(bb)).then_some((bit(ba), ratio))
     }
 
     /// The tongues of W_free and of each reach-behind set on this edge, whose nodes

@@ -33,6 +33,7 @@ mod level;
 mod march;
 mod measure;
 mod options;
+mod plan;
 mod refine;
 pub mod requirement;
 mod sets;
