@@ -8,6 +8,12 @@
 //! a crossing of an obstacle face inside W0 costs no search at all. The crossing is the
 //! middle of the last bracket: within `2^-(depth+1)` of a cell edge of the true one.
 //!
+//! On a spatial edge, a probe that one solve from a warm start settles (reachable for
+//! W0, collision-free for W_free and the sets made of it) takes that solve instead of
+//! the whole search, and such an edge's probes go in the order of least expected cost
+//! (`plan`): on the same grid of 2^depth points, so the same last bracket wherever
+//! membership is monotone along the edge, with fewer whole searches.
+//!
 //! In the plane, an edge whose nodes agree on W_free but which lies in a cell where
 //! W_free changes is probed at its quarter points: a tongue of the set (or of its
 //! complement) can cross it between two nodes that agree, as where the arm reaching
