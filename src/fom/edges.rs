@@ -392,7 +392,7 @@ impl<'a, 'b> Edge<'a, 'b> {
                 let at = (slot as u64) << shift;
                 set.holds(&self.bits_at(eval, set, at, &ba, &bb, true)) == start
             });
-            return 0.5 * ((lo + hi) as u64) as f64 / (1u64 << depth) as f64;
+            return 0.5 * (lo + hi) as f64 / (1u64 << depth) as f64;
         }
         // Integer bracket in units of 2^-FINEST.
         let (mut lo, mut hi) = (0u64, 1u64 << FINEST);
@@ -426,22 +426,23 @@ impl<'a, 'b> Edge<'a, 'b> {
     }
 
     /// Where one side of a spatial edge is cheap to probe: whether it is node a's
-    /// (slot 0's), and the cost of a probe on the other side in cheap probes. W0's
-    /// reachable side, and W_free's free side for the sets made of W_free (W_free,
-    /// excluded, behind), where a solve from a warm start settles a probe
-    /// (`bits_at`). Measured on the Panda-like 7R at the shelf: a probe settled so
-    /// took 50 us, a whole search at an unreachable point 0.42 ms and at a reachable
-    /// point with no free posture 4.3 ms (tracing every component, then the window
-    /// search); the ratios below are rounded down from those.
+    /// (slot 0's), and the cost of a probe on the other side in cheap probes. The
+    /// cheap side is the one whose node has the bit one posture settles
+    /// ([`Set::settled_by_posture`]): W0's reachable side, W_free's free side for the
+    /// sets made of W_free. Measured on the Panda-like 7R at the shelf: such a probe
+    /// took 22 us on average, a whole search 0.42 ms at an unreachable point and
+    /// 4.3 ms at a reachable one with no free posture (tracing every component, then
+    /// the window search). The ratios are kept well below those (about 19 and 195):
+    /// 32 already makes W_free's plan a scan from the free end, and 8 leans W0's
+    /// towards the reachable end without giving up its halving where the crossing is
+    /// far from it.
     fn cheap_side(&self, set: Set, ba: &Bits, bb: &Bits) -> Option<(bool, f64)> {
         if self.lat.grid.dims() != 3 {
             return None;
         }
-        let (bit, ratio): (fn(&Bits) -> bool, f64) = match set {
-            Set::W0 => (|b| b.reach, 8.0),
-            Set::Free | Set::Excluded | Set::Behind(_) => (|b| b.free, 32.0),
-            Set::Occupied | Set::Singular | Set::Trap | Set::Shadow(_) => return None,
-        };
+        let need_free = set.settled_by_posture()?;
+        let bit = |b: &Bits| if need_free { b.free } else { b.reach };
+        let ratio = if need_free { 32.0 } else { 8.0 };
         (bit(ba) != bit(bb)).then_some((bit(ba), ratio))
     }
 
@@ -559,22 +560,19 @@ impl<'a, 'b> Edge<'a, 'b> {
         // search), which the other side of the crossing still takes. Its posture is
         // kept as a warm start (`hints`), not memoised: it is not a whole point's
         // result. Planar edges keep the whole search, bit for bit as before.
-        if search && self.lat.grid.dims() == 3 && !self.memo.iter().any(|m| m.0 == at) {
-            let need_free = match set {
-                Set::W0 => Some(false),
-                Set::Free | Set::Behind(_) | Set::Excluded => Some(true),
-                Set::Occupied | Set::Singular | Set::Trap | Set::Shadow(_) => None,
-            };
-            if let Some(need_free) = need_free {
-                let warm = self.warm(at);
-                let hit = eval.solve_from_warm(&x, &warm, need_free);
-                drop(warm);
-                if let Some(q) = hit {
-                    self.hints.push((at, q));
-                    bits.reach = true;
-                    bits.free |= need_free;
-                    return bits;
-                }
+        if search
+            && self.lat.grid.dims() == 3
+            && let Some(need_free) = set.settled_by_posture()
+            && !self.memo.iter().any(|m| m.0 == at)
+        {
+            let warm = self.warm(at);
+            let hit = eval.solve_from_warm(&x, &warm, need_free);
+            drop(warm);
+            if let Some(q) = hit {
+                self.hints.push((at, q));
+                bits.reach = true;
+                bits.free |= need_free;
+                return bits;
             }
         }
         if search {

@@ -101,13 +101,10 @@ impl<'a> PointEval<'a> {
         if (x - self.base).norm() > self.reach * (1.0 + 1e-12) {
             return false;
         }
-        let robot = self.robot;
-        self.goal.position = *x;
-        for q in warm {
-            if ik::solve(robot, &self.goal, q, &self.search.ik, &mut self.scratch.ik).converged() {
-                return true;
-            }
+        if self.solve_from_warm(x, warm, false).is_some() {
+            return true;
         }
+        let robot = self.robot;
         self.search.ik.seed = seed;
         let mut seeds: Vec<&[f64]> = warm.to_vec();
         seeds.push(&robot.home);
@@ -120,7 +117,8 @@ impl<'a> PointEval<'a> {
     /// (the same clearance test, and a tool point outside every obstacle): a verified
     /// posture, so x is in W0, and in W_free when `need_free`, whatever a whole search
     /// would add. None says nothing (ask [`PointEval::point`]). For the halvings of a
-    /// crossing on a spatial edge, where one solve settles the side it reaches.
+    /// crossing on a spatial edge, where one solve settles the side it reaches, and
+    /// the first step of [`PointEval::reachable`].
     pub fn solve_from_warm(
         &mut self,
         x: &Vector3<f64>,

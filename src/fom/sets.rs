@@ -66,6 +66,20 @@ impl Set {
         }
     }
 
+    /// Whether one verified posture at a point settles its membership, and how: Some
+    /// (false) for W0 (a converged solve puts the point in it), Some(true) for W_free
+    /// and the sets made of it and the geometry (a converged solve at a collision-free
+    /// posture puts the point in W_free, so in W_free n shadow and out of the excluded
+    /// set); None where a whole search decides (occupied asks nothing of the search,
+    /// the singular set and the trap ask about every component).
+    pub fn settled_by_posture(self) -> Option<bool> {
+        match self {
+            Set::W0 => Some(false),
+            Set::Free | Set::Excluded | Set::Behind(_) => Some(true),
+            Set::Occupied | Set::Singular | Set::Trap | Set::Shadow(_) => None,
+        }
+    }
+
     /// The obstacle whose shadow the set involves.
     pub fn obstacle(self) -> Option<usize> {
         match self {
