@@ -126,6 +126,53 @@ pub fn shoulder_6r() -> Robot {
     )
 }
 
+/// designs/panda-like-7r.yaml, kinematically: the Panda's modified DH rows, limits,
+/// tool and home (no inertials, no radii).
+pub fn panda_like() -> Robot {
+    let rows: Vec<DhRow> = [
+        (0.0, 0.333, 0.0),
+        (0.0, 0.0, -90.0),
+        (0.0, 0.316, 90.0),
+        (0.0825, 0.0, 90.0),
+        (-0.0825, 0.384, -90.0),
+        (0.0, 0.0, 90.0),
+        (0.088, 0.0, 90.0),
+    ]
+    .iter()
+    .map(|&(a, d, alpha)| DhRow {
+        a,
+        d,
+        alpha: deg(alpha),
+        theta: 0.0,
+    })
+    .collect();
+    let limits = [
+        (-2.8973, 2.8973),
+        (-1.7628, 1.7628),
+        (-2.8973, 2.8973),
+        (-3.0718, -0.0698),
+        (-2.8973, 2.8973),
+        (-0.0175, 3.7525),
+        (-2.8973, 2.8973),
+    ];
+    let mut b = RobotBuilder::spatial("panda-like-7r").dh(DhConvention::Modified, &rows);
+    for (j, &(lo, hi)) in limits.iter().enumerate() {
+        b = b.limits(j, lo, hi);
+    }
+    let flange = nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::new(0.0, 0.0, 0.2104),
+        crate::model::frame::rotation_rpy([0.0, 0.0, deg(-45.0)]),
+    );
+    let tool = b.tool * flange;
+    b.tool(tool)
+        .home(&[0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398])
+        .task(Task::PositionOrientation {
+            orientation: crate::model::frame::rotation_rpy([deg(180.0), 0.0, 0.0]),
+        })
+        .build()
+        .unwrap()
+}
+
 /// A planar scene of boxes `(name, size, centre)`.
 pub fn boxes(items: &[(&str, [f64; 2], [f64; 2])]) -> Scene {
     let obstacles = items

@@ -9,7 +9,7 @@ use super::args::{DesignArg, Numbers, RobotArg, StartsArgs, numbers, point, pose
 use super::{CliError, load, output};
 use crate::model::{Robot, Task};
 use crate::report::{IkReport, SelfMotionReport};
-use crate::selfmotion::{self, SearchScratch};
+use crate::selfmotion::{self, Lock, SearchReport, SearchScratch, SelfMotion};
 use crate::task::Goal;
 
 /// Where to solve: a point or a pose, and how hard to search.
@@ -22,6 +22,12 @@ pub struct TargetArgs {
     /// Tool pose X,Y,ANGLE (planar) or X,Y,Z,ROLL,PITCH,YAW (spatial), m and rad.
     #[arg(long, allow_hyphen_values = true, value_name = "POSE", value_parser = numbers)]
     pub pose: Option<Numbers>,
+    /// Hold a joint at a value while solving (repeatable): JOINT is its 1-based index
+    /// or its name, VALUE rad (or m). A seven-joint arm with one joint held under a full
+    /// pose is solved in closed form (the general elimination where the remaining six
+    /// have no geometric one).
+    #[arg(long, value_name = "JOINT=VALUE", allow_hyphen_values = true, value_parser = lock_spec)]
+    pub lock: Vec<LockSpec>,
     #[command(flatten)]
     pub search: StartsArgs,
     /// Print one JSON document instead of a table.
@@ -49,6 +55,101 @@ pub struct SelfMotionArgs {
     /// SVG file for the self-motion plot.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+}
+
+/// A `--lock JOINT=VALUE` as written, before its joint is looked up on the arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockSpec {
+    pub joint: String,
+    pub value: f64,
+}
+
+fn lock_spec(text: &str) -> Result<LockSpec, String> {
+    let (joint, value) = text.split_once('=').ok_or_else(|| {
+        format!("expected JOINT=VALUE (an index or a name, then rad or m), found `{text}`")
+    })?;
+    let joint = joint.trim();
+    if joint.is_empty() {
+        return Err(format!(
+            "expected a joint index or name before `=`, found `{text}`"
+        ));
+    }
+    let value: f64 = value
+        .trim()
+        .parse()
+        .ok()
+        .filter(|v: &f64| v.is_finite())
+        .ok_or_else(|| {
+            format!(
+                "expected a finite number after `=`, found `{}`",
+                value.trim()
+            )
+        })?;
+    Ok(LockSpec {
+        joint: joint.to_string(),
+        value,
+    })
+}
+
+/// The locks of `specs` on `robot`: each joint by its 1-based index or its name.
+fn resolve_locks(robot: &Robot, specs: &[LockSpec]) -> Result<Vec<Lock>, CliError> {
+    let joints = robot.chain.joints();
+    specs
+        .iter()
+        .map(|l| {
+            let joint = match l.joint.parse::<usize>() {
+                Ok(k) if (1..=joints.len()).contains(&k) => k - 1,
+                Ok(k) => {
+                    let n = joints.len();
+                    return Err(CliError::Usage(format!(
+                        "--lock {}: joint {k}: expected 1 to {n} (the arm has {n} joints)",
+                        l.joint
+                    )));
+                }
+                Err(_) => joints
+                    .iter()
+                    .position(|j| j.name == l.joint)
+                    .ok_or_else(|| {
+                        let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+                        CliError::Usage(format!(
+                            "--lock {}: no joint of that name; the joints are: {}",
+                            l.joint,
+                            names.join(", ")
+                        ))
+                    })?,
+            };
+            Ok(Lock {
+                joint,
+                value: l.value,
+            })
+        })
+        .collect()
+}
+
+/// The self-motion search at `goal`, with the joints `t.lock` holds: the components as
+/// full configurations, how they were found, and the locks.
+fn search(
+    robot: &Robot,
+    goal: &Goal,
+    t: &TargetArgs,
+) -> Result<(SelfMotion, SearchReport, Vec<Lock>), CliError> {
+    let opts = t.search.options();
+    if t.lock.is_empty() {
+        let mut s = SearchScratch::new(robot, goal);
+        let (sm, report) = selfmotion::search(robot, goal, &[&robot.home], &opts, &mut s);
+        return Ok((sm, report, Vec::new()));
+    }
+    let locks = resolve_locks(robot, &t.lock)?;
+    let free = robot.dof() - locks.len().min(robot.dof());
+    if goal.dim() > free {
+        return Err(CliError::Usage(format!(
+            "--lock: the goal prescribes {} coordinates; {free} joints are left free",
+            goal.dim()
+        )));
+    }
+    let found = selfmotion::search_locked(robot, goal, &locks, &[&robot.home], &opts)
+        .map_err(|e| CliError::Usage(format!("--lock: {e}")))?;
+    Ok((found.set, found.report, found.locks))
 }
 
 /// The goal of `--point` (through `from_point`) or `--pose`, and the flag.
@@ -84,12 +185,10 @@ pub fn ik(a: &IkArgs) -> Result<ExitCode, CliError> {
             Goal::for_task(&robot, x, None)
         }
     })?;
-    let opts = a.target.search.options();
-    let mut s = SearchScratch::new(&robot, &goal);
-    let (sm, report) = selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s);
+    let (sm, report, locks) = search(&robot, &goal, &a.target)?;
     let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
         .map_err(|e| CliError::Usage(e.to_string()))?;
-    let r = IkReport::new(&robot, &goal, &sm, &report, &solutions);
+    let r = IkReport::new(&robot, &goal, &sm, &report, &solutions).with_locks(&robot, &locks);
     output::print(&r, a.target.json)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -99,14 +198,14 @@ pub fn selfmotion(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
     let scene = a.scenes.load(&robot)?;
     let (goal, flag) = goal(&robot, &a.target, |x| Goal::for_task(&robot, x, None))?;
     let opts = a.target.search.options();
-    let mut s = SearchScratch::new(&robot, &goal);
-    let (sm, report) = selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s);
+    let (sm, report, locks) = search(&robot, &goal, &a.target)?;
     if sm.is_empty() {
         return Err(CliError::Usage(format!(
             "{flag}: unreachable: no configuration within the joint limits reaches it"
         )));
     }
-    let r = SelfMotionReport::new(&robot, &scene, &goal, &sm, &report, opts.trace.singular_eps);
+    let r = SelfMotionReport::new(&robot, &scene, &goal, &sm, &report, opts.trace.singular_eps)
+        .with_locks(&robot, &locks);
     output::print(&r, a.target.json)?;
     if let Some(path) = &a.svg {
         let title = format!("{}: self-motion at {:?}", robot.name, r.point);

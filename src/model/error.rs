@@ -99,6 +99,21 @@ pub enum ModelError {
     BodyCount { expected: usize, found: usize },
     #[error("a planar arm's links are capsules: collision bodies need a spatial arm")]
     PlanarBodies,
+    #[error("joint {}: the arm has {dof} joints", .joint + 1)]
+    LockIndex { joint: usize, dof: usize },
+    #[error("joint {} is locked twice", .joint + 1)]
+    LockTwice { joint: usize },
+    #[error(
+        "joint {} (`{name}`) cannot be locked at {value}: outside its limits [{lower}, {upper}]",
+        .joint + 1
+    )]
+    LockOutsideLimits {
+        joint: usize,
+        name: String,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
     #[error("self-collision pair [{a}, {b}]: `{unknown}` names no link; links are: {known}")]
     UnknownPairName {
         a: String,
@@ -119,7 +134,10 @@ impl ModelError {
             | E::LimitOrder { joint, .. }
             | E::Rates { joint, .. }
             | E::Inertia { joint, .. }
-            | E::LeavesPlane { joint, .. } => Part::Joint(*joint),
+            | E::LeavesPlane { joint, .. }
+            | E::LockOutsideLimits { joint, .. } => Part::Joint(*joint),
+            E::LockIndex { .. } => Part::Chain,
+            E::LockTwice { joint } => Part::Joint(*joint),
             E::RotationNotFinite { part, .. } | E::OutOfRange { part, .. } => *part,
             E::HomeLength { .. } | E::HomeOutsideLimits { .. } => Part::Home,
             E::TaskMismatch { .. } => Part::Task,

@@ -71,13 +71,41 @@ pub struct CurveReport {
     pub points: usize,
 }
 
+/// A joint held at a value (`--lock`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LockReport {
+    /// 1-based, as `--lock` takes it.
+    pub joint: usize,
+    pub name: String,
+    /// rad or m.
+    pub value: f64,
+}
+
+impl LockReport {
+    /// The reports of `locks` on `robot`.
+    pub fn of(robot: &Robot, locks: &[selfmotion::Lock]) -> Vec<LockReport> {
+        locks
+            .iter()
+            .map(|l| LockReport {
+                joint: l.joint + 1,
+                name: robot.chain.joints()[l.joint].name.clone(),
+                value: l.value,
+            })
+            .collect()
+    }
+}
+
 /// `redarm ik`: every distinct solution found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct IkReport {
     pub robot: String,
     pub goal: GoalReport,
-    /// r = n - m.
+    /// r = n - m, of the joints left free (n less the locked ones).
     pub redundancy: isize,
+    /// The joints held (`--lock`); the solutions hold them at these values, and their
+    /// singularity measures are those of the free joints' Jacobian.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub locked: Vec<LockReport>,
     pub components: usize,
     pub search: SearchSummary,
     pub solutions: Vec<SolutionReport>,
@@ -106,6 +134,7 @@ impl IkReport {
                 rotation: rows(&goal.rotation),
             },
             redundancy: robot.dof() as isize - goal.dim() as isize,
+            locked: Vec::new(),
             components: sm.components(),
             search: SearchSummary::new(report),
             solutions: solutions
@@ -139,6 +168,25 @@ impl IkReport {
             },
             joint_units: joint_units(robot),
         }
+    }
+}
+
+impl IkReport {
+    /// The same report, saying which joints were held: `locks` of `robot`, the
+    /// redundancy that of the joints left free.
+    pub fn with_locks(mut self, robot: &Robot, locks: &[selfmotion::Lock]) -> Self {
+        self.redundancy -= locks.len() as isize;
+        self.locked = LockReport::of(robot, locks);
+        self
+    }
+}
+
+impl SelfMotionReport {
+    /// The same report, saying which joints were held (see [`IkReport::with_locks`]).
+    pub fn with_locks(mut self, robot: &Robot, locks: &[selfmotion::Lock]) -> Self {
+        self.redundancy -= locks.len() as isize;
+        self.locked = LockReport::of(robot, locks);
+        self
     }
 }
 
@@ -197,7 +245,11 @@ pub struct SelfMotionReport {
     pub design: String,
     /// m, base frame.
     pub point: Vec<f64>,
+    /// r = n - m, of the joints left free.
     pub redundancy: isize,
+    /// The joints held (`--lock`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub locked: Vec<LockReport>,
     pub components: usize,
     pub search: SearchSummary,
     /// The planar 3R's closed-form count at this point (position goals of planar 3R
@@ -266,6 +318,7 @@ impl SelfMotionReport {
             design: robot.name.clone(),
             point: x.as_slice().to_vec(),
             redundancy: robot.dof() as isize - goal.dim() as isize,
+            locked: Vec::new(),
             components: sm.components(),
             search: SearchSummary::new(report),
             closed_form_components: planar3r::lengths(robot)

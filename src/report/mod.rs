@@ -31,7 +31,8 @@ pub use check::{CheckReport, FileReport};
 pub use clearance::{ClearanceReport, PairReport, min_clearance};
 pub use eval::{EvalReport, GridReport, SceneRef, unit as eval_unit};
 pub use ik::{
-    ComponentReport, GoalReport, IkReport, SearchSummary, SelfMotionReport, SolutionReport,
+    ComponentReport, GoalReport, IkReport, LockReport, SearchSummary, SelfMotionReport,
+    SolutionReport,
 };
 pub use kin::{DynSample, KinSample, PerSample, TaskMeasures};
 pub use plan::PlanReport;

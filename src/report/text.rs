@@ -38,6 +38,7 @@ impl Display for IkReport {
             if n == 1 { "" } else { "s" },
             target.join(", ")
         )?;
+        locked_line(f, &self.locked)?;
         if r > 0 {
             writeln!(
                 f,
@@ -57,6 +58,18 @@ impl Display for IkReport {
         }
         writeln!(f, "{}", self.search)
     }
+}
+
+/// `  locked: joint 3 (name) = 0.5` for the held joints (nothing when none is).
+fn locked_line(f: &mut Formatter, locked: &[super::LockReport]) -> fmt::Result {
+    if locked.is_empty() {
+        return Ok(());
+    }
+    let held: Vec<String> = locked
+        .iter()
+        .map(|l| format!("joint {} ({}) = {}", l.joint, l.name, l.value))
+        .collect();
+    writeln!(f, "  locked: {}", held.join(", "))
 }
 
 impl Display for super::SearchSummary {
@@ -84,6 +97,7 @@ impl Display for SelfMotionReport {
             self.point,
             self.redundancy
         )?;
+        locked_line(f, &self.locked)?;
         for (k, c) in self.self_motion.iter().enumerate() {
             writeln!(
                 f,

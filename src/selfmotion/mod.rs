@@ -10,12 +10,14 @@
 //! joints without limits are compared modulo 2 pi. The singularity measures along the
 //! curves use the goal's Jacobian rows with linear rows divided by L (unit-free).
 
+mod locked;
 pub mod planar3r;
 mod sample;
 pub mod summary;
 pub mod sweep;
 mod trace;
 
+pub use locked::{Lock, LockedSearch, search_locked};
 pub use sample::{SampleOptions, sample};
 pub use summary::{ComponentFigures, Span, TargetError, checked_solutions, solutions};
 pub use trace::{End, Trace, TraceOptions, TracePoint, trace};
@@ -72,6 +74,30 @@ impl SelfMotion {
             SelfMotion::Curves(c) => Box::new(c.iter().flat_map(|c| c.points.iter())),
             SelfMotion::Sampled { walks, joined, .. } => {
                 Box::new(walks.iter().flatten().chain(joined.iter().flatten()))
+            }
+        }
+    }
+
+    /// Apply `f` to every configuration held (the isolated solutions, the traced
+    /// points, the representatives, walks and joined samples).
+    pub fn map_configurations(&mut self, mut f: impl FnMut(&mut Vec<f64>)) {
+        match self {
+            SelfMotion::Isolated(p) => p.iter_mut().for_each(|p| f(&mut p.q)),
+            SelfMotion::Curves(c) => c
+                .iter_mut()
+                .flat_map(|c| c.points.iter_mut())
+                .for_each(|p| f(&mut p.q)),
+            SelfMotion::Sampled {
+                representatives,
+                walks,
+                joined,
+            } => {
+                representatives.iter_mut().for_each(|r| f(&mut r.q));
+                walks
+                    .iter_mut()
+                    .chain(joined.iter_mut())
+                    .flatten()
+                    .for_each(|p| f(&mut p.q));
             }
         }
     }

@@ -1,0 +1,156 @@
+//! The self-motion set with joints held fixed (`redarm ik --lock`): the search of
+//! [`super::search`] on the arm that remains once each held joint is locked at its value
+//! ([`Robot::with_joint_locked`]), its configurations given back as the full arm's, the
+//! held values inserted. A seven-joint arm under a full pose with one joint held is a
+//! six-joint problem: every posture comes from the remaining chain's closed form, the
+//! general elimination when it has no geometric one.
+//!
+//! The singularity measures (sigma_min, manipulability) are those of the remaining
+//! arm's task Jacobian: a posture is singular here when the joints that are free to
+//! move cannot move the tool every way.
+
+use super::{SearchOptions, SearchReport, SearchScratch, SelfMotion, search};
+use crate::model::{ModelError, Robot};
+use crate::task::Goal;
+
+/// A joint held at a value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lock {
+    /// 0-based.
+    pub joint: usize,
+    /// rad or m, within the joint's limits.
+    pub value: f64,
+}
+
+/// What [`search_locked`] found.
+#[derive(Debug, Clone)]
+pub struct LockedSearch {
+    /// The components, as configurations of the full arm.
+    pub set: SelfMotion,
+    pub report: SearchReport,
+    /// The arm that remains (one joint fewer per lock).
+    pub remaining: Robot,
+    /// The locks, in joint order.
+    pub locks: Vec<Lock>,
+}
+
+/// Every self-motion component of `robot` at `goal` with the `locks` held: the search on
+/// the remaining arm, seeded by `seeds` (full configurations, the held entries dropped).
+/// Err when a lock names no joint, holds one twice, or puts one outside its limits.
+pub fn search_locked(
+    robot: &Robot,
+    goal: &Goal,
+    locks: &[Lock],
+    seeds: &[&[f64]],
+    opts: &SearchOptions,
+) -> Result<LockedSearch, ModelError> {
+    let mut locks = locks.to_vec();
+    locks.sort_by_key(|l| l.joint);
+    if let Some(w) = locks.windows(2).find(|w| w[0].joint == w[1].joint) {
+        return Err(ModelError::LockTwice { joint: w[0].joint });
+    }
+    // Highest first, so that the indices of the ones still to lock stay valid.
+    let mut remaining = robot.clone();
+    for l in locks.iter().rev() {
+        if l.joint >= robot.dof() {
+            return Err(ModelError::LockIndex {
+                joint: l.joint,
+                dof: robot.dof(),
+            });
+        }
+        remaining = remaining.with_joint_locked(l.joint, l.value)?;
+    }
+    // The values as locked (clamped onto a limit they were within 1e-9 of).
+    for l in &mut locks {
+        let lim = robot.chain.joints()[l.joint].limits;
+        l.value = l.value.clamp(lim.lower, lim.upper);
+    }
+    let reduce = |q: &[f64]| -> Vec<f64> {
+        q.iter()
+            .enumerate()
+            .filter(|(i, _)| locks.iter().all(|l| l.joint != *i))
+            .map(|(_, v)| *v)
+            .collect()
+    };
+    let reduced: Vec<Vec<f64>> = seeds.iter().map(|q| reduce(q)).collect();
+    let reduced_refs: Vec<&[f64]> = reduced.iter().map(|q| q.as_slice()).collect();
+    let mut s = SearchScratch::new(&remaining, goal);
+    let (mut set, report) = search(&remaining, goal, &reduced_refs, opts, &mut s);
+    set.map_configurations(|q| {
+        for l in &locks {
+            *q = Robot::unlock_configuration(l.joint, l.value, q);
+        }
+    });
+    Ok(LockedSearch {
+        set,
+        report,
+        remaining,
+        locks,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::tool_pose;
+    use crate::model::joint_space::{posture_distance, random_configuration, rng};
+
+    /// On the Panda-like arm (no geometric closed form with a joint held: the general
+    /// elimination), every configuration that made a pose is among the solutions with
+    /// its own value of the held joint, and every solution holds that value and reaches
+    /// the pose.
+    #[test]
+    fn every_posture_with_the_held_value_is_found() {
+        let robot = crate::testing::panda_like();
+        let opts = SearchOptions::complete_search(64, 16, 0);
+        let mut g = rng(11);
+        let mut q = vec![0.0; 7];
+        for case in 0..12 {
+            random_configuration(&robot, &mut g, &mut q);
+            let joint = [0, 2, 6, 3][case % 4];
+            let t = tool_pose(&robot.chain, &q);
+            let goal = Goal::pose(robot.space, t.pos, t.rot);
+            let lock = Lock {
+                joint,
+                value: q[joint],
+            };
+            let found = search_locked(&robot, &goal, &[lock], &[], &opts).unwrap();
+            assert_eq!(found.remaining.dof(), 6);
+            assert!(
+                matches!(found.report.solver, crate::ik::Solver::ClosedForm(_)),
+                "case {case}: {:?}",
+                found.report.solver
+            );
+            let SelfMotion::Isolated(points) = &found.set else {
+                panic!("case {case}: r = 0 gives isolated postures");
+            };
+            for p in points {
+                assert_eq!(p.q[joint], q[joint], "case {case}");
+                let tp = tool_pose(&robot.chain, &p.q);
+                assert!((tp.pos - t.pos).norm() < 1e-9, "case {case}");
+                assert!((tp.rot - t.rot).norm() < 1e-9, "case {case}");
+            }
+            let nearest = points
+                .iter()
+                .map(|p| posture_distance(&robot, &p.q, &q))
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-6, "case {case}: joint {joint}: {nearest}");
+        }
+    }
+
+    #[test]
+    fn a_joint_held_twice_or_past_the_last_is_refused() {
+        let robot = crate::testing::panda_like();
+        let goal = Goal::pose(
+            robot.space,
+            nalgebra::Vector3::new(0.5, 0.0, 0.4),
+            nalgebra::Matrix3::identity(),
+        );
+        let opts = SearchOptions::default();
+        let l = |joint| Lock { joint, value: 0.0 };
+        let e = search_locked(&robot, &goal, &[l(2), l(2)], &[], &opts).unwrap_err();
+        assert_eq!(e.to_string(), "joint 3 is locked twice");
+        let e = search_locked(&robot, &goal, &[l(9)], &[], &opts).unwrap_err();
+        assert_eq!(e.to_string(), "joint 10: the arm has 7 joints");
+    }
+}
