@@ -279,6 +279,63 @@ fn ik_lists_every_solution() {
     assert_eq!(v["curves"].as_array().unwrap().len(), 2);
 }
 
+/// `ik --lock`: every solution holds the joint at its value and reaches the goal; the
+/// planar 3R with its first joint held is a 2R (two elbows at 0.6 m from its second
+/// joint); a value outside the limits or a joint the arm lacks exits 2, naming it.
+#[test]
+fn ik_with_a_joint_locked_holds_it() {
+    let v = json_of(run_ok(redarm().args([
+        "ik",
+        repo("designs/planar-3r.yaml").to_str().unwrap(),
+        "--point",
+        "1.5,0.5",
+        "--lock",
+        "1=0.2",
+        "--json",
+    ])));
+    assert_eq!(v["redundancy"], 0);
+    assert_eq!(v["locked"][0]["joint"], 1);
+    assert_eq!(v["locked"][0]["value"], 0.2);
+    let sols = v["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 2, "{v}");
+    for s in sols {
+        assert_eq!(s["q"][0], 0.2);
+        assert!(s["position_error"].as_f64().unwrap() < 1e-9);
+    }
+    let panda = repo("designs/panda-like-7r.yaml");
+    let pose = "0.5,0.1,0.4,3.14159,0,0";
+    let v = json_of(run_ok(redarm().args([
+        "ik",
+        panda.to_str().unwrap(),
+        "--pose",
+        pose,
+        "--lock",
+        "panda_joint3=0.3",
+        "--json",
+    ])));
+    assert_eq!(v["locked"][0]["name"], "panda_joint3");
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(!sols.is_empty(), "{v}");
+    for s in sols {
+        assert_eq!(s["q"][2], 0.3);
+        assert!(s["position_error"].as_f64().unwrap() < 1e-9);
+        assert!(s["orientation_error"].as_f64().unwrap() < 1e-9);
+    }
+    for (lock, says) in [
+        ("4=0.5", "cannot be locked at 0.5: outside its limits"),
+        ("9=0", "expected 1 to 7"),
+        ("elbow=0", "no joint of that name"),
+    ] {
+        let out = redarm()
+            .args(["ik", panda.to_str().unwrap(), "--pose", pose, "--lock", lock])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{lock}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{lock}: {err}");
+    }
+}
+
 /// `eval --json` is byte-identical for any thread count, and `--svg` writes the map.
 #[test]
 fn eval_is_deterministic_and_draws_the_map() {
