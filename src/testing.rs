@@ -173,6 +173,33 @@ pub fn panda_like() -> Robot {
         .unwrap()
 }
 
+/// tests/data/arms/iiwa14-like.yaml: the KUKA LBR iiwa 14 R820's standard DH rows
+/// (d = 0.36, 0.42, 0.4, 0.126 m; a spherical shoulder and wrist) and limits.
+pub fn iiwa14_like() -> Robot {
+    dh_arm(
+        "iiwa14-like",
+        &[
+            (0.0, 0.36, -90.0),
+            (0.0, 0.0, 90.0),
+            (0.0, 0.42, 90.0),
+            (0.0, 0.0, -90.0),
+            (0.0, 0.4, -90.0),
+            (0.0, 0.0, 90.0),
+            (0.0, 0.126, 0.0),
+        ],
+        &[
+            (-170.0, 170.0),
+            (-120.0, 120.0),
+            (-170.0, 170.0),
+            (-120.0, 120.0),
+            (-170.0, 170.0),
+            (-120.0, 120.0),
+            (-175.0, 175.0),
+        ],
+        &[0.0, 30.0, 0.0, -60.0, 0.0, 90.0, 0.0],
+    )
+}
+
 /// A planar scene of boxes `(name, size, centre)`.
 pub fn boxes(items: &[(&str, [f64; 2], [f64; 2])]) -> Scene {
     let obstacles = items

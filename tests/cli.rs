@@ -327,7 +327,14 @@ fn ik_with_a_joint_locked_holds_it() {
         ("elbow=0", "no joint of that name"),
     ] {
         let out = redarm()
-            .args(["ik", panda.to_str().unwrap(), "--pose", pose, "--lock", lock])
+            .args([
+                "ik",
+                panda.to_str().unwrap(),
+                "--pose",
+                pose,
+                "--lock",
+                lock,
+            ])
             .output()
             .unwrap();
         assert_eq!(out.status.code(), Some(2), "{lock}");

@@ -127,14 +127,75 @@ fn pieper_closed_forms_agree_with_exhaustive_multistart() {
     closed_form_agrees(&common::data("arms/shoulder-6r.yaml"), None, 200);
 }
 
+/// The reference Panda with each joint held in turn (at a random value within its
+/// limits) is a six-joint arm: its closed form (the general elimination, or the
+/// spherical shoulder's with the last joint held) agrees with an exhaustive multi-start.
+#[test]
+fn a_locked_panda_is_solved_completely() {
+    let robot = load_robot(&common::data("robots/panda.urdf"), Some("panda_hand_tcp")).unwrap();
+    let mut g = rng(21);
+    let mut q = vec![0.0; 7];
+    for joint in 0..7 {
+        random_configuration(&robot, &mut g, &mut q);
+        let locked = robot.with_joint_locked(joint, q[joint]).unwrap();
+        let label = format!("panda, joint {} held at {}", joint + 1, q[joint]);
+        closed_form_agrees_on(&locked, &label, 12);
+    }
+}
+
+/// The iiwa's arm angle (tests/data/arms/iiwa14-like.yaml): at random configurations'
+/// own arm angles, every posture found reaches the pose at that angle within the limits,
+/// the generating configuration among them.
+#[test]
+fn the_iiwa_is_solved_at_its_arm_angle() {
+    use redarm::ik::arm_angle::ArmAngle;
+    use redarm::model::joint_space::{out_of_limits, posture_distance};
+    let robot = load_robot(&common::data("arms/iiwa14-like.yaml"), None).unwrap();
+    let aa = ArmAngle::detect(&robot).expect("a spherical shoulder and wrist");
+    let mut g = rng(4);
+    let mut q = vec![0.0; 7];
+    let mut total = 0;
+    for case in 0..200 {
+        random_configuration(&robot, &mut g, &mut q);
+        let t = tool_pose(&robot.chain, &q);
+        let goal = Goal::pose(Space::Spatial, t.pos, t.rot);
+        let psi = aa.angle(&q).unwrap();
+        let sols =
+            ik::solve_arm_angle(&robot, &goal, &aa, psi, &IkOptions::default(), 1e-4).unwrap();
+        assert!(
+            sols.iter()
+                .any(|s| posture_distance(&robot, &s.q, &q) < 1e-9),
+            "case {case}"
+        );
+        for s in &sols {
+            assert!(out_of_limits(&robot, &s.q).is_none(), "case {case}");
+            assert!(
+                s.position_error < 1e-12 && s.orientation_error < 1e-12,
+                "case {case}"
+            );
+            assert!(
+                wrap_angle(aa.angle(&s.q).unwrap() - psi).abs() < 1e-9,
+                "case {case}"
+            );
+        }
+        total += sols.len();
+    }
+    eprintln!("iiwa: {total} postures at 200 arm angles");
+}
+
 /// Random reachable poses (from random configurations within limits): the closed form
 /// contains the configuration that made the pose, and an exhaustive multi-start
 /// (stopping after 300 fruitless starts) finds exactly its postures.
 fn closed_form_agrees(path: &std::path::Path, tip: Option<&str>, poses: usize) {
+    let robot = load_robot(path, tip).unwrap();
+    closed_form_agrees_on(&robot, &path.display().to_string(), poses);
+}
+
+/// [`closed_form_agrees`] on an arm in memory, named `label` in the messages.
+fn closed_form_agrees_on(robot: &redarm::model::Robot, label: &str, poses: usize) {
     use redarm::ik::closed_form::ClosedForm;
     use redarm::ik::{Adaptive, solve_closed_form};
     use redarm::model::joint_space::posture_distance;
-    let robot = load_robot(path, tip).unwrap();
     let cf = ClosedForm::detect(&robot).expect("a closed form");
     let mut g = rng(11);
     let mut s = IkScratch::with_dim(&robot, 6);
@@ -155,8 +216,7 @@ fn closed_form_agrees(path: &std::path::Path, tip: Option<&str>, poses: usize) {
             closed
                 .iter()
                 .any(|c| posture_distance(&robot, &c.q, &q) < 1e-6),
-            "{} case {case}: the generating configuration is missing",
-            path.display()
+            "{label} case {case}: the generating configuration is missing"
         );
         assert!(closed.len() <= 8);
         let mut multi = adaptive_all(&robot, &goal, &exhaustive, &mut s);
@@ -178,8 +238,7 @@ fn closed_form_agrees(path: &std::path::Path, tip: Option<&str>, poses: usize) {
         assert_eq!(
             closed.len(),
             multi.len(),
-            "{} case {case}: closed form {:?} vs multi-start {:?}",
-            path.display(),
+            "{label} case {case}: closed form {:?} vs multi-start {:?}",
             closed.iter().map(|c| &c.q).collect::<Vec<_>>(),
             multi
         );
@@ -191,10 +250,7 @@ fn closed_form_agrees(path: &std::path::Path, tip: Option<&str>, poses: usize) {
             );
         }
     }
-    eprintln!(
-        "{}: {poses} poses agree ({deep} needed 20000 more starts)",
-        path.display()
-    );
+    eprintln!("{label}: {poses} poses agree ({deep} needed 20000 more starts)");
 }
 
 /// Distinct postures from random starts, stopping after `patience` fruitless ones.

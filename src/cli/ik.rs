@@ -41,6 +41,17 @@ pub struct IkArgs {
     pub robot: RobotArg,
     #[command(flatten)]
     pub target: TargetArgs,
+    /// Every posture at this arm angle (rad), for a seven-joint arm with a spherical
+    /// shoulder and wrist (iiwa-like) under a full pose: the elbow's angle about the
+    /// shoulder-wrist line, 0 with the elbow towards the first joint's axis, positive
+    /// about shoulder -> wrist.
+    #[arg(
+        long,
+        value_name = "RAD",
+        allow_hyphen_values = true,
+        conflicts_with = "lock"
+    )]
+    pub arm_angle: Option<f64>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -185,10 +196,26 @@ pub fn ik(a: &IkArgs) -> Result<ExitCode, CliError> {
             Goal::for_task(&robot, x, None)
         }
     })?;
-    let (sm, report, locks) = search(&robot, &goal, &a.target)?;
+    let (sm, report, locks) = match a.arm_angle {
+        Some(psi) if psi.is_finite() => {
+            let (sm, report) =
+                selfmotion::search_arm_angle(&robot, &goal, psi, &a.target.search.options())
+                    .map_err(|e| CliError::Usage(format!("--arm-angle: {e}")))?;
+            (sm, report, Vec::new())
+        }
+        Some(psi) => {
+            return Err(CliError::Usage(format!(
+                "--arm-angle: expected a finite angle in rad, found {psi}"
+            )));
+        }
+        None => search(&robot, &goal, &a.target)?,
+    };
     let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
         .map_err(|e| CliError::Usage(e.to_string()))?;
-    let r = IkReport::new(&robot, &goal, &sm, &report, &solutions).with_locks(&robot, &locks);
+    let mut r = IkReport::new(&robot, &goal, &sm, &report, &solutions).with_locks(&robot, &locks);
+    if let Some(psi) = a.arm_angle {
+        r = r.with_arm_angle(psi);
+    }
     output::print(&r, a.target.json)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -70,11 +70,11 @@ struct Poe {
 }
 
 /// Axis directions, points on the axes, and the tool pose at q = 0.
-type Axes = (Vec<Vector3<f64>>, Vec<Vector3<f64>>, Frame);
+pub(super) type Axes = (Vec<Vector3<f64>>, Vec<Vector3<f64>>, Frame);
 
 /// Every joint axis (unit direction, a point on it) and the tool pose of an all-revolute
 /// chain at q = 0, base frame; None with a prismatic joint.
-fn axes(robot: &Robot) -> Option<Axes> {
+pub(super) fn axes(robot: &Robot) -> Option<Axes> {
     let chain = &robot.chain;
     if chain.joints().iter().any(|j| j.kind != JointKind::Revolute) {
         return None;
@@ -133,7 +133,7 @@ impl Poe {
 
 /// The closest points of two lines (o_a + s h_a, o_b + t h_b) and their distance; None
 /// for parallel lines.
-fn meet(
+pub(super) fn meet(
     oa: &Vector3<f64>,
     ha: &Vector3<f64>,
     ob: &Vector3<f64>,
@@ -152,7 +152,7 @@ fn meet(
     Some((0.5 * (pa + pb), (pa - pb).norm()))
 }
 
-fn distance_to_line(p: &Vector3<f64>, o: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
+pub(super) fn distance_to_line(p: &Vector3<f64>, o: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
     let d = p - o;
     (d - h * h.dot(&d)).norm()
 }

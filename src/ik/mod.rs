@@ -8,6 +8,7 @@
 //! limits; lambda shrinks tenfold after a step that lowers |e| and grows tenfold after one
 //! that does not (then the step is retried from the same point).
 
+pub mod arm_angle;
 pub mod closed_form;
 pub mod general;
 pub mod subproblems;
@@ -310,6 +311,9 @@ pub enum Solver {
     /// other six in closed form, the solutions linked into curves (complete for every
     /// component that crosses a swept value).
     Sweep(closed_form::Family),
+    /// Every posture at one arm angle of a spherical-shoulder-and-wrist arm
+    /// ([`arm_angle::ArmAngle`]), in closed form.
+    ArmAngle,
 }
 
 impl Solver {
@@ -318,6 +322,7 @@ impl Solver {
             Solver::ClosedForm(f) => f.name(),
             Solver::MultiStart => "numerical multi-start",
             Solver::Sweep(_) => "complete sweep (one joint held, the other six in closed form)",
+            Solver::ArmAngle => "arm angle (spherical shoulder and wrist, closed form)",
         }
     }
 }
@@ -371,6 +376,55 @@ pub fn solve_closed_form(
         }
     }
     Some(found)
+}
+
+/// Every posture at arm angle `psi` (rad) for a full-pose goal, from `aa`'s closed form:
+/// each candidate mapped into the joint limits (as [`solve_closed_form`] does) and kept
+/// when it reaches the goal within `opts.tolerance` (it is not polished: Newton would
+/// move along the self-motion, off the arm angle); postures closer than `distinct` are
+/// one. Err where the arm angle is undefined at the goal or a joint is left free.
+pub fn solve_arm_angle(
+    robot: &Robot,
+    goal: &Goal,
+    aa: &arm_angle::ArmAngle,
+    psi: f64,
+    opts: &IkOptions,
+    distinct: f64,
+) -> Result<Vec<IkSolution>, subproblems::Degenerate> {
+    debug_assert!(is_full_pose(robot, goal));
+    let mut candidates = Vec::with_capacity(8);
+    aa.solve(psi, &goal.rotation, &goal.position, &mut candidates)?;
+    let mut found: Vec<IkSolution> = Vec::with_capacity(candidates.len());
+    'candidates: for c in &candidates {
+        let mut q = vec![0.0; 7];
+        for (i, j) in robot.chain.joints().iter().enumerate() {
+            let Some(v) = into_limits(c[i], j.limits.lower, j.limits.upper, robot.home[i]) else {
+                continue 'candidates;
+            };
+            q[i] = v;
+        }
+        let t = crate::kinematics::tool_pose(&robot.chain, &q);
+        let position_error = (t.pos - goal.position).norm();
+        let orientation_error =
+            crate::task::rotation_log(&(goal.rotation * t.rot.transpose())).norm();
+        if position_error > opts.tolerance || orientation_error > opts.tolerance {
+            continue;
+        }
+        wrap_unlimited(robot, &mut q);
+        if found
+            .iter()
+            .all(|f| posture_distance(robot, &f.q, &q) > distinct)
+        {
+            found.push(IkSolution {
+                q,
+                status: IkStatus::Converged,
+                iterations: 0,
+                position_error,
+                orientation_error,
+            });
+        }
+    }
+    Ok(found)
 }
 
 /// The angle `a + 2 pi k` within [lower, upper] nearest `near`, allowing 1e-9 rad past a

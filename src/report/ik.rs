@@ -60,6 +60,10 @@ pub struct SolutionReport {
     pub orientation_error: Option<f64>,
     pub sigma_min: f64,
     pub manipulability: f64,
+    /// The arm angle, rad, for an arm with a spherical shoulder and wrist
+    /// ([`crate::ik::arm_angle`]; absent for other arms, or where it is undefined).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_angle: Option<f64>,
 }
 
 /// A traced curve's shape.
@@ -106,6 +110,9 @@ pub struct IkReport {
     /// singularity measures are those of the free joints' Jacobian.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub locked: Vec<LockReport>,
+    /// The arm angle held (`--arm-angle`), rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_angle: Option<f64>,
     pub components: usize,
     pub search: SearchSummary,
     pub solutions: Vec<SolutionReport>,
@@ -126,6 +133,7 @@ impl IkReport {
         report: &SearchReport,
         solutions: &[&TracePoint],
     ) -> Self {
+        let arm_angle = crate::ik::arm_angle::ArmAngle::detect(robot);
         Self {
             robot: robot.name.clone(),
             goal: GoalReport {
@@ -135,6 +143,7 @@ impl IkReport {
             },
             redundancy: robot.dof() as isize - goal.dim() as isize,
             locked: Vec::new(),
+            arm_angle: None,
             components: sm.components(),
             search: SearchSummary::new(report),
             solutions: solutions
@@ -151,6 +160,7 @@ impl IkReport {
                             .then(|| rotation_log(&(goal.rotation * t.rot.transpose())).norm()),
                         sigma_min: p.sigma_min,
                         manipulability: p.manipulability,
+                        arm_angle: arm_angle.as_ref().and_then(|a| a.angle(&p.q)),
                     }
                 })
                 .collect(),
@@ -177,6 +187,14 @@ impl IkReport {
     pub fn with_locks(mut self, robot: &Robot, locks: &[selfmotion::Lock]) -> Self {
         self.redundancy -= locks.len() as isize;
         self.locked = LockReport::of(robot, locks);
+        self
+    }
+
+    /// The same report, saying that the arm angle was held at `psi` (one degree of
+    /// redundancy fewer).
+    pub fn with_arm_angle(mut self, psi: f64) -> Self {
+        self.redundancy -= 1;
+        self.arm_angle = Some(psi);
         self
     }
 }

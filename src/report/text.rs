@@ -39,6 +39,9 @@ impl Display for IkReport {
             target.join(", ")
         )?;
         locked_line(f, &self.locked)?;
+        if let Some(psi) = self.arm_angle {
+            writeln!(f, "  arm angle held at {psi} rad")?;
+        }
         if r > 0 {
             writeln!(
                 f,

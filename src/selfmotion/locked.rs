@@ -8,10 +8,55 @@
 //! The singularity measures (sigma_min, manipulability) are those of the remaining
 //! arm's task Jacobian: a posture is singular here when the joints that are free to
 //! move cannot move the tool every way.
+//!
+//! The arm angle of a spherical-shoulder-and-wrist arm is held the same way
+//! ([`search_arm_angle`], `redarm ik --arm-angle`): every posture at that angle, in
+//! closed form ([`crate::ik::arm_angle`]).
 
-use super::{SearchOptions, SearchReport, SearchScratch, SelfMotion, search};
+use super::{DISTINCT, SearchOptions, SearchReport, SearchScratch, SelfMotion, isolated, search};
+use crate::ik::arm_angle::ArmAngle;
+use crate::ik::{self, Solver};
 use crate::model::{ModelError, Robot};
 use crate::task::Goal;
+
+/// Why the arm angle cannot be held.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ArmAngleError {
+    #[error(
+        "the arm has no arm angle: that needs seven revolute joints with a spherical shoulder and wrist (axes 1-3 and 5-7 concurrent); hold a joint instead (--lock)"
+    )]
+    NotSphericalShoulderAndWrist,
+    #[error("the arm angle is held under a full pose (position and orientation)")]
+    NotFullPose,
+    #[error(
+        "the arm angle is undefined at this pose (the wrist centre on the first joint's axis, or the elbow on the shoulder-wrist line), or a shoulder or wrist joint is left free"
+    )]
+    Undefined,
+}
+
+/// Every posture of `robot` at `goal` (a full pose) with arm angle `psi` (rad), within
+/// the limits, as isolated solutions.
+pub fn search_arm_angle(
+    robot: &Robot,
+    goal: &Goal,
+    psi: f64,
+    opts: &SearchOptions,
+) -> Result<(SelfMotion, SearchReport), ArmAngleError> {
+    let aa = ArmAngle::detect(robot).ok_or(ArmAngleError::NotSphericalShoulderAndWrist)?;
+    if !ik::is_full_pose(robot, goal) {
+        return Err(ArmAngleError::NotFullPose);
+    }
+    let sols = ik::solve_arm_angle(robot, goal, &aa, psi, &opts.ik, DISTINCT)
+        .map_err(|_| ArmAngleError::Undefined)?;
+    let mut s = SearchScratch::new(robot, goal);
+    let report = SearchReport {
+        solver: Solver::ArmAngle,
+        starts: 0,
+        found_once: 0,
+        found_twice: 0,
+    };
+    Ok((isolated(robot, goal, sols, &mut s), report))
+}
 
 /// A joint held at a value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,6 +181,47 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             assert!(nearest < 1e-6, "case {case}: joint {joint}: {nearest}");
         }
+    }
+
+    /// On the iiwa, every posture at a random configuration's own arm angle includes it,
+    /// and every one holds the angle.
+    #[test]
+    fn the_arm_angle_is_held() {
+        let robot = crate::testing::iiwa14_like();
+        let aa = ArmAngle::detect(&robot).unwrap();
+        let opts = SearchOptions::default();
+        let mut g = rng(3);
+        let mut q = vec![0.0; 7];
+        for case in 0..20 {
+            random_configuration(&robot, &mut g, &mut q);
+            let t = tool_pose(&robot.chain, &q);
+            let goal = Goal::pose(robot.space, t.pos, t.rot);
+            let psi = aa.angle(&q).unwrap();
+            let (set, report) = search_arm_angle(&robot, &goal, psi, &opts).unwrap();
+            assert_eq!(report.solver, Solver::ArmAngle);
+            let SelfMotion::Isolated(points) = &set else {
+                panic!("isolated postures");
+            };
+            for p in points {
+                let a = aa.angle(&p.q).unwrap();
+                assert!(crate::model::joint_space::wrap_angle(a - psi).abs() < 1e-9);
+            }
+            let nearest = points
+                .iter()
+                .map(|p| posture_distance(&robot, &p.q, &q))
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-9, "case {case}: {nearest}");
+        }
+        let panda = crate::testing::panda_like();
+        let goal = Goal::pose(
+            panda.space,
+            nalgebra::Vector3::new(0.5, 0.0, 0.4),
+            nalgebra::Matrix3::identity(),
+        );
+        assert_eq!(
+            search_arm_angle(&panda, &goal, 0.0, &opts).unwrap_err(),
+            ArmAngleError::NotSphericalShoulderAndWrist
+        );
     }
 
     #[test]

@@ -17,7 +17,7 @@ pub mod summary;
 pub mod sweep;
 mod trace;
 
-pub use locked::{Lock, LockedSearch, search_locked};
+pub use locked::{ArmAngleError, Lock, LockedSearch, search_arm_angle, search_locked};
 pub use sample::{SampleOptions, sample};
 pub use summary::{ComponentFigures, Span, TargetError, checked_solutions, solutions};
 pub use trace::{End, Trace, TraceOptions, TracePoint, trace};
@@ -200,7 +200,7 @@ impl SearchReport {
     pub fn estimated_missing(&self) -> f64 {
         let (f1, f2) = (self.found_once as f64, self.found_twice as f64);
         match self.solver {
-            Solver::ClosedForm(_) | Solver::Sweep(_) => 0.0,
+            Solver::ClosedForm(_) | Solver::Sweep(_) | Solver::ArmAngle => 0.0,
             Solver::MultiStart => f1 * (f1 - 1.0).max(0.0) / (2.0 * (f2 + 1.0)),
         }
     }

@@ -64,7 +64,7 @@ pub fn checked_solutions<'a>(
         return Err(TargetError::Unreachable {
             target,
             why: match report.solver {
-                Solver::ClosedForm(_) | Solver::Sweep(_) => {
+                Solver::ClosedForm(_) | Solver::Sweep(_) | Solver::ArmAngle => {
                     format!("{}: none within the limits", report.solver.name())
                 }
                 Solver::MultiStart => format!("{} starts tried", report.starts),
