@@ -213,6 +213,105 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
         closed_rows.push(("ik_closed_form_bare".into(), bare));
         closed_rows.push(("ik_closed_form_all".into(), polished));
     }
+    // A seven-revolute arm: every posture with the middle joint held at each sample's
+    // value (`ik --lock`: the held arm built, its closed form detected and solved, the
+    // postures polished), the remaining six's closed form alone (built once per sample),
+    // and every posture at each sample's arm angle (`ik --arm-angle`, arms with a
+    // spherical shoulder and wrist).
+    if n == 7
+        && robot
+            .chain
+            .joints()
+            .iter()
+            .all(|j| j.kind == crate::model::JointKind::Revolute)
+    {
+        let held = 3;
+        let poses: Vec<Goal> = qs
+            .iter()
+            .map(|q| {
+                let t = tool_pose(chain, q);
+                Goal::pose(Space::Spatial, t.pos, t.rot)
+            })
+            .collect();
+        let locked: Vec<Option<(Robot, ClosedForm)>> = qs
+            .iter()
+            .map(|q| {
+                let r = robot.with_joint_locked(held, q[held]).ok()?;
+                let cf = ClosedForm::detect(&r)?;
+                Some((r, cf))
+            })
+            .collect();
+        if let Some(Some((first, _))) = locked.first()
+            && locked.iter().all(Option::is_some)
+        {
+            // Sized for the held (six-joint) arm.
+            let mut ps = IkScratch::with_dim(first, 6);
+            let whole = time_ns(seconds, |i| {
+                let k = pick(i);
+                let Ok(r) = robot.with_joint_locked(held, qs[k][held]) else {
+                    return;
+                };
+                if let Some(cf) = ClosedForm::detect(&r) {
+                    black_box(ik::solve_closed_form(
+                        &r,
+                        &poses[k],
+                        &cf,
+                        &IkOptions::default(),
+                        1e-4,
+                        &mut ps,
+                    ));
+                }
+            });
+            let mut raw = Vec::with_capacity(16);
+            let bare = time_ns(seconds, |i| {
+                let k = pick(i);
+                if let Some((_, cf)) = &locked[k] {
+                    let g = &poses[k];
+                    let _ = black_box(cf.solve(&g.rotation, &g.position, &mut raw));
+                }
+            });
+            // The general elimination on the same held arms, for comparison.
+            let general: Vec<Option<ClosedForm>> = locked
+                .iter()
+                .map(|l| l.as_ref().and_then(|(r, _)| ClosedForm::general(r)))
+                .collect();
+            let general_bare = time_ns(seconds, |i| {
+                let k = pick(i);
+                if let Some(cf) = &general[k] {
+                    let g = &poses[k];
+                    let _ = black_box(cf.solve(&g.rotation, &g.position, &mut raw));
+                }
+            });
+            let family = locked[0].as_ref().map_or("", |(_, cf)| cf.family.name());
+            // Named by the first sample's family (the held arm's geometry does not
+            // change with the held value).
+            let tag = if family.contains("general") {
+                "general"
+            } else {
+                "geometric"
+            };
+            closed_rows.push((format!("ik_lock_all_{tag}"), whole));
+            closed_rows.push((format!("ik_lock_bare_{tag}"), bare));
+            if tag != "general" {
+                closed_rows.push(("ik_lock_bare_general".into(), general_bare));
+            }
+        }
+        if let Some(aa) = crate::ik::arm_angle::ArmAngle::detect(robot) {
+            let psis: Vec<f64> = qs.iter().map(|q| aa.angle(q).unwrap_or(0.0)).collect();
+            let arm = time_ns(seconds, |i| {
+                let k = pick(i);
+                let _ = black_box(ik::solve_arm_angle(
+                    robot,
+                    &poses[k],
+                    &aa,
+                    psis[k],
+                    &IkOptions::default(),
+                    1e-4,
+                ));
+            });
+            closed_rows.push(("ik_arm_angle_all".into(), arm));
+        }
+    }
     // One resolution step of each local method: linearise at q (forward kinematics,
     // Jacobian, task rows) and map a task velocity to joint velocities.
     let mut resolve_rows: Vec<(String, f64)> = Vec::new();

@@ -178,6 +178,23 @@ impl ClosedForm {
         Self::from_poe(Poe::of(robot)?, robot.characteristic_length)
     }
 
+    /// The general elimination for a six-revolute `robot`, even where a geometric
+    /// closed form applies (to compare the two); None for other arms.
+    pub fn general(robot: &Robot) -> Option<ClosedForm> {
+        let poe = Poe::of(robot)?;
+        Some(ClosedForm {
+            family: Family::General,
+            general: Some(General::new(
+                &poe.h,
+                &poe.o,
+                &poe.m,
+                robot.characteristic_length,
+            )),
+            poe,
+            centre: Vector3::zeros(),
+        })
+    }
+
     fn from_poe(poe: Poe, length: f64) -> Option<ClosedForm> {
         Self::special(poe.clone(), length).or_else(|| {
             Some(ClosedForm {
