@@ -183,6 +183,66 @@ fn the_iiwa_is_solved_at_its_arm_angle() {
     eprintln!("iiwa: {total} postures at 200 arm angles");
 }
 
+/// The complete self-motion search and the arm angle's closed form agree on the iiwa:
+/// at random poses and random arm angles, the postures at that angle are as many as
+/// the traced components' crossings of it (each traced curve read as the arm angle
+/// along it, continuous; angles within 1e-3 rad of a curve's end value skipped).
+#[test]
+fn the_iiwa_arm_angle_postures_are_the_traced_curves_crossings() {
+    use redarm::ik::arm_angle::ArmAngle;
+    use redarm::selfmotion::{SearchOptions, SearchScratch, SelfMotion, search};
+    let robot = load_robot(&common::data("arms/iiwa14-like.yaml"), None).unwrap();
+    let aa = ArmAngle::detect(&robot).unwrap();
+    let opts = SearchOptions::complete_search(200, 64, 0);
+    let mut g = rng(8);
+    let mut q = vec![0.0; 7];
+    let (mut compared, mut postures) = (0, 0);
+    for case in 0..10 {
+        random_configuration(&robot, &mut g, &mut q);
+        let t = tool_pose(&robot.chain, &q);
+        let goal = Goal::pose(Space::Spatial, t.pos, t.rot);
+        let mut s = SearchScratch::new(&robot, &goal);
+        let (set, _) = search(&robot, &goal, &[&robot.home], &opts, &mut s);
+        let SelfMotion::Curves(curves) = &set else {
+            panic!("case {case}: r = 1 gives curves");
+        };
+        for k in 0..8 {
+            let psi = -3.0 + 0.75 * k as f64 + 0.1 * case as f64;
+            let mut crossings = 0;
+            let mut near_end = false;
+            for c in curves {
+                let mut pts: Vec<&[f64]> = c.points.iter().map(|p| p.q.as_slice()).collect();
+                if c.closed() {
+                    pts.push(&c.points[0].q);
+                } else {
+                    for end in [pts[0], pts[pts.len() - 1]] {
+                        near_end |= wrap_angle(aa.angle(end).unwrap() - psi).abs() < 1e-3;
+                    }
+                }
+                for w in pts.windows(2) {
+                    let a = wrap_angle(aa.angle(w[0]).unwrap() - psi);
+                    let step = wrap_angle(aa.angle(w[1]).unwrap() - aa.angle(w[0]).unwrap());
+                    let b = a + step;
+                    // A crossing of psi (mod 2 pi) on the short turn from a to b.
+                    if (a <= 0.0) != (b <= 0.0) && a.abs() < 3.0 && b.abs() < 3.0 {
+                        crossings += 1;
+                    }
+                }
+            }
+            if near_end {
+                continue;
+            }
+            let sols =
+                ik::solve_arm_angle(&robot, &goal, &aa, psi, &IkOptions::default(), 1e-4).unwrap();
+            assert_eq!(sols.len(), crossings, "case {case}, psi {psi}");
+            compared += 1;
+            postures += sols.len();
+        }
+    }
+    eprintln!("iiwa: {compared} arm angles compared, {postures} postures");
+    assert!(compared >= 60, "{compared}");
+}
+
 /// Random reachable poses (from random configurations within limits): the closed form
 /// contains the configuration that made the pose, and an exhaustive multi-start
 /// (stopping after 300 fruitless starts) finds exactly its postures.

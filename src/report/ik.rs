@@ -208,6 +208,27 @@ impl SelfMotionReport {
     }
 }
 
+/// The least and greatest of `values` (None when there are none).
+fn span(values: impl Iterator<Item = f64>) -> Option<[f64; 2]> {
+    values.fold(None, |acc, v| match acc {
+        None => Some([v, v]),
+        Some([lo, hi]) => Some([lo.min(v), hi.max(v)]),
+    })
+}
+
+/// The span of angles taken in order, each step read as the shortest turn (so the
+/// values are continuous along the sequence), from the first in (-pi, pi].
+fn unwrapped_span(angles: &[f64]) -> Option<[f64; 2]> {
+    let first = *angles.first()?;
+    let mut at = first;
+    let mut prev = first;
+    span(std::iter::once(first).chain(angles[1..].iter().map(|&a| {
+        at += crate::model::joint_space::wrap_angle(a - prev);
+        prev = a;
+        at
+    })))
+}
+
 /// `rad`, or each joint's unit when some are prismatic.
 fn joint_units(robot: &Robot) -> String {
     let units: Vec<&str> = robot
@@ -253,6 +274,15 @@ pub struct ComponentReport {
     pub walk_length: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joined: Option<usize>,
+    /// The complete sweep's held joint's least and greatest value on the component
+    /// (rad; see [`SelfMotionReport::held_joint`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_range: Option<[f64; 2]>,
+    /// The arm angle's least and greatest value along the component (rad, continuous
+    /// along it, the first point's in (-pi, pi]; a span of 2 pi or more: every arm
+    /// angle), for arms with a spherical shoulder and wrist.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_angle_range: Option<[f64; 2]>,
     /// The configurations, in order along the component.
     pub q: Vec<Vec<f64>>,
 }
@@ -270,6 +300,9 @@ pub struct SelfMotionReport {
     pub locked: Vec<LockReport>,
     pub components: usize,
     pub search: SearchSummary,
+    /// The joint the complete sweep held (1-based), whose range each component gives.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_joint: Option<usize>,
     /// The planar 3R's closed-form count at this point (position goals of planar 3R
     /// arms; null otherwise).
     pub closed_form_components: Option<usize>,
@@ -286,9 +319,19 @@ impl SelfMotionReport {
         report: &SearchReport,
         singular_eps: f64,
     ) -> Self {
+        let arm_angle = crate::ik::arm_angle::ArmAngle::detect(robot);
         let base = |points: &[TracePoint]| {
             let f = selfmotion::summary::figures(robot, scene, points);
+            let held_range = report
+                .held
+                .and_then(|h| span(points.iter().map(|p| p.q[h])));
+            let arm_angle_range = arm_angle.as_ref().and_then(|a| {
+                let psi: Option<Vec<f64>> = points.iter().map(|p| a.angle(&p.q)).collect();
+                unwrapped_span(&psi?)
+            });
             ComponentReport {
+                held_range,
+                arm_angle_range,
                 points: f.points,
                 sigma_min: f.sigma_min,
                 clearance: f.clearance,
@@ -339,6 +382,7 @@ impl SelfMotionReport {
             locked: Vec::new(),
             components: sm.components(),
             search: SearchSummary::new(report),
+            held_joint: report.held.map(|h| h + 1),
             closed_form_components: planar3r::lengths(robot)
                 .filter(|_| goal.dim() == 2)
                 .map(|l| planar3r::component_count(l, (x - robot.chain.base_point()).norm())),

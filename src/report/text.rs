@@ -113,6 +113,13 @@ impl Display for SelfMotionReport {
                 c.free_fraction,
                 c.singular_crossings.unwrap_or(0),
             )?;
+            if let Some([lo, hi]) = c.held_range {
+                let j = self.held_joint.unwrap_or(0);
+                writeln!(f, "     held joint {j} from {lo:.4} to {hi:.4}")?;
+            }
+            if let Some([lo, hi]) = c.arm_angle_range {
+                writeln!(f, "     arm angle from {lo:.4} to {hi:.4} rad")?;
+            }
         }
         if let Some(k) = self.closed_form_components {
             writeln!(f, "  closed form (planar 3R): {k} components")?;

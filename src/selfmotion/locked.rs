@@ -54,6 +54,7 @@ pub fn search_arm_angle(
         starts: 0,
         found_once: 0,
         found_twice: 0,
+        held: None,
     };
     Ok((isolated(robot, goal, sols, &mut s), report))
 }
@@ -120,7 +121,13 @@ pub fn search_locked(
     let reduced: Vec<Vec<f64>> = seeds.iter().map(|q| reduce(q)).collect();
     let reduced_refs: Vec<&[f64]> = reduced.iter().map(|q| q.as_slice()).collect();
     let mut s = SearchScratch::new(&remaining, goal);
-    let (mut set, report) = search(&remaining, goal, &reduced_refs, opts, &mut s);
+    let (mut set, mut report) = search(&remaining, goal, &reduced_refs, opts, &mut s);
+    // The sweep's held joint, as the full arm numbers it.
+    report.held = report.held.and_then(|h| {
+        (0..robot.dof())
+            .filter(|i| locks.iter().all(|l| l.joint != *i))
+            .nth(h)
+    });
     set.map_configurations(|q| {
         for l in &locks {
             *q = Robot::unlock_configuration(l.joint, l.value, q);

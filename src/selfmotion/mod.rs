@@ -192,6 +192,8 @@ pub struct SearchReport {
     pub found_once: usize,
     /// Components that exactly two starts found (f2).
     pub found_twice: usize,
+    /// The joint the complete sweep held (0-based; [`Solver::Sweep`] only).
+    pub held: Option<usize>,
 }
 
 impl SearchReport {
@@ -285,6 +287,7 @@ pub fn search(
             starts: 0,
             found_once: 0,
             found_twice: 0,
+            held: None,
         };
         return (isolated(robot, goal, sols, s), report);
     }
@@ -305,6 +308,7 @@ pub fn search(
             starts: 0,
             found_once: 0,
             found_twice: 0,
+            held: Some(held.joint),
         };
         return (SelfMotion::Curves(curves), report);
     }
@@ -440,6 +444,7 @@ pub fn search(
         starts: tried,
         found_once: hits.iter().filter(|h| **h == 1).count(),
         found_twice: hits.iter().filter(|h| **h == 2).count(),
+        held: None,
     };
     let motion = match r {
         ..=0 => isolated(robot, goal, solutions, s),
