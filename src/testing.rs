@@ -165,7 +165,7 @@ pub fn panda_like() -> Robot {
     );
     let tool = b.tool * flange;
     b.tool(tool)
-        .home(&[0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398])
+        .home(&[0.0, deg(-45.0), 0.0, deg(-135.0), 0.0, deg(90.0), deg(45.0)])
         .task(Task::PositionOrientation {
             orientation: crate::model::frame::rotation_rpy([deg(180.0), 0.0, 0.0]),
         })

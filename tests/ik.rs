@@ -256,9 +256,9 @@ fn closed_form_agrees_on(robot: &redarm::model::Robot, label: &str, poses: usize
     use redarm::ik::closed_form::ClosedForm;
     use redarm::ik::{Adaptive, solve_closed_form};
     use redarm::model::joint_space::posture_distance;
-    let cf = ClosedForm::detect(&robot).expect("a closed form");
+    let cf = ClosedForm::detect(robot).expect("a closed form");
     let mut g = rng(11);
-    let mut s = IkScratch::with_dim(&robot, 6);
+    let mut s = IkScratch::with_dim(robot, 6);
     let mut q = vec![0.0; 6];
     let mut deep = 0;
     let exhaustive = IkOptions {
@@ -267,19 +267,19 @@ fn closed_form_agrees_on(robot: &redarm::model::Robot, label: &str, poses: usize
         ..IkOptions::default()
     };
     for case in 0..poses {
-        random_configuration(&robot, &mut g, &mut q);
+        random_configuration(robot, &mut g, &mut q);
         let t = tool_pose(&robot.chain, &q);
         let goal = Goal::pose(Space::Spatial, t.pos, t.rot);
-        let closed = solve_closed_form(&robot, &goal, &cf, &exhaustive, 1e-4, &mut s)
+        let closed = solve_closed_form(robot, &goal, &cf, &exhaustive, 1e-4, &mut s)
             .expect("a generic pose");
         assert!(
             closed
                 .iter()
-                .any(|c| posture_distance(&robot, &c.q, &q) < 1e-6),
+                .any(|c| posture_distance(robot, &c.q, &q) < 1e-6),
             "{label} case {case}: the generating configuration is missing"
         );
         assert!(closed.len() <= 8);
-        let mut multi = adaptive_all(&robot, &goal, &exhaustive, &mut s);
+        let mut multi = adaptive_all(robot, &goal, &exhaustive, &mut s);
         if multi.len() < closed.len() {
             // Near a singularity some basins are small: 20000 more starts, then agree.
             let deeper = IkOptions {
@@ -288,8 +288,8 @@ fn closed_form_agrees_on(robot: &redarm::model::Robot, label: &str, poses: usize
                 adaptive: None,
                 ..exhaustive.clone()
             };
-            for m in adaptive_all(&robot, &goal, &deeper, &mut s) {
-                if multi.iter().all(|f| posture_distance(&robot, f, &m) > 1e-4) {
+            for m in adaptive_all(robot, &goal, &deeper, &mut s) {
+                if multi.iter().all(|f| posture_distance(robot, f, &m) > 1e-4) {
                     multi.push(m);
                 }
             }
@@ -306,7 +306,7 @@ fn closed_form_agrees_on(robot: &redarm::model::Robot, label: &str, poses: usize
             assert!(
                 closed
                     .iter()
-                    .any(|c| posture_distance(&robot, &c.q, m) < 1e-4)
+                    .any(|c| posture_distance(robot, &c.q, m) < 1e-4)
             );
         }
     }

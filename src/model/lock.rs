@@ -113,7 +113,7 @@ impl Robot {
             LinkGeometry::Bodies(b) => b[joint + 1].name.clone(),
         };
         let mut self_collision = self.self_collision.clone();
-        let names_gone = |p: &[String; 2]| p.iter().any(|s| *s == gone_name);
+        let names_gone = |p: &[String; 2]| p.contains(&gone_name);
         self_collision.allow.retain(|p| !names_gone(p));
         self_collision.check.retain(|p| !names_gone(p));
         let mut home = self.home.clone();
