@@ -24,7 +24,7 @@ use crate::report::{Plots, Report};
 use crate::scene::Scene;
 use rayon::prelude::*;
 use redarm::report::{IkReport, SelfMotionReport};
-use redarm::selfmotion::{self, SearchScratch};
+use redarm::selfmotion::{self, Hold, Lock, SearchScratch};
 
 /// An arm: its joints, limits, home and task, validated once.
 ///
@@ -423,30 +423,36 @@ impl Robot {
     /// Every distinct inverse-kinematics solution for a ``pose`` (a 4 x 4 matrix, or
     /// X,Y,ANGLE / X,Y,Z,ROLL,PITCH,YAW) or a ``point`` (X,Y / X,Y,Z at the task's fixed
     /// orientation): all postures for r = 0 (in closed form where the arm has one), one
-    /// per self-motion component for r >= 1. Returns an ``IkResult``: the solutions as an
-    /// ``(m, dof)`` array, the report's figures as attributes. Raises ``IkError`` when
-    /// the target is unreachable or singular.
-    #[pyo3(signature = (pose=None, *, point=None, starts=2000, patience=64, seed=0))]
+    /// per self-motion component for r >= 1. ``lock`` holds joints (``{name or 0-based
+    /// index: value}``, rad or m) and solves the arm that remains; ``arm_angle`` (rad)
+    /// gives every posture of a spherical-shoulder-and-wrist 7R at that arm angle (as
+    /// ``redarm ik --lock`` and ``--arm-angle``). Returns an ``IkResult``: the solutions
+    /// as an ``(m, dof)`` array, the report's figures as attributes. Raises ``IkError``
+    /// when the target is unreachable or singular, or the hold cannot be searched.
+    #[pyo3(signature = (pose=None, *, point=None, lock=None, arm_angle=None, starts=2000, patience=64, seed=0))]
+    #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
         &self,
         py: Python<'py>,
         pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
         point: Option<Vec<f64>>,
+        lock: Option<&Bound<'py, PyDict>>,
+        arm_angle: Option<f64>,
         starts: usize,
         patience: usize,
         seed: u64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let robot = &*self.inner;
         let goal = goal(robot, pose.as_ref(), point, true)?;
+        let hold = hold_of(robot, lock, arm_angle)?;
         let opts = search_options(starts, patience, seed);
         let (doc, q) = py
             .detach(|| {
-                let mut s = SearchScratch::new(robot, &goal);
-                let (sm, report) = selfmotion::search(robot, &goal, &[&robot.home], &opts, &mut s);
-                let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
+                let found = selfmotion::search_holding(robot, &goal, &hold, &[&robot.home], &opts)
                     .map_err(|e| e.to_string())?;
-                let q: Vec<Vec<f64>> = solutions.iter().map(|p| p.q.clone()).collect();
-                Ok::<_, String>((IkReport::new(robot, &goal, &sm, &report, &solutions), q))
+                let doc = IkReport::of_held(robot, &goal, &found).map_err(|e| e.to_string())?;
+                let q: Vec<Vec<f64>> = doc.solutions.iter().map(|s| s.q.clone()).collect();
+                Ok::<_, String>((doc, q))
             })
             .map_err(errors::ik)?;
         let solutions = solutions_array(py, &q, robot.dof())?;
@@ -522,7 +528,7 @@ impl Robot {
     /// The self-motion set at a ``pose`` or ``point``: per component its length, ends,
     /// sigma_min and clearance range (among ``scene``), singular crossings. Returns a
     /// ``SelfMotion`` (the CLI's report; ``plots()`` draws it).
-    #[pyo3(signature = (pose=None, *, point=None, scene=None, starts=2000, patience=64, seed=0))]
+    #[pyo3(signature = (pose=None, *, point=None, scene=None, lock=None, starts=2000, patience=64, seed=0))]
     #[allow(clippy::too_many_arguments)]
     fn selfmotion<'py>(
         &self,
@@ -530,6 +536,7 @@ impl Robot {
         pose: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
         point: Option<Vec<f64>>,
         scene: Option<&Bound<'py, PyAny>>,
+        lock: Option<&Bound<'py, PyDict>>,
         starts: usize,
         patience: usize,
         seed: u64,
@@ -538,18 +545,29 @@ impl Robot {
         let goal = goal(&robot, pose.as_ref(), point, false)?;
         let (scene, warnings) = Scene::of(scene)?.for_robot(&robot)?;
         warn(py, &warnings)?;
+        let hold = hold_of(&robot, lock, None)?;
         let opts = search_options(starts, patience, seed);
-        let (sm, report) = py.detach(|| {
-            let mut s = self.scratch(&goal);
-            selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s)
-        });
+        let (sm, report, locks) = py
+            .detach(|| match &hold {
+                // The robot's kept scratch (its closed form detected once).
+                Hold::Nothing => {
+                    let mut s = self.scratch(&goal);
+                    let (sm, report) =
+                        selfmotion::search(&robot, &goal, &[&robot.home], &opts, &mut s);
+                    Ok((sm, report, Vec::new()))
+                }
+                _ => selfmotion::search_holding(&robot, &goal, &hold, &[&robot.home], &opts)
+                    .map(|f| (f.set, f.report, f.locks)),
+            })
+            .map_err(errors::ik)?;
         if sm.is_empty() {
             return Err(errors::ik(
                 "unreachable: no configuration within the joint limits reaches it",
             ));
         }
         let doc =
-            SelfMotionReport::new(&robot, &scene, &goal, &sm, &report, opts.trace.singular_eps);
+            SelfMotionReport::new(&robot, &scene, &goal, &sm, &report, opts.trace.singular_eps)
+                .with_locks(&robot, &locks);
         let title = format!("{}: self-motion at {:?}", robot.name, doc.point);
         let plots: Plots = Box::new(move || {
             redarm::report::plot::self_motion(&robot, &scene, &sm, &title)
@@ -558,5 +576,55 @@ impl Robot {
         });
         let r = Report::new(py, "selfmotion", &doc, vec![], Some(plots))?;
         wrap(py, "SelfMotion", r)
+    }
+}
+
+/// The hold of ``lock`` (``{joint name or 0-based index: value}``) or ``arm_angle``.
+fn hold_of(
+    robot: &Core,
+    lock: Option<&Bound<'_, PyDict>>,
+    arm_angle: Option<f64>,
+) -> PyResult<Hold> {
+    let lock = lock.filter(|d| !d.is_empty());
+    match (lock, arm_angle) {
+        (Some(_), Some(_)) => Err(PyValueError::new_err("give lock or arm_angle, not both")),
+        (None, Some(psi)) => Ok(Hold::ArmAngle(psi)),
+        (None, None) => Ok(Hold::Nothing),
+        (Some(d), None) => {
+            let mut locks = Vec::with_capacity(d.len());
+            for (k, v) in d.iter() {
+                let joint = if let Ok(name) = k.extract::<String>() {
+                    robot.joint_index(&name).ok_or_else(|| {
+                        let names: Vec<&str> = robot
+                            .chain
+                            .joints()
+                            .iter()
+                            .map(|j| j.name.as_str())
+                            .collect();
+                        PyValueError::new_err(format!(
+                            "lock: no joint named `{name}`; the joints are: {}",
+                            names.join(", ")
+                        ))
+                    })?
+                } else {
+                    let i: usize = k.extract().map_err(|_| {
+                        PyValueError::new_err("lock: keys are joint names or 0-based indices")
+                    })?;
+                    if i >= robot.dof() {
+                        return Err(PyValueError::new_err(format!(
+                            "lock: joint index {i}: expected 0 to {} (the arm has {} joints)",
+                            robot.dof() - 1,
+                            robot.dof()
+                        )));
+                    }
+                    i
+                };
+                let value: f64 = v
+                    .extract()
+                    .map_err(|_| PyValueError::new_err("lock: values are numbers (rad or m)"))?;
+                locks.push(Lock { joint, value });
+            }
+            Ok(Hold::Joints(locks))
+        }
     }
 }

@@ -57,6 +57,39 @@ def test_ik_equals_cli(cli, design, kind, target):
     assert r.components == want["components"]
 
 
+@pytest.mark.parametrize(
+    "design,kwargs,flags",
+    [
+        ("designs/panda-like-7r.yaml", {"lock": {"panda_joint3": 0.3}}, ["--lock", "panda_joint3=0.3"]),
+        ("designs/panda-like-7r.yaml", {"lock": {6: 0.5}}, ["--lock", "7=0.5"]),
+        ("tests/data/arms/iiwa14-like.yaml", {"arm_angle": 0.5}, ["--arm-angle", "0.5"]),
+    ],
+)
+def test_ik_holding_a_joint_or_the_arm_angle_equals_cli(cli, design, kwargs, flags):
+    target = [0.5, 0.1, 0.4, 3.14159, 0.0, 0.0]
+    robot = redarm.Robot.load(design)
+    r = robot.ik(target, **kwargs)
+    want = cli("ik", design, "--pose", ",".join(map(str, target)), *flags, "--json")
+    assert r.report == want
+    assert r.solutions.tolist() == [s["q"] for s in want["solutions"]]
+    assert len(r) >= 1
+
+
+def test_a_bad_hold_is_refused():
+    robot = redarm.Robot.load("designs/panda-like-7r.yaml")
+    target = [0.5, 0.1, 0.4, 3.14159, 0.0, 0.0]
+    with pytest.raises(ValueError, match="no joint named `elbow`"):
+        robot.ik(target, lock={"elbow": 0.0})
+    with pytest.raises(ValueError, match="expected 0 to 6"):
+        robot.ik(target, lock={7: 0.0})
+    with pytest.raises(ValueError, match="not both"):
+        robot.ik(target, lock={0: 0.0}, arm_angle=0.1)
+    with pytest.raises(redarm.IkError, match="outside its limits"):
+        robot.ik(target, lock={3: 0.5})
+    with pytest.raises(redarm.IkError, match="no arm angle"):
+        robot.ik(target, arm_angle=0.5)
+
+
 def test_ik_of_a_4x4_pose_equals_its_pose_vector():
     robot = redarm.Robot.load("designs/ur5-like-6r.yaml")
     q = np.array([0.3, -1.0, 1.2, -0.4, 1.1, 0.2])

@@ -9,7 +9,7 @@ use super::args::{DesignArg, Numbers, RobotArg, StartsArgs, numbers, point, pose
 use super::{CliError, load, output};
 use crate::model::{Robot, Task};
 use crate::report::{IkReport, SelfMotionReport};
-use crate::selfmotion::{self, Lock, SearchReport, SearchScratch, SelfMotion};
+use crate::selfmotion::{self, HeldSearch, Hold, Lock};
 use crate::task::Goal;
 
 /// Where to solve: a point or a pose, and how hard to search.
@@ -137,30 +137,27 @@ fn resolve_locks(robot: &Robot, specs: &[LockSpec]) -> Result<Vec<Lock>, CliErro
         .collect()
 }
 
-/// The self-motion search at `goal`, with the joints `t.lock` holds: the components as
-/// full configurations, how they were found, and the locks.
-fn search(
-    robot: &Robot,
-    goal: &Goal,
-    t: &TargetArgs,
-) -> Result<(SelfMotion, SearchReport, Vec<Lock>), CliError> {
-    let opts = t.search.options();
-    if t.lock.is_empty() {
-        let mut s = SearchScratch::new(robot, goal);
-        let (sm, report) = selfmotion::search(robot, goal, &[&robot.home], &opts, &mut s);
-        return Ok((sm, report, Vec::new()));
-    }
-    let locks = resolve_locks(robot, &t.lock)?;
-    let free = robot.dof() - locks.len().min(robot.dof());
-    if goal.dim() > free {
-        return Err(CliError::Usage(format!(
-            "--lock: the goal prescribes {} coordinates; {free} joints are left free",
-            goal.dim()
-        )));
-    }
-    let found = selfmotion::search_locked(robot, goal, &locks, &[&robot.home], &opts)
-        .map_err(|e| CliError::Usage(format!("--lock: {e}")))?;
-    Ok((found.set, found.report, found.locks))
+/// What `t.lock` (and, for `ik`, `--arm-angle`) holds.
+fn hold(robot: &Robot, t: &TargetArgs, arm_angle: Option<f64>) -> Result<Hold, CliError> {
+    Ok(match arm_angle {
+        Some(psi) => Hold::ArmAngle(psi),
+        None if t.lock.is_empty() => Hold::Nothing,
+        None => Hold::Joints(resolve_locks(robot, &t.lock)?),
+    })
+}
+
+/// The self-motion search at `goal` holding `hold` (from the home configuration and
+/// `t`'s starts); a hold that cannot be searched is a usage error naming its flag.
+fn search(robot: &Robot, goal: &Goal, t: &TargetArgs, hold: &Hold) -> Result<HeldSearch, CliError> {
+    selfmotion::search_holding(robot, goal, hold, &[&robot.home], &t.search.options()).map_err(
+        |e| {
+            let flag = match hold {
+                Hold::ArmAngle(_) => "--arm-angle",
+                _ => "--lock",
+            };
+            CliError::Usage(format!("{flag}: {e}"))
+        },
+    )
 }
 
 /// The goal of `--point` (through `from_point`) or `--pose`, and the flag.
@@ -196,26 +193,9 @@ pub fn ik(a: &IkArgs) -> Result<ExitCode, CliError> {
             Goal::for_task(&robot, x, None)
         }
     })?;
-    let (sm, report, locks) = match a.arm_angle {
-        Some(psi) if psi.is_finite() => {
-            let (sm, report) =
-                selfmotion::search_arm_angle(&robot, &goal, psi, &a.target.search.options())
-                    .map_err(|e| CliError::Usage(format!("--arm-angle: {e}")))?;
-            (sm, report, Vec::new())
-        }
-        Some(psi) => {
-            return Err(CliError::Usage(format!(
-                "--arm-angle: expected a finite angle in rad, found {psi}"
-            )));
-        }
-        None => search(&robot, &goal, &a.target)?,
-    };
-    let solutions = selfmotion::checked_solutions(&sm, &report, &goal.position)
-        .map_err(|e| CliError::Usage(e.to_string()))?;
-    let mut r = IkReport::new(&robot, &goal, &sm, &report, &solutions).with_locks(&robot, &locks);
-    if let Some(psi) = a.arm_angle {
-        r = r.with_arm_angle(psi);
-    }
+    let hold = hold(&robot, &a.target, a.arm_angle)?;
+    let found = search(&robot, &goal, &a.target, &hold)?;
+    let r = IkReport::of_held(&robot, &goal, &found).map_err(|e| CliError::Usage(e.to_string()))?;
     output::print(&r, a.target.json)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -225,7 +205,13 @@ pub fn selfmotion(a: &SelfMotionArgs) -> Result<ExitCode, CliError> {
     let scene = a.scenes.load(&robot)?;
     let (goal, flag) = goal(&robot, &a.target, |x| Goal::for_task(&robot, x, None))?;
     let opts = a.target.search.options();
-    let (sm, report, locks) = search(&robot, &goal, &a.target)?;
+    let hold = hold(&robot, &a.target, None)?;
+    let HeldSearch {
+        set: sm,
+        report,
+        locks,
+        ..
+    } = search(&robot, &goal, &a.target, &hold)?;
     if sm.is_empty() {
         return Err(CliError::Usage(format!(
             "{flag}: unreachable: no configuration within the joint limits reaches it"

@@ -461,6 +461,10 @@ impl Robot {
     pub fn dof(&self) -> usize {
         self.chain.dof()
     }
+    /// The 0-based index of the joint named `name`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.chain.joints().iter().position(|j| j.name == name)
+    }
     /// Task dimension m.
     pub fn task_dim(&self) -> usize {
         self.task.rows(self.space).len()

@@ -197,6 +197,22 @@ impl IkReport {
         self.arm_angle = Some(psi);
         self
     }
+
+    /// The report of a held search ([`selfmotion::search_holding`]): its solutions (one
+    /// per component, checked), and what was held. Err when no solution is usable.
+    pub fn of_held(
+        robot: &Robot,
+        goal: &Goal,
+        found: &selfmotion::HeldSearch,
+    ) -> Result<Self, selfmotion::TargetError> {
+        let solutions = selfmotion::checked_solutions(&found.set, &found.report, &goal.position)?;
+        let r = Self::new(robot, goal, &found.set, &found.report, &solutions)
+            .with_locks(robot, &found.locks);
+        Ok(match found.arm_angle {
+            Some(psi) => r.with_arm_angle(psi),
+            None => r,
+        })
+    }
 }
 
 impl SelfMotionReport {

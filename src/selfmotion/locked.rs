@@ -28,6 +28,8 @@ pub enum ArmAngleError {
     NotSphericalShoulderAndWrist,
     #[error("the arm angle is held under a full pose (position and orientation)")]
     NotFullPose,
+    #[error("expected a finite arm angle in rad")]
+    NotFinite,
     #[error(
         "the arm angle is undefined at this pose (the wrist centre on the first joint's axis, or the elbow on the shoulder-wrist line), or a shoulder or wrist joint is left free"
     )]
@@ -42,6 +44,9 @@ pub fn search_arm_angle(
     psi: f64,
     opts: &SearchOptions,
 ) -> Result<(SelfMotion, SearchReport), ArmAngleError> {
+    if !psi.is_finite() {
+        return Err(ArmAngleError::NotFinite);
+    }
     let aa = ArmAngle::detect(robot).ok_or(ArmAngleError::NotSphericalShoulderAndWrist)?;
     if !ik::is_full_pose(robot, goal) {
         return Err(ArmAngleError::NotFullPose);
@@ -141,6 +146,86 @@ pub fn search_locked(
     })
 }
 
+/// What a search holds besides the goal: nothing, joints at values, or the arm angle.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Hold {
+    #[default]
+    Nothing,
+    /// Joints at values ([`search_locked`]).
+    Joints(Vec<Lock>),
+    /// The arm angle, rad ([`search_arm_angle`]).
+    ArmAngle(f64),
+}
+
+/// Why a [`Hold`] cannot be searched.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HoldError {
+    #[error(transparent)]
+    Lock(#[from] ModelError),
+    #[error(transparent)]
+    ArmAngle(#[from] ArmAngleError),
+    #[error("the goal prescribes {dim} coordinates; {free} joints are left free")]
+    TooFewFree { dim: usize, free: usize },
+}
+
+/// What [`search_holding`] found: the components as full configurations, how, and what
+/// was held (the locks in joint order, as locked).
+#[derive(Debug, Clone)]
+pub struct HeldSearch {
+    pub set: SelfMotion,
+    pub report: SearchReport,
+    pub locks: Vec<Lock>,
+    pub arm_angle: Option<f64>,
+}
+
+/// The self-motion search at `goal` holding `hold`: [`search`] for nothing,
+/// [`search_locked`] for joints, [`search_arm_angle`] for the arm angle.
+pub fn search_holding(
+    robot: &Robot,
+    goal: &Goal,
+    hold: &Hold,
+    seeds: &[&[f64]],
+    opts: &SearchOptions,
+) -> Result<HeldSearch, HoldError> {
+    match hold {
+        Hold::Nothing => {
+            let mut s = SearchScratch::new(robot, goal);
+            let (set, report) = search(robot, goal, seeds, opts, &mut s);
+            Ok(HeldSearch {
+                set,
+                report,
+                locks: Vec::new(),
+                arm_angle: None,
+            })
+        }
+        Hold::Joints(locks) => {
+            let free = robot.dof().saturating_sub(locks.len());
+            if goal.dim() > free {
+                return Err(HoldError::TooFewFree {
+                    dim: goal.dim(),
+                    free,
+                });
+            }
+            let found = search_locked(robot, goal, locks, seeds, opts)?;
+            Ok(HeldSearch {
+                set: found.set,
+                report: found.report,
+                locks: found.locks,
+                arm_angle: None,
+            })
+        }
+        Hold::ArmAngle(psi) => {
+            let (set, report) = search_arm_angle(robot, goal, *psi, opts)?;
+            Ok(HeldSearch {
+                set,
+                report,
+                locks: Vec::new(),
+                arm_angle: Some(*psi),
+            })
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -229,6 +314,25 @@ mod tests {
             search_arm_angle(&panda, &goal, 0.0, &opts).unwrap_err(),
             ArmAngleError::NotSphericalShoulderAndWrist
         );
+    }
+
+    /// Holding two of the planar 3R's joints leaves one for a two-coordinate goal: refused;
+    /// holding one leaves the 2R's elbows, each with the held value.
+    #[test]
+    fn a_hold_that_leaves_too_few_joints_is_refused() {
+        let robot = crate::testing::planar_3r();
+        let goal = Goal::position(robot.space, nalgebra::Vector3::new(1.5, 0.5, 0.0));
+        let opts = SearchOptions::complete_search(64, 16, 0);
+        let l = |joint, value| Lock { joint, value };
+        let two = Hold::Joints(vec![l(0, 0.2), l(1, 0.1)]);
+        let e = search_holding(&robot, &goal, &two, &[], &opts).unwrap_err();
+        assert_eq!(e, HoldError::TooFewFree { dim: 2, free: 1 });
+        let one = Hold::Joints(vec![l(0, 0.2)]);
+        let found = search_holding(&robot, &goal, &one, &[], &opts).unwrap();
+        assert_eq!(found.set.components(), 2);
+        assert!(found.set.points().all(|p| p.q[0] == 0.2));
+        let e = search_holding(&robot, &goal, &Hold::ArmAngle(f64::NAN), &[], &opts).unwrap_err();
+        assert_eq!(e, HoldError::ArmAngle(ArmAngleError::NotFinite));
     }
 
     #[test]

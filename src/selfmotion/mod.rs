@@ -17,7 +17,10 @@ pub mod summary;
 pub mod sweep;
 mod trace;
 
-pub use locked::{ArmAngleError, Lock, LockedSearch, search_arm_angle, search_locked};
+pub use locked::{
+    ArmAngleError, HeldSearch, Hold, HoldError, Lock, LockedSearch, search_arm_angle,
+    search_holding, search_locked,
+};
 pub use sample::{SampleOptions, sample};
 pub use summary::{ComponentFigures, Span, TargetError, checked_solutions, solutions};
 pub use trace::{End, Trace, TraceOptions, TracePoint, trace};
