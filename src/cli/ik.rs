@@ -117,17 +117,14 @@ fn resolve_locks(robot: &Robot, specs: &[LockSpec]) -> Result<Vec<Lock>, CliErro
                         l.joint
                     )));
                 }
-                Err(_) => joints
-                    .iter()
-                    .position(|j| j.name == l.joint)
-                    .ok_or_else(|| {
-                        let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
-                        CliError::Usage(format!(
-                            "--lock {}: no joint of that name; the joints are: {}",
-                            l.joint,
-                            names.join(", ")
-                        ))
-                    })?,
+                Err(_) => robot.joint_index(&l.joint).ok_or_else(|| {
+                    let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+                    CliError::Usage(format!(
+                        "--lock {}: no joint of that name; the joints are: {}",
+                        l.joint,
+                        names.join(", ")
+                    ))
+                })?,
             };
             Ok(Lock {
                 joint,
