@@ -343,6 +343,62 @@ fn ik_with_a_joint_locked_holds_it() {
     }
 }
 
+/// `selfmotion` on the iiwa: the sweep's held joint and, per component, its range and
+/// the arm angle's, each containing every point's value; `ik --arm-angle` at the middle
+/// of a component's arm-angle range finds postures, each at that angle.
+#[test]
+fn selfmotion_gives_each_components_held_joint_and_arm_angle_ranges() {
+    let iiwa = repo("tests/data/arms/iiwa14-like.yaml");
+    let pose = "0.5,0.1,0.4,3.14159,0,0";
+    let v = json_of(run_ok(redarm().args([
+        "selfmotion",
+        iiwa.to_str().unwrap(),
+        "--pose",
+        pose,
+        "--json",
+    ])));
+    let held = v["held_joint"].as_u64().expect("the sweep holds a joint") as usize;
+    let comps = v["self_motion"].as_array().unwrap();
+    assert!(!comps.is_empty());
+    let mut widest = (0.0, 0.0);
+    for c in comps {
+        let h = &c["held_range"];
+        let (lo, hi) = (h[0].as_f64().unwrap(), h[1].as_f64().unwrap());
+        for q in c["q"].as_array().unwrap() {
+            let x = q[held - 1].as_f64().unwrap();
+            assert!(lo <= x && x <= hi, "{x} outside [{lo}, {hi}]");
+        }
+        let a = &c["arm_angle_range"];
+        let (alo, ahi) = (a[0].as_f64().unwrap(), a[1].as_f64().unwrap());
+        assert!(alo <= ahi);
+        if ahi - alo > widest.1 - widest.0 {
+            widest = (alo, ahi);
+        }
+    }
+    let mid = 0.5 * (widest.0 + widest.1);
+    let psi = (mid + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    let v = json_of(run_ok(redarm().args([
+        "ik",
+        iiwa.to_str().unwrap(),
+        "--pose",
+        pose,
+        "--arm-angle",
+        &psi.to_string(),
+        "--json",
+    ])));
+    assert_eq!(v["arm_angle"], psi);
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(
+        !sols.is_empty(),
+        "no posture at {psi} inside [{}, {}]",
+        widest.0,
+        widest.1
+    );
+    for s in sols {
+        assert!((s["arm_angle"].as_f64().unwrap() - psi).abs() < 1e-9);
+    }
+}
+
 /// `eval --json` is byte-identical for any thread count, and `--svg` writes the map.
 #[test]
 fn eval_is_deterministic_and_draws_the_map() {
