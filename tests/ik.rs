@@ -144,8 +144,8 @@ fn a_locked_panda_is_solved_completely() {
 }
 
 /// The iiwa's arm angle (tests/data/arms/iiwa14-like.yaml): at random configurations'
-/// own arm angles, every posture found reaches the pose at that angle within the limits,
-/// the generating configuration among them.
+/// own arm angles, every posture found reaches the pose to 1e-12 at that angle (to
+/// 1e-12, polished) within the limits, the generating configuration among them.
 #[test]
 fn the_iiwa_is_solved_at_its_arm_angle() {
     use redarm::ik::arm_angle::ArmAngle;
@@ -154,7 +154,7 @@ fn the_iiwa_is_solved_at_its_arm_angle() {
     let aa = ArmAngle::detect(&robot).expect("a spherical shoulder and wrist");
     let mut g = rng(4);
     let mut q = vec![0.0; 7];
-    let mut total = 0;
+    let (mut total, mut polished, mut worst) = (0, 0, 0.0f64);
     for case in 0..200 {
         random_configuration(&robot, &mut g, &mut q);
         let t = tool_pose(&robot.chain, &q);
@@ -173,14 +173,16 @@ fn the_iiwa_is_solved_at_its_arm_angle() {
                 s.position_error < 1e-12 && s.orientation_error < 1e-12,
                 "case {case}"
             );
-            assert!(
-                wrap_angle(aa.angle(&s.q).unwrap() - psi).abs() < 1e-9,
-                "case {case}"
-            );
+            let off = wrap_angle(aa.angle(&s.q).unwrap() - psi).abs();
+            assert!(off < 1e-12, "case {case}: {off}");
+            worst = worst.max(off);
+            polished += usize::from(s.iterations > 0);
         }
         total += sols.len();
     }
-    eprintln!("iiwa: {total} postures at 200 arm angles");
+    eprintln!(
+        "iiwa: {total} postures at 200 arm angles, {polished} moved by the polish; worst arm angle error {worst:e}"
+    );
 }
 
 /// The complete self-motion search and the arm angle's closed form agree on the iiwa:

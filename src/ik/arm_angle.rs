@@ -159,6 +159,76 @@ impl ArmAngle {
     }
 }
 
+impl ArmAngle {
+    /// Refine `q` by Newton on the seven equations of the goal and the arm angle `psi`
+    /// (the goal's unit-free residual, and psi - angle(q)), the angle's gradient by
+    /// central differences: a few steps from a closed-form posture, to the rounding
+    /// floor. Stops where the system is singular or a step does not lower the residual
+    /// (keeping the best `q`); returns the steps taken.
+    pub fn polish(
+        &self,
+        robot: &Robot,
+        goal: &crate::task::Goal,
+        psi: f64,
+        q: &mut [f64],
+        s: &mut crate::task::TaskScratch,
+    ) -> usize {
+        const STEPS: usize = 6;
+        const H: f64 = 1e-6;
+        let size = |s: &crate::task::TaskScratch, d: f64| {
+            s.residual.iter().map(|r| r * r).sum::<f64>() + d * d
+        };
+        let mut trial = q.to_vec();
+        let mut steps = 0;
+        for _ in 0..STEPS {
+            s.linearise(robot, goal, q);
+            let Some(at) = self.angle(q) else {
+                return steps;
+            };
+            let d = wrap_angle(psi - at);
+            let before = size(s, d);
+            if before < 1e-30 {
+                return steps;
+            }
+            let mut a = nalgebra::SMatrix::<f64, 7, 7>::zeros();
+            let mut b = nalgebra::SVector::<f64, 7>::zeros();
+            for r in 0..6 {
+                for c in 0..7 {
+                    a[(r, c)] = s.scaled[(r, c)];
+                }
+                b[r] = s.residual[r];
+            }
+            for c in 0..7 {
+                trial.copy_from_slice(q);
+                trial[c] += H;
+                let up = self.angle(&trial);
+                trial[c] -= 2.0 * H;
+                let down = self.angle(&trial);
+                let (Some(up), Some(down)) = (up, down) else {
+                    return steps;
+                };
+                a[(6, c)] = wrap_angle(up - down) / (2.0 * H);
+            }
+            b[6] = d;
+            let Some(dq) = a.lu().solve(&b) else {
+                return steps;
+            };
+            trial.copy_from_slice(q);
+            trial.iter_mut().zip(dq.iter()).for_each(|(t, v)| *t += v);
+            s.linearise(robot, goal, &trial);
+            let Some(after) = self.angle(&trial).map(|at| size(s, wrap_angle(psi - at))) else {
+                return steps;
+            };
+            if after >= before {
+                return steps;
+            }
+            q.copy_from_slice(&trial);
+            steps += 1;
+        }
+        steps
+    }
+}
+
 /// Every (x, y, z) with `rot(h0, x) rot(h1, y) rot(h2, z) = r` (two at most). Err when a
 /// joint is left free.
 fn spherical(

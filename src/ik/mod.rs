@@ -379,10 +379,11 @@ pub fn solve_closed_form(
 }
 
 /// Every posture at arm angle `psi` (rad) for a full-pose goal, from `aa`'s closed form:
-/// each candidate mapped into the joint limits (as [`solve_closed_form`] does) and kept
-/// when it reaches the goal within `opts.tolerance` (it is not polished: Newton would
-/// move along the self-motion, off the arm angle); postures closer than `distinct` are
-/// one. Err where the arm angle is undefined at the goal or a joint is left free.
+/// each candidate mapped into the joint limits (as [`solve_closed_form`] does), polished
+/// by Newton on the goal and the arm angle together ([`arm_angle::ArmAngle::polish`],
+/// clamped into the limits), and kept when it reaches the goal within `opts.tolerance`;
+/// postures closer than `distinct` are one. Err where the arm angle is undefined at the
+/// goal or a joint is left free.
 pub fn solve_arm_angle(
     robot: &Robot,
     goal: &Goal,
@@ -395,6 +396,7 @@ pub fn solve_arm_angle(
     let mut candidates = Vec::with_capacity(8);
     aa.solve(psi, &goal.rotation, &goal.position, &mut candidates)?;
     let mut found: Vec<IkSolution> = Vec::with_capacity(candidates.len());
+    let mut ts = TaskScratch::new(robot, goal);
     'candidates: for c in &candidates {
         let mut q = vec![0.0; 7];
         for (i, j) in robot.chain.joints().iter().enumerate() {
@@ -403,6 +405,8 @@ pub fn solve_arm_angle(
             };
             q[i] = v;
         }
+        let iterations = aa.polish(robot, goal, psi, &mut q, &mut ts);
+        clamp_to_limits(robot, &mut q);
         let t = crate::kinematics::tool_pose(&robot.chain, &q);
         let position_error = (t.pos - goal.position).norm();
         let orientation_error =
@@ -418,7 +422,7 @@ pub fn solve_arm_angle(
             found.push(IkSolution {
                 q,
                 status: IkStatus::Converged,
-                iterations: 0,
+                iterations,
                 position_error,
                 orientation_error,
             });
