@@ -186,14 +186,14 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
 
     // Every posture of a full pose in closed form, where the arm has one.
     let mut closed_rows: Vec<(String, f64)> = Vec::new();
+    let poses: Vec<Goal> = qs
+        .iter()
+        .map(|q| {
+            let t = tool_pose(chain, q);
+            Goal::pose(Space::Spatial, t.pos, t.rot)
+        })
+        .collect();
     if let Some(cf) = ClosedForm::detect(robot) {
-        let poses: Vec<Goal> = qs
-            .iter()
-            .map(|q| {
-                let t = tool_pose(chain, q);
-                Goal::pose(Space::Spatial, t.pos, t.rot)
-            })
-            .collect();
         let mut ps = IkScratch::with_dim(robot, 6);
         let mut raw = Vec::with_capacity(8);
         let bare = time_ns(seconds, |i| {
@@ -226,13 +226,6 @@ pub fn run(robot: &Robot, seconds: f64) -> Result<Vec<(String, f64)>, BenchError
             .all(|j| j.kind == crate::model::JointKind::Revolute)
     {
         let held = 3;
-        let poses: Vec<Goal> = qs
-            .iter()
-            .map(|q| {
-                let t = tool_pose(chain, q);
-                Goal::pose(Space::Spatial, t.pos, t.rot)
-            })
-            .collect();
         let locked: Vec<Option<(Robot, ClosedForm)>> = qs
             .iter()
             .map(|q| {

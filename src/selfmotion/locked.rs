@@ -17,7 +17,7 @@ use super::{DISTINCT, SearchOptions, SearchReport, SearchScratch, SelfMotion, is
 use crate::ik::arm_angle::ArmAngle;
 use crate::ik::{self, Solver};
 use crate::model::{ModelError, Robot};
-use crate::task::Goal;
+use crate::task::{Goal, TaskScratch};
 
 /// Why the arm angle cannot be held.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -53,7 +53,8 @@ pub fn search_arm_angle(
     }
     let sols = ik::solve_arm_angle(robot, goal, &aa, psi, &opts.ik, DISTINCT)
         .map_err(|_| ArmAngleError::Undefined)?;
-    let mut s = SearchScratch::new(robot, goal);
+    // Only the task Jacobian, for each posture's singularity measures.
+    let mut s = TaskScratch::new(robot, goal);
     let report = SearchReport {
         solver: Solver::ArmAngle,
         starts: 0,

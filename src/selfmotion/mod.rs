@@ -292,7 +292,7 @@ pub fn search(
             found_twice: 0,
             held: None,
         };
-        return (isolated(robot, goal, sols, s), report);
+        return (isolated(robot, goal, sols, &mut s.trace), report);
     }
     if r == 1
         && opts.complete
@@ -450,7 +450,7 @@ pub fn search(
         held: None,
     };
     let motion = match r {
-        ..=0 => isolated(robot, goal, solutions, s),
+        ..=0 => isolated(robot, goal, solutions, &mut s.trace),
         1 => SelfMotion::Curves(curves),
         _ => SelfMotion::Sampled {
             representatives: solutions,
@@ -589,17 +589,12 @@ fn thinned<'a>(
 const MERGE_SAMPLES: usize = 256;
 
 /// Isolated solutions with their singularity measures.
-fn isolated(
-    robot: &Robot,
-    goal: &Goal,
-    sols: Vec<IkSolution>,
-    s: &mut SearchScratch,
-) -> SelfMotion {
+fn isolated(robot: &Robot, goal: &Goal, sols: Vec<IkSolution>, s: &mut TaskScratch) -> SelfMotion {
     SelfMotion::Isolated(
         sols.into_iter()
             .map(|sol| {
-                s.trace.linearise(robot, goal, &sol.q);
-                let (sigma_min, manipulability) = s.trace.singular_measures();
+                s.linearise(robot, goal, &sol.q);
+                let (sigma_min, manipulability) = s.singular_measures();
                 TracePoint {
                     q: sol.q,
                     arc: 0.0,
