@@ -28,7 +28,10 @@ fn small_study(dir: &Path, count: usize) -> PathBuf {
 fn small_study_with_optimiser(dir: &Path, count: usize, optimiser: &str) -> PathBuf {
     let s = small_study(dir, count);
     let mut text = std::fs::read_to_string(&s).unwrap();
-    text.push_str(&format!("optimiser: {{ {optimiser} }}\n"));
+    // The sensitivities have their own tests (tests/design_search.rs).
+    text.push_str(&format!(
+        "optimiser: {{ {optimiser} }}\nsensitivity: {{ enabled: false }}\n"
+    ));
     std::fs::write(&s, text).unwrap();
     s
 }

@@ -9,7 +9,7 @@ use super::{CliError, output};
 use crate::report::files::{self, ReportError, is_html, read_results};
 use crate::study::export::{ExportError, Which, export as export_design};
 use crate::study::run::{self, RunOptions};
-use crate::study::{Study, optimise};
+use crate::study::{Study, analysis, optimise};
 
 /// `--shard K/N`, or `/N` with K from SLURM_ARRAY_TASK_ID (clap value parser).
 fn shard(text: &str) -> Result<(usize, usize), String> {
@@ -118,6 +118,22 @@ pub fn run(a: &StudyArgs) -> Result<ExitCode, CliError> {
             optimise::optimise_run(&study, &summary.dir, &o.value, &|d, t| bar.update(d, t))?;
         bar.finish();
         eprintln!("{}", crate::report::study::optimiser_line(&optimum));
+    }
+    if opts.shard.is_none() {
+        let search = Progress::new("pareto search", 1);
+        let sens = Progress::new("sensitivities", 1);
+        let a = analysis::analyse_run(&study, &summary.dir, &|stage, d, t| {
+            if stage == "sensitivities" {
+                sens.update(d, t)
+            } else {
+                search.update(d, t)
+            }
+        })?;
+        search.finish();
+        sens.finish();
+        for line in crate::report::study::analysis_lines(&a) {
+            eprintln!("{line}");
+        }
     }
     if a.report && opts.shard.is_some() {
         eprintln!("note: a shard writes no report: merge the shards, then run `redarm report`");

@@ -66,11 +66,13 @@ pub fn read_results(path: &Path) -> Result<StudyResults, StudyError> {
         path.to_path_buf()
     };
     let (header, rows) = run::read_results(&file)?;
-    let optimum = optimise::read(dir_of(&file))?;
+    let dir = dir_of(&file);
     Ok(StudyResults {
         header,
         rows,
-        optimum,
+        optimum: optimise::read(dir)?,
+        pareto: crate::study::front::read(dir)?,
+        sensitivity: crate::study::sensitivity::read(dir)?,
     })
 }
 

@@ -7,9 +7,12 @@ use serde::Serialize;
 
 use super::plot::PlotError;
 use super::scatter::{Groups, PointInfo, Scatter, XAxis, scatter};
+use crate::study::analysis::Analysis;
+use crate::study::front::Front;
 use crate::study::optimise::Optimum;
 use crate::study::pareto;
 use crate::study::row::{Header, Row, Value};
+use crate::study::sensitivity::{SCORE, SensitivityReport};
 
 /// One study's results file, parsed.
 #[derive(Debug, Clone)]
@@ -18,6 +21,10 @@ pub struct StudyResults {
     pub rows: Vec<Row>,
     /// The optimiser's record, when the run has one.
     pub optimum: Option<Optimum>,
+    /// The front of every design the run evaluated (`front.json`), when it has one.
+    pub pareto: Option<Front>,
+    /// The sensitivities (`sensitivity.json`), when the run has them.
+    pub sensitivity: Option<SensitivityReport>,
 }
 
 impl StudyResults {
@@ -98,6 +105,260 @@ pub fn optimiser_line(o: &Optimum) -> String {
     )
 }
 
+/// What the analysis after the optimiser did, in lines.
+pub fn analysis_lines(a: &Analysis) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(s) = &a.search {
+        out.push(format!(
+            "pareto search: {} generations of {} ({} designs, {} from an earlier run)",
+            s.generations, s.population, s.evaluations, s.resumed
+        ));
+    }
+    if let Some(f) = &a.front {
+        out.push(format!(
+            "front: {} of {} feasible designs, hypervolume {:.6} ± {:.6}",
+            f.points.len(),
+            f.designs,
+            f.hypervolume,
+            f.hypervolume_error
+        ));
+    }
+    if let Some(r) = &a.sensitivity {
+        out.push(format!("sensitivities at {} designs", r.designs.len()));
+        if let Some(t) = r.designs.iter().find_map(|d| d.tolerance.as_ref()) {
+            out.push(tolerance_line(t));
+        }
+    }
+    out
+}
+
+fn tolerance_line(t: &crate::study::sensitivity::ToleranceAnalysis) -> String {
+    format!(
+        "tolerance ±{} mm on every length: score {:.4} ± {:.4} to first order (worst case; standard deviation {:.4}); the worst corner predicted {:.4}, evaluated {:.4} ± {:.4}: {}",
+        t.tolerance * 1e3,
+        t.score,
+        t.worst_spread,
+        t.standard_deviation,
+        t.predicted,
+        t.evaluated,
+        t.evaluated_error,
+        if t.agrees {
+            "as predicted within the errors"
+        } else {
+            "NOT as predicted within the errors"
+        }
+    )
+}
+
+/// `v ± e` with a precision that shows the error's first two digits.
+fn fmt_pm(v: f64, e: f64) -> String {
+    if v.abs() < 1e-12 && e < 1e-12 {
+        return "0".into();
+    }
+    let digits = if e > 0.0 && e.is_finite() {
+        (1.0 - e.log10().floor()).clamp(0.0, 8.0) as usize
+    } else {
+        4
+    };
+    format!("{v:.digits$} ± {e:.digits$}")
+}
+
+/// The front's summary (sentences) and table (header, rows).
+fn front_section(f: &Front, header: &Header) -> (Vec<String>, Vec<String>, Vec<Vec<String>>) {
+    let unit = |c: &str| match header.unit_of(c) {
+        "" | "1" => String::new(),
+        u => format!(" ({u})"),
+    };
+    let names: Vec<String> = f
+        .axes
+        .iter()
+        .map(|a| format!("{} {}{}", a.sense, a.column, unit(&a.column)))
+        .collect();
+    let units: Vec<&str> = f
+        .axes
+        .iter()
+        .map(|a| header.unit_of(&a.column))
+        .filter(|u| !u.is_empty() && *u != "1")
+        .collect();
+    let tied = f.points.iter().filter(|p| !p.tied_with.is_empty()).count();
+    let lines = vec![
+        format!(
+            "Over every design evaluated ({} feasible: samples, optimiser and search), {} are on the front of {}. Hypervolume {} {} (from {} to {} with every point moved by its errors), against the reference ({}).",
+            f.designs,
+            f.points.len(),
+            names.join(", "),
+            fmt_pm(f.hypervolume, f.hypervolume_error),
+            if units.is_empty() {
+                String::new()
+            } else {
+                units.join(" x ")
+            },
+            fmt_num(Some(f.hypervolume_range[0])),
+            fmt_num(Some(f.hypervolume_range[1])),
+            f.reference
+                .iter()
+                .map(|v| format!("{v:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        format!(
+            "{tied} of the {} front points are tied with another within their errors; {} designs off the front are within its errors (no front point dominates them by more than both errors).",
+            f.points.len(),
+            f.within_errors.len()
+        ),
+    ];
+    let mut cols = vec!["design".to_string()];
+    cols.extend(
+        f.axes
+            .iter()
+            .map(|a| format!("{}{}", a.column, unit(&a.column))),
+    );
+    cols.push("tied with".into());
+    let rows = f
+        .points
+        .iter()
+        .map(|p| {
+            let mut r = vec![p.index.to_string()];
+            r.extend(p.values.iter().zip(&p.errors).map(|(v, e)| fmt_pm(*v, *e)));
+            r.push(
+                p.tied_with
+                    .iter()
+                    .map(|i| i.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            );
+            r
+        })
+        .collect();
+    (lines, cols, rows)
+}
+
+/// One design's sensitivities as a table, for a report.
+#[derive(Serialize)]
+struct SensitivityTable {
+    title: String,
+    columns: Vec<String>,
+    rows: Vec<Vec<String>>,
+    /// The score's derivatives in words, and the tolerance analysis.
+    notes: Vec<String>,
+}
+
+fn sensitivity_tables(r: &SensitivityReport, header: &Header) -> Vec<SensitivityTable> {
+    r.designs
+        .iter()
+        .map(|d| {
+            let params: Vec<&crate::study::sensitivity::ParameterSensitivity> =
+                d.by_parameter.iter().collect();
+            let mut columns = vec!["figure".to_string()];
+            columns.extend(params.iter().map(|p| format!("per m of {}", p.parameter)));
+            let figures: Vec<String> = header
+                .figures
+                .iter()
+                .map(|c| c.name.clone())
+                .chain(std::iter::once(SCORE.to_string()))
+                .collect();
+            let rows = figures
+                .iter()
+                .map(|f| {
+                    let u = header.unit_of(f);
+                    let mut row = vec![match u {
+                        "" | "1" => f.clone(),
+                        u => format!("{f} ({u})"),
+                    }];
+                    for p in &params {
+                        row.push(match p.derivatives.iter().find(|x| &x.figure == f) {
+                            Some(x) => format!(
+                                "{}{}",
+                                fmt_pm(x.value, x.error),
+                                if x.consistent { "" } else { " *" }
+                            ),
+                            None => "-".into(),
+                        });
+                    }
+                    row
+                })
+                .collect();
+            let mut notes: Vec<String> = params
+                .iter()
+                .filter_map(|p| {
+                    if let Some(why) = &p.reason {
+                        return Some(format!("No derivatives by {}: {why}.", p.parameter));
+                    }
+                    let x = p.derivatives.iter().find(|x| x.figure == SCORE)?;
+                    Some(format!(
+                        "The score {} {} per m of {} (at {:.4} m, steps of {:.4} and {:.4} m{}).",
+                        if x.value >= 0.0 { "grows" } else { "shrinks" },
+                        fmt_pm(x.value.abs(), x.error),
+                        p.parameter,
+                        p.value,
+                        p.step,
+                        p.step / 2.0,
+                        if x.consistent {
+                            ""
+                        } else {
+                            "; the two steps differ by more than the errors"
+                        }
+                    ))
+                })
+                .collect();
+            // Each parameter's largest derivative beyond its error among the figures the
+            // study scores or fronts, in words.
+            let asked: Vec<&str> = header
+                .objective
+                .iter()
+                .map(|t| t.column.as_str())
+                .chain(header.pareto.iter().map(|a| a.column.as_str()))
+                .collect();
+            for p in &params {
+                if let Some(x) = p
+                    .derivatives
+                    .iter()
+                    .filter(|x| asked.contains(&x.figure.as_str()) && x.value.abs() > x.error)
+                    .max_by(|a, b| (a.value.abs() - a.error).total_cmp(&(b.value.abs() - b.error)))
+                {
+                    let u = match header.unit_of(&x.figure) {
+                        "" | "1" => String::new(),
+                        u => format!(" {u}"),
+                    };
+                    let (v, e) = fmt_pm(x.value.abs(), x.error)
+                        .split_once(" ± ")
+                        .map(|(a, b)| (a.to_string(), b.to_string()))
+                        .unwrap_or_default();
+                    notes.push(format!(
+                        "{} {} {v}{u} per m of {} (± {e}).",
+                        x.figure,
+                        if x.value >= 0.0 { "grows" } else { "shrinks" },
+                        p.parameter,
+                    ));
+                }
+            }
+            if let Some(t) = &d.tolerance {
+                notes.push(format!("{}.", tolerance_line(t)));
+            }
+            let values: Vec<String> = d
+                .parameters
+                .iter()
+                .map(|(k, v)| format!("{k} {}", fmt_value(Some(v))))
+                .collect();
+            SensitivityTable {
+                title: format!(
+                    "{} ({}; {} nodes per axis)",
+                    match &d.design {
+                        crate::study::row::RowId::Label(l) if l == "optimum" =>
+                            "the optimum".into(),
+                        id => format!("front point {id}"),
+                    },
+                    values.join(", "),
+                    d.resolution
+                ),
+                columns,
+                rows,
+                notes,
+            }
+        })
+        .collect()
+}
+
 /// A row's score with its error (`v ± e`, or `v` without one), or its status when it
 /// has no score.
 pub fn fmt_score(r: &Row) -> String {
@@ -141,6 +402,11 @@ struct Section {
     views: Vec<Image>,
     /// What the optimiser found (sentences), when the run has a record.
     optimiser: Vec<String>,
+    /// The front of every design evaluated: sentences, the table's header and rows.
+    pareto_lines: Vec<String>,
+    pareto_columns: Vec<String>,
+    pareto_rows: Vec<Vec<String>>,
+    sensitivities: Vec<SensitivityTable>,
 }
 
 /// A plot in a report: its file, caption, and an anchor (a design's map).
@@ -553,7 +819,20 @@ pub fn render(
             }
         }
         let (views, images) = images.into_iter().partition(|i| i.view);
+        let (pareto_lines, pareto_columns, pareto_rows) = s
+            .pareto
+            .as_ref()
+            .map(|f| front_section(f, &s.header))
+            .unwrap_or_default();
         sections.push(Section {
+            pareto_lines,
+            pareto_columns,
+            pareto_rows,
+            sensitivities: s
+                .sensitivity
+                .as_ref()
+                .map(|r| sensitivity_tables(r, &s.header))
+                .unwrap_or_default(),
             optimiser,
             name: s.name().to_string(),
             designs: s.rows.len(),
@@ -668,7 +947,27 @@ const MARKDOWN: &str = r#"{% for s in sections %}# Study `{{ s.name }}`
 
 {% for line in s.optimiser %}{{ line }}
 
-{% endfor %}{% endif %}{% if s.views %}## Best design in 3D
+{% endfor %}{% endif %}{% if s.pareto_lines %}## Front of every design evaluated
+
+{% for line in s.pareto_lines %}{{ line }}
+
+{% endfor %}| {{ s.pareto_columns | join(" | ") }} |
+|{% for c in s.pareto_columns %} --- |{% endfor %}
+{% for r in s.pareto_rows %}| {{ r | join(" | ") }} |
+{% endfor %}
+{% endif %}{% if s.sensitivities %}## Sensitivities
+
+Central differences in each figure's unit per m; * marks a derivative whose two steps differ by more than the figures' errors.
+{% for t in s.sensitivities %}
+### At {{ t.title }}
+
+| {{ t.columns | join(" | ") }} |
+|{% for c in t.columns %} --- |{% endfor %}
+{% for r in t.rows %}| {{ r | join(" | ") }} |
+{% endfor %}
+{% for n in t.notes %}{{ n }}
+
+{% endfor %}{% endfor %}{% endif %}{% if s.views %}## Best design in 3D
 {% for img in s.views %}
 [{{ img.caption }}]({{ img.file }})
 {% endfor %}
@@ -709,7 +1008,18 @@ input{margin:6px 0;padding:3px;width:20em}
 {% endfor %}</tbody></table></div>{% endif %}
 {% if s.optimiser %}<h2>Optimiser</h2>
 {% for line in s.optimiser %}<p>{{ line }}</p>
-{% endfor %}{% endif %}{% if s.views %}<h2>Best design in 3D</h2>
+{% endfor %}{% endif %}{% if s.pareto_lines %}<h2>Front of every design evaluated</h2>
+{% for line in s.pareto_lines %}<p>{{ line }}</p>
+{% endfor %}<div class="scroll"><table><thead><tr>{% for c in s.pareto_columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
+<tbody>{% for r in s.pareto_rows %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
+{% endfor %}</tbody></table></div>{% endif %}{% if s.sensitivities %}<h2>Sensitivities</h2>
+<p>Central differences in each figure's unit per m; * marks a derivative whose two steps differ by more than the figures' errors.</p>
+{% for t in s.sensitivities %}<h3>At {{ t.title }}</h3>
+<div class="scroll"><table><thead><tr>{% for c in t.columns %}<th>{{ c }}</th>{% endfor %}</tr></thead>
+<tbody>{% for r in t.rows %}<tr>{% for c in r %}<td>{{ c }}</td>{% endfor %}</tr>
+{% endfor %}</tbody></table></div>
+{% for n in t.notes %}<p>{{ n }}</p>
+{% endfor %}{% endfor %}{% endif %}{% if s.views %}<h2>Best design in 3D</h2>
 {% for img in s.views %}<figure{% if img.anchor %} id="{{ img.anchor }}"{% endif %} class="view3d"><iframe src="{{ img.file }}" title="{{ img.caption }}"></iframe><figcaption>{{ img.caption }}</figcaption></figure>
 {% endfor %}{% endif %}<h2>Plots</h2>
 {% for img in s.images %}<figure{% if img.anchor %} id="{{ img.anchor }}"{% endif %}><img src="{{ img.file }}" alt="{{ img.caption }}"><figcaption>{{ img.caption }}</figcaption></figure>

@@ -19,6 +19,8 @@
 //! constraints: { total_length: { max: 3.2 }, mass: { max: 6.0 } }
 //! sampler: { type: sobol, count: 64, seed: 1 }   # grid | random | latin_hypercube | sobol
 //! evaluation: { resolution: 48, eps: 0.02 }
+//! pareto_search: { population: 32, evaluations: 640, seed: 1 }   # optional: NSGA-II
+//! sensitivity: { step: 0.1, tolerance: 0.001 }  # optional; on by default
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -61,6 +63,75 @@ pub struct StudyFile {
     #[serde(default)]
     #[schemars(with = "Option<OptimiserSpec>")]
     pub optimiser: Option<Spanned<OptimiserSpec>>,
+    /// After sampling: NSGA-II over every parameter, continuous and discrete, pushing
+    /// the whole Pareto front of the `pareto` figures (see `study::nsga`).
+    #[serde(default)]
+    #[schemars(with = "Option<ParetoSearchSpec>")]
+    pub pareto_search: Option<Spanned<ParetoSearchSpec>>,
+    /// Derivatives of the figures at the optimum and the Pareto points, and the
+    /// tolerance analysis (see `study::sensitivity`); on by default when the study has an
+    /// optimiser or a Pareto front.
+    #[serde(default)]
+    #[schemars(with = "Option<SensitivitySpec>")]
+    pub sensitivity: Option<Spanned<SensitivitySpec>>,
+}
+
+/// The multi-objective search (NSGA-II, see `study::nsga`).
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ParetoSearchSpec {
+    /// Designs per generation (4 to 1000; rounded up to an even number).
+    #[serde(default = "default_population")]
+    pub population: usize,
+    /// Designs the search evaluates in all, the samples not counted (1 to 1000000).
+    pub evaluations: usize,
+    /// Seed of the search's choices (selection, crossover, mutation).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_population() -> usize {
+    32
+}
+
+/// Sensitivities and the tolerance analysis (see `study::sensitivity`).
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivitySpec {
+    /// Compute them at all (default true).
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// The central differences' larger step, as a fraction of each parameter's range
+    /// (the check is at half of it; 0 < step <= 0.5, default 0.1).
+    #[serde(default = "default_step")]
+    pub step: f64,
+    /// The manufacturing tolerance of every length and radius, m (default 0.001).
+    #[serde(default = "default_manufacturing")]
+    pub tolerance: f64,
+    /// Pareto points to differentiate at most, spread evenly along the front (default 32).
+    #[serde(default)]
+    pub pareto_points: Option<usize>,
+}
+
+impl Default for SensitivitySpec {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            step: default_step(),
+            tolerance: default_manufacturing(),
+            pareto_points: None,
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_step() -> f64 {
+    0.1
+}
+fn default_manufacturing() -> f64 {
+    0.001
 }
 
 /// Limits on the optimiser's settings (refused beyond, with the location).
@@ -193,6 +264,10 @@ pub struct ParetoSpec {
     #[serde(default)]
     pub obstacle: Option<String>,
     pub sense: Sense,
+    /// The hypervolume's reference value of this figure, in its units (default: the
+    /// worst value among the run's feasible designs). Give it to compare runs.
+    #[serde(default)]
+    pub reference: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
@@ -361,6 +436,57 @@ impl StudyDesc {
         }
         for t in &file.pareto {
             per_obstacle(t.value.figure, &t.value.obstacle, &loc(&t.referenced))?;
+            if t.value.reference.is_some_and(|r| !r.is_finite()) {
+                return Err(SpecError::invalid(
+                    loc(&t.referenced),
+                    "reference must be finite",
+                ));
+            }
+        }
+        if let Some(p) = &file.pareto_search {
+            let l = loc(&p.referenced);
+            if file.pareto.len() < 2 {
+                return Err(SpecError::invalid(
+                    l,
+                    "pareto_search needs at least two `pareto` figures",
+                ));
+            }
+            if !(4..=MAX_PARTICLES).contains(&p.value.population) {
+                return Err(SpecError::invalid(
+                    l,
+                    format!(
+                        "pareto_search.population must be 4 to {MAX_PARTICLES}, found {}",
+                        p.value.population
+                    ),
+                ));
+            }
+            if !(1..=MAX_EVALUATIONS).contains(&p.value.evaluations) {
+                return Err(SpecError::invalid(
+                    l,
+                    format!(
+                        "pareto_search.evaluations must be 1 to {MAX_EVALUATIONS}, found {}",
+                        p.value.evaluations
+                    ),
+                ));
+            }
+        }
+        if let Some(s) = &file.sensitivity {
+            let v = &s.value;
+            if !(v.step > 0.0 && v.step <= 0.5) {
+                return Err(SpecError::invalid(
+                    loc(&s.referenced),
+                    format!("sensitivity.step must be in (0, 0.5], found {}", v.step),
+                ));
+            }
+            if !(v.tolerance.is_finite() && v.tolerance >= 0.0) {
+                return Err(SpecError::invalid(
+                    loc(&s.referenced),
+                    format!(
+                        "sensitivity.tolerance must be a length >= 0 (m), found {}",
+                        v.tolerance
+                    ),
+                ));
+            }
         }
         let s = &file.sampler;
         match s.value.kind {

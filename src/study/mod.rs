@@ -7,12 +7,17 @@
 //! A design's row depends only on the study and its index (never on threads, shards or
 //! the order designs finish), so every way of running a study gives the same results.
 
+pub mod analysis;
 pub mod export;
+pub mod front;
+pub mod hypervolume;
+pub mod nsga;
 pub mod optimise;
 pub mod pareto;
 pub mod row;
 pub mod run;
 pub mod sampler;
+pub mod sensitivity;
 pub mod space;
 
 use std::collections::BTreeMap;
@@ -348,6 +353,7 @@ impl Study {
                         crate::spec::study::Sense::Min => "min",
                     }
                     .to_string(),
+                    reference: t.value.reference,
                 })
                 .collect(),
             shard: None,
@@ -382,14 +388,17 @@ impl Study {
         self.evaluate_with(id, values, eval, false)
     }
 
-    fn evaluate_with(&self, id: RowId, values: &[Value], eval: &EvalOptions, enforce: bool) -> Row {
-        let parameters: BTreeMap<String, Value> = self
-            .params
+    /// The parameters of a design by name, as its row holds them.
+    pub fn parameters_of(&self, values: &[Value]) -> BTreeMap<String, Value> {
+        self.params
             .iter()
             .zip(values)
             .map(|(p, v)| (space::parameter_name(p).to_string(), v.clone()))
-            .collect();
-        let mut row = Row::new(id, parameters, Status::Ok);
+            .collect()
+    }
+
+    fn evaluate_with(&self, id: RowId, values: &[Value], eval: &EvalOptions, enforce: bool) -> Row {
+        let mut row = Row::new(id, self.parameters_of(values), Status::Ok);
         let robot = match self.robot_of(values) {
             Ok(r) => r,
             Err(e) => {

@@ -142,6 +142,18 @@ fn cost_of(row: &Row, penalty: f64) -> f64 {
     }
 }
 
+/// The verification runs' accuracy: a lattice twice as fine at half the tolerance.
+pub fn verification_options(study: &Study) -> EvalOptions {
+    EvalOptions {
+        resolution: study.eval.resolution * 2 - 1,
+        tolerance: study.eval.tolerance.map(|t| match t {
+            crate::fom::Tolerance::Absolute(a) => crate::fom::Tolerance::Absolute(a / 2.0),
+            crate::fom::Tolerance::Relative(r) => crate::fom::Tolerance::Relative(r / 2.0),
+        }),
+        ..study.eval.clone()
+    }
+}
+
 /// Write `optimum.json` (the decision and both verified rows) and `optimiser.jsonl`
 /// (every candidate) into `dir`, atomically.
 pub fn write(dir: &std::path::Path, o: &Optimum) -> Result<(), StudyError> {
@@ -356,14 +368,7 @@ pub fn optimise(
     let st = state.into_inner().unwrap_or_else(|e| e.into_inner());
     // Verify on a finer lattice at half the tolerance: the best sample and the best
     // candidate.
-    let fine = EvalOptions {
-        resolution: study.eval.resolution * 2 - 1,
-        tolerance: study.eval.tolerance.map(|t| match t {
-            crate::fom::Tolerance::Absolute(a) => crate::fom::Tolerance::Absolute(a / 2.0),
-            crate::fom::Tolerance::Relative(r) => crate::fom::Tolerance::Relative(r / 2.0),
-        }),
-        ..study.eval.clone()
-    };
+    let fine = verification_options(study);
     let total = st.history.len() + 1 + VERIFIED;
     let best_sample = study.evaluate_values(
         RowId::Design(from_design),

@@ -186,6 +186,17 @@ pub struct ParetoAxis {
     pub column: String,
     /// `max` or `min`.
     pub sense: String,
+    /// The hypervolume's reference value, in the figure's units (absent: the worst
+    /// value among the feasible designs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<f64>,
+}
+
+impl ParetoAxis {
+    /// +1 for `max`, -1 for `min`: the factor that makes larger better.
+    pub fn sign(&self) -> f64 {
+        if self.sense == "min" { -1.0 } else { 1.0 }
+    }
 }
 
 /// The first line of every results and journal file.
