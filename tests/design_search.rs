@@ -172,6 +172,23 @@ fn the_pareto_search_is_deterministic_resumable_and_reaches_new_layouts() {
     let md = std::fs::read_to_string(a.join("r.md")).unwrap();
     assert!(md.contains("## Front of every design evaluated") && md.contains("Hypervolume"));
     assert!(md.contains("## Sensitivities") && md.contains("per m of l1"));
+
+    // Two runs compared: the fronts are the same, so each covers all of the other's
+    // points and their hypervolumes agree.
+    run_ok(Command::cargo_bin("redarm").unwrap().args([
+        "compare",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        a.join("c.md").to_str().unwrap(),
+    ]));
+    let c = std::fs::read_to_string(a.join("c.md")).unwrap();
+    let n = points.len();
+    assert!(c.contains("# Fronts compared"), "{c}");
+    assert!(
+        c.contains(&format!("covers {n} of the {n} points")) && c.contains("(+0.00 %)"),
+        "{c}"
+    );
 }
 
 /// W0 of an arm without limits is pi R^2 with R the sum of its links: its derivative by

@@ -152,7 +152,7 @@ fn tolerance_line(t: &crate::study::sensitivity::ToleranceAnalysis) -> String {
 
 /// `v ± e` with a precision that shows the error's first two digits.
 fn fmt_pm(v: f64, e: f64) -> String {
-    if v.abs() < 1e-12 && e < 1e-12 {
+    if v.abs() <= 1e-9 && e <= 1e-9 {
         return "0".into();
     }
     let digits = if e > 0.0 && e.is_finite() {
@@ -231,6 +231,61 @@ fn front_section(f: &Front, header: &Header) -> (Vec<String>, Vec<String>, Vec<V
         })
         .collect();
     (lines, cols, rows)
+}
+
+/// Two studies' fronts over the same figures, in sentences: how many of each one's
+/// points the other covers (dominates, equals or ties within both errors), and both
+/// hypervolumes against one reference (the worse of the two in every figure). Empty when
+/// the fronts are of different figures.
+pub fn fronts_compared(a: (&str, &Front), b: (&str, &Front)) -> Vec<String> {
+    let (fa, fb) = (a.1, b.1);
+    let same = fa.axes.len() == fb.axes.len()
+        && fa
+            .axes
+            .iter()
+            .zip(&fb.axes)
+            .all(|(x, y)| x.column == y.column && x.sense == y.sense);
+    if !same {
+        return Vec::new();
+    }
+    let reference: Vec<f64> = fa
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(k, ax)| {
+            let s = ax.sign();
+            s * (s * fa.reference[k]).min(s * fb.reference[k])
+        })
+        .collect();
+    let (ha, hb) = (fa.hypervolume_at(&reference), fb.hypervolume_at(&reference));
+    let (ca, na) = fa.coverage(fb);
+    let (cb, nb) = fb.coverage(fa);
+    let pct = |c: usize, n: usize| 100.0 * c as f64 / n.max(1) as f64;
+    vec![
+        format!(
+            "{}'s front ({} points from {} designs) covers {ca} of the {na} points of {}'s ({:.1} %): each is dominated or tied within both errors by one of its points; {}'s covers {cb} of {nb} ({:.1} %).",
+            a.0,
+            fa.points.len(),
+            fa.designs,
+            b.0,
+            pct(ca, na),
+            b.0,
+            pct(cb, nb)
+        ),
+        format!(
+            "Against one reference ({}): hypervolume {:.6} for {} and {:.6} for {} ({:+.2} %).",
+            reference
+                .iter()
+                .map(|v| format!("{v:.4}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            ha,
+            a.0,
+            hb,
+            b.0,
+            100.0 * (ha - hb) / hb.abs().max(f64::MIN_POSITIVE)
+        ),
+    ]
 }
 
 /// One design's sensitivities as a table, for a report.
@@ -854,15 +909,26 @@ pub fn render(
             images,
         });
     }
+    let fronts: Vec<String> = match studies {
+        [a, b] => match (&a.pareto, &b.pareto) {
+            (Some(fa), Some(fb)) => fronts_compared(
+                (&format!("A ({})", a.name()), fa),
+                (&format!("B ({})", b.name()), fb),
+            ),
+            _ => Vec::new(),
+        },
+        _ => Vec::new(),
+    };
     let mut env = Environment::new();
     env.add_template("md", MARKDOWN).expect("valid template");
     env.add_template("html", HTML).expect("valid template");
     let text = env
         .get_template(if html { "html" } else { "md" })
         .and_then(|t| {
-            t.render(
-                context! { sections => minijinja::Value::from(minijinja::value::Serde(&sections)) },
-            )
+            t.render(context! {
+                sections => minijinja::Value::from(minijinja::value::Serde(&sections)),
+                fronts => fronts,
+            })
         })
         .map_err(|e| PlotError(format!("template: {e}")))?;
     Ok(Rendered { text, svgs })
@@ -975,7 +1041,11 @@ Central differences in each figure's unit per m; * marks a derivative whose two 
 {% for img in s.images %}
 ![{{ img.caption }}]({{ img.file }})
 {% endfor %}
-{% endfor %}"#;
+{% endfor %}{% if fronts %}# Fronts compared
+
+{% for line in fronts %}{{ line }}
+
+{% endfor %}{% endif %}"#;
 
 const HTML: &str = r#"<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width, initial-scale=1"><title>redarm report</title>
@@ -1024,6 +1094,9 @@ input{margin:6px 0;padding:3px;width:20em}
 {% endfor %}{% endif %}<h2>Plots</h2>
 {% for img in s.images %}<figure{% if img.anchor %} id="{{ img.anchor }}"{% endif %}><img src="{{ img.file }}" alt="{{ img.caption }}"><figcaption>{{ img.caption }}</figcaption></figure>
 {% endfor %}{% endfor %}
+{% if fronts %}<h1>Fronts compared</h1>
+{% for line in fronts %}<p>{{ line }}</p>
+{% endfor %}{% endif %}
 <script>
 function sortTable(t, i, dir) {
   var body = t.tBodies[0], rows = Array.prototype.slice.call(body.rows);

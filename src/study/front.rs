@@ -178,8 +178,9 @@ pub fn front<'a>(axes: &[ParetoAxis], rows: impl IntoIterator<Item = &'a Row>) -
 
 impl Front {
     /// How many of `other`'s points this front covers: a point is covered when one of
-    /// ours dominates it, equals it, or is tied with it within both errors (it does not
-    /// dominate ours by more than the errors). Returns (covered, other's points).
+    /// ours dominates or ties it within both errors (is at least as good in every
+    /// figure once both errors are allowed for: `a + e_a + e_b >= b`, larger better).
+    /// Returns (covered, other's points).
     pub fn coverage(&self, other: &Front) -> (usize, usize) {
         let orient = |p: &FrontPoint| Oriented {
             v: p.values
@@ -195,10 +196,8 @@ impl Front {
             .iter()
             .map(orient)
             .filter(|b| {
-                ours.iter().any(|a| {
-                    (0..a.v.len()).all(|k| a.v[k] >= b.v[k])
-                        || (tied(a, b) && !dominates_beyond(b, a))
-                })
+                ours.iter()
+                    .any(|a| (0..a.v.len()).all(|k| a.v[k] + a.e[k] + b.e[k] >= b.v[k]))
             })
             .count();
         (covered, other.points.len())
@@ -308,13 +307,17 @@ mod tests {
         let close = vec![row(0, 2.0, 8.0, 0.1), row(1, 1.9, 7.9, 0.1)];
         let g = front(&axes(), &close).unwrap();
         assert_eq!(g.points[0].tied_with, vec![RowId::Design(1)]);
-        // Coverage: the first front covers itself and the second only within errors
-        // for the point (1.9, 7.9), which (2, 8) ties.
+        // Coverage: the first front covers itself, and the second's (1.9, 7.9) only
+        // within the errors (by (2, 8)).
         assert_eq!(f.coverage(&f), (2, 2));
         assert_eq!(f.coverage(&g), (2, 2));
         let far = vec![row(0, 5.0, 1.0, 0.1)];
         assert_eq!(f.coverage(&front(&axes(), &far).unwrap()), (0, 1));
         assert!((f.hypervolume_at(&[0.0, 10.0]) - 6.0).abs() < 1e-12);
+        // Better beyond the errors in one figure and within them in the other covers.
+        let near = vec![row(0, 2.5, 7.9, 0.01)];
+        assert_eq!(front(&axes(), &near).unwrap().coverage(&f), (1, 2));
+        assert_eq!(f.coverage(&front(&axes(), &near).unwrap()), (0, 1));
     }
 
     #[test]

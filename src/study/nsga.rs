@@ -21,7 +21,9 @@
 //!   (eta 20) and, for a discrete gene, a change to another choice, each gene with
 //!   probability 1/(parameters). A child equal to a design already evaluated is mutated
 //!   again (ten tries) rather than evaluated twice.
-//! - **Budget:** `evaluations` new designs at most; the last generation is cut to fit.
+//! - **Budget:** `evaluations` new designs at most, counting those that break a
+//!   constraint (their figures are not computed: they are ranked by the violation
+//!   alone); the last generation is cut to fit.
 //!
 //! Deterministic: one seeded ChaCha stream drives every choice, and a generation's
 //! children are evaluated in parallel but kept in their order. Resumable: every evaluated
@@ -459,7 +461,9 @@ pub fn search(
                 let row = match known.get(label) {
                     Some(r) if r.parameters == study.parameters_of(&values) => r.clone(),
                     _ => {
-                        let row = study.evaluate_candidate(
+                        // A child that breaks a constraint is ranked by its violation
+                        // alone, so its figures are not computed.
+                        let row = study.evaluate_values(
                             RowId::Label(label.clone()),
                             &values,
                             &study.eval,
