@@ -1,9 +1,10 @@
-name: planar-wall
+name: planar-front
 description: >-
-  Link lengths and joint layout of a planar arm that must reach behind a wall: the
-  planar-3r base with each link between 0.6 and 1.4 m, an optional fourth joint, and the
-  third joint revolute or prismatic; reach (links plus any prismatic stroke) at most
-  3.6 m.
+  The planar-wall design space (links 0.6 to 1.4 m, three or four joints, the third
+  revolute or prismatic, reach at most 3.6 m) as a trade-off of three figures: reach
+  behind the wall, collision-free workspace and the workspace the wall takes away.
+  NSGA-II over every parameter after 256 Sobol samples: 1024 designs in all, a quarter of
+  the 4096-design brute force that scripts/front-vs-brute.sh compares it with.
 base: planar-3r.yaml
 scenes: [../obstacles/wall.yaml]
 parameters:
@@ -16,12 +17,12 @@ objective:
   - { figure: w_free, weight: 1.0 }
   - { figure: reach_behind_area, obstacle: wall, weight: 4.0 }
   - { figure: singular_interior, weight: -10.0 }
-constraints: { reach: { max: 3.6 } }
-sampler: { type: sobol, count: 256, seed: 7 }
-evaluation: { resolution: 25, tolerance: 2% }
 pareto:
   - { figure: reach_behind_depth, obstacle: wall, sense: max }
   - { figure: w_free, sense: max }
   - { figure: excluded, sense: min }
+constraints: { reach: { max: 3.6 } }
+sampler: { type: sobol, count: 256, seed: 7 }
+evaluation: { resolution: 25, tolerance: 2% }
 pareto_search: { population: 48, evaluations: 768, seed: 1 }
-sensitivity: { enabled: false }
+sensitivity: { pareto_points: 8 }
