@@ -262,6 +262,9 @@ fn tolerance_analysis(
     by_parameter: &[ParameterSensitivity],
     spec: &SensitivitySpec,
 ) -> Option<ToleranceAnalysis> {
+    if continuous.is_empty() {
+        return None;
+    }
     let t = spec.tolerance;
     let (score, score_error) = (row.score?, row.score_error.unwrap_or(0.0));
     let mut corner = values.to_vec();
