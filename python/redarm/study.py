@@ -3,7 +3,8 @@
 A study YAML names the design space, the scenes, the figures and the score (see
 ``docs/studies-and-ci.md``). ``run`` evaluates every design in parallel, streams rows to
 a journal (so that a stopped run resumes), writes ``results.jsonl`` and ``results.csv``,
-runs the study's optimiser, and returns a ``StudyRun`` with the rows as dicts.
+runs the study's optimiser and Pareto search, writes its front (``front.json``) and
+sensitivities (``sensitivity.json``), and returns a ``StudyRun`` with the rows as dicts.
 """
 
 from __future__ import annotations

@@ -480,7 +480,8 @@ fn motion<'py>(
 /// Run (or, with ``resume``, continue) a design study as ``redarm study`` does: every
 /// design evaluated in parallel, rows streamed to the journal, ``results.jsonl`` and
 /// ``results.csv`` written into ``out`` (default ``studies/<name>``), then the study's
-/// optimiser, and with ``report`` the Markdown and HTML reports. ``progress(done,
+/// optimiser, its Pareto search, front and sensitivities (``front.json``,
+/// ``sensitivity.json``), and with ``report`` the Markdown and HTML reports. ``progress(done,
 /// total)`` is called as designs finish. Ctrl-C stops it (``KeyboardInterrupt``), the
 /// journal keeping every finished row: run again with ``resume=True``. Returns the
 /// summary as the CLI's ``--json`` prints it.
@@ -518,6 +519,7 @@ pub fn run_study<'py>(
             if let Some(o) = &s.desc.file.optimiser {
                 optimise::optimise_run(&s, &summary.dir, &o.value, &|_, _| {})?;
             }
+            redarm::study::analysis::analyse_run(&s, &summary.dir, &|_, _, _| {})?;
             if report {
                 redarm::report::files::write_run_report(&s, &summary.dir).map_err(|e| match e {
                     redarm::report::files::ReportError::Study(s) => s,

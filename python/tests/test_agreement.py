@@ -183,6 +183,9 @@ parameters:
 objective:
   - { figure: w_free, weight: 1.0 }
   - { figure: reach_behind_area, obstacle: wall, weight: 2.0 }
+pareto:
+  - { figure: w_free, sense: max }
+  - { figure: excluded, sense: min }
 sampler: { type: sobol, count: 4, seed: 3 }
 evaluation: { resolution: 9, tolerance: none }
 """
@@ -204,5 +207,8 @@ def test_study_writes_what_the_cli_writes(cli, tmp_path):
     assert {k: v for k, v in run.summary.items() if k != "dir"} == {k: v for k, v in want.items() if k != "dir"}
     assert (tmp_path / "py" / "results.jsonl").read_bytes() == (tmp_path / "cli" / "results.jsonl").read_bytes()
     assert (tmp_path / "py" / "results.csv").read_bytes() == (tmp_path / "cli" / "results.csv").read_bytes()
+    # The front and the sensitivities at its points, as the CLI writes them.
+    for f in ["front.json", "sensitivity.json"]:
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
     assert len(run.rows) == 4 and [r["index"] for r in run.rows] == [0, 1, 2, 3]
     assert run.header["study"] == "small"
