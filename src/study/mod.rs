@@ -177,6 +177,41 @@ pub struct Study {
     pub space: crate::model::Space,
 }
 
+/// Write `value` as pretty JSON (and a newline) to `dir/name`, atomically: the run
+/// directory's records (`front.json`, `sensitivity.json`).
+pub(crate) fn write_json<T: serde::Serialize>(
+    dir: &Path,
+    name: &str,
+    value: &T,
+) -> Result<(), StudyError> {
+    let path = dir.join(name);
+    let text = format!(
+        "{}\n",
+        serde_json::to_string_pretty(value).expect("serialises")
+    );
+    crate::spec::output::write_atomic(&path, text.as_bytes())
+        .map_err(|source| StudyError::Io { path, source })
+}
+
+/// Read `dir/name` as written by [`write_json`]; None when there is no such file.
+pub(crate) fn read_json<T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    name: &str,
+) -> Result<Option<T>, StudyError> {
+    let path = dir.join(name);
+    match std::fs::read_to_string(&path) {
+        Ok(t) => serde_json::from_str(&t).map(Some).map_err(|e| {
+            RunError::BadFile {
+                at: path.display().to_string(),
+                why: e.to_string(),
+            }
+            .into()
+        }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(source) => Err(StudyError::Io { path, source }),
+    }
+}
+
 fn fnv(texts: &[&str]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for t in texts {

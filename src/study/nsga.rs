@@ -42,7 +42,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::row::{Row, RowId, Status, Value};
+use super::row::{ParetoAxis, Row, RowId, Status, Value};
 use super::space;
 use super::{RunError, Study, StudyError};
 use crate::spec::study::{ParameterSpec, ParetoSearchSpec};
@@ -112,13 +112,10 @@ fn key(values: &[Value]) -> String {
 }
 
 /// A row as a member: its objectives when feasible, else its violation.
-fn member(study: &Study, genes: Vec<f64>, row: &Row, order: usize) -> Member {
+fn member(study: &Study, axes: &[ParetoAxis], genes: Vec<f64>, row: &Row, order: usize) -> Member {
     let objectives = (row.status == Status::Ok)
         .then(|| {
-            study
-                .header()
-                .pareto
-                .iter()
+            axes.iter()
                 .map(|a| row.figures.get(&a.column).map(|v| a.sign() * v))
                 .collect::<Option<Vec<f64>>>()
         })
@@ -376,6 +373,14 @@ pub fn search(
             .map_err(io)?,
     );
 
+    let axes = study.header().pareto;
+    let values_of = |genes: &[f64]| -> Vec<Value> {
+        params
+            .iter()
+            .zip(genes)
+            .map(|(p, &u)| space::value_at(p, u))
+            .collect()
+    };
     let mut seen: HashSet<String> = HashSet::new();
     let mut pool: Vec<Member> = Vec::new();
     for row in sampled.iter().filter(|r| r.design().is_some()) {
@@ -389,7 +394,7 @@ pub fn search(
             .map(|(p, &x)| canonical(p, x))
             .collect();
         seen.insert(key(&study.values(i)));
-        pool.push(member(study, genes, row, i));
+        pool.push(member(study, &axes, genes, row, i));
     }
     if pool.is_empty() {
         return Err(super::OptimiserError::NoFeasible.into());
@@ -405,7 +410,8 @@ pub fn search(
     while history.len() < spec.evaluations {
         let ranks = rank(&parents);
         let want = population.min(spec.evaluations - history.len());
-        let mut children: Vec<Vec<f64>> = Vec::new();
+        // Each child's genes and the design they make.
+        let mut children: Vec<(Vec<f64>, Vec<Value>)> = Vec::new();
         // A small discrete space can run out of new designs: give up after many pairs
         // that bring none.
         let mut barren = 0;
@@ -415,24 +421,16 @@ pub fn search(
             let b = tournament(&mut rng, &ranks, &parents);
             for mut c in cross(&mut rng, params, &parents[a].genes, &parents[b].genes) {
                 mutate(&mut rng, params, &mut c, pm, false);
+                let mut v = values_of(&c);
                 for _ in 0..10 {
-                    let v: Vec<Value> = params
-                        .iter()
-                        .zip(&c)
-                        .map(|(p, &u)| space::value_at(p, u))
-                        .collect();
                     if !seen.contains(&key(&v)) {
                         break;
                     }
                     mutate(&mut rng, params, &mut c, pm, true);
+                    v = values_of(&c);
                 }
-                let v: Vec<Value> = params
-                    .iter()
-                    .zip(&c)
-                    .map(|(p, &u)| space::value_at(p, u))
-                    .collect();
                 if children.len() < want && seen.insert(key(&v)) {
-                    children.push(c);
+                    children.push((c, v));
                 }
             }
             barren = if children.len() == before {
@@ -452,22 +450,14 @@ pub fn search(
         let rows: Vec<Result<Row, StudyError>> = children
             .par_iter()
             .zip(&labels)
-            .map(|(c, label)| {
-                let values: Vec<Value> = params
-                    .iter()
-                    .zip(c)
-                    .map(|(p, &u)| space::value_at(p, u))
-                    .collect();
+            .map(|((_, values), label)| {
                 let row = match known.get(label) {
-                    Some(r) if r.parameters == study.parameters_of(&values) => r.clone(),
+                    Some(r) if r.parameters == study.parameters_of(values) => r.clone(),
                     _ => {
                         // A child that breaks a constraint is ranked by its violation
                         // alone, so its figures are not computed.
-                        let row = study.evaluate_values(
-                            RowId::Label(label.clone()),
-                            &values,
-                            &study.eval,
-                        );
+                        let row =
+                            study.evaluate_values(RowId::Label(label.clone()), values, &study.eval);
                         let line = serde_json::to_string(&row).expect("rows serialise") + "\n";
                         let mut f = file.lock().unwrap_or_else(|e| e.into_inner());
                         f.write_all(line.as_bytes())
@@ -485,9 +475,9 @@ pub fn search(
             })
             .collect();
         let mut next = parents;
-        for (k, (row, genes)) in rows.into_iter().zip(children).enumerate() {
+        for (k, (row, (genes, _))) in rows.into_iter().zip(children).enumerate() {
             let row = row?;
-            next.push(member(study, genes, &row, base_order + first + k));
+            next.push(member(study, &axes, genes, &row, base_order + first + k));
             history.push(row);
         }
         parents = best(next, population);

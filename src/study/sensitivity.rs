@@ -305,24 +305,10 @@ pub fn values_of(study: &Study, row: &Row) -> Option<Vec<Value>> {
 
 /// Write `sensitivity.json` into `dir`, atomically.
 pub fn write(dir: &Path, r: &SensitivityReport) -> Result<(), StudyError> {
-    let p = dir.join("sensitivity.json");
-    let text = format!("{}\n", serde_json::to_string_pretty(r).expect("serialises"));
-    crate::spec::output::write_atomic(&p, text.as_bytes())
-        .map_err(|source| StudyError::Io { path: p, source })
+    super::write_json(dir, "sensitivity.json", r)
 }
 
 /// The `sensitivity.json` of a run directory; None when it has none.
 pub fn read(dir: &Path) -> Result<Option<SensitivityReport>, StudyError> {
-    let p = dir.join("sensitivity.json");
-    match std::fs::read_to_string(&p) {
-        Ok(t) => serde_json::from_str(&t).map(Some).map_err(|e| {
-            super::RunError::BadFile {
-                at: p.display().to_string(),
-                why: e.to_string(),
-            }
-            .into()
-        }),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(source) => Err(StudyError::Io { path: p, source }),
-    }
+    super::read_json(dir, "sensitivity.json")
 }
